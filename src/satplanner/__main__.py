@@ -1,0 +1,5 @@
+"""``python -m satplanner`` runs the CLI."""
+
+from satplanner.cli.main import main
+
+main()

@@ -1,0 +1,227 @@
+"""Pointy-top hexagon geometry, following Red Blob Games' hexagon guide.
+
+Coordinate systems (each function says which one it takes):
+
+* **Offset, odd-r** ``(x, y)`` = (column, row); odd rows are shoved right by half
+  a cell. Used for storage, files, the CLI and every public planner API.
+* **Axial** ``(q, r)`` and **cube** ``(q, r, s)`` with ``q + r + s == 0``. Used for
+  all arithmetic (distance, lines, rings).
+
+Rows grow downwards (as in a map file), so "N" means a smaller row index.
+The Euclidean centre of a cell puts neighbouring centres at unit distance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+Offset = tuple[int, int]
+"""An odd-r offset coordinate ``(x, y)`` = (column, row)."""
+Axial = tuple[int, int]
+"""An axial coordinate ``(q, r)``; ``s = -q - r`` is implicit."""
+Cube = tuple[int, int, int]
+"""A cube coordinate ``(q, r, s)`` with ``q + r + s == 0``."""
+
+DIRECTION_NAMES: tuple[str, ...] = ("E", "NE", "NW", "W", "SW", "SE")
+"""Stable direction names; index ``i`` is the action ``i`` everywhere in satplanner."""
+
+AXIAL_DIRECTIONS: tuple[Axial, ...] = ((1, 0), (1, -1), (0, -1), (-1, 0), (-1, 1), (0, 1))
+"""Axial steps in the order of :data:`DIRECTION_NAMES` (counter-clockwise on screen)."""
+
+# Offset steps (dx, dy) per row parity, in the order of DIRECTION_NAMES.
+_OFFSET_STEPS_EVEN: tuple[Offset, ...] = ((1, 0), (0, -1), (-1, -1), (-1, 0), (-1, 1), (0, 1))
+_OFFSET_STEPS_ODD: tuple[Offset, ...] = ((1, 0), (1, -1), (0, -1), (-1, 0), (0, 1), (1, 1))
+OFFSET_STEPS: tuple[tuple[Offset, ...], tuple[Offset, ...]] = (_OFFSET_STEPS_EVEN, _OFFSET_STEPS_ODD)
+"""``OFFSET_STEPS[y & 1][d]`` is the odd-r offset step of direction ``d`` from row ``y``."""
+
+SQRT3 = math.sqrt(3.0)
+
+
+# --- conversions ---------------------------------------------------------------------------
+
+
+def offset_to_axial(cell: Offset) -> Axial:
+    """Odd-r offset ``(x, y)`` to axial ``(q, r)``."""
+    x, y = cell
+    return x - (y - (y & 1)) // 2, y
+
+
+def axial_to_offset(a: Axial) -> Offset:
+    """Axial ``(q, r)`` to odd-r offset ``(x, y)``."""
+    q, r = a
+    return q + (r - (r & 1)) // 2, r
+
+
+def axial_to_cube(a: Axial) -> Cube:
+    """Axial ``(q, r)`` to cube ``(q, r, s)``."""
+    q, r = a
+    return q, r, -q - r
+
+
+def cube_to_axial(c: Cube) -> Axial:
+    """Cube ``(q, r, s)`` to axial ``(q, r)``; checks the cube invariant."""
+    q, r, s = c
+    if q + r + s != 0:
+        raise ValueError(f"not a cube coordinate: {c} (q + r + s must be 0)")
+    return q, r
+
+
+def cube_round(q: float, r: float, s: float) -> Cube:
+    """Round fractional cube coordinates to the nearest hex (Red Blob Games)."""
+    rq, rr, rs = round(q), round(r), round(s)
+    dq, dr, ds = abs(rq - q), abs(rr - r), abs(rs - s)
+    if dq > dr and dq > ds:
+        rq = -rr - rs
+    elif dr > ds:
+        rr = -rq - rs
+    else:
+        rs = -rq - rr
+    return int(rq), int(rr), int(rs)
+
+
+# --- neighbours and distance -----------------------------------------------------------------
+
+
+def neighbor(cell: Offset, direction: int) -> Offset:
+    """Odd-r offset neighbour of ``cell`` in direction index ``direction`` (0..5)."""
+    x, y = cell
+    dx, dy = OFFSET_STEPS[y & 1][direction]
+    return x + dx, y + dy
+
+
+def neighbors(cell: Offset) -> list[Offset]:
+    """The six odd-r offset neighbours of ``cell``, in :data:`DIRECTION_NAMES` order."""
+    x, y = cell
+    return [(x + dx, y + dy) for dx, dy in OFFSET_STEPS[y & 1]]
+
+
+def direction_between(a: Offset, b: Offset) -> int | None:
+    """Direction index of the move from offset ``a`` to offset ``b``, or None if not adjacent."""
+    x, y = a
+    step = (b[0] - x, b[1] - y)
+    steps = OFFSET_STEPS[y & 1]
+    return steps.index(step) if step in steps else None
+
+
+def axial_distance(a: Axial, b: Axial) -> int:
+    """Hex (move-count) distance between two axial coordinates."""
+    dq, dr = a[0] - b[0], a[1] - b[1]
+    return (abs(dq) + abs(dr) + abs(dq + dr)) // 2
+
+
+def distance(a: Offset, b: Offset) -> int:
+    """Hex (move-count) distance between two odd-r offset cells."""
+    return axial_distance(offset_to_axial(a), offset_to_axial(b))
+
+
+# --- lines, rings, discs -------------------------------------------------------------------
+
+
+def axial_line(a: Axial, b: Axial) -> list[Axial]:
+    """Cells of the hex line from axial ``a`` to ``b`` inclusive (lerp and round).
+
+    A tiny nudge (Red Blob Games' epsilon trick) keeps points that fall exactly on a
+    cell edge deterministic, so the line is the same on every platform.
+    """
+    n = axial_distance(a, b)
+    if n == 0:
+        return [a]
+    aq, ar = a[0] + 1e-6, a[1] + 1e-6
+    bq, br = b[0] + 1e-6, b[1] + 1e-6
+    out: list[Axial] = []
+    for i in range(n + 1):
+        t = i / n
+        q = aq + (bq - aq) * t
+        r = ar + (br - ar) * t
+        c = cube_round(q, r, -q - r)
+        out.append((c[0], c[1]))
+    return out
+
+
+def line(a: Offset, b: Offset) -> list[Offset]:
+    """Cells of the hex line between odd-r offset ``a`` and ``b`` inclusive."""
+    return [axial_to_offset(c) for c in axial_line(offset_to_axial(a), offset_to_axial(b))]
+
+
+def axial_ring(center: Axial, radius: int) -> list[Axial]:
+    """Axial cells at exactly hex distance ``radius`` from ``center`` (6·radius cells)."""
+    if radius < 0:
+        raise ValueError("radius must be >= 0")
+    if radius == 0:
+        return [center]
+    q = center[0] + AXIAL_DIRECTIONS[4][0] * radius
+    r = center[1] + AXIAL_DIRECTIONS[4][1] * radius
+    out: list[Axial] = []
+    for side in range(6):
+        dq, dr = AXIAL_DIRECTIONS[side]
+        for _ in range(radius):
+            out.append((q, r))
+            q, r = q + dq, r + dr
+    return out
+
+
+def ring(center: Offset, radius: int) -> list[Offset]:
+    """Odd-r offset cells at exactly hex distance ``radius`` from ``center``."""
+    return [axial_to_offset(a) for a in axial_ring(offset_to_axial(center), radius)]
+
+
+def disc(center: Offset, radius: int) -> list[Offset]:
+    """Odd-r offset cells within hex distance ``radius`` of ``center`` (3k(k+1)+1 cells).
+
+    Ordered by ring, centre first: this is the order in which observation windows are shown.
+    """
+    return [cell for k in range(radius + 1) for cell in ring(center, k)]
+
+
+def iter_disc_axial(radius: int) -> Iterator[Axial]:
+    """Axial offsets ``(dq, dr)`` of every cell within ``radius`` of the origin."""
+    for dq in range(-radius, radius + 1):
+        for dr in range(max(-radius, -dq - radius), min(radius, -dq + radius) + 1):
+            yield dq, dr
+
+
+# --- Euclidean embedding -------------------------------------------------------------------
+
+
+def center(cell: Offset) -> tuple[float, float]:
+    """Euclidean centre of odd-r offset ``cell``; neighbouring centres are 1 apart.
+
+    ``x`` grows to the east, ``y`` grows with the row index (downwards on a map).
+    """
+    x, y = cell
+    return x + 0.5 * (y & 1), y * (SQRT3 / 2.0)
+
+
+def point_to_cell(px: float, py: float) -> Offset:
+    """Odd-r offset cell containing the Euclidean point ``(px, py)`` (inverse of :func:`center`)."""
+    r = py / (SQRT3 / 2.0)
+    q = px - r / 2.0
+    c = cube_round(q, r, -q - r)
+    return axial_to_offset((c[0], c[1]))
+
+
+def euclidean(a: Offset, b: Offset) -> float:
+    """Euclidean distance between the centres of two odd-r offset cells."""
+    ax, ay = center(a)
+    bx, by = center(b)
+    return math.hypot(ax - bx, ay - by)
+
+
+def parse_cell(text: str) -> Offset:
+    """Parse ``"x,y"`` (odd-r offset) into a cell; raises ValueError with the cause."""
+    parts = text.strip().split(",")
+    if len(parts) != 2:
+        raise ValueError(f"expected 'X,Y', got {text!r}")
+    try:
+        return int(parts[0]), int(parts[1])
+    except ValueError:
+        raise ValueError(f"expected two integers 'X,Y', got {text!r}") from None
+
+
+def parse_path(text: str) -> list[Offset]:
+    """Parse ``"x,y;x,y;..."`` (odd-r offset cells separated by ';') into a list of cells."""
+    cells = [parse_cell(p) for p in text.split(";") if p.strip()]
+    if not cells:
+        raise ValueError("empty path")
+    return cells

@@ -1,0 +1,139 @@
+"""The planner interface shared by every planner, in the spirit of OMPL.
+
+A :class:`Problem` (map, start, goal, seed) is separate from the :class:`Planner` that
+solves it. A planner is configured once with typed options (a frozen dataclass, so the
+configuration can be hashed into the results database) and then solves any number of
+problems. Every planner returns the same :class:`PlanResult`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, get_type_hints
+
+from satplanner.errors import InputError
+from satplanner.hexgrid import Offset
+from satplanner.hexmap import HexMap
+
+FAMILIES: tuple[str, ...] = ("search-based", "sample-based", "real-time", "learning-based", "proposed")
+"""Table I's planner families, in the paper's row order."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A start–goal problem on a map; ``start`` and ``goal`` are odd-r offset cells."""
+
+    hexmap: HexMap
+    start: Offset
+    goal: Offset
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        self.hexmap.check_cell(self.start, "start")
+        self.hexmap.check_cell(self.goal, "goal")
+
+
+@dataclass
+class PlanResult:
+    """What every planner reports.
+
+    ``search_space`` is None where the metric does not apply (DWA, APF), as in the paper.
+    ``details`` holds planner-specific figures (reasoner, window statistics, ...).
+    """
+
+    planner: str
+    success: bool
+    path: list[Offset]
+    search_space: int | None
+    nodes_generated: int | None = None
+    wall_time_s: float = 0.0
+    failure_reason: str | None = None
+    details: dict[str, Any] = field(default_factory=dict)
+    explored: list[Offset] = field(default_factory=list)
+    """Cells that counted toward the search space (expanded or observed), for drawing; not in JSON."""
+
+    @property
+    def path_length(self) -> int | None:
+        """Length of a successful path in moves, else None."""
+        return len(self.path) - 1 if self.success else None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary (the fields of ``satplanner plan --json``)."""
+        return {
+            "planner": self.planner,
+            "success": self.success,
+            "path": [[int(x), int(y)] for x, y in self.path],
+            "path_length": self.path_length,
+            "search_space": self.search_space,
+            "nodes_generated": self.nodes_generated,
+            "wall_time_s": self.wall_time_s,
+            "failure_reason": self.failure_reason,
+            **self.details,
+        }
+
+
+@dataclass(frozen=True)
+class NoOptions:
+    """Options of a planner that has none."""
+
+
+class Planner(ABC):
+    """Base class of every planner: ``Planner(**options).plan(problem) -> PlanResult``."""
+
+    name: ClassVar[str]
+    family: ClassVar[str]
+    knows_map: ClassVar[bool] = True
+    """True when the planner reads the whole map in advance (A*, RRT*); False for unknown-map planners."""
+    Options: ClassVar[type] = NoOptions
+
+    def __init__(self, **options: Any) -> None:
+        known = {f.name for f in dataclasses.fields(self.Options)}
+        unknown = sorted(set(options) - known)
+        if unknown:
+            raise InputError(f"planner {self.name!r} has no option(s) {unknown}; known: {sorted(known)}")
+        self.options = self.Options(**options)
+
+    def config(self) -> dict[str, Any]:
+        """The planner's full configuration (name and every option), for hashing and records."""
+        return {"planner": self.name, **dataclasses.asdict(self.options)}
+
+    def plan(self, problem: Problem) -> PlanResult:
+        """Solve ``problem``; the wall time is measured here, the same way for every planner."""
+        t0 = time.perf_counter()
+        result = self._plan(problem)
+        result.wall_time_s = time.perf_counter() - t0
+        return result
+
+    @abstractmethod
+    def _plan(self, problem: Problem) -> PlanResult:
+        """Planner-specific solve; ``wall_time_s`` is filled in by :meth:`plan`."""
+
+    @classmethod
+    def parse_options(cls, pairs: list[str]) -> dict[str, Any]:
+        """Turn CLI ``key=value`` strings into typed option values for this planner."""
+        hints = get_type_hints(cls.Options)
+        out: dict[str, Any] = {}
+        for pair in pairs:
+            key, sep, raw = pair.partition("=")
+            key = key.strip().replace("-", "_")
+            if not sep or key not in hints:
+                raise InputError(f"bad option {pair!r} for planner {cls.name!r}; known: {sorted(hints)}")
+            out[key] = _coerce(raw.strip(), hints[key], key)
+        return out
+
+
+def _coerce(raw: str, kind: Any, key: str) -> Any:
+    """Convert a CLI string to an option's declared type (bool, int, float or str)."""
+    try:
+        if kind is bool:
+            if raw.lower() not in ("1", "0", "true", "false", "yes", "no"):
+                raise ValueError(raw)
+            return raw.lower() in ("1", "true", "yes")
+        if kind in (int, float):
+            return kind(raw)
+    except ValueError:
+        raise InputError(f"option {key!r} expects {getattr(kind, '__name__', kind)}, got {raw!r}") from None
+    return raw

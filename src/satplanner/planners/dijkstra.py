@@ -1,0 +1,20 @@
+"""Dijkstra's algorithm on the known hex map (unit move costs, stops when the goal is expanded).
+
+Search space = number of expanded nodes (the closed set), as in the paper.
+"""
+
+from __future__ import annotations
+
+from satplanner.graphsearch import best_first
+from satplanner.planners.astar import search_result
+from satplanner.planners.base import Planner, PlanResult, Problem
+
+
+class Dijkstra(Planner):
+    """Uniform-cost search from the start until the goal is expanded."""
+
+    name = "dijkstra"
+    family = "search-based"
+
+    def _plan(self, problem: Problem) -> PlanResult:
+        return search_result(self.name, problem, best_first(problem.hexmap, problem.start, problem.goal, None))
