@@ -1,0 +1,1 @@
+"""The ``satplanner`` command line: a thin layer over the library."""
