@@ -71,7 +71,9 @@ def _continuous_obstacles(rng: np.random.Generator, cfg: GeneratorConfig) -> lis
     """Axial cells of the walls, L and U shapes and clusters of one map."""
     cells: list[Axial] = []
     for _ in range(cfg.walls):
-        cells += _segment(_random_origin(rng, cfg), int(rng.integers(6)), int(rng.integers(*cfg.wall_length, endpoint=True)))
+        cells += _segment(
+            _random_origin(rng, cfg), int(rng.integers(6)), int(rng.integers(*cfg.wall_length, endpoint=True))
+        )
     for _ in range(cfg.l_shapes):
         d, arm = int(rng.integers(6)), int(rng.integers(*cfg.shape_arm, endpoint=True))
         first = _segment(_random_origin(rng, cfg), d, arm)
@@ -123,7 +125,9 @@ def largest_component(hexmap: HexMap) -> np.ndarray:
     return np.sort(np.array(best, dtype=np.int64))
 
 
-def sample_pairs(rng: np.random.Generator, hexmap: HexMap, pairs: int, cfg: GeneratorConfig) -> list[tuple[Offset, Offset, int]]:
+def sample_pairs(
+    rng: np.random.Generator, hexmap: HexMap, pairs: int, cfg: GeneratorConfig
+) -> list[tuple[Offset, Offset, int]]:
     """``pairs`` (start, goal, optimal length) drawn from the largest component."""
     comp = largest_component(hexmap)
     out: list[tuple[Offset, Offset, int]] = []
@@ -141,7 +145,9 @@ def sample_pairs(rng: np.random.Generator, hexmap: HexMap, pairs: int, cfg: Gene
     return out
 
 
-def write_dataset(out: str | Path, maps: int = 100, pairs: int = 10, seed: int = 0, cfg: GeneratorConfig = DEFAULT_CONFIG) -> list[Path]:
+def write_dataset(
+    out: str | Path, maps: int = 100, pairs: int = 10, seed: int = 0, cfg: GeneratorConfig = DEFAULT_CONFIG
+) -> list[Path]:
     """Write ``maps`` ``.map`` files and one ``.scen`` per map into ``out``; returns the ``.scen`` paths."""
     root = Path(out)
     root.mkdir(parents=True, exist_ok=True)

@@ -21,7 +21,7 @@ from satplanner.hexgrid import OFFSET_STEPS, Offset
 class HexMap:
     """An immutable hexagonal occupancy grid (pointy-top, odd-r offset)."""
 
-    __slots__ = ("blocked", "name", "__dict__")
+    __slots__ = ("__dict__", "blocked", "name")
 
     def __init__(self, blocked: npt.ArrayLike, name: str = "") -> None:
         grid = np.array(blocked, dtype=bool)

@@ -76,7 +76,9 @@ def parse_scen(text: str, path: str | Path = "<string>") -> list[ScenarioEntry]:
             bucket, optimal = int(fields[0]), int(float(fields[8]))
         except ValueError:
             raise InputError("bucket, sizes, coordinates and optimal length must be numbers", path, lineno) from None
-        entries.append(ScenarioEntry(bucket, fields[1], nums[0], nums[1], (nums[2], nums[3]), (nums[4], nums[5]), optimal))
+        entries.append(
+            ScenarioEntry(bucket, fields[1], nums[0], nums[1], (nums[2], nums[3]), (nums[4], nums[5]), optimal)
+        )
     return entries
 
 

@@ -78,14 +78,20 @@ class Scan:
 class Lidar:
     """A hex-grid LiDAR with range ``range`` (in cells) and occlusion."""
 
-    def __init__(self, range: int = 6) -> None:  # noqa: A002 - "range" is the sensor's term
+    def __init__(self, range: int = 6) -> None:
         if range < 1:
             raise ValueError("LiDAR range must be at least 1")
         self.range = range
         self.table = ray_table(range)
 
-    def visible(self, hexmap: HexMap, origin: Offset) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.bool_]]:
-        """Vectorised core: offset ``xs, ys`` of every visible disc cell and whether each is blocked."""
+    def cast(
+        self, hexmap: HexMap, origin: Offset
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int8]]:
+        """Vectorised core, per disc slot: offset ``xs``, ``ys`` and the code UNKNOWN/FREE/BLOCKED.
+
+        Slots are in :attr:`RayTable.deltas` order around ``origin`` (odd-r offset); off-map
+        slots read UNKNOWN (the map edge is known to the agent anyway).
+        """
         x0, y0 = origin
         q0 = x0 - (y0 - (y0 & 1)) // 2
         q = q0 + self.table.deltas[:, 0]
@@ -96,21 +102,28 @@ class Lidar:
         opaque = np.ones(len(xs) + 1, dtype=bool)
         opaque[:-1][inside] = hexmap.blocked[r[inside], xs[inside]]
         opaque[-1] = False
-        blocked = opaque[:-1]
         clear_a = ~opaque[self.table.between[0]].any(axis=1)
         clear_b = ~opaque[self.table.between[1]].any(axis=1)
         seen = inside & (clear_a | clear_b)
-        return xs[seen], r[seen], blocked[seen]
+        codes = np.where(seen, np.where(opaque[:-1], BLOCKED, FREE), UNKNOWN).astype(np.int8)
+        return xs, r, codes
 
     def scan(self, hexmap: HexMap, origin: Offset) -> Scan:
         """Scan the true map from ``origin``: the cells seen free and seen blocked."""
-        xs, ys, blk = self.visible(hexmap, origin)
-        cells = list(zip(xs.tolist(), ys.tolist(), strict=True))
-        return Scan(
-            origin,
-            tuple(c for c, b in zip(cells, blk.tolist(), strict=True) if not b),
-            tuple(c for c, b in zip(cells, blk.tolist(), strict=True) if b),
-        )
+        return scan_from_codes(origin, *self.cast(hexmap, origin))
+
+
+def scan_from_codes(
+    origin: Offset, xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], codes: npt.NDArray[np.int8]
+) -> Scan:
+    """Build a :class:`Scan` (absolute odd-r offset cells) from the per-slot output of :meth:`Lidar.cast`."""
+    free = np.flatnonzero(codes == FREE)
+    blocked = np.flatnonzero(codes == BLOCKED)
+    return Scan(
+        origin,
+        tuple(zip(xs[free].tolist(), ys[free].tolist(), strict=True)),
+        tuple(zip(xs[blocked].tolist(), ys[blocked].tolist(), strict=True)),
+    )
 
 
 class BeliefMap:
