@@ -114,7 +114,8 @@ def load_trials(path: str | Path, reinterpret_octile: bool = False) -> list[Tria
         hexmap = maps[entry.map_file]
         if (hexmap.width, hexmap.height) != (entry.width, entry.height):
             raise InputError(
-                f"map {entry.map_file!r} is {hexmap.width}x{hexmap.height}, the scenario says {entry.width}x{entry.height}",
+                f"map {entry.map_file!r} is {hexmap.width}x{hexmap.height}, "
+                f"the scenario says {entry.width}x{entry.height}",
                 p,
                 lineno,
             )

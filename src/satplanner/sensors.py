@@ -34,7 +34,7 @@ class RayTable:
     deltas: npt.NDArray[np.int64]
     """``(n, 2)`` axial ``(dq, dr)`` of every disc cell, ordered by distance then angle; row 0 is the origin."""
     between: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
-    """For each nudge, ``(n, range)`` disc indices of the cells strictly between origin and target, padded with ``n``."""
+    """Per nudge, ``(n, range)`` disc indices of the cells strictly between origin and target (padding: ``n``)."""
 
 
 def _nudged_line(target: Axial, eps: float) -> list[Axial]:
