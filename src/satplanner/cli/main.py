@@ -16,6 +16,7 @@ from rich.console import Console
 
 from satplanner.errors import InputError, SatplannerError
 from satplanner.hexgrid import Offset, parse_cell
+from satplanner.hexmap import HexMap
 from satplanner.mapio import read_map
 from satplanner.planners import Problem, make_planner, planner_class
 
@@ -65,6 +66,73 @@ def plan(
         f"{result.planner}: {status}  length={result.path_length}  search_space={result.search_space}  "
         f"time={result.wall_time_s * 1000:.2f} ms"
     )
+
+
+@app.command()
+def dataset(
+    out: Annotated[Path, typer.Option(help="Output directory for the .map and .scen files.")],
+    maps: Annotated[int, typer.Option(min=1, help="Number of random maps.")] = 100,
+    pairs: Annotated[int, typer.Option(min=1, help="Start-goal pairs per map.")] = 10,
+    seed: Annotated[int, typer.Option(help="Random seed (same seed and arguments: byte-identical files).")] = 0,
+) -> None:
+    """Write the paper's evaluation set: MAPS random maps x PAIRS start-goal pairs (.map + .scen)."""
+    from satplanner.dataset import dataset_hash, write_dataset
+
+    scens = write_dataset(out, maps, pairs, seed)
+    typer.echo(f"wrote {maps} maps and {maps * pairs} trials to {out} (dataset sha256 {dataset_hash(scens)[:16]})")
+
+
+@app.command()
+def render(
+    map_file: Annotated[Path, typer.Argument(metavar="MAP", help="A .map file (type hex-odd-r).")],
+    out: Annotated[Path, typer.Option(help="Output picture (.png or .svg).")],
+    scen: Annotated[Path | None, typer.Option(help="Take start and goal from this .scen file.")] = None,
+    index: Annotated[int, typer.Option(help="Problem index within --scen.")] = 0,
+    start: Annotated[str | None, typer.Option(help="Start cell X,Y (odd-r offset).")] = None,
+    goal: Annotated[str | None, typer.Option(help="Goal cell X,Y (odd-r offset).")] = None,
+    planner: Annotated[str, typer.Option(help="Comma-separated planners whose paths to draw.")] = "",
+    shade: Annotated[str | None, typer.Option(help="Planner whose explored cells are shaded.")] = None,
+    octile: Annotated[bool, typer.Option(help="Read a MovingAI 'type octile' map as hex-odd-r.")] = False,
+) -> None:
+    """Draw MAP as hexagons with start, goal, planners' paths and one planner's explored cells."""
+    from satplanner.render import render_problem
+
+    if out.suffix.lower() not in (".png", ".svg"):
+        raise InputError(f"--out must end in .png or .svg, got {out.name!r}")
+    hexmap = read_map(map_file, reinterpret_octile=octile)
+    problem = _render_problem(hexmap, map_file, scen, index, start, goal)
+    names = [n for n in planner.split(",") if n.strip()]
+    if shade and shade not in names:
+        names.append(shade)
+    if problem is None:
+        if names:
+            raise InputError("--planner needs a problem: give --scen or --start and --goal")
+        render_problem(hexmap, None, None, [], out)
+    else:
+        results = [make_planner(n.strip()).plan(problem) for n in names]
+        render_problem(hexmap, problem.start, problem.goal, results, out, shade=shade)
+    typer.echo(f"wrote {out}")
+
+
+def _render_problem(
+    hexmap: HexMap, map_file: Path, scen: Path | None, index: int, start: str | None, goal: str | None
+) -> Problem | None:
+    """The problem to draw: from --scen/--index, from --start/--goal, or none (map only)."""
+    from satplanner.scenario import load_trials
+
+    if scen is not None:
+        trials = [t for t in load_trials(scen) if t.hexmap == hexmap]
+        if not 0 <= index < len(trials):
+            raise InputError(f"{scen} has no problem {index} on {map_file} ({len(trials)} problems on that map)")
+        return Problem(hexmap, trials[index].start, trials[index].goal)
+    if (start is None) != (goal is None):
+        raise InputError("give both --start and --goal, or neither")
+    if start is None or goal is None:
+        return None
+    try:
+        return Problem(hexmap, cell_arg(start, "start"), cell_arg(goal, "goal"))
+    except InputError as exc:
+        raise InputError(exc.cause, map_file) from None
 
 
 @app.callback()
