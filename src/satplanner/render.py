@@ -15,12 +15,12 @@ from typing import TYPE_CHECKING
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import PolyCollection  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.collections import PolyCollection
 
-from satplanner.hexgrid import SQRT3, Offset  # noqa: E402
-from satplanner.hexmap import HexMap  # noqa: E402
+from satplanner.hexgrid import SQRT3, Offset
+from satplanner.hexmap import HexMap
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
