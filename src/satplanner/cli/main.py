@@ -13,6 +13,7 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from satplanner.errors import InputError, SatplannerError
 from satplanner.hexgrid import Offset, parse_cell
@@ -145,5 +146,5 @@ def main() -> None:
     try:
         app(prog_name="satplanner")
     except SatplannerError as exc:
-        err_console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        err_console.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         sys.exit(2)

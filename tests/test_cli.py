@@ -1,0 +1,100 @@
+"""The CLI end to end, in a real subprocess: outputs, exit codes, and no tracebacks on bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+MAP = "type hex-odd-r\nheight 3\nwidth 4\nmap\n....\n.@@.\n....\n"
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    return subprocess.run([sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, cwd=cwd)
+
+
+@pytest.fixture
+def small_map(tmp_path: Path) -> Path:
+    p = tmp_path / "s.map"
+    p.write_text(MAP)
+    return p
+
+
+def test_plan_json_fields(small_map: Path) -> None:
+    out = run("plan", str(small_map), "--start", "0,0", "--goal", "3,2", "--planner", "astar-hex", "--json")
+    assert out.returncode == 0, out.stderr
+    obj = json.loads(out.stdout)
+    assert {"planner", "success", "path", "path_length", "search_space", "wall_time_s"} <= set(obj)
+    assert obj["planner"] == "astar-hex" and obj["success"] and obj["path_length"] == 4
+    assert obj["path"][0] == [0, 0] and obj["path"][-1] == [3, 2]
+
+
+def test_plan_without_a_path_exits_zero(tmp_path: Path) -> None:
+    p = tmp_path / "w.map"
+    p.write_text("type hex-odd-r\nheight 3\nwidth 3\nmap\n.@.\n.@.\n.@.\n")
+    out = run("plan", str(p), "--start", "0,0", "--goal", "2,2", "--json")
+    assert out.returncode == 0
+    obj = json.loads(out.stdout)
+    assert obj["success"] is False and obj["path"] == [] and obj["path_length"] is None
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--start", "1,1", "--goal", "3,2"], "start (1, 1) is blocked"),
+        (["--start", "0,0", "--goal", "9,9"], "goal (9, 9) is off the map"),
+        (["--start", "0;0", "--goal", "3,2"], "bad --start"),
+        (["--start", "0,0", "--goal", "3,2", "--planner", "warp"], "unknown planner 'warp'"),
+        (["--start", "0,0", "--goal", "3,2", "-o", "x=1"], "bad option 'x=1'"),
+    ],
+)
+def test_bad_plan_input_exits_2_without_traceback(small_map: Path, args: list[str], message: str) -> None:
+    out = run("plan", str(small_map), *args)
+    assert out.returncode == 2
+    assert message in out.stderr and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("type hex-odd-r\nheight 2\nwidth 3\nmap\n...\n..\n", ":6: row 1 is too short"),
+        ("type hex-odd-r\nheight 1\nwidth 3\nmap\n.?.\n", ":5: unknown map character '?'"),
+        ("type hexagon\nheight 1\nwidth 1\nmap\n.\n", ":1: unsupported map type"),
+    ],
+)
+def test_malformed_map_exits_2(tmp_path: Path, text: str, message: str) -> None:
+    p = tmp_path / "bad.map"
+    p.write_text(text)
+    out = run("plan", str(p), "--start", "0,0", "--goal", "0,0")
+    assert out.returncode == 2 and "bad.map" in out.stderr and message in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_missing_map_exits_2(tmp_path: Path) -> None:
+    out = run("plan", str(tmp_path / "none.map"), "--start", "0,0", "--goal", "1,1")
+    assert out.returncode == 2 and "map file not found" in out.stderr and "none.map" in out.stderr
+
+
+def test_dataset_then_render(tmp_path: Path) -> None:
+    out = run("dataset", "--out", str(tmp_path / "d"), "--maps", "2", "--pairs", "3", "--seed", "5")
+    assert out.returncode == 0, out.stderr
+    scen = tmp_path / "d" / "hex-5-001.map.scen"
+    assert len(scen.read_text().splitlines()) == 4
+    png = tmp_path / "r.png"
+    out = run(
+        "render", str(tmp_path / "d" / "hex-5-001.map"), "--scen", str(scen), "--index", "1",
+        "--planner", "astar,dijkstra", "--shade", "astar", "--out", str(png),
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+
+
+def test_render_rejects_unknown_format(small_map: Path, tmp_path: Path) -> None:
+    out = run("render", str(small_map), "--out", str(tmp_path / "x.jpg"))
+    assert out.returncode == 2 and "must end in .png or .svg" in out.stderr

@@ -1,0 +1,51 @@
+"""The seeded dataset: determinism, both obstacle kinds, connected pairs, calibrated length."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from satplanner.dataset import dataset_hash, write_dataset
+from satplanner.graphsearch import bfs_distances
+from satplanner.hexgrid import neighbors
+from satplanner.scenario import load_trials
+
+
+def _bytes(root: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(root.iterdir())}
+
+
+def test_same_seed_same_bytes_different_seed_different_maps(tmp_path: Path) -> None:
+    a, b, c = (write_dataset(tmp_path / n, maps=5, pairs=4, seed=s) for n, s in (("a", 3), ("b", 3), ("c", 4)))
+    assert _bytes(tmp_path / "a") == _bytes(tmp_path / "b")
+    assert dataset_hash(a) == dataset_hash(b) != dataset_hash(c)
+    maps_a = [p.read_bytes() for p in sorted((tmp_path / "a").glob("*.map"))]
+    maps_c = [p.read_bytes() for p in sorted((tmp_path / "c").glob("*.map"))]
+    assert all(x != y for x, y in zip(maps_a, maps_c, strict=True))
+
+
+def test_pairs_are_free_connected_and_lengths_are_optimal(tmp_path: Path) -> None:
+    trials = [t for s in write_dataset(tmp_path, maps=10, pairs=10, seed=0) for t in load_trials(s)]
+    assert len(trials) == 100
+    for t in trials:
+        d = bfs_distances(t.hexmap, t.start)
+        assert d[t.goal[1], t.goal[0]] == t.optimal_length > 0
+
+
+def test_maps_mix_discrete_and_continuous_obstacles(tmp_path: Path) -> None:
+    trials = load_trials(write_dataset(tmp_path, maps=1, pairs=1, seed=0)[0])
+    m = trials[0].hexmap
+    isolated = continuous = 0
+    for y, x in np.argwhere(m.blocked):
+        on_map = [n for n in neighbors((int(x), int(y))) if m.in_bounds(n)]
+        blocked_nbrs = sum(not m.is_free(n) for n in on_map)
+        isolated += blocked_nbrs == 0
+        continuous += blocked_nbrs >= 2
+    assert isolated >= 20 and continuous >= 40
+
+
+def test_default_calibration_is_close_to_the_paper(tmp_path: Path) -> None:
+    # The full default set's mean is 26.13 (scripts/calibrate_dataset.py); a 30-map sample stays near it.
+    lengths = [t.optimal_length for s in write_dataset(tmp_path, maps=30, pairs=10, seed=0) for t in load_trials(s)]
+    assert 23.0 < float(np.mean(lengths)) < 29.0
