@@ -1,0 +1,322 @@
+"""Memory (paper, Section IV-B): context management and the local memory database.
+
+Both halves are plain data, so a reasoner can use them directly (``rule``) or the Prompt
+Manager can render them into text (the LLM reasoners). Odd-r offset cells throughout.
+
+* **Context** (model side): the recent turns are kept as :class:`TurnRecord`; every
+  ``summary_interval`` turns a :class:`StateSummary` with the paper's seven fields (current
+  position, destination, global obstacle list, path history, verified obstacle patterns,
+  hypotheses about unexplored areas, key decision points) is produced and *replaces* the
+  older turns. The reasoner writes the summary (:meth:`Reasoner.summarize
+  <satplanner.agent.reasoner.Reasoner.summarize>`); :meth:`Memory.draft_summary` is the
+  deterministic draft built from the data, which ``rule`` returns as it is.
+* **Local memory database** (data side): indexed by grid coordinates; for each visited
+  cell it stores what was seen around it. Every turn the entries whose relevance to the
+  current position (``1 / (1 + hex distance)``) reaches a threshold are retrieved.
+
+Honesty: Memory stores only what observation windows showed (never the raw LiDAR scan), so
+a reasoner that uses memory sees no cell that is not already counted in the search space.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+from satplanner.agent.window import ObservationWindow
+from satplanner.hexgrid import Offset, distance
+from satplanner.sensors import BLOCKED, FREE
+
+DEFAULT_SUMMARY_INTERVAL = 10
+"""Turns between two state summaries."""
+DEFAULT_RELEVANCE_THRESHOLD = 0.25
+"""Retrieval threshold on ``1 / (1 + hex distance)``: 0.25 retrieves cells up to 3 moves away."""
+DEFAULT_MAX_RETRIEVED = 8
+
+
+def _cells(cells: Iterable[Offset]) -> list[list[int]]:
+    return [[int(x), int(y)] for x, y in cells]
+
+
+@dataclass(frozen=True)
+class TurnRecord:
+    """One turn in the context: what was shown, what was decided, what happened."""
+
+    turn: int
+    position: Offset
+    """Where the robot was when the turn began."""
+    window: ObservationWindow
+    moves: tuple[Offset, ...]
+    """Moves executed this turn (target cells)."""
+    rationale: str
+    rejections: tuple[str, ...] = ()
+    """Self-Check reasons for the decisions rejected this turn."""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "turn": self.turn,
+            "position": list(self.position),
+            "window": self.window.to_dict(),
+            "moves": _cells(self.moves),
+            "rationale": self.rationale,
+            "rejections": list(self.rejections),
+        }
+
+
+@dataclass(frozen=True)
+class ObstaclePattern:
+    """A verified obstacle pattern: a continuous obstacle whose extent was explored."""
+
+    cells: tuple[Offset, ...]
+    boundaries: tuple[Offset, ...]
+    """Leave points found at the obstacle's ends (empty when no end was found)."""
+    description: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"cells": _cells(self.cells), "boundaries": _cells(self.boundaries), "description": self.description}
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """A hypothesis about an unexplored area (e.g. an obstacle continuing out of sight)."""
+
+    cells: tuple[Offset, ...]
+    text: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"cells": _cells(self.cells), "text": self.text}
+
+
+@dataclass(frozen=True)
+class DecisionPoint:
+    """A key decision: a side choice, a backtrack, a window change, a declaration."""
+
+    turn: int
+    position: Offset
+    kind: str
+    text: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"turn": self.turn, "position": list(self.position), "kind": self.kind, "text": self.text}
+
+
+@dataclass(frozen=True)
+class StateSummary:
+    """The paper's seven-field state summary, written every ``summary_interval`` turns."""
+
+    turn: int
+    """The turn after which the summary was written."""
+    current_position: Offset
+    destination: Offset
+    global_obstacles: tuple[Offset, ...]
+    path_history: tuple[Offset, ...]
+    verified_patterns: tuple[ObstaclePattern, ...]
+    hypotheses: tuple[Hypothesis, ...]
+    key_decision_points: tuple[DecisionPoint, ...]
+    author: str = "memory"
+    """Who wrote it: ``memory`` for the deterministic draft, or the reasoner's name."""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "turn": self.turn,
+            "author": self.author,
+            "current_position": list(self.current_position),
+            "destination": list(self.destination),
+            "global_obstacles": _cells(self.global_obstacles),
+            "path_history": _cells(self.path_history),
+            "verified_patterns": [p.to_dict() for p in self.verified_patterns],
+            "hypotheses": [h.to_dict() for h in self.hypotheses],
+            "key_decision_points": [d.to_dict() for d in self.key_decision_points],
+        }
+
+
+@dataclass(frozen=True)
+class LocalMemoryEntry:
+    """What was seen around one visited cell (accumulated over its visits)."""
+
+    cell: Offset
+    first_turn: int
+    last_turn: int
+    visits: int
+    free: frozenset[Offset]
+    blocked: frozenset[Offset]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "cell": list(self.cell),
+            "first_turn": self.first_turn,
+            "last_turn": self.last_turn,
+            "visits": self.visits,
+            "free": _cells(sorted(self.free)),
+            "blocked": _cells(sorted(self.blocked)),
+        }
+
+
+@dataclass(frozen=True)
+class RetrievedMemory:
+    """A local memory entry retrieved for the current turn, with its relevance in (0, 1]."""
+
+    entry: LocalMemoryEntry
+    relevance: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"relevance": round(self.relevance, 4), **self.entry.to_dict()}
+
+
+@dataclass(frozen=True)
+class MemoryView:
+    """The memory shown to the reasoner in one turn (plain data, read-only)."""
+
+    summary: StateSummary | None
+    recent: tuple[TurnRecord, ...]
+    """Turns since the last summary, oldest first."""
+    retrieved: tuple[RetrievedMemory, ...]
+    """Local memories relevant to the current position, most relevant first."""
+
+    def known_blocked(self) -> set[Offset]:
+        """Every obstacle this view holds: the summary's global list plus the recent windows' blocked cells."""
+        out = set(self.summary.global_obstacles) if self.summary else set()
+        for rec in self.recent:
+            out.update(rec.window.cells_in(BLOCKED))
+        for r in self.retrieved:
+            out |= r.entry.blocked
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "summary": None if self.summary is None else self.summary.to_dict(),
+            "recent": [r.to_dict() for r in self.recent],
+            "retrieved": [r.to_dict() for r in self.retrieved],
+        }
+
+
+class LocalMemoryDB:
+    """The external local memory database, indexed by grid coordinates (odd-r offset)."""
+
+    def __init__(
+        self, threshold: float = DEFAULT_RELEVANCE_THRESHOLD, max_entries: int = DEFAULT_MAX_RETRIEVED
+    ) -> None:
+        if not 0.0 < threshold <= 1.0:
+            raise ValueError("relevance threshold must be in (0, 1]")
+        self.threshold = threshold
+        self.max_entries = max_entries
+        self.entries: dict[Offset, LocalMemoryEntry] = {}
+
+    def store(self, turn: int, window: ObservationWindow) -> None:
+        """Record what ``window`` showed around its centre (the visited cell)."""
+        cell = window.center
+        free = frozenset(window.cells_in(FREE))
+        blocked = frozenset(window.cells_in(BLOCKED))
+        old = self.entries.get(cell)
+        if old is None:
+            self.entries[cell] = LocalMemoryEntry(cell, turn, turn, 1, free, blocked)
+        else:
+            visits = old.visits + (old.last_turn != turn)
+            self.entries[cell] = LocalMemoryEntry(
+                cell, old.first_turn, turn, visits, old.free | free, old.blocked | blocked
+            )
+
+    @staticmethod
+    def relevance(entry: LocalMemoryEntry, position: Offset) -> float:
+        """Relevance of ``entry`` at ``position``: ``1 / (1 + hex distance)``."""
+        return 1.0 / (1.0 + distance(entry.cell, position))
+
+    def retrieve(self, position: Offset) -> tuple[RetrievedMemory, ...]:
+        """Entries at least :attr:`threshold` relevant to ``position``, best first (ties: cell order)."""
+        radius = int(1.0 / self.threshold - 1.0 + 1e-9)
+        hits = []
+        for cell, entry in self.entries.items():
+            if abs(cell[1] - position[1]) > radius:
+                continue
+            rel = self.relevance(entry, position)
+            if rel >= self.threshold:
+                hits.append(RetrievedMemory(entry, rel))
+        hits.sort(key=lambda r: (-r.relevance, r.entry.cell))
+        return tuple(hits[: self.max_entries])
+
+
+@dataclass
+class ContextMemory:
+    """Context management: recent turns, replaced by a state summary every ``interval`` turns."""
+
+    interval: int = DEFAULT_SUMMARY_INTERVAL
+    recent: list[TurnRecord] = field(default_factory=list)
+    summary: StateSummary | None = None
+    summaries: int = 0
+    """How many summaries were written in this trial."""
+
+    def add(self, record: TurnRecord) -> None:
+        self.recent.append(record)
+
+    def due(self) -> bool:
+        """True when enough turns have passed since the last summary."""
+        return self.interval > 0 and len(self.recent) >= self.interval
+
+    def replace_with(self, summary: StateSummary) -> None:
+        """Install ``summary``: it replaces every older turn."""
+        self.summary = summary
+        self.recent.clear()
+        self.summaries += 1
+
+
+class Memory:
+    """The agent's Memory module: context plus local memory database, and the summary's ingredients."""
+
+    def __init__(
+        self,
+        destination: Offset,
+        summary_interval: int = DEFAULT_SUMMARY_INTERVAL,
+        threshold: float = DEFAULT_RELEVANCE_THRESHOLD,
+        max_retrieved: int = DEFAULT_MAX_RETRIEVED,
+    ) -> None:
+        self.destination = destination
+        self.context = ContextMemory(summary_interval)
+        self.db = LocalMemoryDB(threshold, max_retrieved)
+        self.path: list[Offset] = []
+        self.patterns: dict[frozenset[Offset], ObstaclePattern] = {}
+        self.hypotheses: dict[tuple[Offset, ...], Hypothesis] = {}
+        self.decision_points: list[DecisionPoint] = []
+
+    # --- writing -------------------------------------------------------------------------
+
+    def record_position(self, cell: Offset) -> None:
+        """Append a cell to the path history."""
+        self.path.append(cell)
+
+    def record_turn(self, record: TurnRecord) -> None:
+        """Add a finished turn to the context and its window to the local memory database."""
+        self.context.add(record)
+        self.db.store(record.turn, record.window)
+
+    def add_pattern(self, pattern: ObstaclePattern) -> None:
+        """A verified obstacle pattern (same cells: the newer description wins)."""
+        self.patterns[frozenset(pattern.cells)] = pattern
+
+    def add_hypothesis(self, hypothesis: Hypothesis) -> None:
+        self.hypotheses[hypothesis.cells] = hypothesis
+
+    def add_decision_point(self, point: DecisionPoint) -> None:
+        self.decision_points.append(point)
+
+    # --- reading -------------------------------------------------------------------------
+
+    def view(self, position: Offset) -> MemoryView:
+        """What the reasoner is shown this turn."""
+        return MemoryView(self.context.summary, tuple(self.context.recent), self.db.retrieve(position))
+
+    def draft_summary(self, turn: int, position: Offset) -> StateSummary:
+        """The deterministic seven-field summary of everything the context holds."""
+        obstacles = set(self.context.summary.global_obstacles) if self.context.summary else set()
+        for rec in self.context.recent:
+            obstacles.update(rec.window.cells_in(BLOCKED))
+        return StateSummary(
+            turn=turn,
+            current_position=position,
+            destination=self.destination,
+            global_obstacles=tuple(sorted(obstacles)),
+            path_history=tuple(self.path),
+            verified_patterns=tuple(self.patterns.values()),
+            hypotheses=tuple(self.hypotheses.values()),
+            key_decision_points=tuple(self.decision_points),
+        )

@@ -1,0 +1,161 @@
+"""Reasoning (paper, Fig. 3): the interface every reasoner implements, and the registry.
+
+Each turn the agent gives the reasoner a :class:`TurnInput` — the observation window, the
+memory, the start and the goal, the map's size, and the Self-Check's reasons when an
+earlier proposal of this turn was rejected — and the reasoner returns a :class:`Decision`:
+the move or moves, the next window, a short rationale and any obstacle claims, or a
+declaration that the goal is unreachable. Cells are odd-r offset.
+
+Reasoners are registered by name and imported lazily (like planners): the embedded
+``rule`` reasoner lives in :mod:`satplanner.agent.rule`; an LLM-backed reasoner is one file
+plus one line in :data:`REASONERS`. ``is_llm`` says what a reasoner is, and every result
+names the reasoner that made the decisions.
+"""
+
+from __future__ import annotations
+
+import importlib
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from satplanner.agent.memory import MemoryView, StateSummary
+from satplanner.agent.window import ObservationWindow, WindowRequest
+from satplanner.errors import InputError
+from satplanner.hexgrid import Offset
+
+REASONERS: dict[str, str] = {}
+"""Registered reasoners: ``name -> "module:Class"``; one line per reasoner."""
+
+
+@dataclass(frozen=True)
+class ObstacleClaim:
+    """An assertion a decision makes about one cell: blocked (True) or free (False)."""
+
+    cell: Offset
+    blocked: bool
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"cell": list(self.cell), "blocked": self.blocked}
+
+
+@dataclass(frozen=True)
+class TurnInput:
+    """Everything a reasoner may use in one turn (and nothing more)."""
+
+    turn: int
+    """0-based turn index (a turn is one decision; exploring turns move nothing)."""
+    steps: int
+    """Moves executed so far."""
+    position: Offset
+    start: Offset
+    goal: Offset
+    map_size: tuple[int, int]
+    """``(width, height)``: the map's bounds are known, its contents are not."""
+    window: ObservationWindow
+    memory: MemoryView | None
+    """None when the Memory module is switched off (ablation ``--no-memory``)."""
+    step_budget: int
+    """Moves allowed in the whole trial."""
+    feedback: tuple[str, ...] = ()
+    """Self-Check's reasons for the proposals already rejected in this turn (retry > 0)."""
+    max_window: int = 6
+    """Largest window size the agent will build."""
+
+
+@dataclass(frozen=True)
+class Decision:
+    """A reasoner's answer for one turn."""
+
+    moves: tuple[Offset, ...]
+    """Cells to move to, in order; each a neighbour of the previous (the first of the robot). May be empty."""
+    window: WindowRequest
+    """The window for the next turn."""
+    rationale: str
+    claims: tuple[ObstacleClaim, ...] = ()
+    """Obstacle positions the decision relies on; Self-Check compares them with the window."""
+    unreachable: str | None = None
+    """When set, the reasoner declares the goal unreachable for this reason (no moves)."""
+    side: str | None = None
+    """The side chosen at a frontier decision (``positive``/``negative``), if any."""
+    extra: dict[str, Any] = field(default_factory=dict)
+    """Reasoner-specific, JSON-safe trace fields (an LLM's prompt, answer, latency, tokens)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "moves": [list(c) for c in self.moves],
+            "window": {
+                "size": self.window.size,
+                "mode": self.window.mode,
+                "contact": None if self.window.contact is None else list(self.window.contact),
+                "side": self.window.side,
+                "reason": self.window.reason,
+            },
+            "rationale": self.rationale,
+            "claims": [c.to_dict() for c in self.claims],
+            "unreachable": self.unreachable,
+            "side": self.side,
+            **({"extra": self.extra} if self.extra else {}),
+        }
+
+
+@dataclass(frozen=True)
+class SummaryRequest:
+    """What a reasoner needs to write the state summary: the memory and the deterministic draft."""
+
+    turn: int
+    position: Offset
+    goal: Offset
+    memory: MemoryView
+    draft: StateSummary
+
+
+class Reasoner(ABC):
+    """Base class of every reasoner. One instance serves many trials of one planner."""
+
+    name: ClassVar[str]
+    is_llm: ClassVar[bool] = False
+    """True only for reasoners whose decisions come from a language model."""
+
+    def __init__(self, **options: Any) -> None:
+        if options:
+            raise InputError(f"reasoner {self.name!r} takes no options, got {sorted(options)}")
+
+    def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:  # noqa: B027
+        """Called before the first turn of a trial (reset per-trial state here)."""
+
+    @abstractmethod
+    def decide(self, turn: TurnInput) -> Decision:
+        """The decision for this turn."""
+
+    def summarize(self, request: SummaryRequest) -> StateSummary:
+        """Write the seven-field state summary; the default keeps the deterministic draft."""
+        return request.draft
+
+    def end_trial(self) -> dict[str, Any]:
+        """Called after the last turn; returns JSON-safe per-trial statistics (calls, tokens, ...)."""
+        return {}
+
+    def close(self) -> None:  # noqa: B027
+        """Release resources (servers, clients) when the planner is done."""
+
+
+def reasoner_names() -> list[str]:
+    """Registered reasoner names, in registry order."""
+    return list(REASONERS)
+
+
+def reasoner_class(name: str) -> type[Reasoner]:
+    """The class registered under ``name``; unknown names raise :class:`InputError`."""
+    try:
+        target = REASONERS[name]
+    except KeyError:
+        raise InputError(f"unknown reasoner {name!r}; known: {', '.join(REASONERS)}") from None
+    module, _, attr = target.partition(":")
+    cls: type[Reasoner] = getattr(importlib.import_module(module), attr)
+    return cls
+
+
+def make_reasoner(name: str, **options: Any) -> Reasoner:
+    """Instantiate the reasoner registered under ``name`` with ``options``."""
+    return reasoner_class(name)(**options)

@@ -1,0 +1,336 @@
+"""The Adaptive Observation Window (paper, Section IV-C).
+
+The window is the part of the sensors' belief that is put in front of the reasoner in a
+turn: its content is *exactly* what the reasoner is shown, nothing else. Its size and
+every change of size (with the reason) are recorded, and the union of all windows of a
+trial is SATPlanner's search space.
+
+Two modes (odd-r offset cells throughout):
+
+* ``disc`` of size ``k``: every on-map cell within hex distance ``k`` of the robot, the
+  robot's own cell included. Size 1 = the robot's cell and its six neighbours (7 cells):
+  the "fast thinking" window for open space with discrete obstacles.
+* ``frontier`` of size ``k``: the "slow thinking" window for a continuous obstacle that
+  blocks the way. It holds the six neighbours plus the obstacle's *frontier*, traced from
+  the contact cell (a blocked neighbour of the robot) along the obstacle in the positive
+  direction (direction index increasing, counter-clockwise on screen) and in the negative
+  direction, through cells the sensors know, out to hex distance ``k`` from the robot.
+  Each trace stops when it finds the obstacle's boundary (a frontier cell from which the
+  straight hex line to the goal no longer crosses the obstacle), at the window's edge
+  (growing ``k`` in a later turn explores further), or at a bound (a cell the sensors have
+  not seen, or a closed contour).
+
+Which size and mode to use next is the reasoner's decision (:class:`WindowRequest`); this
+module only builds what is shown and keeps the books.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from satplanner.hexgrid import Offset, direction_between, disc, distance, line, neighbor
+from satplanner.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
+
+DISC = "disc"
+FRONTIER = "frontier"
+MODES = (DISC, FRONTIER)
+
+POSITIVE = "positive"
+NEGATIVE = "negative"
+BOTH = "both"
+
+EXPLORING = "exploring"
+"""A trace reached the window's edge: a larger window would follow the obstacle further."""
+BOUNDARY = "boundary"
+"""A trace found the obstacle's boundary: the line from its last cell to the goal is clear of the obstacle."""
+BOUND = "bound"
+"""A trace cannot go on: the next cell is unknown to the sensors, or the contour closed on itself."""
+
+
+@dataclass(frozen=True)
+class WindowRequest:
+    """The window a reasoner asks for in its next turn."""
+
+    size: int
+    mode: str = DISC
+    contact: Offset | None = None
+    """Frontier mode: the blocked cell (a neighbour of the robot) whose obstacle is explored."""
+    side: str = BOTH
+    """Frontier mode: trace ``both`` directions, or only ``positive`` / ``negative``."""
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class FrontierTrace:
+    """One direction of a frontier exploration along a continuous obstacle."""
+
+    direction: str
+    """:data:`POSITIVE` or :data:`NEGATIVE`."""
+    cells: tuple[Offset, ...]
+    """Free cells along the obstacle, from the robot outward, in order."""
+    status: str
+    """:data:`EXPLORING`, :data:`BOUNDARY` or :data:`BOUND`."""
+    boundary: Offset | None = None
+    """The leave point (last cell of the trace) when ``status`` is :data:`BOUNDARY`."""
+    note: str = ""
+    """Why the trace stopped, in words."""
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "direction": self.direction,
+            "cells": [list(c) for c in self.cells],
+            "status": self.status,
+            "boundary": None if self.boundary is None else list(self.boundary),
+            "note": self.note,
+        }
+
+
+@dataclass(frozen=True)
+class Frontier:
+    """The frontier exploration shown in a ``frontier`` window."""
+
+    contact: Offset
+    """The blocked cell next to the robot where the exploration starts."""
+    obstacle: tuple[Offset, ...]
+    """Blocked cells of the obstacle seen along the traces."""
+    traces: tuple[FrontierTrace, ...]
+    """The traces, positive first when both were asked for."""
+
+    @property
+    def done(self) -> bool:
+        """True when no trace can be extended by a larger window."""
+        return all(t.status != EXPLORING for t in self.traces)
+
+    def trace(self, direction: str) -> FrontierTrace | None:
+        """The trace in ``direction``, if it was explored."""
+        return next((t for t in self.traces if t.direction == direction), None)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "contact": list(self.contact),
+            "obstacle": [list(c) for c in self.obstacle],
+            "traces": [t.to_dict() for t in self.traces],
+        }
+
+
+@dataclass(frozen=True)
+class ObservationWindow:
+    """What the reasoner is shown in one turn: cells and their sensed states.
+
+    ``states[i]`` is the :mod:`satplanner.sensors` code (UNKNOWN/FREE/BLOCKED) of ``cells[i]``;
+    cells are on the map, robot first, then in order of distance (disc) or of the traces.
+    """
+
+    center: Offset
+    """The robot's cell."""
+    size: int
+    mode: str
+    cells: tuple[Offset, ...]
+    states: tuple[int, ...]
+    frontier: Frontier | None = None
+    _index: dict[Offset, int] = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if len(self.cells) != len(self.states):
+            raise ValueError("an observation window needs one state per cell")
+        self._index.update({c: s for c, s in zip(self.cells, self.states, strict=True)})
+
+    def state(self, cell: Offset) -> int | None:
+        """Shown state of ``cell``, or None when the cell is not in the window."""
+        return self._index.get(cell)
+
+    def cells_in(self, state: int) -> list[Offset]:
+        """The window's cells shown with ``state``."""
+        return [c for c, s in zip(self.cells, self.states, strict=True) if s == state]
+
+    def __len__(self) -> int:
+        return len(self.cells)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (for the trace)."""
+        return {
+            "center": list(self.center),
+            "size": self.size,
+            "mode": self.mode,
+            "cells": [[x, y, s] for (x, y), s in zip(self.cells, self.states, strict=True)],
+            "frontier": None if self.frontier is None else self.frontier.to_dict(),
+        }
+
+
+@dataclass(frozen=True)
+class WindowChange:
+    """One change of the window's size or mode, with the reason the reasoner gave."""
+
+    turn: int
+    old_size: int
+    new_size: int
+    old_mode: str
+    new_mode: str
+    reason: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "turn": self.turn,
+            "from": [self.old_mode, self.old_size],
+            "to": [self.new_mode, self.new_size],
+            "reason": self.reason,
+        }
+
+
+class AdaptiveObservationWindow:
+    """Builds each turn's window from the sensors' belief and records sizes and changes.
+
+    ``max_size`` bounds every request (default: the LiDAR range, beyond which the sensors
+    know nothing new). :attr:`shown` is the union of every window's cells: the search space.
+    """
+
+    def __init__(self, max_size: int) -> None:
+        if max_size < 1:
+            raise ValueError("the largest window size must be at least 1")
+        self.max_size = max_size
+        self.request = WindowRequest(1, DISC, reason="start: open-space window")
+        self.changes: list[WindowChange] = []
+        self.sizes: list[int] = []
+        self.modes: list[str] = []
+        self.shown: set[Offset] = set()
+
+    def build(self, belief: BeliefMap, center: Offset, goal: Offset) -> ObservationWindow:
+        """The window of the current request around ``center`` (the robot's cell); counts its cells as shown."""
+        req = self.request
+        if req.mode == FRONTIER and req.contact is not None:
+            window = frontier_window(belief, center, goal, req.size, req.contact, req.side)
+        else:
+            window = disc_window(belief, center, req.size)
+        self.sizes.append(window.size)
+        self.modes.append(window.mode)
+        self.shown.update(window.cells)
+        return window
+
+    def apply(self, turn: int, request: WindowRequest) -> WindowRequest:
+        """Install the reasoner's request for the next turn (clamped to ``1..max_size``); records a change."""
+        size = min(max(request.size, 1), self.max_size)
+        mode = request.mode if request.mode in MODES else DISC
+        if mode == FRONTIER and request.contact is None:
+            mode = DISC
+        new = WindowRequest(size, mode, request.contact, request.side, request.reason)
+        old = self.request
+        if (old.size, old.mode) != (new.size, new.mode):
+            self.changes.append(WindowChange(turn, old.size, new.size, old.mode, new.mode, new.reason))
+        self.request = new
+        return new
+
+    def stats(self) -> dict[str, Any]:
+        """JSON-safe window statistics for the result."""
+        n = len(self.sizes)
+        return {
+            "turns": n,
+            "mean_size": (sum(self.sizes) / n) if n else 0.0,
+            "max_size": max(self.sizes, default=0),
+            "frontier_turns": sum(m == FRONTIER for m in self.modes),
+            "changes": len(self.changes),
+            "cells_shown": len(self.shown),
+        }
+
+
+def disc_window(belief: BeliefMap, center: Offset, size: int) -> ObservationWindow:
+    """Every on-map cell within hex distance ``size`` of ``center``, centre first (odd-r offset)."""
+    w, h = belief.width, belief.height
+    cells = tuple((x, y) for x, y in disc(center, size) if 0 <= x < w and 0 <= y < h)
+    state = belief.state
+    return ObservationWindow(center, size, DISC, cells, tuple(int(state[y, x]) for x, y in cells))
+
+
+def frontier_window(
+    belief: BeliefMap, center: Offset, goal: Offset, size: int, contact: Offset, side: str = BOTH
+) -> ObservationWindow:
+    """The six neighbours plus the traced frontier of the obstacle at ``contact`` (see the module docstring).
+
+    Falls back to the size-1 disc when ``contact`` is not a blocked neighbour of ``center``.
+    """
+    d0 = direction_between(center, contact)
+    if d0 is None or _code(belief, contact) != BLOCKED:
+        return disc_window(belief, center, 1)
+    base = disc_window(belief, center, 1)
+    order: dict[Offset, int] = dict(zip(base.cells, base.states, strict=True))
+    senses = [(POSITIVE, 1), (NEGATIVE, -1)]
+    traces = []
+    obstacle: dict[Offset, None] = {contact: None}
+    for direction, sense in senses:
+        if side not in (BOTH, direction):
+            continue
+        trace, seen = _trace(belief, center, goal, size, d0, sense, direction)
+        traces.append(trace)
+        for cell in seen:
+            if 0 <= cell[0] < belief.width and 0 <= cell[1] < belief.height:
+                order.setdefault(cell, _code(belief, cell))
+                if order[cell] == BLOCKED:
+                    obstacle[cell] = None
+    frontier = Frontier(contact, tuple(obstacle), tuple(traces))
+    return ObservationWindow(center, size, FRONTIER, tuple(order), tuple(order.values()), frontier)
+
+
+def _code(belief: BeliefMap, cell: Offset) -> int:
+    """Belief code of ``cell``; off-map reads BLOCKED (the map edge is a known wall)."""
+    x, y = cell
+    if 0 <= x < belief.width and 0 <= y < belief.height:
+        return int(belief.state[y, x])
+    return BLOCKED
+
+
+def _trace(
+    belief: BeliefMap, center: Offset, goal: Offset, size: int, d0: int, sense: int, direction: str
+) -> tuple[FrontierTrace, list[Offset]]:
+    """Follow the obstacle's contour from ``center`` (obstacle in direction ``d0``), rotating by ``sense``.
+
+    Returns the trace and every cell it looked at (the trace's cells, the obstacle cells
+    passed and the unknown cell that stopped it, if any), in order.
+    """
+    cell, d = center, d0
+    cells: list[Offset] = []
+    seen: list[Offset] = [neighbor(center, d0)]
+    obstacle = {neighbor(center, d0)}
+    visited = {(cell, d)}
+    for _ in range(12 * size + 6):
+        nxt, nd, looked, stop = _contour_step(belief, cell, d, sense)
+        seen += looked
+        obstacle.update(c for c in looked if _code(belief, c) == BLOCKED)
+        if stop:
+            return FrontierTrace(direction, tuple(cells), BOUND, None, stop), seen
+        assert nxt is not None
+        if distance(center, nxt) > size:
+            return FrontierTrace(direction, tuple(cells), EXPLORING, None, "window edge"), seen
+        if (nxt, nd) in visited:
+            return FrontierTrace(direction, tuple(cells), BOUND, None, "closed contour"), seen
+        visited.add((nxt, nd))
+        cell, d = nxt, nd
+        if cell != center:
+            cells.append(cell)
+            seen.append(cell)
+            if obstacle.isdisjoint(line(cell, goal)[1:]):
+                return FrontierTrace(
+                    direction, tuple(cells), BOUNDARY, cell, "line to the goal clears the obstacle"
+                ), seen
+    return FrontierTrace(direction, tuple(cells), BOUND, None, "trace length bound"), seen
+
+
+def _contour_step(belief: BeliefMap, cell: Offset, d: int, sense: int) -> tuple[Offset | None, int, list[Offset], str]:
+    """One step of hex contour following: rotate from the obstacle direction ``d`` to the first free neighbour.
+
+    Returns ``(next cell, its obstacle direction, cells looked at, stop reason)``; the stop
+    reason is empty unless the rotation met an unknown cell or found no free neighbour.
+    """
+    looked: list[Offset] = []
+    for k in range(1, 6):
+        e = (d + sense * k) % 6
+        n = neighbor(cell, e)
+        code = _code(belief, n)
+        looked.append(n)
+        if code == UNKNOWN:
+            return None, d, looked, f"cell {n} not seen by the sensors"
+        if code == FREE:
+            wall = neighbor(cell, (e - sense) % 6)
+            nd = direction_between(n, wall)
+            assert nd is not None
+            return n, nd, looked, ""
+    return None, d, looked, "no free neighbour: enclosed"

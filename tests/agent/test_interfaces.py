@@ -1,0 +1,137 @@
+"""The agent's plain-data interfaces: windows, memory and the reasoner registry."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from satplanner.agent.memory import Memory, TurnRecord
+from satplanner.agent.reasoner import Decision, make_reasoner
+from satplanner.agent.window import (
+    BOUNDARY,
+    DISC,
+    FRONTIER,
+    NEGATIVE,
+    POSITIVE,
+    AdaptiveObservationWindow,
+    WindowRequest,
+    disc_window,
+    frontier_window,
+)
+from satplanner.errors import InputError
+from satplanner.hexmap import HexMap
+from satplanner.sensors import BLOCKED, FREE, BeliefMap, Lidar
+
+
+def wall_world(width: int = 21, height: int = 15, row: int = 7, x0: int = 5, x1: int = 15) -> HexMap:
+    """An open map crossed by a straight wall on ``row`` from column ``x0`` to ``x1`` inclusive."""
+    grid = np.zeros((height, width), dtype=bool)
+    grid[row, x0 : x1 + 1] = True
+    return HexMap(grid)
+
+
+def scanned(hexmap: HexMap, positions: list[tuple[int, int]], rng: int = 6) -> BeliefMap:
+    belief = BeliefMap(hexmap.width, hexmap.height)
+    for p in positions:
+        belief.update(Lidar(rng).scan(hexmap, p))
+    return belief
+
+
+def test_disc_window_size_one_is_the_cell_and_its_six_neighbours() -> None:
+    belief = scanned(wall_world(), [(10, 10)])
+    window = disc_window(belief, (10, 10), 1)
+    assert len(window) == 7 and window.cells[0] == (10, 10)
+    assert len(disc_window(belief, (10, 10), 2)) == 19
+    corner = disc_window(belief, (0, 0), 1)
+    assert len(corner) == 3  # off-map cells are not shown
+
+
+def test_window_content_is_the_belief() -> None:
+    hexmap = wall_world()
+    belief = scanned(hexmap, [(10, 8)])
+    window = disc_window(belief, (10, 8), 1)
+    assert window.state((10, 7)) == BLOCKED and window.state((11, 8)) == FREE
+    assert window.state((0, 0)) is None
+
+
+def test_frontier_window_follows_the_wall_both_ways_and_finds_its_ends() -> None:
+    hexmap = wall_world(x0=7, x1=13)
+    approach = [(10, 14), (10, 12), (10, 10), (10, 9), (10, 8)]
+    belief = scanned(hexmap, approach)
+    sizes = []
+    for size in range(2, 7):
+        window = frontier_window(belief, (10, 8), (10, 2), size, (10, 7))
+        assert window.mode == FRONTIER and window.frontier is not None
+        sizes.append(len(window))
+        if window.frontier.done:
+            break
+    assert sizes == sorted(sizes)
+    frontier = window.frontier
+    assert frontier is not None and frontier.done
+    pos, neg = frontier.trace(POSITIVE), frontier.trace(NEGATIVE)
+    assert pos is not None and neg is not None
+    assert pos.status == BOUNDARY and neg.status == BOUNDARY
+    assert pos.boundary is not None and pos.boundary[0] < 7  # went west past the wall's west end
+    assert neg.boundary is not None and neg.boundary[0] > 13
+    assert set(frontier.obstacle) <= {(x, 7) for x in range(7, 14)}
+    # Only cells the sensors know are traced; the window never shows a cell twice.
+    assert len(set(window.cells)) == len(window.cells)
+
+
+def test_frontier_request_on_a_free_cell_falls_back_to_the_small_disc() -> None:
+    belief = scanned(wall_world(), [(10, 10)])
+    window = frontier_window(belief, (10, 10), (10, 2), 3, (11, 10))
+    assert window.mode == DISC and len(window) == 7
+
+
+def test_aow_records_changes_with_reasons_and_clamps() -> None:
+    aow = AdaptiveObservationWindow(max_size=4)
+    aow.apply(3, WindowRequest(9, FRONTIER, (1, 1), reason="wall ahead"))
+    assert aow.request.size == 4
+    aow.apply(4, WindowRequest(4, FRONTIER, (1, 1), reason="still exploring"))
+    aow.apply(5, WindowRequest(1, DISC, reason="past the wall"))
+    assert [(c.turn, c.new_size, c.reason) for c in aow.changes] == [(3, 4, "wall ahead"), (5, 1, "past the wall")]
+
+
+def test_memory_summary_has_the_seven_fields_and_replaces_older_turns() -> None:
+    hexmap = wall_world()
+    memory = Memory(destination=(10, 2), summary_interval=3)
+    pos = (10, 10)
+    for turn in range(3):
+        belief = scanned(hexmap, [pos])
+        window = disc_window(belief, pos, 1)
+        memory.record_position(pos)
+        memory.record_turn(TurnRecord(turn, pos, window, ((10, 9),), "toward the goal"))
+        pos = (10, 9)
+    assert memory.context.due()
+    draft = memory.draft_summary(2, pos)
+    memory.context.replace_with(draft)
+    assert memory.view(pos).recent == ()
+    d = draft.to_dict()
+    for key in (
+        "current_position",
+        "destination",
+        "global_obstacles",
+        "path_history",
+        "verified_patterns",
+        "hypotheses",
+        "key_decision_points",
+    ):
+        assert key in d
+    assert d["destination"] == [10, 2] and len(d["path_history"]) == 3
+    assert memory.view(pos).known_blocked() == set(draft.global_obstacles)
+
+
+def test_local_memory_retrieval_is_thresholded_by_distance() -> None:
+    hexmap = wall_world()
+    memory = Memory(destination=(10, 2), threshold=0.5)  # distance <= 1
+    for turn, pos in enumerate([(3, 3), (10, 10), (11, 10)]):
+        memory.record_turn(TurnRecord(turn, pos, disc_window(scanned(hexmap, [pos]), pos, 1), (), ""))
+    cells = [r.entry.cell for r in memory.view((10, 10)).retrieved]
+    assert cells == [(10, 10), (11, 10)]
+
+
+def test_unknown_reasoner_is_an_input_error() -> None:
+    with pytest.raises(InputError, match="unknown reasoner"):
+        make_reasoner("no-such-reasoner")
+    assert Decision((), WindowRequest(1), "wait").to_dict()["moves"] == []
