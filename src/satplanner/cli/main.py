@@ -15,6 +15,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+from satplanner.cli.bench import register as register_bench
 from satplanner.errors import InputError, SatplannerError
 from satplanner.hexgrid import Offset, parse_cell
 from satplanner.hexmap import HexMap
@@ -134,6 +135,9 @@ def _render_problem(
         return Problem(hexmap, cell_arg(start, "start"), cell_arg(goal, "goal"))
     except InputError as exc:
         raise InputError(exc.cause, map_file) from None
+
+
+register_bench(app)
 
 
 @app.callback()

@@ -1,0 +1,37 @@
+"""Table II's ablations of SATPlanner as planner specs: the full agent and one module switched off each.
+
+The ablations are the SATPlanner planner's boolean options (issue 3's ``--no-memory``,
+``--no-aow``, ``--no-self-check``); a row's name is recovered from a spec's options, so
+a Table II can be rebuilt from stored specs alone.
+"""
+
+from __future__ import annotations
+
+from satplanner.bench.specs import PlannerSpec
+
+AGENT = "satplanner"
+"""The registered name of the agent whose modules are ablated."""
+
+ABLATIONS: dict[str, dict[str, bool]] = {
+    "full": {},
+    "no-memory": {"memory": False},
+    "no-aow": {"aow": False},
+    "no-self-check": {"self_check": False},
+}
+"""Row name (as in :data:`satplanner.bench.paper.TABLE_II`) -> the options that switch a module off."""
+
+
+def ablation_specs(reasoner: str, agent: str = AGENT) -> list[PlannerSpec]:
+    """The four Table II specs of ``agent`` with ``reasoner``, in the paper's row order."""
+    return [PlannerSpec.of(agent, reasoner=reasoner, **off) for off in ABLATIONS.values()]
+
+
+def ablation_of(spec: PlannerSpec) -> str | None:
+    """The ablation a spec is (ignoring its reasoner and other options), or None."""
+    opts = dict(spec.options)
+    switches = {k for off in ABLATIONS.values() for k in off}
+    switched_off = {k for k in switches if opts.get(k) is False}
+    for row, off in ABLATIONS.items():
+        if switched_off == set(off):
+            return row
+    return None

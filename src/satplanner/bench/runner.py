@@ -1,0 +1,145 @@
+"""Where trials run: in-process, on a local process pool, on a Dask cluster, or in threads for LLMs.
+
+The unit of work is a :class:`WorkUnit`: one planner spec and the trials of one map (so a
+worker builds the planner and receives the map once per unit). CPU-bound units go to a
+process pool of ``workers`` processes (one thread each), or to an existing Dask cluster
+when a scheduler address is given; units of network-bound (LLM) configurations hold one
+trial each and run in a thread pool of ``llm_concurrency`` threads, since they wait on the
+network rather than the CPU. Whatever the backend, finished units come back to the
+caller's thread one by one (:meth:`Runner.run` yields them), which is the only writer of
+the results database.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+import queue
+from collections.abc import Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from typing import Any
+
+from satplanner.bench.specs import PlannerSpec
+from satplanner.bench.trial import TrialOutcome, run_trial
+from satplanner.errors import SatplannerError
+from satplanner.planners.base import Planner
+from satplanner.scenario import Trial
+
+
+@dataclass(frozen=True)
+class WorkUnit:
+    """One planner spec on a few trials (of one map); ``key_index`` says which spec of the run."""
+
+    key_index: int
+    spec: PlannerSpec
+    trials: tuple[Trial, ...]
+    network_bound: bool = False
+
+
+class WorkerCrash(SatplannerError):
+    """A worker process died; what finished before is stored, and rerunning the same command resumes."""
+
+
+_PLANNERS: dict[PlannerSpec, Planner] = {}
+
+
+def run_unit(spec: PlannerSpec, trials: tuple[Trial, ...]) -> list[TrialOutcome]:
+    """Run ``spec`` on ``trials`` (in whatever process this is); the planner is built once per process."""
+    planner = _PLANNERS.get(spec)
+    if planner is None:
+        planner = _PLANNERS[spec] = spec.build()
+    return [run_trial(planner, t) for t in trials]
+
+
+def _init_worker() -> None:
+    """Pool worker set-up: one BLAS/torch thread per process (more threads only slow 2 cores down)."""
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ[var] = "1"
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+
+
+def default_workers() -> int:
+    """All cores."""
+    return os.cpu_count() or 1
+
+
+class Runner:
+    """Dispatches work units to the configured backends and yields them back as they finish."""
+
+    def __init__(self, workers: int | None = None, dask_scheduler: str | None = None, llm_concurrency: int = 4):
+        self.workers = max(1, workers or default_workers())
+        self.dask_scheduler = dask_scheduler
+        self.llm_concurrency = max(1, llm_concurrency)
+
+    def run(self, units: list[WorkUnit]) -> Iterator[tuple[WorkUnit, list[TrialOutcome]]]:
+        """Run every unit; yield ``(unit, outcomes)`` in completion order, in the caller's thread."""
+        done: queue.Queue[tuple[WorkUnit, Any]] = queue.Queue()
+        closers: list[Any] = []
+        try:
+            for unit, future in self._submit(units, closers):
+                future.add_done_callback(lambda f, u=unit: done.put((u, f)))
+            for _ in units:
+                unit, future = _next(done)
+                yield unit, _result(future)
+        finally:
+            for close in reversed(closers):
+                close()
+
+    def _submit(self, units: list[WorkUnit], closers: list[Any]) -> Iterator[tuple[WorkUnit, Any]]:
+        """Submit each unit to its backend, registering how to shut each backend down."""
+        cpu = [u for u in units if not u.network_bound]
+        net = [u for u in units if u.network_bound]
+        if net:
+            threads = ThreadPoolExecutor(self.llm_concurrency, thread_name_prefix="satplanner-llm")
+            closers.append(lambda: threads.shutdown(wait=True, cancel_futures=True))
+            yield from ((u, threads.submit(run_unit, u.spec, u.trials)) for u in net)
+        if not cpu:
+            return
+        if self.dask_scheduler:
+            yield from self._submit_dask(cpu, closers)
+            return
+        pool = self._local_pool(len(cpu))
+        closers.append(lambda: pool.shutdown(wait=True, cancel_futures=True))
+        yield from ((u, pool.submit(run_unit, u.spec, u.trials)) for u in cpu)
+
+    def _local_pool(self, n_units: int) -> Executor:
+        """A process pool of ``workers`` processes, or one background thread when one worker is enough."""
+        if self.workers == 1 or n_units == 1:
+            return ThreadPoolExecutor(1, thread_name_prefix="satplanner-bench")
+        ctx = multiprocessing.get_context("forkserver")
+        return ProcessPoolExecutor(min(self.workers, n_units), mp_context=ctx, initializer=_init_worker)
+
+    def _submit_dask(self, units: list[WorkUnit], closers: list[Any]) -> Iterator[tuple[WorkUnit, Any]]:
+        """Submit units to the Dask scheduler at ``dask_scheduler``."""
+        try:
+            from distributed import Client
+        except ImportError:
+            raise SatplannerError("--dask-scheduler needs dask[distributed]: install satplanner[cluster]") from None
+        try:
+            client = Client(self.dask_scheduler, timeout=10, set_as_default=False)
+        except OSError as exc:
+            raise SatplannerError(f"cannot reach the Dask scheduler {self.dask_scheduler}: {exc}") from None
+        closers.append(client.close)
+        for u in units:
+            yield u, client.submit(run_unit, u.spec, u.trials, pure=False)
+
+
+def _next(done: queue.Queue[tuple[WorkUnit, Any]]) -> tuple[WorkUnit, Any]:
+    """Wait for the next finished unit, waking up regularly so Ctrl-C is handled at once."""
+    while True:
+        try:
+            return done.get(timeout=0.25)
+        except queue.Empty:
+            continue
+
+
+def _result(future: Future[list[TrialOutcome]] | Any) -> list[TrialOutcome]:
+    """A unit's outcomes; a dead worker process becomes :class:`WorkerCrash`."""
+    try:
+        outcomes: list[TrialOutcome] = future.result()
+    except BrokenProcessPool as exc:
+        raise WorkerCrash(f"a worker process died ({exc}); finished trials are stored, rerun to resume") from None
+    return outcomes

@@ -1,0 +1,250 @@
+"""The results database: every finished trial, in SQLite (WAL), keyed so nothing is counted twice.
+
+A trial's key is ``(planner, config_hash, prompt_version, dataset_hash, trial_id)``, the
+table's primary key; rows are inserted with ``INSERT OR IGNORE``, so rerunning a trial
+that is already stored changes nothing. Each completed unit of work is committed in its
+own transaction the moment it arrives, so an interrupted run (Ctrl-C, ``kill -9``, a
+crashed worker) loses at most the units still in flight, which the next run redoes.
+
+Besides trials the database keeps each configuration's JSON (``configs``), each dataset's
+size (``datasets``) and each bench invocation (``runs``: which specs, which dataset), so
+``satplanner table DB`` rebuilds exactly the table a run printed, without rerunning.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from satplanner.bench.specs import PlannerSpec, SpecKey
+from satplanner.bench.trial import TrialOutcome
+from satplanner.errors import InputError
+from satplanner.metrics import TrialRecord
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS trials (
+    planner TEXT NOT NULL,
+    config_hash TEXT NOT NULL,
+    prompt_version TEXT NOT NULL,
+    dataset_hash TEXT NOT NULL,
+    trial_id TEXT NOT NULL,
+    success INTEGER NOT NULL,
+    path_length INTEGER,
+    search_space INTEGER,
+    wall_time_s REAL NOT NULL,
+    failure_reason TEXT,
+    warning TEXT,
+    path TEXT NOT NULL,
+    details TEXT NOT NULL,
+    finished_at REAL NOT NULL,
+    PRIMARY KEY (planner, config_hash, prompt_version, dataset_hash, trial_id)
+);
+CREATE TABLE IF NOT EXISTS configs (
+    config_hash TEXT PRIMARY KEY,
+    planner TEXT NOT NULL,
+    label TEXT NOT NULL,
+    family TEXT NOT NULL,
+    options TEXT NOT NULL,
+    config TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS datasets (
+    dataset_hash TEXT PRIMARY KEY,
+    trials INTEGER NOT NULL,
+    source TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS runs (
+    run_id INTEGER PRIMARY KEY AUTOINCREMENT,
+    kind TEXT NOT NULL,
+    dataset_hash TEXT NOT NULL,
+    specs TEXT NOT NULL,
+    command TEXT NOT NULL,
+    started_at REAL NOT NULL,
+    finished_at REAL
+);
+"""
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """One recorded bench invocation."""
+
+    run_id: int
+    kind: str
+    dataset_hash: str
+    keys: list[SpecKey]
+    command: str
+    finished: bool
+
+
+class ResultsDB:
+    """A results database file; one writer (the bench's main process) at a time."""
+
+    def __init__(self, path: str | Path, create: bool = True) -> None:
+        self.path = Path(path)
+        if not create and not self.path.exists():
+            raise InputError("results database not found", self.path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self.conn = sqlite3.connect(self.path, timeout=30.0)
+            self.conn.execute("PRAGMA journal_mode=WAL")
+            self.conn.execute("PRAGMA synchronous=NORMAL")
+            self.conn.executescript(SCHEMA)
+        except sqlite3.DatabaseError as exc:
+            raise InputError(f"not a satplanner results database: {exc}", self.path) from None
+
+    def close(self) -> None:
+        """Close the connection (everything is already committed)."""
+        self.conn.close()
+
+    def __enter__(self) -> ResultsDB:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- writing ------------------------------------------------------------------------------
+
+    def register(self, keys: list[SpecKey], dataset_hash: str, trials: int, source: str) -> None:
+        """Record the configurations and the dataset a run uses (idempotent)."""
+        with self.conn:
+            self.conn.executemany(
+                "INSERT OR IGNORE INTO configs VALUES (?, ?, ?, ?, ?, ?)",
+                [
+                    (k.config_hash, k.spec.name, k.label, k.family, json.dumps(list(k.spec.options)), _dump(k.config))
+                    for k in keys
+                ],
+            )
+            self.conn.execute("INSERT OR IGNORE INTO datasets VALUES (?, ?, ?)", (dataset_hash, trials, source))
+
+    def start_run(self, kind: str, dataset_hash: str, keys: list[SpecKey], command: str) -> int:
+        """Record a bench invocation; returns its run id."""
+        specs = [
+            {
+                "planner": k.spec.name,
+                "options": list(k.spec.options),
+                "family": k.family,
+                "config_hash": k.config_hash,
+                "prompt_version": k.prompt_version,
+                "network_bound": k.network_bound,
+            }
+            for k in keys
+        ]
+        with self.conn:
+            cur = self.conn.execute(
+                "INSERT INTO runs (kind, dataset_hash, specs, command, started_at) VALUES (?, ?, ?, ?, ?)",
+                (kind, dataset_hash, _dump(specs), command, time.time()),
+            )
+        return int(cur.lastrowid or 0)
+
+    def finish_run(self, run_id: int) -> None:
+        """Mark a run as having completed every trial."""
+        with self.conn:
+            self.conn.execute("UPDATE runs SET finished_at = ? WHERE run_id = ?", (time.time(), run_id))
+
+    def add(self, key: SpecKey, dataset_hash: str, outcomes: Iterable[TrialOutcome]) -> int:
+        """Store finished trials in one transaction; already-stored keys are ignored. Returns rows added."""
+        rows = [
+            (
+                key.spec.name,
+                key.config_hash,
+                key.prompt_version,
+                dataset_hash,
+                o.trial_id,
+                int(o.success),
+                o.path_length,
+                o.search_space,
+                o.wall_time_s,
+                o.failure_reason,
+                o.warning,
+                json.dumps(o.path),
+                _dump(o.details),
+                time.time(),
+            )
+            for o in outcomes
+            if o.error is None
+        ]
+        with self.conn:
+            before = self.conn.total_changes
+            self.conn.executemany("INSERT OR IGNORE INTO trials VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)", rows)
+            return self.conn.total_changes - before
+
+    # --- reading ------------------------------------------------------------------------------
+
+    def done_trials(self, key: SpecKey, dataset_hash: str) -> set[str]:
+        """Trial ids already stored for this configuration on this dataset."""
+        cur = self.conn.execute(
+            "SELECT trial_id FROM trials WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=?",
+            (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
+        )
+        return {row[0] for row in cur}
+
+    def tally(self, key: SpecKey, dataset_hash: str) -> tuple[int, int]:
+        """(stored trials, successes) of one configuration on one dataset."""
+        row = self.conn.execute(
+            "SELECT COUNT(*), COALESCE(SUM(success), 0) FROM trials "
+            "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=?",
+            (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
+        ).fetchone()
+        return int(row[0]), int(row[1])
+
+    def records(self, key: SpecKey, dataset_hash: str) -> list[TrialRecord]:
+        """The stored trials of one configuration as metric records (labelled by the spec), in trial order."""
+        cur = self.conn.execute(
+            "SELECT trial_id, success, path_length, search_space, wall_time_s, failure_reason FROM trials "
+            "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id",
+            (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
+        )
+        return [TrialRecord(key.label, tid, bool(ok), pl, ss, wt, fr) for tid, ok, pl, ss, wt, fr in cur]
+
+    def outcomes(self, key: SpecKey, dataset_hash: str) -> list[dict[str, Any]]:
+        """Full stored rows (path and details included) of one configuration, for figures."""
+        cur = self.conn.execute(
+            "SELECT trial_id, success, path_length, search_space, wall_time_s, failure_reason, path, details "
+            "FROM trials WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id",
+            (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
+        )
+        names = ("trial_id", "success", "path_length", "search_space", "wall_time_s", "failure_reason")
+        return [
+            {**dict(zip(names, row[:6], strict=True)), "path": json.loads(row[6]), "details": json.loads(row[7])}
+            for row in cur
+        ]
+
+    def dataset_trials(self, dataset_hash: str) -> int:
+        """How many trials the dataset has (0 if unknown)."""
+        row = self.conn.execute("SELECT trials FROM datasets WHERE dataset_hash=?", (dataset_hash,)).fetchone()
+        return int(row[0]) if row else 0
+
+    def run(self, run_id: int | None = None, kind: str | None = None) -> RunInfo:
+        """A recorded run (the latest one, optionally of one kind, when ``run_id`` is None)."""
+        query = "SELECT run_id, kind, dataset_hash, specs, command, finished_at FROM runs"
+        if run_id is not None:
+            row = self.conn.execute(query + " WHERE run_id=?", (run_id,)).fetchone()
+        elif kind is not None:
+            row = self.conn.execute(query + " WHERE kind=? ORDER BY run_id DESC LIMIT 1", (kind,)).fetchone()
+        else:
+            row = self.conn.execute(query + " ORDER BY run_id DESC LIMIT 1").fetchone()
+        if row is None:
+            what = f"run {run_id}" if run_id is not None else f"{kind or 'any'} run"
+            raise InputError(f"the database has no {what}", self.path)
+        rid, rkind, dataset, specs, command, finished = row
+        keys = [self._key(s) for s in json.loads(specs)]
+        return RunInfo(rid, rkind, dataset, keys, command, finished is not None)
+
+    def _key(self, entry: dict[str, Any]) -> SpecKey:
+        """A run's stored spec entry as a :class:`SpecKey` (no planner is instantiated)."""
+        spec = PlannerSpec(entry["planner"], tuple((k, v) for k, v in entry["options"]))
+        row = self.conn.execute("SELECT config FROM configs WHERE config_hash=?", (entry["config_hash"],)).fetchone()
+        config = json.loads(row[0]) if row else {}
+        return SpecKey(
+            spec, entry["family"], config, entry["config_hash"], entry["prompt_version"], entry["network_bound"]
+        )
+
+
+def _dump(value: Any) -> str:
+    """Canonical JSON text."""
+    return json.dumps(value, sort_keys=True, default=str)

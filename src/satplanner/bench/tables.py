@@ -1,0 +1,265 @@
+"""Table I and Table II computed from the results database, and their renderings.
+
+Rows are always computed from stored trials (never from in-memory results), so the table
+``satplanner bench`` prints and the one ``satplanner table DB`` rebuilds are the same.
+Table I follows the paper's row order and family grouping; planners the paper lacks
+(``astar-hex``, ``dstar-lite``, ...) come after the paper's rows of their family. The
+paper's own numbers (:mod:`satplanner.bench.paper`) sit in a separate column group.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass
+from typing import Any
+
+from rich.table import Table
+
+from satplanner.bench.ablation import ablation_of
+from satplanner.bench.paper import PAPER_ORDER, TABLE_I, TABLE_II, PaperRow
+from satplanner.bench.specs import SpecKey
+from satplanner.bench.store import ResultsDB, RunInfo
+from satplanner.metrics import MeanCI, PlannerMetrics, summarize
+from satplanner.planners.base import FAMILIES
+from satplanner.planners.registry import planner_names
+
+FAMILY_TITLES = {
+    "search-based": "Search-based",
+    "sample-based": "Sample-based",
+    "real-time": "Real-time",
+    "learning-based": "Learning-based",
+    "proposed": "Proposed",
+}
+
+
+@dataclass(frozen=True)
+class TableRow:
+    """One planner spec's measured metrics with the paper's row beside it."""
+
+    key: SpecKey
+    metrics: PlannerMetrics
+    paper: PaperRow | None
+    ablation: str | None = None
+
+    def to_dict(self, dataset_hash: str) -> dict[str, Any]:
+        """JSON row: the metrics' fields (``planner`` is the spec label) plus key, family and the paper's row."""
+        paper = None
+        if self.paper is not None:
+            paper = {
+                "method": self.paper.method,
+                "success_rate": self.paper.success_rate,
+                "path_length": self.paper.path_length,
+                "search_space": self.paper.search_space,
+                "weighted_search_space": self.paper.weighted_search_space,
+            }
+        extra: dict[str, Any] = {
+            "name": self.key.spec.name,
+            "options": dict(self.key.spec.options),
+            "family": self.key.family,
+            "config_hash": self.key.config_hash,
+            "prompt_version": self.key.prompt_version,
+            "dataset_hash": dataset_hash,
+            "paper": paper,
+        }
+        if self.ablation is not None:
+            extra["ablation"] = self.ablation
+        return {**self.metrics.to_dict(), **extra}
+
+
+@dataclass(frozen=True)
+class BenchTable:
+    """A computed table: Table I (``kind="table1"``) or Table II (``kind="table2"``)."""
+
+    kind: str
+    dataset_hash: str
+    dataset_trials: int
+    rows: list[TableRow]
+
+    def to_json(self) -> list[dict[str, Any]]:
+        """The ``--json`` output: one object per planner spec."""
+        return [r.to_dict(self.dataset_hash) for r in self.rows]
+
+
+def compute_table(db: ResultsDB, run: RunInfo) -> BenchTable:
+    """The table of a recorded run from its stored trials (specs with no stored trial are left out)."""
+    records = [r for k in run.keys for r in db.records(k, run.dataset_hash)]
+    by_label = {m.planner: m for m in summarize(records)}
+    rows = []
+    for key in run.keys:
+        if key.label not in by_label:
+            continue
+        ablation = ablation_of(key.spec) if run.kind == "table2" else None
+        paper = TABLE_II.get(ablation or "") if run.kind == "table2" else TABLE_I.get(key.spec.name)
+        rows.append(TableRow(key, by_label[key.label], paper, ablation))
+    if run.kind == "table1":
+        rows.sort(key=_table1_order)
+    return BenchTable(run.kind, run.dataset_hash, db.dataset_trials(run.dataset_hash), rows)
+
+
+def _table1_order(row: TableRow) -> tuple[int, int]:
+    """Paper's family order, then the paper's row order, then registry order for planners it lacks."""
+    family = FAMILIES.index(row.key.family) if row.key.family in FAMILIES else len(FAMILIES)
+    name = row.key.spec.name
+    names = planner_names()
+    if name in PAPER_ORDER:
+        within = PAPER_ORDER.index(name)
+    else:
+        within = len(PAPER_ORDER) + (names.index(name) if name in names else len(names))
+    return family, within
+
+
+# --- cell formatting ----------------------------------------------------------------------------
+
+
+def _pct(x: float | None) -> str:
+    return "/" if x is None else f"{100 * x:.1f}%"
+
+
+def _success(m: PlannerMetrics) -> str:
+    lo, hi = m.success_ci
+    return f"{100 * m.success_rate:.1f}% [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def _mean(ci: MeanCI | None, digits: int = 2) -> str:
+    if ci is None:
+        return "/"
+    return f"{ci.mean:.{digits}f} ± {(ci.high - ci.low) / 2:.{digits}f}"
+
+
+def _num(x: float | None, digits: int = 2) -> str:
+    return "/" if x is None else f"{x:.{digits}f}"
+
+
+def _ms(ci: MeanCI | None) -> str:
+    return "/" if ci is None else f"{1000 * ci.mean:.2f}"
+
+
+def _common(m: PlannerMetrics) -> str:
+    c = m.common_path_length
+    return "/" if c is None else f"{c.mean:.2f} (n={c.n})"
+
+
+def _failures(m: PlannerMetrics) -> str:
+    return ", ".join(f"{k} {v}" for k, v in m.failure_reasons.items()) or "-"
+
+
+def _cells(t: BenchTable, row: TableRow) -> tuple[list[str], list[str]]:
+    """(our cells, the paper's cells) of a row, in column order."""
+    m, p = row.metrics, row.paper
+    if t.kind == "table1":
+        ours = [
+            _success(m),
+            _mean(m.path_length),
+            _mean(m.search_space),
+            _num(m.weighted_search_space, 1),
+            _common(m),
+            _ms(m.wall_time_s),
+        ]
+        paper = (
+            [_pct(p.success_rate), _num(p.path_length), _num(p.search_space), _num(p.weighted_search_space)]
+            if p
+            else ["—"] * 4
+        )
+    else:
+        ours = [_success(m), _mean(m.path_length), _mean(m.search_space), _ms(m.wall_time_s)]
+        paper = [_pct(p.success_rate), _num(p.path_length), _num(p.search_space)] if p else ["—"] * 3
+    return ours, paper
+
+
+def _headers(kind: str) -> tuple[list[str], list[str]]:
+    if kind == "table1":
+        ours = ["Success [95% CI]", "Path length", "Search space", "Weighted SS", "Common path", "ms/trial"]
+        return ours, ["Success", "Path length", "Search space", "Weighted SS"]
+    return ["Success [95% CI]", "Path length", "Search space", "ms/trial"], ["Success", "Path length", "Search space"]
+
+
+def _first_column(t: BenchTable, row: TableRow, previous: TableRow | None) -> list[str]:
+    if t.kind == "table2":
+        return [row.paper.method if row.paper else row.key.label, row.key.label]
+    family = FAMILY_TITLES.get(row.key.family, row.key.family)
+    show = previous is None or previous.key.family != row.key.family
+    return [family if show else "", row.key.label]
+
+
+def _title(t: BenchTable) -> str:
+    what = "Table I — planners" if t.kind == "table1" else "Table II — SATPlanner ablations"
+    n = max((r.metrics.trials for r in t.rows), default=0)
+    return f"{what} on {n} of {t.dataset_trials} trials (dataset {t.dataset_hash[:12]})"
+
+
+def rich_table(t: BenchTable) -> Table:
+    """The table for the terminal; the paper's numbers in their own column group on the right."""
+    ours, paper = _headers(t.kind)
+    table = Table(title=_title(t), caption=_caption(t), header_style="bold", caption_justify="left")
+    table.add_column("Family" if t.kind == "table1" else "Ablation", style="dim")
+    table.add_column("Planner", style="bold")
+    for h in ours:
+        table.add_column(h, justify="right")
+    for h in paper:
+        table.add_column(f"paper: {h}", justify="right", style="cyan", header_style="bold cyan")
+    previous = None
+    for row in t.rows:
+        if t.kind == "table1" and previous is not None and previous.key.family != row.key.family:
+            table.add_section()
+        mine, theirs = _cells(t, row)
+        table.add_row(*_first_column(t, row, previous), *mine, *theirs)
+        previous = row
+    return table
+
+
+def _caption(t: BenchTable) -> str:
+    lines = [
+        "Means over successful trials ± 95% CI half-width; Weighted SS = mean search space × mean path length; "
+        "Common path = mean length on the trials every listed planner solved; '/' = not applicable.",
+        "Columns 'paper:' are the paper's published numbers (its own dataset and LLM), not ours.",
+    ]
+    failures = [f"{r.key.label}: {_failures(r.metrics)}" for r in t.rows if r.metrics.failure_reasons]
+    if failures:
+        lines.append("Failures by reason — " + "; ".join(failures))
+    return "\n".join(lines)
+
+
+def markdown_table(t: BenchTable) -> str:
+    """The table as GitHub Markdown, with the same columns and caption."""
+    ours, paper = _headers(t.kind)
+    first = ["Family" if t.kind == "table1" else "Ablation", "Planner"]
+    header = first + ours + [f"paper: {h}" for h in paper]
+    lines = [f"**{_title(t)}**", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    previous = None
+    for row in t.rows:
+        mine, theirs = _cells(t, row)
+        group, label = _first_column(t, row, previous)
+        cells = [group, f"`{label}`", *mine, *theirs]
+        lines.append("| " + " | ".join(cells) + " |")
+        previous = row
+    lines += ["", *(_caption(t).splitlines())]
+    return "\n".join(lines) + "\n"
+
+
+def csv_table(t: BenchTable) -> str:
+    """The table as CSV: one line per spec, every JSON field flattened (CIs as low/high columns)."""
+    out = io.StringIO()
+    rows = [_flatten(d) for d in t.to_json()]
+    fields = list(dict.fromkeys(k for r in rows for k in r))
+    writer = csv.DictWriter(out, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return out.getvalue()
+
+
+def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for k, v in d.items():
+        name = f"{prefix}{k}"
+        if k == "options":
+            flat[name] = ",".join(f"{a}={b}" for a, b in v.items())
+        elif isinstance(v, dict):
+            flat.update(_flatten(v, name + "_"))
+        elif isinstance(v, list) and len(v) == 2 and k.endswith("ci95"):
+            flat[name + "_low"], flat[name + "_high"] = v
+        elif v is None and k == "paper":
+            continue
+        else:
+            flat[name] = v
+    return flat

@@ -1,0 +1,83 @@
+"""Running one benchmark trial: plan, check the path independently, record the outcome.
+
+Every returned path goes through :func:`satplanner.pathcheck.path_problem`; a path that
+fails it counts as a failure (reason ``"invalid path: ..."``) and carries a warning. An
+exception inside a planner is caught and reported as the trial's ``error``: such a trial
+is *not* stored, so a rerun retries it (an LLM outage must not turn into failures).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import traceback
+import zlib
+from dataclasses import dataclass, field
+from typing import Any
+
+from satplanner.pathcheck import path_problem
+from satplanner.planners.base import Planner, Problem
+from satplanner.scenario import Trial
+
+
+@dataclass(frozen=True)
+class TrialOutcome:
+    """What the results database stores for one planner on one trial."""
+
+    trial_id: str
+    success: bool
+    path_length: int | None
+    search_space: int | None
+    wall_time_s: float
+    failure_reason: str | None = None
+    warning: str | None = None
+    path: list[list[int]] = field(default_factory=list)
+    details: dict[str, Any] = field(default_factory=dict)
+    error: str | None = None
+    """Set when the planner raised: the trial is not stored and is retried on the next run."""
+
+
+def trial_seed(trial_id: str) -> int:
+    """A stable per-trial seed (CRC-32 of the trial id), so sampling planners are reproducible."""
+    return zlib.crc32(trial_id.encode())
+
+
+def run_trial(planner: Planner, trial: Trial) -> TrialOutcome:
+    """Solve ``trial`` with ``planner`` and check the result; never raises for planner errors."""
+    problem = Problem(trial.hexmap, trial.start, trial.goal, seed=trial_seed(trial.trial_id))
+    t0 = time.perf_counter()
+    try:
+        result = planner.plan(problem)
+    except Exception as exc:  # a planner bug or an outage: report, do not store
+        return TrialOutcome(
+            trial.trial_id,
+            False,
+            None,
+            None,
+            time.perf_counter() - t0,
+            error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}",
+        )
+    path = [[int(x), int(y)] for x, y in result.path]
+    success, reason, warning = result.success, result.failure_reason, None
+    if success:
+        problem_text = path_problem(trial.hexmap, result.path, trial.start, trial.goal)
+        if problem_text is not None:
+            success, reason = False, f"invalid path: {problem_text}"
+            warning = f"{planner.name} returned an invalid path on {trial.trial_id}: {problem_text}"
+    return TrialOutcome(
+        trial_id=trial.trial_id,
+        success=success,
+        path_length=len(result.path) - 1 if success else None,
+        search_space=result.search_space,
+        wall_time_s=result.wall_time_s,
+        failure_reason=None if success else (reason or "unknown"),
+        warning=warning,
+        path=path,
+        details=_json_safe(result.details),
+    )
+
+
+def _json_safe(details: dict[str, Any]) -> dict[str, Any]:
+    """``details`` round-tripped through JSON (non-JSON values become strings)."""
+    safe: dict[str, Any] = json.loads(json.dumps(details, default=str))
+    return safe

@@ -1,0 +1,49 @@
+"""End-to-end: ``satplanner bench`` output fields, ``satplanner table`` equals bench, reruns count once."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from pathlib import Path
+
+from benchutil import bench_json, invoke
+
+REQUIRED = ("planner", "trials", "success_rate", "path_length", "search_space", "weighted_search_space")
+
+
+def test_bench_json_has_the_issue_fields(small_dataset: Path, tmp_path: Path) -> None:
+    db = tmp_path / "r.sqlite"
+    rows = bench_json("--scen", str(small_dataset), "--planner", "astar,dijkstra", "--db", str(db), "--workers", "1")
+    assert [r["planner"] for r in rows] == ["astar", "dijkstra"]
+    for r in rows:
+        assert all(k in r for k in REQUIRED)
+        assert r["trials"] == 20
+        assert 0.0 <= r["success_rate"] <= 1.0
+        assert r["weighted_search_space"] == r["search_space"] * r["path_length"]
+    assert rows[0]["path_length"] == rows[1]["path_length"]  # both optimal
+    assert rows[0]["search_space"] < rows[1]["search_space"]  # A* expands fewer nodes than Dijkstra
+    assert rows[0]["paper"]["method"] == "A*"
+
+
+def test_table_from_db_equals_bench_output(small_dataset: Path, tmp_path: Path) -> None:
+    db = tmp_path / "r.sqlite"
+    args = ("--scen", str(small_dataset), "--planner", "astar-hex,astar", "--db", str(db), "--workers", "1")
+    ran = bench_json(*args)
+    assert [r["planner"] for r in ran] == ["astar", "astar-hex"]  # the paper's row first
+    rebuilt = invoke("table", str(db), "--json")
+    assert ran == json.loads(rebuilt)
+    md_bench, md_table = tmp_path / "b.md", tmp_path / "t.md"
+    invoke("bench", *args, "--quiet", "--markdown", str(md_bench))
+    invoke("table", str(db), "--markdown", str(md_table))
+    assert md_bench.read_text() == md_table.read_text()
+    assert "paper: Search space" in md_table.read_text()
+
+
+def test_rerun_stores_nothing_twice(small_dataset: Path, tmp_path: Path) -> None:
+    db = tmp_path / "r.sqlite"
+    args = ("--scen", str(small_dataset), "--planner", "astar", "--db", str(db), "--workers", "1")
+    first = bench_json(*args)
+    second = bench_json(*args)
+    assert first == second
+    with sqlite3.connect(db) as conn:
+        assert conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0] == 20
