@@ -1,24 +1,34 @@
 """Best-first graph search on the hex grid: the engine under A*, Dijkstra and BFS.
 
 Written by hand rather than taken from networkx because the hot loop must run on flat
-integer indices over a precomputed neighbour table (see :class:`~satplanner.hexmap.HexMap`);
-``scripts/bench_search.py`` measures the gain against networkx on the same graph.
+integer indices over a precomputed neighbour table (see :class:`~satplanner.hexmap.HexMap`),
+compiled with numba: the same loop in tight pure Python (neighbour lists, heapq) ran only
+1.2-2x faster than networkx on 256x256 maps; compiled it is an order of magnitude faster
+(``scripts/bench_search.py`` prints the ratio).
 
-Tie-breaking (deterministic, documented): the open list is ordered by ``(f, h, seq)`` —
-lowest f first, then lowest h (the deeper node, which finishes ties faster), then
-insertion order. Nodes are never re-opened: the heuristics used are consistent.
+Tie-breaking (deterministic, documented): A*'s heap key is ``g + (1 + 1e-9) h``, so f-ties
+go to the lower h (the deeper node), then to the lowest flat index. With integer move costs
+the tiny weight cannot change the optimal length (weighted A* returns at most
+``(1 + 1e-9) C* < C* + 1``). Nodes are never re-opened: both heuristics are consistent.
+Dijkstra expands in order of g, then of insertion (first generated, first expanded).
 """
 
 from __future__ import annotations
 
 import heapq
+import math
 from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
-from satplanner.hexgrid import SQRT3, Offset
+from satplanner.hexgrid import Offset
 from satplanner.hexmap import HexMap
+
+HEURISTICS = ("euclidean", "hex")
+"""A*'s heuristics: the paper's Euclidean distance between cell centres (Eq. 2), or the exact
+obstacle-free hex distance. Both are admissible and consistent: a move is one unit long."""
 
 
 @dataclass
@@ -28,75 +38,104 @@ class SearchOutcome:
     path: list[Offset] | None
     expanded: int
     generated: int
-    closed: list[int]
+    closed: np.ndarray
     """Flat indices of the expanded cells, in expansion order (for drawing)."""
 
 
-def euclidean_heuristic(hexmap: HexMap, goal: Offset) -> list[float]:
-    """Per flat index, the Euclidean distance between cell centres and the goal (Eq. 2)."""
-    h, w = hexmap.height, hexmap.width
-    ys, xs = np.mgrid[0:h, 0:w]
-    cx = xs + 0.5 * (ys & 1)
-    cy = ys * (SQRT3 / 2.0)
-    gx, gy = goal[0] + 0.5 * (goal[1] & 1), goal[1] * (SQRT3 / 2.0)
-    dist: list[float] = np.hypot(cx - gx, cy - gy).ravel().tolist()
-    return dist
+def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | None) -> SearchOutcome:
+    """A* with ``heuristic`` ("euclidean" or "hex"), or Dijkstra when it is None; unit move costs.
 
-
-def hex_heuristic(hexmap: HexMap, goal: Offset) -> list[int]:
-    """Per flat index, the exact obstacle-free hex distance to the goal (tight and consistent)."""
-    h, w = hexmap.height, hexmap.width
-    ys, xs = np.mgrid[0:h, 0:w]
-    q = xs - (ys - (ys & 1)) // 2
-    gq = goal[0] - (goal[1] - (goal[1] & 1)) // 2
-    dq, dr = q - gq, ys - goal[1]
-    dist: list[int] = ((np.abs(dq) + np.abs(dr) + np.abs(dq + dr)) // 2).ravel().tolist()
-    return dist
-
-
-def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: list[float] | list[int] | None) -> SearchOutcome:
-    """A* with the given per-index heuristic (``None`` = Dijkstra); unit move costs."""
-    nbrs = hexmap.neighbor_lists
+    ``start`` and ``goal`` are odd-r offset cells; search space = ``expanded`` (the closed set).
+    """
     s, t = hexmap.index(start), hexmap.index(goal)
-    n = hexmap.width * hexmap.height
-    g = [-1] * n
-    parent = [-1] * n
-    closed_flag = bytearray(n)
-    closed: list[int] = []
-    hv = heuristic
-    h0 = hv[s] if hv is not None else 0
+    if heuristic is None:
+        parent, order, generated = _dijkstra_kernel(hexmap.neighbor_table, s, t)
+    elif heuristic in HEURISTICS:
+        cx, cy = hexmap.center_arrays
+        parent, order, generated = _astar_kernel(
+            hexmap.neighbor_table, cx, cy, hexmap.axial_q, hexmap.width, s, t, heuristic == "hex"
+        )
+    else:
+        raise ValueError(f"unknown heuristic {heuristic!r}; known: {HEURISTICS}")
+    found = len(order) > 0 and order[-1] == t
+    return SearchOutcome(_walk_back(hexmap, parent, t) if found else None, len(order), int(generated), order)
+
+
+@njit(cache=True)
+def _astar_kernel(table, cx, cy, q, width, s, t, use_hex):  # type: ignore[no-untyped-def]
+    """A* over flat indices (heap of ``(g + (1+1e-9) h, index)``); returns (parent, closed order, generated)."""
+    n = table.shape[0]
+    g = np.full(n, n, np.int64)
+    parent = np.full(n, -1, np.int64)
+    closed = np.zeros(n, np.bool_)
+    order = np.empty(n, np.int64)
+    nclosed = 0
+    gx, gy, gq, gr = cx[t], cy[t], q[t], t // width
+    weight = 1.0 + 1e-9
     g[s] = 0
-    heap: list[tuple[float, float, int, int]] = [(h0, h0, 0, s)]
-    seq = 1
-    push, pop = heapq.heappush, heapq.heappop
-    while heap:
-        _, _, _, u = pop(heap)
-        if closed_flag[u]:
+    heap = [(0.0, s)]
+    generated = 1
+    while len(heap) > 0:
+        u = heapq.heappop(heap)[1]
+        if closed[u]:
             continue
-        closed_flag[u] = 1
-        closed.append(u)
+        closed[u] = True
+        order[nclosed] = u
+        nclosed += 1
         if u == t:
-            return SearchOutcome(_walk_back(hexmap, parent, t), len(closed), seq, closed)
+            break
         gu = g[u] + 1
-        for v in nbrs[u]:
-            if closed_flag[v] or (g[v] != -1 and g[v] <= gu):
-                continue
-            g[v] = gu
-            parent[v] = u
-            hvv = hv[v] if hv is not None else 0
-            push(heap, (gu + hvv, hvv, seq, v))
-            seq += 1
-    return SearchOutcome(None, len(closed), seq, closed)
+        for k in range(6):
+            v = table[u, k]
+            if v >= 0 and gu < g[v]:
+                g[v] = gu
+                parent[v] = u
+                if use_hex:
+                    dq, dr = q[v] - gq, v // width - gr
+                    h = ((abs(dq) + abs(dr) + abs(dq + dr)) // 2) * 1.0
+                else:
+                    h = math.hypot(cx[v] - gx, cy[v] - gy)
+                heapq.heappush(heap, (gu + h * weight, v))
+                generated += 1
+    return parent, order[:nclosed], generated
 
 
-def _walk_back(hexmap: HexMap, parent: list[int], t: int) -> list[Offset]:
-    out = []
+@njit(cache=True)
+def _dijkstra_kernel(table, s, t):  # type: ignore[no-untyped-def]
+    """Dijkstra for unit costs with a FIFO bucket queue (Dial's algorithm); stops when the goal is expanded.
+
+    A FIFO queue pops nodes in non-decreasing g and, within equal g, in insertion order:
+    the expansion order of a heap Dijkstra keyed by (g, insertion), without the log factor.
+    """
+    n = table.shape[0]
+    parent = np.full(n, -1, np.int64)
+    seen = np.zeros(n, np.bool_)
+    queue = np.empty(n, np.int64)
+    head, tail = 0, 1
+    queue[0] = s
+    seen[s] = True
+    while head < tail:
+        u = queue[head]
+        head += 1
+        if u == t:
+            break
+        for k in range(6):
+            v = table[u, k]
+            if v >= 0 and not seen[v]:
+                seen[v] = True
+                parent[v] = u
+                queue[tail] = v
+                tail += 1
+    return parent, queue[:head], tail
+
+
+def _walk_back(hexmap: HexMap, parent: np.ndarray, t: int) -> list[Offset]:
+    chain = []
     u = t
     while u != -1:
-        out.append(hexmap.cell(u))
-        u = parent[u]
-    out.reverse()
-    return out
+        chain.append(u)
+        u = int(parent[u])
+    return list(reversed(hexmap.cells(chain)))
 
 
 def bfs_distances(hexmap: HexMap, source: Offset) -> np.ndarray:

@@ -9,13 +9,14 @@ index, the flat indices of its six neighbours (or -1 when off the map or blocked
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Iterator, Sequence
 from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import OFFSET_STEPS, Offset
+from satplanner.hexgrid import OFFSET_STEPS, SQRT3, Offset
 
 
 class HexMap:
@@ -96,6 +97,22 @@ class HexMap:
         return [[int(j) for j in row if j >= 0] if free[i] else [] for i, row in enumerate(table)]
 
     @cached_property
+    def center_arrays(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Per flat index, the Euclidean centre ``(x, y)`` of the cell (see ``hexgrid.center``)."""
+        ys, xs = np.mgrid[0 : self.height, 0 : self.width]
+        return (xs + 0.5 * (ys & 1)).ravel().astype(np.float64), (ys * (SQRT3 / 2.0)).ravel()
+
+    @cached_property
+    def axial_q(self) -> npt.NDArray[np.int64]:
+        """Per flat index, the axial ``q`` of the cell (``r`` is the row)."""
+        ys, xs = np.mgrid[0 : self.height, 0 : self.width]
+        return (xs - (ys - (ys & 1)) // 2).ravel().astype(np.int64)
+
+    def cells(self, indices: list[int] | npt.NDArray[np.int64]) -> CellList:
+        """Odd-r offset cells of many flat indices, converted only when first read."""
+        return CellList(np.asarray(indices, dtype=np.int64), self.width)
+
+    @cached_property
     def digest(self) -> str:
         """SHA-256 of the grid (shape and cells): identifies a map independent of its file name."""
         h = hashlib.sha256(f"{self.height}x{self.width}".encode())
@@ -117,6 +134,37 @@ class HexMap:
 
     def __repr__(self) -> str:
         return f"HexMap({self.name!r}, {self.width}x{self.height}, {int(self.blocked.sum())} blocked)"
+
+
+class CellList(Sequence[Offset]):
+    """A read-only list of odd-r offset cells backed by flat indices, converted on first read.
+
+    Planners report the cells they explored (thousands per trial); most callers only count
+    them, so the conversion to tuples is deferred until someone iterates (e.g. a renderer).
+    """
+
+    def __init__(self, indices: npt.NDArray[np.int64], width: int) -> None:
+        self._indices = indices
+        self._width = width
+        self._cells: list[Offset] | None = None
+
+    def _materialise(self) -> list[Offset]:
+        if self._cells is None:
+            ys, xs = np.divmod(self._indices, self._width)
+            self._cells = list(zip(xs.tolist(), ys.tolist(), strict=True))
+        return self._cells
+
+    def __len__(self) -> int:
+        return len(self._indices)
+
+    def __getitem__(self, i):  # type: ignore[no-untyped-def]
+        return self._materialise()[i]
+
+    def __iter__(self) -> Iterator[Offset]:
+        return iter(self._materialise())
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sequence) and list(self) == list(other)
 
 
 def neighbor_table(blocked: npt.NDArray[np.bool_]) -> npt.NDArray[np.int64]:

@@ -10,7 +10,7 @@ Search space = number of expanded nodes (the closed set), as in the paper.
 
 from __future__ import annotations
 
-from satplanner.graphsearch import SearchOutcome, best_first, euclidean_heuristic, hex_heuristic
+from satplanner.graphsearch import SearchOutcome, best_first
 from satplanner.planners.base import Planner, PlanResult, Problem
 
 
@@ -19,12 +19,10 @@ class AStar(Planner):
 
     name = "astar"
     family = "search-based"
-
-    def _heuristic(self, problem: Problem) -> list[float] | list[int]:
-        return euclidean_heuristic(problem.hexmap, problem.goal)
+    heuristic = "euclidean"
 
     def _plan(self, problem: Problem) -> PlanResult:
-        out = best_first(problem.hexmap, problem.start, problem.goal, self._heuristic(problem))
+        out = best_first(problem.hexmap, problem.start, problem.goal, self.heuristic)
         return search_result(self.name, problem, out)
 
 
@@ -32,9 +30,7 @@ class AStarHex(AStar):
     """A* with the exact hex-distance heuristic."""
 
     name = "astar-hex"
-
-    def _heuristic(self, problem: Problem) -> list[float] | list[int]:
-        return hex_heuristic(problem.hexmap, problem.goal)
+    heuristic = "hex"
 
 
 def search_result(name: str, problem: Problem, out: SearchOutcome) -> PlanResult:
@@ -47,5 +43,5 @@ def search_result(name: str, problem: Problem, out: SearchOutcome) -> PlanResult
         search_space=out.expanded,
         nodes_generated=out.generated,
         failure_reason=None if out.path is not None else "unreachable: the search exhausted the start's component",
-        explored=[hexmap.cell(i) for i in out.closed],
+        explored=hexmap.cells(out.closed),
     )

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, get_type_hints
 
@@ -52,7 +53,7 @@ class PlanResult:
     wall_time_s: float = 0.0
     failure_reason: str | None = None
     details: dict[str, Any] = field(default_factory=dict)
-    explored: list[Offset] = field(default_factory=list)
+    explored: Sequence[Offset] = field(default_factory=list)
     """Cells that counted toward the search space (expanded or observed), for drawing; not in JSON."""
 
     @property
