@@ -1,0 +1,82 @@
+"""Kill a bench run with SIGKILL half-way: the rerun loses nothing, counts nothing twice, and a
+rerun of a finished run does nothing, quickly."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from satplanner.dataset import write_dataset
+
+HERE = Path(__file__).parent
+SRC = HERE.parents[1] / "src"
+
+
+def _stored(db: Path) -> int:
+    if not db.exists():
+        return 0
+    try:
+        with sqlite3.connect(db, timeout=5) as conn:
+            return int(conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0])
+    except sqlite3.OperationalError:  # schema not created yet
+        return 0
+
+
+def _rows(db: Path) -> list[tuple]:
+    with sqlite3.connect(db) as conn:
+        return conn.execute(
+            "SELECT trial_id, success, path_length, search_space, path FROM trials ORDER BY trial_id"
+        ).fetchall()
+
+
+def _bench(scen: Path, db: Path, planner: str) -> list[str]:
+    return [sys.executable, str(HERE / "slowbench.py"), "bench", "--scen", str(scen), "--planner", planner,
+            "--db", str(db), "--workers", "2", "--quiet"]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("killset")
+    write_dataset(root, maps=12, pairs=5, seed=2)
+    return root
+
+
+def test_sigkill_then_resume(dataset: Path, tmp_path: Path) -> None:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(SRC), str(HERE)])}
+    db = tmp_path / "killed.sqlite"
+    proc = subprocess.Popen(_bench(dataset, db, "slow-astar"), env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60
+        while _stored(db) < 10 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)  # the run's own pool workers, if any survived
+    killed_at = _stored(db)
+    assert 10 <= killed_at < 60, f"the kill came too late to test anything ({killed_at} stored)"
+
+    subprocess.run(_bench(dataset, db, "slow-astar"), env=env, check=True, capture_output=True, timeout=120)
+    rows = _rows(db)
+    assert len(rows) == 60 == len({r[0] for r in rows})  # nothing lost, nothing twice
+
+    reference = tmp_path / "reference.sqlite"
+    subprocess.run(_bench(dataset, reference, "astar"), env=env, check=True, capture_output=True, timeout=120)
+    assert rows == _rows(reference)  # same outcomes as an uninterrupted run of the same search
+
+    t0 = time.perf_counter()
+    subprocess.run(_bench(dataset, db, "slow-astar"), env=env, check=True, capture_output=True, timeout=60)
+    assert time.perf_counter() - t0 < 5.0
+    assert _rows(db) == rows
+    log = sorted((tmp_path / "killed-logs").glob("run-*.log"))[-1].read_text()
+    assert "dispatched 0 trials, stored 0" in log
