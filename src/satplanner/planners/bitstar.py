@@ -1,0 +1,51 @@
+"""BIT* (Gammell, Srinivasa & Barfoot 2015) through OMPL, on the continuous plane of the hex map.
+
+OMPL's ``geometric::BITstar`` with the path-length objective and OMPL's defaults except
+the batch size when set; the plane, validity, budget and path conversion are in
+:mod:`satplanner.planners.ompl_common`.
+
+Search space = the samples BIT* kept valid plus its start and goal, i.e. what OMPL's
+planner data holds (samples and tree vertices) before any pruning. It is counted here
+through the state-validity checker, because OMPL's ``BITstar::getPlannerData`` keeps every
+sample alive until the process ends (a static set in ``ImplicitGraph``; measured
++0.3 MB per call, so a 1,000-trial benchmark would grow by ~300 MB). ``details`` gives
+both figures where they can be compared (``scripts/bench_baselines.py --check-bitstar``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ompl import geometric as og
+
+from satplanner.errors import InputError
+from satplanner.hexgrid import Offset
+from satplanner.planners.ompl_common import HexPlane, OmplOptions, OmplPlanner
+
+
+@dataclass(frozen=True)
+class BITstarOptions(OmplOptions):
+    """BIT* options: the budget (see :class:`OmplOptions`) and the samples per batch (OMPL's default 100)."""
+
+    samples_per_batch: int = 100
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not isinstance(self.samples_per_batch, int) or self.samples_per_batch < 1:
+            raise InputError(f"option 'samples_per_batch' must be an integer >= 1, got {self.samples_per_batch!r}")
+
+
+class BITstar(OmplPlanner):
+    """OMPL's BIT* on the hex plane."""
+
+    name = "bitstar"
+    Options = BITstarOptions
+
+    def _make_planner(self, si: Any) -> Any:
+        planner = og.BITstar(si)
+        planner.setSamplesPerBatch(self.options.samples_per_batch)
+        return planner
+
+    def _search_space(self, ss: Any, si: Any, plane: HexPlane) -> tuple[int, list[Offset]]:
+        return len(plane.valid_states), list(dict.fromkeys(plane.valid_states))
