@@ -1,4 +1,4 @@
-"""Hand-made hard maps (and a quick random mix) for tests, demos and the benchmark's sanity checks.
+"""Hand-made hard maps for tests, demos and the benchmark's sanity checks.
 
 Each function returns a :class:`MapProblem`: a :class:`~satplanner.hexmap.HexMap` with a
 start and a goal (odd-r offset cells). The maps are built to defeat a particular kind of
@@ -6,9 +6,6 @@ planner: local minima for potential fields and greedy agents (``u_trap``, ``comb
 long detours for windowed observers (``far_gap_wall``, ``spiral``), many branches for
 search and sampling (``maze``, ``rooms``), and a goal that cannot be reached at all
 (``unreachable``). :data:`HARD_MAPS` lists them by name.
-
-:func:`random_map` is a fast random mix of scattered obstacles and walls for sweeping many
-small problems (the conformance suite); the evaluation dataset is generated elsewhere.
 """
 
 from __future__ import annotations
@@ -19,8 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from satplanner.graphsearch import bfs_distances
-from satplanner.hexgrid import Offset, line, ring
+from satplanner.hexgrid import Offset, ring
 from satplanner.hexmap import HexMap
 
 
@@ -165,36 +161,3 @@ HARD_MAPS: dict[str, Callable[[], MapProblem]] = {
 
 REACHABLE_HARD_MAPS: tuple[str, ...] = tuple(n for n in HARD_MAPS if n != "unreachable")
 """The hard maps whose goal can be reached."""
-
-
-def random_map(
-    seed: int,
-    width: int = 20,
-    height: int = 20,
-    density: float = 0.12,
-    walls: int = 3,
-    max_wall: int = 10,
-) -> MapProblem:
-    """A random map mixing scattered obstacles and straight walls, with a connected start–goal pair.
-
-    ``density`` is the probability that a cell holds a scattered obstacle; ``walls`` hex
-    lines of up to ``max_wall`` cells are added on top. Start and goal are drawn among the
-    free cells of the largest connected component (deterministic for a seed).
-    """
-    rng = np.random.default_rng(seed)
-    g = rng.random((height, width)) < density
-    for _ in range(walls):
-        a = (int(rng.integers(width)), int(rng.integers(height)))
-        b = (a[0] + int(rng.integers(-max_wall, max_wall + 1)), a[1] + int(rng.integers(-max_wall, max_wall + 1)))
-        _block(g, line(a, b))
-    hexmap = HexMap(g, f"random-{seed}")
-    free = np.argwhere(~g)
-    # Pick a start, keep only its component; retry from another free cell if that component is tiny.
-    for _ in range(20):
-        y, x = free[int(rng.integers(len(free)))]
-        dist = bfs_distances(hexmap, (int(x), int(y)))
-        reach = np.argwhere(dist > 0)
-        if len(reach) >= (width * height) // 4:
-            gy, gx = reach[int(rng.integers(len(reach)))]
-            return MapProblem(hexmap, (int(x), int(y)), (int(gx), int(gy)))
-    raise ValueError(f"random_map: seed {seed} gave no large free component (density {density} too high?)")

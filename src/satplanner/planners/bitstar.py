@@ -26,8 +26,14 @@ from satplanner.planners.ompl_common import HexPlane, OmplOptions, OmplPlanner
 
 @dataclass(frozen=True)
 class BITstarOptions(OmplOptions):
-    """BIT* options: the budget (see :class:`OmplOptions`) and the samples per batch (OMPL's default 100)."""
+    """BIT* options: the budget (see :class:`OmplOptions`) and the samples per batch (OMPL's default 100).
 
+    The default budget, 4,000 iterations, costs about the same wall time per trial as
+    RRT*'s 1,000 on the default dataset (≈0.05 s; ``scripts/bench_baselines.py``): a BIT*
+    iteration is one step of its edge queue, much cheaper than an RRT* sample.
+    """
+
+    iterations: int = 4000
     samples_per_batch: int = 100
 
     def __post_init__(self) -> None:

@@ -193,10 +193,10 @@ class _HexMotionValidator(ob.MotionValidator):
 class _Budget:
     """A counting termination condition with a wall-clock safety net (and optionally: first solution)."""
 
-    def __init__(self, options: OmplOptions, pdef: Any) -> None:
+    def __init__(self, options: OmplOptions, planner: Any) -> None:
         self.iterations = options.iterations
         self.deadline = time.perf_counter() + options.max_time_s
-        self.pdef = pdef if options.first_solution else None
+        self.planner = planner if options.first_solution else None
         self.calls = 0
         self.stopped_by = "planner"
 
@@ -206,7 +206,7 @@ class _Budget:
             self.stopped_by = "iterations"
         elif time.perf_counter() > self.deadline:
             self.stopped_by = "wall_clock"
-        elif self.pdef is not None and self.pdef.hasExactSolution():
+        elif self.planner is not None and math.isfinite(self.planner.bestCost().value()):
             self.stopped_by = "first_solution"
         else:
             return False
@@ -246,7 +246,7 @@ class OmplPlanner(Planner):
         ss, si = _simple_setup(plane, problem)
         planner = self._make_planner(si)
         ss.setPlanner(planner)
-        budget = _Budget(opts, ss.getProblemDefinition())
+        budget = _Budget(opts, planner)
         ss.solve(ob.PlannerTerminationCondition(budget))
         details: dict[str, Any] = {
             "iterations": int(planner.numIterations()),

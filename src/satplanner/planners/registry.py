@@ -16,6 +16,8 @@ PLANNERS: dict[str, str] = {
     "astar": "satplanner.planners.astar:AStar",
     "astar-hex": "satplanner.planners.astar:AStarHex",
     "dijkstra": "satplanner.planners.dijkstra:Dijkstra",
+    "rrtstar": "satplanner.planners.rrtstar:RRTstar",
+    "bitstar": "satplanner.planners.bitstar:BITstar",
 }
 
 

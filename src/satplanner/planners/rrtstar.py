@@ -26,8 +26,11 @@ class RRTstarOptions(OmplOptions):
 
     ``range`` is the longest edge in plane units (cell spacing = 1); 0 keeps OMPL's
     automatic choice (a fifth of the map's diagonal). ``goal_bias`` is the probability of
-    sampling the goal (OMPL's default 0.05).
+    sampling the goal (OMPL's default 0.05). The default budget is 1,000 iterations (≈0.05 s
+    per trial on the default dataset).
     """
+
+    iterations: int = 1000
 
     range: float = 0.0
     goal_bias: float = 0.05
