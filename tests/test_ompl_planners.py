@@ -10,6 +10,7 @@ import json
 import os
 import subprocess
 import sys
+from itertools import pairwise
 from pathlib import Path
 
 import pytest
@@ -30,10 +31,10 @@ cells = st.tuples(st.integers(-30, 30), st.integers(-30, 30))
 
 
 @given(cells, cells)
-def test_segment_cells_is_a_hex_line_and_the_same_whichever_way_it_is_drawn(a: tuple[int, int], b: tuple[int, int]) -> None:
+def test_segment_cells_is_a_hex_line_the_same_both_ways(a: tuple[int, int], b: tuple[int, int]) -> None:
     seg = segment_cells(a, b)
     assert seg[0] == a and seg[-1] == b and len(seg) == distance(a, b) + 1
-    assert all(direction_between(p, q) is not None for p, q in zip(seg, seg[1:], strict=False))
+    assert all(direction_between(p, q) is not None for p, q in pairwise(seg))
     assert segment_cells(b, a) == seg[::-1]
     # It is hexgrid.line drawn from the canonical origin of the start row's parity, translated.
     lo, hi = sorted([a, b])
@@ -48,7 +49,7 @@ def test_cell_path_is_contiguous_loop_free_and_follows_the_waypoints(points: lis
     path = plane.cell_path(points)
     assert path[0] == plane.cell_of(points[0]) and path[-1] == plane.cell_of(points[-1])
     assert len(set(path)) == len(path)
-    assert all(direction_between(a, b) is not None for a, b in zip(path, path[1:], strict=False))
+    assert all(direction_between(a, b) is not None for a, b in pairwise(path))
 
 
 def test_a_motion_is_valid_only_when_its_whole_hex_line_is_free() -> None:
