@@ -46,11 +46,18 @@ class WorkerCrash(SatplannerError):
 _PLANNERS: dict[PlannerSpec, Planner] = {}
 
 
-def run_unit(spec: PlannerSpec, trials: tuple[Trial, ...]) -> list[TrialOutcome]:
-    """Run ``spec`` on ``trials`` (in whatever process this is); the planner is built once per process."""
+def run_unit(spec: PlannerSpec, trials: tuple[Trial, ...], warm_up: bool = True) -> list[TrialOutcome]:
+    """Run ``spec`` on ``trials`` (in whatever process this is); the planner is built once per process.
+
+    A newly built planner first solves the unit's first trial once, untimed and discarded
+    (``warm_up``), so one-off costs (numba compilation, model loading) are not charged to
+    whichever trial happens to come first; network-bound units skip it.
+    """
     planner = _PLANNERS.get(spec)
     if planner is None:
         planner = _PLANNERS[spec] = spec.build()
+        if warm_up and trials:
+            run_trial(planner, trials[0])
     return [run_trial(planner, t) for t in trials]
 
 
@@ -95,7 +102,7 @@ class Runner:
         if net:
             threads = ThreadPoolExecutor(self.llm_concurrency, thread_name_prefix="satplanner-llm")
             closers.append(lambda: threads.shutdown(wait=True, cancel_futures=True))
-            yield from ((u, threads.submit(run_unit, u.spec, u.trials)) for u in net)
+            yield from ((u, threads.submit(run_unit, u.spec, u.trials, False)) for u in net)
         if not cpu:
             return
         if self.dask_scheduler:
