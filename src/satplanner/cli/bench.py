@@ -22,6 +22,7 @@ from satplanner.bench.runner import Runner
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, default_specs, parse_spec_list, resolve
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.tables import BenchTable, compute_table, csv_table, markdown_table, rich_table
+from satplanner.cli.experiment import experiment_app
 from satplanner.dataset import dataset_hash, ensure_default_dataset
 from satplanner.errors import InputError
 from satplanner.scenario import Trial, load_trials
@@ -159,3 +160,4 @@ def register(app: typer.Typer) -> None:
     """Mount the benchmark commands on the main app."""
     app.command()(bench)
     app.command()(table)
+    app.add_typer(experiment_app, name="experiment")

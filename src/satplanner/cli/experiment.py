@@ -1,0 +1,70 @@
+"""``satplanner experiment complexity``: Section IV-D's search-space exponents, measured and plotted."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import Progress
+from rich.table import Table
+
+from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, environments, fits, measure
+from satplanner.bench.complexity_figure import plot_complexity
+from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, parse_spec_list
+from satplanner.planners.registry import planner_names
+
+experiment_app = typer.Typer(no_args_is_help=True, help="Experiments of the paper beyond Table I.")
+
+
+def default_complexity_specs() -> list[PlannerSpec]:
+    """SATPlanner with the rule reasoner (when registered), A* (Eq. 2) and A* with the hex heuristic."""
+    specs = [PlannerSpec.of("satplanner", reasoner=DEFAULT_REASONER)] if "satplanner" in planner_names() else []
+    return [*specs, PlannerSpec.of("astar"), PlannerSpec.of("astar-hex")]
+
+
+@experiment_app.command()
+def complexity(
+    planner: Annotated[
+        list[str] | None, typer.Option(help="Planner specs (default: satplanner, astar, astar-hex).")
+    ] = None,
+    seeds: Annotated[int, typer.Option(min=1, help="Random sparse maps per size and heading.")] = 3,
+    density: Annotated[float, typer.Option(min=0.0, max=0.3, help="Obstacle density of the sparse maps.")] = 0.05,
+    max_length: Annotated[int, typer.Option(min=10, help="Largest sparse path length.")] = max(SPARSE_LENGTHS),
+    out: Annotated[Path, typer.Option(help="Folder for complexity.png/.svg/.json.")] = Path("satplanner-figures"),
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the fitted exponents as JSON.")] = False,
+) -> None:
+    """Fit search space ~ L^p on sparse maps and ~ (h·w)^p behind a wall; compare with the paper's claims."""
+    specs = parse_spec_list(planner) if planner else default_complexity_specs()
+    lengths = tuple(n for n in SPARSE_LENGTHS if n <= max_length) or (max_length,)
+    envs = environments(lengths, WALL_WIDTHS, seeds, density)
+    err = Console(stderr=True)
+    with Progress(console=err, disable=quiet) as bar:
+        task = bar.add_task("complexity", total=len(specs) * len(envs))
+        measurements = measure(specs, envs, lambda: bar.advance(task))
+    results = fits(measurements)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = plot_complexity(measurements, results, out / "complexity")
+    payload = {
+        "fits": [{**f.to_dict(), "paper_claim": claim_for(f)} for f in results],
+        "measurements": [m.__dict__ for m in measurements],
+    }
+    (out / "complexity.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
+    if as_json:
+        typer.echo(json.dumps(payload["fits"], indent=1))
+        return
+    table = Table(title="Search-space exponents p in S ≈ c·x^p (95% CI), against the paper's Section IV-D")
+    for col in ("Scenario", "Planner", "x", "p", "95% CI", "R²", "n", "paper's claim"):
+        table.add_column(col, justify="right" if col in ("p", "95% CI", "R²", "n") else "left")
+    for f in results:
+        table.add_row(
+            f.scenario, f.planner, f.against, f"{f.exponent:.3f}", f"[{f.low:.3f}, {f.high:.3f}]",
+            f"{f.r2:.3f}", str(f.n), claim_for(f),
+        )  # fmt: skip
+    console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
+    console.print(table)
+    console.print("wrote " + ", ".join(str(p) for p in [*figures, out / "complexity.json"]))
