@@ -18,6 +18,7 @@ PLANNERS: dict[str, str] = {
     "dijkstra": "satplanner.planners.dijkstra:Dijkstra",
     "rrtstar": "satplanner.planners.rrtstar:RRTstar",
     "bitstar": "satplanner.planners.bitstar:BITstar",
+    "dstar-lite": "satplanner.planners.dstar_lite:DStarLitePlanner",
 }
 
 

@@ -1,0 +1,307 @@
+"""D* Lite (Koenig & Likhachev 2002, the optimized version of their Fig. 4) on the hex graph, in an unknown map.
+
+The classical answer to navigation in unknown terrain, which the paper leaves out. The
+robot knows only the map's size. Under the *free-space assumption* every cell it has not
+seen blocked is taken as free; it senses with the same LiDAR as SATPlanner
+(:class:`satplanner.sensors.Lidar`, range :data:`satplanner.env.DEFAULT_LIDAR_RANGE` by
+default), moves one cell along its current shortest path, and when a scan reveals new
+obstacles it raises the costs of their edges and repairs the search incrementally
+instead of planning from scratch.
+
+The search runs backwards from the goal: ``g`` and ``rhs`` are goal distances, the
+priority queue holds the locally inconsistent cells keyed by
+``[min(g, rhs) + h(start, s) + km, min(g, rhs)]`` with ``h`` the hex distance (consistent
+for unit moves) and ``km`` the key modifier that keeps old keys valid as the robot moves.
+The queue is a binary heap with lazy deletion (a cell's current key lives in a dict; stale
+heap entries are skipped when they surface), so nothing is ever scanned linearly. Keys
+are integers, so ties and equalities are exact. Next-move ties break in direction order
+(E, NE, NW, W, SW, SE).
+
+Search space = vertex expansions summed over the first search and every repair; the cells
+the LiDAR observed are reported too (``details["observed_cells"]``).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from satplanner.env import DEFAULT_LIDAR_RANGE
+from satplanner.errors import InputError
+from satplanner.hexgrid import Offset
+from satplanner.hexmap import HexMap, neighbor_table
+from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.sensors import BLOCKED, UNKNOWN, BeliefMap, Lidar
+
+INF = math.inf
+Key = tuple[float, float]
+
+
+class DStarLite:
+    """The incremental search state of D* Lite on a ``width`` x ``height`` hex grid (flat cell indices).
+
+    Cells start unknown, hence free; :meth:`block` reports newly seen obstacles,
+    :meth:`compute_shortest_path` repairs, :meth:`next_cell` and :meth:`move_to` move the robot.
+    """
+
+    def __init__(self, width: int, height: int, start: Offset, goal: Offset) -> None:
+        self.width = width
+        n = width * height
+        self.nbrs: list[list[int]] = [
+            [int(j) for j in row if j >= 0] for row in neighbor_table(np.zeros((height, width), dtype=bool))
+        ]
+        ys, xs = np.divmod(np.arange(n), width)
+        self._q: list[int] = (xs - (ys - (ys & 1)) // 2).tolist()
+        self._r: list[int] = ys.tolist()
+        self.blocked = bytearray(n)
+        self.g: list[float] = [INF] * n
+        self.rhs: list[float] = [INF] * n
+        self.start = start[1] * width + start[0]
+        self.goal = goal[1] * width + goal[0]
+        self.last = self.start
+        self.km = 0
+        self.heap: list[tuple[float, float, int]] = []
+        self.key_of: dict[int, Key] = {}
+        """The open list: cell -> its current key; heap entries that disagree are stale."""
+        self.expansions = 0
+        self.pushes = 0
+        self.expanded: dict[int, None] = {}
+        """Distinct expanded cells, in first-expansion order (for drawing)."""
+        self.rhs[self.goal] = 0
+        self._push(self.goal, (self.h(self.start, self.goal), 0))
+
+    # --- the priority queue (heap with lazy deletion) -------------------------------------
+
+    def _push(self, u: int, key: Key) -> None:
+        if self.key_of.get(u) != key:
+            self.key_of[u] = key
+            heapq.heappush(self.heap, (key[0], key[1], u))
+            self.pushes += 1
+
+    def _top(self) -> tuple[Key, int] | None:
+        """The smallest current entry, dropping stale ones; None when the queue is empty."""
+        heap, key_of = self.heap, self.key_of
+        while heap:
+            k1, k2, u = heap[0]
+            if key_of.get(u) == (k1, k2):
+                return (k1, k2), u
+            heapq.heappop(heap)
+        return None
+
+    # --- D* Lite proper ---------------------------------------------------------------------
+
+    def h(self, a: int, b: int) -> int:
+        """Hex distance between flat cells ``a`` and ``b`` (the consistent heuristic)."""
+        dq, dr = self._q[a] - self._q[b], self._r[a] - self._r[b]
+        return (abs(dq) + abs(dr) + abs(dq + dr)) // 2
+
+    def cost(self, u: int, v: int) -> float:
+        """Edge cost between neighbours: 1 when both are believed free, else infinite."""
+        return INF if self.blocked[u] or self.blocked[v] else 1
+
+    def key(self, u: int) -> Key:
+        m = min(self.g[u], self.rhs[u])
+        return m + self.h(self.start, u) + self.km, m
+
+    def update_vertex(self, u: int) -> None:
+        if self.g[u] != self.rhs[u]:
+            self._push(u, self.key(u))
+        else:
+            self.key_of.pop(u, None)
+
+    def best_successor(self, u: int) -> tuple[float, int]:
+        """``min over s' of c(u, s') + g(s')`` and the first ``s'`` attaining it (direction order)."""
+        best, arg = INF, -1
+        g = self.g
+        for s in self.nbrs[u]:
+            c = self.cost(u, s) + g[s]
+            if c < best:
+                best, arg = c, s
+        return best, arg
+
+    def compute_shortest_path(self) -> None:
+        """Process inconsistent cells until the start's goal distance is settled."""
+        g, rhs, goal = self.g, self.rhs, self.goal
+        while True:
+            top = self._top()
+            start_key = self.key(self.start)
+            if top is None or not (top[0] < start_key or rhs[self.start] > g[self.start]):
+                return
+            k_old, u = top
+            k_new = self.key(u)
+            if k_old < k_new:
+                self._push(u, k_new)
+                continue
+            self.expansions += 1
+            self.expanded[u] = None
+            if g[u] > rhs[u]:
+                g[u] = rhs[u]
+                del self.key_of[u]
+                for s in self.nbrs[u]:
+                    if s != goal:
+                        rhs[s] = min(rhs[s], self.cost(s, u) + g[u])
+                        self.update_vertex(s)
+            else:
+                g_old = g[u]
+                g[u] = INF
+                for s in self.nbrs[u]:
+                    if s != goal and rhs[s] == self.cost(s, u) + g_old:
+                        rhs[s] = self.best_successor(s)[0]
+                    self.update_vertex(s)
+                self.update_vertex(u)
+
+    def block(self, cells: list[int]) -> None:
+        """Newly seen obstacles: every edge touching them goes from cost 1 to infinity; repair ``rhs``.
+
+        Edges that were already infinite (towards cells known blocked before) are unchanged.
+        """
+        new = [c for c in cells if not self.blocked[c]]
+        if not new:
+            return
+        self.km += self.h(self.last, self.start)
+        self.last = self.start
+        fresh = set(new)
+        for b in new:
+            self.blocked[b] = 1
+        rhs, g = self.rhs, self.g
+        for b in new:
+            for u in self.nbrs[b]:
+                if self.blocked[u] and u not in fresh:
+                    continue
+                # Edge u -> b rose from 1 to infinity.
+                if u != self.goal and rhs[u] == 1 + g[b]:
+                    rhs[u] = self.best_successor(u)[0]
+                self.update_vertex(u)
+            # Every edge b -> * is now infinite.
+            if b != self.goal:
+                rhs[b] = INF
+            self.update_vertex(b)
+
+    def next_cell(self) -> int | None:
+        """The robot's next cell on its current shortest path, or None if the goal is cut off."""
+        if self.rhs[self.start] == INF:
+            return None
+        return self.best_successor(self.start)[1]
+
+    def move_to(self, cell: int) -> None:
+        self.start = cell
+
+    def planned_path(self) -> list[int] | None:
+        """The current shortest path from the robot to the goal (flat cells), following ``g``; None if none."""
+        if self.rhs[self.start] == INF:
+            return None
+        path, u = [self.start], self.start
+        while u != self.goal and len(path) <= len(self.g):
+            u = self.best_successor(u)[1]
+            path.append(u)
+        return path
+
+
+@dataclass
+class Navigation:
+    """What a D* Lite run produced: the robot's trajectory (odd-r offset cells) and its figures."""
+
+    path: list[Offset]
+    reached: bool
+    failure_reason: str | None
+    search: DStarLite
+    belief: BeliefMap
+    replans: int
+
+
+def navigate(
+    hexmap: HexMap,
+    start: Offset,
+    goal: Offset,
+    lidar: Lidar,
+    max_steps: int,
+    on_replan: Callable[[DStarLite, BeliefMap], None] | None = None,
+) -> Navigation:
+    """Drive the robot from ``start`` to ``goal`` on the hidden ``hexmap``, sensing and repairing.
+
+    ``hexmap`` is read only through ``lidar`` scans. ``on_replan`` is called after the
+    first search and after every repair (the regression tests check each plan there).
+    """
+    search = DStarLite(hexmap.width, hexmap.height, start, goal)
+    belief = BeliefMap(hexmap.width, hexmap.height)
+    w = hexmap.width
+    pos, path, replans = start, [start], 0
+
+    def sense() -> bool:
+        scan = lidar.scan(hexmap, pos)
+        new = [y * w + x for x, y in scan.blocked if belief.state[y, x] != BLOCKED]
+        belief.update(scan)
+        search.block(new)
+        return bool(new)
+
+    sense()
+    search.compute_shortest_path()
+    if on_replan:
+        on_replan(search, belief)
+    failure = None
+    while pos != goal:
+        nxt = search.next_cell()
+        if nxt is None:
+            failure = "unreachable: the goal is cut off on the known map"
+            break
+        if len(path) - 1 >= max_steps:
+            failure = f"budget: {max_steps} moves without reaching the goal"
+            break
+        pos = (nxt % w, nxt // w)
+        search.move_to(nxt)
+        path.append(pos)
+        if sense():
+            replans += 1
+            search.compute_shortest_path()
+            if on_replan:
+                on_replan(search, belief)
+    return Navigation(path, failure is None, failure, search, belief, replans)
+
+
+@dataclass(frozen=True)
+class DStarLiteOptions:
+    """``lidar_range`` in cells (the agent's default); ``max_steps`` moves before giving up (0 = 4 per map cell)."""
+
+    lidar_range: int = DEFAULT_LIDAR_RANGE
+    max_steps: int = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.lidar_range, int) or self.lidar_range < 1:
+            raise InputError(f"option 'lidar_range' must be an integer >= 1, got {self.lidar_range!r}")
+        if not isinstance(self.max_steps, int) or self.max_steps < 0:
+            raise InputError(f"option 'max_steps' must be an integer >= 0, got {self.max_steps!r}")
+
+
+class DStarLitePlanner(Planner):
+    """D* Lite with the free-space assumption and LiDAR sensing, on an unknown map."""
+
+    name = "dstar-lite"
+    family = "search-based"
+    knows_map = False
+    Options = DStarLiteOptions
+
+    def _plan(self, problem: Problem) -> PlanResult:
+        hexmap = problem.hexmap
+        max_steps = self.options.max_steps or 4 * hexmap.width * hexmap.height
+        nav = navigate(hexmap, problem.start, problem.goal, Lidar(self.options.lidar_range), max_steps)
+        search = nav.search
+        return PlanResult(
+            planner=self.name,
+            success=nav.reached,
+            path=nav.path if nav.reached else [],
+            search_space=search.expansions,
+            nodes_generated=search.pushes,
+            failure_reason=nav.failure_reason,
+            details={
+                "setting": "unknown map",
+                "observed_cells": int(np.count_nonzero(nav.belief.state != UNKNOWN)),
+                "repairs": nav.replans,
+                "moves": len(nav.path) - 1,
+                "lidar_range": self.options.lidar_range,
+            },
+            explored=[(u % hexmap.width, u // hexmap.width) for u in search.expanded],
+        )
