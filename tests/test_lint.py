@@ -14,3 +14,18 @@ def test_ruff_check_is_clean() -> None:
     ruff = shutil.which("ruff") or str(Path(sys.executable).with_name("ruff"))
     out = subprocess.run([ruff, "check", "src", "tests", "scripts"], cwd=ROOT, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+CORE = [
+    "hexgrid.py", "hexmap.py", "mapio.py", "scenario.py", "graphsearch.py", "metrics.py", "pathcheck.py",
+    "sensors.py", "dataset.py", "errors.py", "executor.py", "planners/base.py", "planners/astar.py",
+    "planners/dijkstra.py", "planners/registry.py",
+]  # fmt: skip
+
+
+def test_mypy_strict_on_the_core() -> None:
+    """The modules every other part stands on are type-checked strictly."""
+    files = [str(ROOT / "src" / "satplanner" / f) for f in CORE]
+    cmd = [sys.executable, "-m", "mypy", "--strict", "--ignore-missing-imports", "--no-incremental", *files]
+    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -106,7 +106,8 @@ class HexMap:
     def axial_q(self) -> npt.NDArray[np.int64]:
         """Per flat index, the axial ``q`` of the cell (``r`` is the row)."""
         ys, xs = np.mgrid[0 : self.height, 0 : self.width]
-        return (xs - (ys - (ys & 1)) // 2).ravel().astype(np.int64)
+        q: npt.NDArray[np.int64] = (xs - (ys - (ys & 1)) // 2).ravel().astype(np.int64)
+        return q
 
     def cells(self, indices: list[int] | npt.NDArray[np.int64]) -> CellList:
         """Odd-r offset cells of many flat indices, converted only when first read."""

@@ -161,7 +161,8 @@ class BeliefMap:
 
     def known_blocked(self) -> npt.NDArray[np.bool_]:
         """Grid of cells known to be blocked."""
-        return self.state == BLOCKED
+        blocked: npt.NDArray[np.bool_] = self.state == BLOCKED
+        return blocked
 
     def optimistic_map(self) -> HexMap:
         """The free-space assumption: unknown cells treated as free (for D* Lite-style planning)."""
