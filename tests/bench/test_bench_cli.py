@@ -47,3 +47,12 @@ def test_rerun_stores_nothing_twice(small_dataset: Path, tmp_path: Path) -> None
     assert first == second
     with sqlite3.connect(db) as conn:
         assert conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0] == 20
+
+
+def test_figures_from_a_stored_run(small_dataset: Path, tmp_path: Path) -> None:
+    db, out = tmp_path / "r.sqlite", tmp_path / "figs"
+    bench_json("--scen", str(small_dataset), "--planner", "astar,dijkstra", "--db", str(db), "--workers", "1")
+    invoke("figures", "--scen", str(small_dataset), "--planner", "astar,dijkstra", "--db", str(db), "--out", str(out))
+    for name in ("fig4-panel", "search-space-scatter"):
+        for suffix in (".png", ".svg"):
+            assert (out / f"{name}{suffix}").stat().st_size > 10_000

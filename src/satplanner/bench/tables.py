@@ -98,15 +98,18 @@ def compute_table(db: ResultsDB, run: RunInfo) -> BenchTable:
 
 
 def _table1_order(row: TableRow) -> tuple[int, int]:
-    """Paper's family order, then the paper's row order, then registry order for planners it lacks."""
-    family = FAMILIES.index(row.key.family) if row.key.family in FAMILIES else len(FAMILIES)
-    name = row.key.spec.name
+    return table1_position(row.key.spec.name, row.key.family)
+
+
+def table1_position(name: str, family: str) -> tuple[int, int]:
+    """Sort key of a planner in Table I: the paper's family order, then its row order, then registry order."""
+    group = FAMILIES.index(family) if family in FAMILIES else len(FAMILIES)
     names = planner_names()
     if name in PAPER_ORDER:
         within = PAPER_ORDER.index(name)
     else:
         within = len(PAPER_ORDER) + (names.index(name) if name in names else len(names))
-    return family, within
+    return group, within
 
 
 # --- cell formatting ----------------------------------------------------------------------------

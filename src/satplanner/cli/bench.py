@@ -158,6 +158,9 @@ def table(
 
 def register(app: typer.Typer) -> None:
     """Mount the benchmark commands on the main app."""
+    from satplanner.cli.figures import figures  # imports this module's helpers
+
     app.command()(bench)
     app.command()(table)
     app.add_typer(experiment_app, name="experiment")
+    app.command()(figures)

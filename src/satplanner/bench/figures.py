@@ -1,0 +1,120 @@
+"""The paper's figures, regenerated: a Fig. 4-like comparison panel and the search-space scatter.
+
+* :func:`comparison_panel` — one map, one small multiple per planner: the cells that
+  counted toward its search space shaded in its colour, its path drawn on top, start and
+  goal marked (the paper's Fig. 4 shows A*, RRT*, the RL agent, DWA and SATPlanner this way).
+* :func:`search_space_scatter` — search space against path length, one point per
+  successful trial and one colour per planner, over a stored benchmark run (log–log).
+
+Both draw with the hex helpers of :mod:`satplanner.render` and write PNG and SVG.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import ScalarFormatter
+
+from satplanner.bench.store import ResultsDB, RunInfo
+from satplanner.bench.tables import table1_position
+from satplanner.planners.base import PlanResult
+from satplanner.render import PALETTE, draw_cells, draw_endpoints, draw_map, draw_path
+from satplanner.scenario import Trial
+
+
+def save_both(fig: plt.Figure, stem: Path, dpi: int = 150) -> list[Path]:
+    """Save ``fig`` as ``stem``.png and ``stem``.svg and close it."""
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for suffix in (".png", ".svg"):
+        path = stem.with_suffix(suffix)
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def pick_trial(trials: list[Trial]) -> Trial:
+    """A representative trial with a detour: the longest optimal path among trials whose optimal
+    length exceeds the obstacle-free hex distance by at least 4 moves, within the 90th percentile
+    of lengths (so the picture is not an outlier)."""
+    from satplanner.hexgrid import distance
+
+    lengths = sorted(t.optimal_length for t in trials)
+    cap = lengths[int(0.9 * (len(lengths) - 1))]
+    detours = [t for t in trials if t.optimal_length <= cap and t.optimal_length - distance(t.start, t.goal) >= 4]
+    pool = detours or trials
+    return max(pool, key=lambda t: (t.optimal_length, t.trial_id))
+
+
+def comparison_panel(trial: Trial, results: list[tuple[str, PlanResult]], stem: Path) -> list[Path]:
+    """Fig. 4-like small multiples: every path together, then per planner its searched cells and its path."""
+    n = len(results) + 1
+    cols = min(4, n)
+    rows = math.ceil(n / cols)
+    aspect = trial.hexmap.height * 0.866 / trial.hexmap.width
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(3.6 * cols, (3.6 * aspect + 0.5) * rows + 0.3), squeeze=False, layout="constrained"
+    )
+    flat = list(axes.flat)
+    overview = flat[0]
+    draw_map(overview, trial.hexmap, grid_lines=False)
+    for i, (label, result) in enumerate(results):
+        width = 1.2 + 0.9 * (len(results) - 1 - i)  # widest first: identical paths stay visible
+        draw_path(overview, result.path, PALETTE[i % len(PALETTE)], label, width)
+    draw_endpoints(overview, trial.start, trial.goal)
+    overview.set_title("all planners' paths", fontsize=9)
+    overview.legend(fontsize=6, loc="lower right", framealpha=0.85)
+    for ax, (i, (label, result)) in zip(flat[1:], enumerate(results), strict=False):
+        colour = PALETTE[i % len(PALETTE)]
+        draw_map(ax, trial.hexmap, grid_lines=False)
+        if result.explored:
+            draw_cells(ax, result.explored, facecolor=colour, edgecolor="none", alpha=0.28)
+        draw_path(ax, result.path, colour, width=2.2)
+        draw_endpoints(ax, trial.start, trial.goal)
+        outcome = f"{result.path_length} moves" if result.success else f"failed: {result.failure_reason or '?'}"
+        space = "search space /" if result.search_space is None else f"search space {result.search_space}"
+        ax.set_title(f"{label}\n{outcome}, {space}", fontsize=9)
+    for ax in flat[n:]:
+        ax.set_axis_off()
+    fig.suptitle(
+        f"{trial.trial_id}: {trial.start} → {trial.goal}, optimal {trial.optimal_length} moves "
+        "(shaded: cells counted as search space)",
+        fontsize=10,
+    )
+    return save_both(fig, stem)
+
+
+def search_space_scatter(db: ResultsDB, run: RunInfo, stem: Path) -> list[Path]:
+    """Search space against path length over every successful stored trial of ``run``, per planner."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    rng = np.random.default_rng(0)
+    keys = sorted(run.keys, key=lambda k: table1_position(k.spec.name, k.family))  # the panel's colours
+    for i, key in enumerate(keys):
+        rows = [r for r in db.outcomes(key, run.dataset_hash) if r["success"] and r["search_space"]]
+        if not rows:
+            continue
+        lengths = np.array([r["path_length"] for r in rows], float)
+        spaces = np.array([r["search_space"] for r in rows], float)
+        jitter = 1.0 + rng.uniform(-0.015, 0.015, len(lengths))  # integer lengths would stack
+        colour = PALETTE[i % len(PALETTE)]
+        label = f"{key.label} (median {np.median(spaces):.0f}, n={len(rows)})"
+        ax.scatter(lengths * jitter, spaces, s=7, alpha=0.35, color=colour, edgecolors="none", label=label)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(ScalarFormatter())
+    ax.set_xlabel("path length (moves)")
+    ax.set_ylabel("search space (cells)")
+    ax.set_title(f"Search space against path length, {db.dataset_trials(run.dataset_hash)} trials", fontsize=11)
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    legend = ax.legend(fontsize=8, loc="upper left", frameon=False, markerscale=2.5)
+    for handle in legend.legend_handles:
+        handle.set_alpha(1.0)
+    return save_both(fig, stem)
