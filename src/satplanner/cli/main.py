@@ -16,6 +16,8 @@ from rich.console import Console
 from rich.markup import escape
 
 from satplanner.cli.bench import register as register_bench
+from satplanner.cli.robot import app as robot_app
+from satplanner.cli.robot import execution_summary
 from satplanner.errors import InputError, SatplannerError
 from satplanner.hexgrid import Offset, parse_cell
 from satplanner.hexmap import HexMap
@@ -52,22 +54,32 @@ def plan(
     option: OptionList = None,
     octile: Annotated[bool, typer.Option(help="Read a MovingAI 'type octile' map as hex-odd-r.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")] = False,
+    execute: Annotated[str, typer.Option(help="After planning, roll the path: none or sim (simulated robot)")] = "none",
 ) -> None:
     """Plan one path on MAP from --start to --goal with --planner."""
+    if execute not in ("none", "sim"):
+        raise InputError(f"unknown --execute {execute!r} (choose none or sim)")
     hexmap = read_map(map_file, reinterpret_octile=octile)
     try:
         problem = Problem(hexmap, cell_arg(start, "start"), cell_arg(goal, "goal"))
     except InputError as exc:
         raise InputError(exc.cause, map_file) from None
     result = planner_from_cli(planner, option or []).plan(problem)  # type: ignore[attr-defined]
+    execution = None
+    if execute == "sim" and result.success:
+        from satplanner.robot.simulation import simulate
+
+        execution = simulate(result.path).metrics
     if as_json:
-        typer.echo(json.dumps(result.to_dict()))
+        typer.echo(json.dumps({**result.to_dict(), **({"execution": execution} if execute == "sim" else {})}))
         return
     status = "[green]success[/]" if result.success else f"[red]no path[/] ({result.failure_reason})"
     Console().print(
         f"{result.planner}: {status}  length={result.path_length}  search_space={result.search_space}  "
         f"time={result.wall_time_s * 1000:.2f} ms"
     )
+    if execution is not None:
+        typer.echo(execution_summary(execution))
 
 
 @app.command()
@@ -138,6 +150,7 @@ def _render_problem(
 
 
 register_bench(app)
+app.add_typer(robot_app, name="robot")
 
 
 @app.callback()

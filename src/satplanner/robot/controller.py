@@ -1,0 +1,275 @@
+"""The Controller (paper, Section IV-B and Fig. 3): hex path → rolls → cable commands.
+
+For each hex move the gait planner searches the sequences of two-step rolls (never rolling
+straight back) up to a depth, predicts each one's centre track with the rolling kinematics,
+and picks the one that ends nearest the target cell's ground position, then the fewest rolls,
+then the smallest mean deviation from the straight line between the two cells. Each tip
+becomes one :class:`~satplanner.robot.commands.CableCommand`; the actuators report the face
+on the ground after it, and a tip that lands elsewhere stops the run.
+
+It implements :class:`satplanner.executor.Executor`, so any planner's path can be rolled.
+Metrics (:meth:`Controller.finish`): rolls per hex move, the mean / maximum deviation of the
+predicted centre track from the hex path and, when the robot reports where it is, the mean /
+maximum distance between its centre and the prediction after each tip; all in strut lengths.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from satplanner.errors import InputError
+from satplanner.executor import Executor, MoveReport
+from satplanner.hexgrid import Offset, direction_between
+from satplanner.robot.actuators import Actuators
+from satplanner.robot.commands import CableCommand
+from satplanner.robot.groundmap import HexGroundMap, MappingSpec
+from satplanner.robot.kinematics import RobotState, Roll, RollingModel
+
+
+@dataclass(frozen=True)
+class ControllerOptions:
+    """Gait planner settings.
+
+    ``depth``: most two-step rolls tried per hex move; ``samples``: centre-track points per tip;
+    ``near``: candidates ending within this many strut lengths of the best reachable end count
+    as arriving (the tie is broken by fewer rolls, then smaller deviation).
+    """
+
+    depth: int = 4
+    samples: int = 12
+    near: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.depth <= 8:
+            raise InputError(f"controller depth must be in 1..8, got {self.depth}")
+        if self.samples < 1:
+            raise InputError(f"controller samples must be >= 1, got {self.samples}")
+
+
+@dataclass
+class MovePlan:
+    """The rolls chosen for one hex move and their kinematic prediction (ground frame, metres)."""
+
+    rolls: list[Roll]
+    end: RobotState
+    track: np.ndarray
+    """Predicted centre positions (n, 3) along the rolls, the start included."""
+    arrival_error: float
+    """Ground distance from the predicted end footprint to the target cell's centre (metres)."""
+
+
+def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each 2-D point (n, 2) to the segment from ``a`` to ``b``."""
+    ab = b - a
+    t = np.clip(((points - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
+
+
+def polyline_distance(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    """Distance of each 2-D point (n, 2) to the polyline through ``vertices`` (m, 2)."""
+    if len(vertices) == 1:
+        return np.linalg.norm(points - vertices[0], axis=1)
+    return np.min([segment_distance(points, vertices[i], vertices[i + 1]) for i in range(len(vertices) - 1)], axis=0)
+
+
+@dataclass
+class _Candidate:
+    rolls: list[Roll]
+    state: RobotState
+
+
+class Controller(Executor):
+    """Rolls the tensegrity along a hex path through ``actuators``.
+
+    ``mapping`` fixes where cells lie on the ground, or says how to fit it to the robot's two-roll
+    lattice at :meth:`start` (a :class:`MappingSpec`; by default the plain fit, see
+    :meth:`HexGroundMap.aligned`). The controller predicts with ``model``; it starts from the
+    robot's measured state when the actuators can observe it.
+    """
+
+    def __init__(
+        self,
+        actuators: Actuators,
+        model: RollingModel,
+        mapping: HexGroundMap | MappingSpec | None = None,
+        options: ControllerOptions | None = None,
+    ) -> None:
+        self.actuators = actuators
+        self.model = model
+        self.spec = mapping if isinstance(mapping, MappingSpec) else MappingSpec()
+        self.mapping = mapping if isinstance(mapping, HexGroundMap) else None
+        self.options = options or ControllerOptions()
+        self.state: RobotState | None = None
+        self.cell: Offset | None = None
+        self.path: list[Offset] = []
+        self.moves: list[MoveReport] = []
+        self.track: list[np.ndarray] = []
+        self.track_moves: list[int] = []
+        self.commands_sent = 0
+        self.stopped: str | None = None
+        self.tracking: list[float] = []
+        """Ground distance (metres) between the reported and the predicted centre after each tip."""
+
+    # --- Executor ----------------------------------------------------------------------------
+
+    def start(self, start: Offset) -> None:
+        """Anchor the controller on the robot as it rests now, standing on cell ``start``."""
+        observed = self.actuators.observe()
+        self.state = observed if observed is not None else self.model.rest(self.actuators.face())
+        if not self.model.robot.is_equilateral(self.state.face):
+            raise InputError(f"the robot must start on an equilateral face, it rests on {self.state.face}")
+        if self.mapping is None:
+            self.mapping = self.spec.fit(self.model, self.state, start)
+        self.cell = start
+        self.path = [start]
+        self.track = [self.state.pose.centre.copy()]
+        self.track_moves = [0]
+
+    def execute(self, target: Offset) -> MoveReport:
+        """Roll from the current cell to the neighbouring cell ``target``."""
+        if self.state is None or self.cell is None or self.mapping is None:
+            raise RuntimeError("Controller.start() must come before execute()")
+        if self.stopped is not None:
+            return self._report(target, False, {"error": f"stopped: {self.stopped}"})
+        if direction_between(self.cell, target) is None:
+            raise InputError(f"move from {self.cell} to {target} is not to a neighbouring cell")
+        move = len(self.moves)
+        plan = self.plan_move(self.state, self.cell, target)
+        tips = [tip for roll in plan.rolls for tip in roll.tips]
+        state = self.state
+        for step, tip in enumerate(tips):
+            command = CableCommand.for_tip(
+                self.model.robot.params,
+                tip.cable,
+                self.model.robot.is_equilateral(tip.face),
+                move=move,
+                step=step,
+                last=step == len(tips) - 1,
+            )
+            try:
+                outcome = self.actuators.execute(command)
+            except Exception as exc:  # the link to the robot broke: nothing more can be done
+                self.stopped = f"{type(exc).__name__}: {exc}"
+                return self._report(target, False, {"error": self.stopped, "tips_done": step})
+            self.commands_sent += 1
+            if outcome.face != tip.onto:
+                self.stopped = f"tip {step} of move {move} landed on {outcome.face} instead of {tip.onto}"
+                return self._report(target, False, {"error": self.stopped, "tips_done": step})
+            state = self.model.tip(state, tip.hinge)
+            if outcome.centre is not None:
+                self.tracking.append(float(np.linalg.norm(np.array(outcome.centre[:2]) - state.footprint)))
+        self.state = state
+        self.cell = target
+        self.path.append(target)
+        self.track.extend(plan.track[1:])
+        self.track_moves.extend([move + 1] * (len(plan.track) - 1))
+        info = {"rolls": len(plan.rolls), "arrival_error": plan.arrival_error / self.length}
+        return self._report(target, True, info)
+
+    def finish(self) -> dict[str, Any]:
+        """Execution metrics (strut lengths): rolls per move, deviation of the predicted track."""
+        done = [m for m in self.moves if m.ok]
+        rolls = sum(int(m.info["rolls"]) for m in done)
+        deviation = self.deviation()
+        return {
+            "moves_requested": len(self.moves),
+            "moves_done": len(done),
+            "rolls": rolls,
+            "rolls_per_move": rolls / len(done) if done else None,
+            "mean_deviation": float(deviation.mean()) if len(deviation) else None,
+            "max_deviation": float(deviation.max()) if len(deviation) else None,
+            "max_arrival_error": max((float(m.info["arrival_error"]) for m in done), default=None),
+            "commands": self.commands_sent,
+            "mean_tracking_error": float(np.mean(self.tracking)) / self.length if self.tracking else None,
+            "max_tracking_error": float(np.max(self.tracking)) / self.length if self.tracking else None,
+            "stopped": self.stopped,
+            "mapping": self.mapping.to_dict() if self.mapping else None,
+            "units": "strut lengths",
+        }
+
+    # --- the gait planner ------------------------------------------------------------------
+
+    @property
+    def length(self) -> float:
+        """One strut length in metres (the unit of every reported deviation)."""
+        return self.model.robot.params.strut_length
+
+    def plan_move(self, state: RobotState, source: Offset, target: Offset) -> MovePlan:
+        """The roll sequence for the hex move ``source`` → ``target`` from ``state`` (module docstring)."""
+        assert self.mapping is not None
+        a, b = self.mapping.ground(source), self.mapping.ground(target)
+        candidates = self._reachable(state)
+        errors = [float(np.linalg.norm(c.state.footprint - b)) for c in candidates]
+        best = min(errors)
+        near = [c for c, e in zip(candidates, errors, strict=True) if e <= best + self.options.near * self.length]
+        fewest = min(len(c.rolls) for c in near)
+        plans = []
+        for c in (c for c in near if len(c.rolls) == fewest):
+            track = self.predict(state, c.rolls)
+            plans.append((float(segment_distance(track[:, :2], a, b).mean()), c, track))
+        _, chosen, track = min(plans, key=lambda p: p[0])
+        return MovePlan(chosen.rolls, chosen.state, track, float(np.linalg.norm(chosen.state.footprint - b)))
+
+    def _reachable(self, state: RobotState) -> list[_Candidate]:
+        """Every non-reversing roll sequence of 1..depth rolls from ``state``, with its end state."""
+        out: list[_Candidate] = []
+        frontier = [_Candidate([], state)]
+        for _ in range(self.options.depth):
+            grown = []
+            for c in frontier:
+                back = c.rolls[-1].second.hinge if c.rolls else None
+                for roll in self.model.rolls(c.state.face):
+                    if roll.first.hinge != back:
+                        grown.append(_Candidate([*c.rolls, roll], self.model.roll(c.state, roll)))
+            out.extend(grown)
+            frontier = grown
+        return out
+
+    def predict(self, state: RobotState, rolls: list[Roll]) -> np.ndarray:
+        """Predicted centre positions (n, 3) along ``rolls`` from ``state``, the start included."""
+        points = [state.pose.centre.copy()]
+        for roll in rolls:
+            for tip in roll.tips:
+                points.extend(self.model.tip_arc(state, tip.hinge, self.options.samples)[1:])
+                state = self.model.tip(state, tip.hinge)
+        return np.array(points)
+
+    # --- metrics ---------------------------------------------------------------------------
+
+    def predicted_track(self) -> np.ndarray:
+        """The predicted centre track of the completed moves, (n, 3), metres."""
+        return np.array(self.track)
+
+    def deviation(self) -> np.ndarray:
+        """Ground distance of every predicted track point from the hex path, in strut lengths."""
+        if self.mapping is None or len(self.track) < 2:
+            return np.zeros(0)
+        vertices = np.array([self.mapping.ground(c) for c in self.path])
+        return polyline_distance(self.predicted_track()[:, :2], vertices) / self.length
+
+    def _report(self, target: Offset, ok: bool, info: dict[str, Any]) -> MoveReport:
+        assert self.cell is not None
+        report = MoveReport(target=target, position=self.cell, ok=ok, info=info)
+        self.moves.append(report)
+        return report
+
+
+def roll_path(controller: Controller, path: list[Offset]) -> list[MoveReport]:
+    """Start ``controller`` on ``path[0]`` and execute every move; stop at the first failure."""
+    if not path:
+        raise InputError("empty path")
+    for a, b in itertools.pairwise(path):
+        if direction_between(a, b) is None:
+            raise InputError(f"path is broken: {a} -> {b} are not neighbouring cells")
+    controller.start(path[0])
+    reports = []
+    for cell in path[1:]:
+        report = controller.execute(cell)
+        reports.append(report)
+        if not report.ok:
+            break
+    return reports

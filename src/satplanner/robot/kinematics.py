@@ -1,0 +1,308 @@
+"""Rolling kinematics of the six-strut tensegrity (paper, Section III and Fig. 2).
+
+The robot is a rigid body resting on one hull face. A *tip* rotates it about one edge of that
+face (the *hinge*) until the neighbouring face lies on the ground. The paper's gait is the
+*two-step roll*: from an equilateral face, tip over one of its cables onto the isosceles face
+beyond, then over that face's other cable onto the next equilateral face. From each
+equilateral face there are three rolls (one leads back), and the centre's footprints form a
+honeycomb lattice (see :mod:`satplanner.robot.lattice`).
+
+Which cable to contract for a tip (found in physics, see docs/robot.md): from an equilateral
+face, to tip over hinge ``(p, q)`` whose isosceles neighbour has its gap at ``p``, contract the
+base cable opposite ``p``; from an isosceles face with apex ``a``, to tip over the cable
+``(a, b)``, contract ``(a', b)`` where ``a'`` is the other end of ``a``'s strut.
+
+Ground frame: x east, y north, z up (metres). A :class:`Pose` maps body coordinates to it.
+Real feet slide under cable tension, so steps are shorter and turned against a no-slip rigid
+roll: an optional :class:`TipSlip` per kind of tip replaces the rigid ground displacement and
+adds a yaw (measured in MuJoCo by ``scripts/robot_calibrate.py``; None = ideal rigid rolling).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from satplanner.robot.model import Edge, Face, Tensegrity, edge, face_edges
+
+Z_DOWN = np.array([0.0, 0.0, -1.0])
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Rigid placement of the body: ground = ``rotation @ body + translation``."""
+
+    rotation: np.ndarray
+    translation: np.ndarray
+
+    def apply(self, points: np.ndarray) -> np.ndarray:
+        """Ground coordinates of body-frame ``points`` (shape (..., 3))."""
+        return points @ self.rotation.T + self.translation
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Ground position of the geometric centre (the body origin)."""
+        return self.translation
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """The face on the ground and the body's pose."""
+
+    face: Face
+    pose: Pose
+
+    @property
+    def footprint(self) -> np.ndarray:
+        """Ground (x, y) of the centre's projection."""
+        return self.pose.centre[:2].copy()
+
+
+@dataclass(frozen=True)
+class TipSlip:
+    """How a real tip differs from rigid rolling, in the hinge's frame (mirror-symmetric).
+
+    The frame: ``along`` the hinge from its *pivot* node (the gap node of an equilateral face's
+    hinge, the apex of an isosceles face) to its other node, ``out`` horizontal away from the
+    face being left. ``along`` and ``out`` are the centre's ground displacement in strut
+    lengths; ``yaw`` (degrees) turns the body about the vertical, counter-clockwise when the
+    (along, out) frame is right-handed, clockwise otherwise.
+    """
+
+    along: float
+    out: float
+    yaw: float
+
+
+@dataclass(frozen=True)
+class Tip:
+    """One tip: from ``face`` over ``hinge`` onto ``onto``, driven by contracting ``cable``."""
+
+    face: Face
+    hinge: Edge
+    onto: Face
+    cable: Edge
+
+
+@dataclass(frozen=True)
+class Roll:
+    """A two-step roll equilateral → isosceles → equilateral (the paper's gait unit)."""
+
+    first: Tip
+    second: Tip
+
+    @property
+    def tips(self) -> tuple[Tip, Tip]:
+        """The two tips in order."""
+        return self.first, self.second
+
+
+def _frame(x_axis: np.ndarray, z_axis: np.ndarray) -> np.ndarray:
+    """Orthonormal frame (columns) with the given z axis and x axis projected orthogonal to it."""
+    z = z_axis / np.linalg.norm(z_axis)
+    x = x_axis - np.dot(x_axis, z) * z
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def _rotation_about_z(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix about unit ``axis`` by ``angle`` (Rodrigues)."""
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+
+
+def _similarity(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The 2-D rotation-and-scale matrix taking vector ``source`` to vector ``target``."""
+    a, b = complex(*source), complex(*target)
+    z = b / a
+    return np.array([[z.real, -z.imag], [z.imag, z.real]])
+
+
+@dataclass(frozen=True)
+class RollingModel:
+    """Rolling of a :class:`Tensegrity` on flat ground: rigid, or with measured slip.
+
+    ``slip[0]`` describes a tip from an equilateral face, ``slip[1]`` one from an isosceles face;
+    ``slip=None`` is ideal no-slip rigid rolling.
+    """
+
+    robot: Tensegrity = field(default_factory=Tensegrity)
+    slip: tuple[TipSlip, TipSlip] | None = None
+
+    # --- poses -----------------------------------------------------------------------------
+
+    def resting_pose(self, face: Face, xy: tuple[float, float] = (0.0, 0.0), heading: float = 0.0) -> Pose:
+        """Pose with ``face`` on the ground and the centre above ``xy``.
+
+        ``heading`` (radians, counter-clockwise) turns the body about the vertical; at 0 the
+        face's first node points along +x from the face centroid.
+        """
+        nodes = self.robot.nodes
+        normal = self.robot.outward_normal(face)
+        centroid = nodes[list(face)].mean(axis=0)
+        body = _frame(nodes[face[0]] - centroid, normal)
+        ground = _frame(np.array([1.0, 0.0, 0.0]), Z_DOWN)
+        rotation = _rotation_about_z(heading) @ ground @ body.T
+        placed = nodes @ rotation.T
+        return Pose(rotation, np.array([xy[0], xy[1], -placed[face[0], 2]]))
+
+    def rest(self, face: Face, xy: tuple[float, float] = (0.0, 0.0), heading: float = 0.0) -> RobotState:
+        """The robot resting on ``face`` (see :meth:`resting_pose`)."""
+        return RobotState(face, self.resting_pose(face, xy, heading))
+
+    def match(self, face: Face, nodes: np.ndarray) -> RobotState:
+        """The resting state on ``face`` that best matches measured ground node positions (12, 3).
+
+        Centre above the nodes' mean ground position; heading from a 2-D Kabsch fit of the
+        nodes' ground projections. This is how a simulated (or tracked) robot is read back.
+        """
+        centre = nodes[:, :2].mean(axis=0)
+        reference = self.resting_pose(face).apply(self.robot.nodes)[:, :2]
+        reference -= reference.mean(axis=0)
+        h = reference.T @ (nodes[:, :2] - centre)
+        heading = float(np.arctan2(h[0, 1] - h[1, 0], h[0, 0] + h[1, 1]))
+        return self.rest(face, (float(centre[0]), float(centre[1])), heading)
+
+    def tip(self, state: RobotState, hinge: Edge) -> RobotState:
+        """Tip the robot over the ground edge ``hinge`` of its face onto the neighbouring face."""
+        rigid = self.rigid_tip(state, hinge)
+        if self.slip is None:
+            return rigid
+        along, out, handed = self.hinge_frame(state, hinge)
+        slip = self.slip[0 if self.robot.is_equilateral(state.face) else 1]
+        length = self.robot.params.strut_length
+        translation = rigid.pose.translation.copy()
+        translation[:2] = state.pose.translation[:2] + length * (slip.along * along + slip.out * out)
+        rotation = _rotation_about_z(np.radians(slip.yaw) * handed) @ rigid.pose.rotation
+        return RobotState(rigid.face, Pose(rotation, translation))
+
+    def rigid_tip(self, state: RobotState, hinge: Edge) -> RobotState:
+        """No-slip rotation about ``hinge`` until the neighbouring face lies on the ground."""
+        onto = self.robot.neighbour_face(state.face, hinge)
+        nodes = self.robot.nodes
+        a, b = hinge
+        ground = state.pose.apply(nodes)
+        body = _frame(nodes[b] - nodes[a], self.robot.outward_normal(onto))
+        world = _frame(ground[b] - ground[a], Z_DOWN)
+        rotation = world @ body.T
+        return RobotState(onto, Pose(rotation, ground[a] - rotation @ nodes[a]))
+
+    def hinge_frame(self, state: RobotState, hinge: Edge) -> tuple[np.ndarray, np.ndarray, float]:
+        """Unit ground vectors (along, out) of :class:`TipSlip`'s frame and +1/-1 for its handedness."""
+        pivot = self.gap_node(state.face, hinge) if self.robot.is_equilateral(state.face) else self._apex(state.face)
+        other = hinge[0] if hinge[1] == pivot else hinge[1]
+        ground = state.pose.apply(self.robot.nodes)[:, :2]
+        along = ground[other] - ground[pivot]
+        along /= np.linalg.norm(along)
+        out = np.array([-along[1], along[0]])
+        if np.dot(out, (ground[pivot] + ground[other]) / 2.0 - ground[list(state.face)].mean(axis=0)) < 0:
+            out = -out
+        return along, out, float(np.sign(along[0] * out[1] - along[1] * out[0]))
+
+    def tip_arc(self, state: RobotState, hinge: Edge, samples: int) -> np.ndarray:
+        """Centre positions along the tip over ``hinge`` (``samples`` + 1 points, both ends included).
+
+        The rigid rotation about the hinge; with slip, its ground track is turned and scaled so
+        that the arc ends exactly at :meth:`tip`'s centre.
+        """
+        rigid = self.rigid_tip(state, hinge)
+        ground = state.pose.apply(self.robot.nodes)
+        pivot = ground[hinge[0]]
+        axis = ground[hinge[1]] - pivot
+        axis /= np.linalg.norm(axis)
+        delta = rigid.pose.rotation @ state.pose.rotation.T
+        angle = float(np.arccos(np.clip((np.trace(delta) - 1.0) / 2.0, -1.0, 1.0)))
+        if (
+            np.dot(np.array([delta[2, 1] - delta[1, 2], delta[0, 2] - delta[2, 0], delta[1, 0] - delta[0, 1]]), axis)
+            < 0
+        ):
+            axis = -axis
+        start = state.pose.centre
+        track = _similarity(rigid.pose.centre[:2] - start[:2], self.tip(state, hinge).pose.centre[:2] - start[:2])
+        points = []
+        for u in np.linspace(0.0, 1.0, samples + 1):
+            p = pivot + _axis_angle(axis, u * angle) @ (start - pivot)
+            p[:2] = start[:2] + track @ (p[:2] - start[:2])
+            points.append(p)
+        return np.array(points)
+
+    # --- the gait ----------------------------------------------------------------------------
+
+    def gap_node(self, face: Face, hinge: Edge) -> int:
+        """Node of ``hinge`` (an edge of an equilateral face) where the isosceles face beyond has its gap."""
+        beyond = self.robot.neighbour_face(face, hinge)
+        for gap in self.robot.gaps:
+            if set(gap) <= set(beyond):
+                return gap[0] if gap[0] in hinge else gap[1]
+        raise ValueError(f"face {beyond} beyond {hinge} has no gap")
+
+    def contraction_cable(self, face: Face, hinge: Edge) -> Edge:
+        """The cable whose contraction tips the robot from ``face`` over ``hinge`` (module docstring)."""
+        if self.robot.is_equilateral(face):
+            pivot = self.gap_node(face, hinge)
+            return edge(*(n for n in face if n != pivot))
+        apex = self._apex(face)
+        if apex not in hinge:
+            raise ValueError(f"tipping over the gap {hinge} of {face} is not a gait step")
+        other = hinge[0] if hinge[1] == apex else hinge[1]
+        return edge(self.robot.strut_partner(apex), other)
+
+    def tip_for_cable(self, face: Face, cable: Edge) -> Edge | None:
+        """The hinge over which contracting ``cable`` tips the robot from ``face``; None if no gait step."""
+        cable = edge(*cable)
+        candidates = list(face_edges(face))
+        if not self.robot.is_equilateral(face):
+            candidates = [h for h in candidates if self._apex(face) in h]
+        for hinge in candidates:
+            if self.contraction_cable(face, hinge) == cable:
+                return hinge
+        return None
+
+    def _apex(self, face: Face) -> int:
+        """The node of an isosceles face opposite its gap."""
+        for gap in self.robot.gaps:
+            if set(gap) <= set(face):
+                return next(n for n in face if n not in gap)
+        raise ValueError(f"{face} is not an isosceles face")
+
+    def make_tip(self, face: Face, hinge: Edge) -> Tip:
+        """The :class:`Tip` from ``face`` over ``hinge`` with its cable."""
+        return Tip(face, edge(*hinge), self.robot.neighbour_face(face, hinge), self.contraction_cable(face, hinge))
+
+    def two_step_roll(self, face: Face, hinge: Edge) -> Roll:
+        """The roll that leaves equilateral ``face`` over its cable ``hinge``."""
+        if not self.robot.is_equilateral(face):
+            raise ValueError(f"a two-step roll starts on an equilateral face, not {face}")
+        first = self.make_tip(face, hinge)
+        apex = self._apex(first.onto)
+        second_hinge = next(h for h in face_edges(first.onto) if apex in h and h != first.hinge)
+        return Roll(first, self.make_tip(first.onto, second_hinge))
+
+    def rolls(self, face: Face) -> tuple[Roll, Roll, Roll]:
+        """The three two-step rolls from equilateral ``face``."""
+        a, b, c = face_edges(face)
+        return self.two_step_roll(face, a), self.two_step_roll(face, b), self.two_step_roll(face, c)
+
+    def roll(self, state: RobotState, roll: Roll) -> RobotState:
+        """The state after both tips of ``roll``."""
+        for tip in roll.tips:
+            if tip.face != state.face:
+                raise ValueError(f"tip from {tip.face} but the robot rests on {state.face}")
+            state = self.tip(state, tip.hinge)
+        return state
+
+    # --- measured figures --------------------------------------------------------------------
+
+    @cached_property
+    def roll_length(self) -> float:
+        """Ground distance between footprints of one two-step roll (the lattice's edge, metres)."""
+        start = self.rest(self.robot.equilateral_faces[0])
+        end = self.roll(start, self.rolls(start.face)[0])
+        return float(np.linalg.norm(end.footprint - start.footprint))

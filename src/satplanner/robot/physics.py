@@ -1,0 +1,209 @@
+"""MuJoCo physics of the tensegrity, built from the same :class:`~satplanner.robot.model.RobotParams`.
+
+Struts are capsules on free joints (a site at each end), cables are spatial tendons between
+sites with pull-only ``position`` actuators whose control is the cable's rest length. The
+robot starts resting on a face in the pose :class:`~satplanner.robot.kinematics.RollingModel`
+gives it, so the physics trajectory and the kinematic prediction share one ground frame.
+
+A cable command ramps the chosen cable's rest length down at ``speed`` until a base node lifts
+``lift`` metres (or the cable reaches ``contract_to``), releases it at ``release_speed`` and lets
+the robot settle. ``mujoco`` is imported here only, so the rest of satplanner runs without it.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any
+
+import numpy as np
+
+from satplanner.errors import InputError
+from satplanner.robot.actuators import Actuators, TraceSample
+from satplanner.robot.commands import CableCommand, StepOutcome
+from satplanner.robot.kinematics import RobotState, RollingModel
+from satplanner.robot.model import Face, Tensegrity
+
+
+def _import_mujoco() -> Any:
+    try:
+        import mujoco
+    except ImportError:
+        raise InputError("the mujoco backend needs the 'physics' extra: pip install 'satplanner[physics]'") from None
+    return mujoco
+
+
+def mjcf(robot: Tensegrity, nodes: np.ndarray) -> str:
+    """MJCF text of the robot with its nodes at ground positions ``nodes`` (12, 3) on a floor plane."""
+    p = robot.params
+    bodies = []
+    for k, (a, b) in enumerate(robot.struts):
+        centre = (nodes[a] + nodes[b]) / 2.0
+        ra, rb = nodes[a] - centre, nodes[b] - centre
+        bodies.append(
+            f'<body name="strut{k}" pos="{_xyz(centre)}"><joint type="free" damping="{p.joint_damping}"/>'
+            f'<geom type="capsule" fromto="{_xyz(ra)} {_xyz(rb)}" size="{p.strut_radius}" mass="{p.strut_mass}"/>'
+            f'<site name="node{a}" pos="{_xyz(ra)}"/><site name="node{b}" pos="{_xyz(rb)}"/></body>'
+        )
+    tendons = "".join(
+        f'<spatial name="cable{i}" damping="{p.cable_damping}" width="0.005">'
+        f'<site site="node{a}"/><site site="node{b}"/></spatial>'
+        for i, (a, b) in enumerate(robot.cables)
+    )
+    actuators = "".join(
+        f'<position name="motor{i}" tendon="cable{i}" kp="{p.cable_stiffness}" '
+        f'forcerange="{-p.max_cable_force} 0" ctrlrange="0 {2 * robot.cable_length}"/>'
+        for i in range(len(robot.cables))
+    )
+    return (
+        f'<mujoco model="six-strut tensegrity">'
+        f'<option timestep="{p.timestep}" gravity="0 0 {-p.gravity}" integrator="implicitfast"/>'
+        f'<default><geom friction="{p.friction}" condim="3"/></default>'
+        f'<worldbody><light pos="0 0 10" dir="0 0 -1"/><geom name="floor" type="plane" size="100 100 0.1"/>'
+        f"{''.join(bodies)}</worldbody><tendon>{tendons}</tendon><actuator>{actuators}</actuator></mujoco>"
+    )
+
+
+def _xyz(v: np.ndarray) -> str:
+    return f"{v[0]:.9f} {v[1]:.9f} {v[2]:.9f}"
+
+
+class MujocoActuators(Actuators):
+    """The robot in MuJoCo, placed as ``state`` (face down) and settled before the first command.
+
+    A robot fresh from an ideal pose steps differently on its first roll (its feet have never
+    slid), so by default it first *warms up*: one roll out and one back, after which it rests on
+    ``state.face`` again close to where it started; :meth:`observe` reads back where exactly.
+    ``record_every`` is the trace's sampling period in robot seconds; ``realtime_factor`` is
+    simulated seconds per wall second spent in commands.
+    """
+
+    def __init__(
+        self,
+        model: RollingModel,
+        state: RobotState,
+        record_every: float = 0.02,
+        settle: float = 2.0,
+        warmup: bool = True,
+    ) -> None:
+        mujoco = _import_mujoco()
+        self._mj = mujoco
+        self.model = model
+        self.robot = model.robot
+        nodes = state.pose.apply(self.robot.nodes)
+        nodes[:, 2] += self.robot.params.strut_radius
+        self.mj_model = mujoco.MjModel.from_xml_string(mjcf(self.robot, nodes))
+        self.data = mujoco.MjData(self.mj_model)
+        self.sites = [mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_SITE, f"node{i}") for i in range(12)]
+        self.rest = self.robot.rest_length
+        self.data.ctrl[:] = self.rest
+        self.record_every = max(record_every, self.robot.params.timestep)
+        self.trace = []
+        self._next_record = 0.0
+        self.sim_time = 0.0
+        self.wall_time = 0.0
+        self._run(settle)
+        if warmup:
+            self._warm_up(state.face)
+        self.trace = []
+        self._next_record = self.data.time
+        self._record()
+
+    def _warm_up(self, face: Face) -> None:
+        """Roll out over the first cable of ``face`` and straight back."""
+        out = self.model.rolls(face)[0]
+        back = self.model.two_step_roll(out.second.onto, out.second.hinge)
+        for roll in (out, back):
+            for tip in roll.tips:
+                self.execute(CableCommand.for_tip(self.robot.params, tip.cable, self.robot.is_equilateral(tip.face)))
+        self.sim_time = self.wall_time = 0.0
+
+    # --- state --------------------------------------------------------------------------------
+
+    def nodes(self) -> np.ndarray:
+        """(12, 3) ground positions of the nodes now."""
+        return self.data.site_xpos[self.sites].copy()
+
+    def centre(self) -> np.ndarray:
+        """The geometric centre (mean of the nodes)."""
+        return self.nodes().mean(axis=0)
+
+    def face(self) -> Face:
+        """The hull face nearest the ground: the face whose nodes' mean height is lowest."""
+        z = self.nodes()[:, 2]
+        return min(self.robot.faces, key=lambda f: float(z[list(f)].sum()))
+
+    def observe(self) -> RobotState:
+        """The simulated robot read back as a kinematic resting state."""
+        return self.model.match(self.face(), self.nodes())
+
+    @property
+    def realtime_factor(self) -> float:
+        """Simulated seconds per wall-clock second spent in commands."""
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("nan")
+
+    # --- stepping -----------------------------------------------------------------------------
+
+    def _step(self) -> None:
+        self._mj.mj_step(self.mj_model, self.data)
+        if self.data.time >= self._next_record:
+            self._record()
+
+    def _record(self) -> None:
+        c = self.centre()
+        self.trace.append(TraceSample(float(self.data.time), float(c[0]), float(c[1]), float(c[2])))
+        self._next_record += self.record_every
+
+    def _run(self, seconds: float, abort: threading.Event | None = None) -> None:
+        for _ in range(round(seconds / self.robot.params.timestep)):
+            if abort is not None and abort.is_set():
+                return
+            self._step()
+
+    def _release_all(self, speed: float) -> None:
+        """Ramp every cable's control back up to rest at ``speed`` (strut lengths/s)."""
+        dl = speed * self.robot.params.strut_length * self.robot.params.timestep
+        while (self.data.ctrl < self.rest).any():
+            self.data.ctrl[:] = np.minimum(self.rest, self.data.ctrl + dl)
+            self._step()
+
+    # --- commands -----------------------------------------------------------------------------
+
+    def execute(self, command: CableCommand, abort: threading.Event | None = None) -> StepOutcome:
+        start_wall, start_sim = time.perf_counter(), float(self.data.time)
+        index = self.robot.cable_index(command.cable)
+        base = list(self.face())
+        z0 = self.nodes()[base, 2]
+        floor = command.contract_to * self.robot.cable_length
+        dl = command.speed * self.robot.params.strut_length * self.robot.params.timestep
+        ctrl, lifted, aborted = float(self.data.ctrl[index]), False, False
+        while ctrl > floor:
+            if abort is not None and abort.is_set():
+                aborted = True
+                break
+            ctrl = max(floor, ctrl - dl)
+            self.data.ctrl[index] = ctrl
+            self._step()
+            if float((self.data.site_xpos[self.sites][base, 2] - z0).max()) > command.lift:
+                lifted = True
+                break
+        self._release_all(command.release_speed)
+        self._run(command.settle, abort)
+        aborted = aborted or (abort is not None and abort.is_set())
+        self.sim_time += float(self.data.time) - start_sim
+        self.wall_time += time.perf_counter() - start_wall
+        self._record()
+        c = self.centre()
+        return StepOutcome(
+            face=self.face(),
+            lifted=lifted,
+            contracted_to=ctrl / self.robot.cable_length,
+            duration=float(self.data.time) - start_sim,
+            centre=(float(c[0]), float(c[1]), float(c[2])),
+            aborted=aborted,
+        )
+
+    def safe_stop(self) -> None:
+        """All cables back to rest at the gait's release speed, then let the robot settle."""
+        self._release_all(self.robot.params.release_speed)
+        self._run(self.robot.params.settle_time)
