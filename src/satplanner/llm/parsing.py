@@ -1,0 +1,300 @@
+"""Robust parsing of a model's answer into a typed decision, or a labelled reason why not.
+
+Models wrap JSON in code fences, talk around it, leave trailing commas, spell directions
+out ("north-east") or write cells as ``"3,4"``. :func:`parse_decision` accepts all of that
+and returns an :class:`Answer`; anything it cannot read becomes a :class:`ParseFailure`
+whose ``reason`` is short and specific ("no JSON object in the answer", "move 1: unknown
+direction 'N'"), because the agent feeds it back to the model as a Self-Check failure. The
+parser never invents a move the model did not state, and never checks legality: that is
+Self-Check's job.
+
+The answer format (also sent as the JSON schema of a structured output, :data:`DECISION_SCHEMA`)::
+
+    {"moves": [[5, 3]],
+     "window": {"size": 1, "mode": "disc", "contact": [], "side": "both"},
+     "side": "none", "obstacles": [[6, 3]], "unreachable": "", "rationale": "the way east is open"}
+
+``moves`` are odd-r offset cells, each a neighbour of the previous one (the first of the
+robot's cell); a direction name (``"E"``) is accepted in place of a cell.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from satplanner.hexgrid import DIRECTION_NAMES, Offset
+
+MAX_MOVES = 8
+"""At most this many moves per answer."""
+MAX_WINDOW = 6
+WINDOW_MODES = ("disc", "frontier")
+WINDOW_SIDES = ("both", "positive", "negative")
+SIDES = ("none", "positive", "negative")
+
+_CELL: dict[str, Any] = {"type": "array", "items": {"type": "integer"}, "minItems": 2, "maxItems": 2}
+DECISION_SCHEMA: dict[str, Any] = {
+    "title": "decision",
+    "type": "object",
+    "properties": {
+        "moves": {"type": "array", "items": _CELL, "maxItems": MAX_MOVES},
+        "window": {
+            "type": "object",
+            "properties": {
+                "size": {"type": "integer", "minimum": 1, "maximum": MAX_WINDOW},
+                "mode": {"type": "string", "enum": list(WINDOW_MODES)},
+                "contact": {"type": "array", "items": {"type": "integer"}, "maxItems": 2},
+                "side": {"type": "string", "enum": list(WINDOW_SIDES)},
+            },
+            "required": ["size", "mode", "contact", "side"],
+            "additionalProperties": False,
+        },
+        "side": {"type": "string", "enum": list(SIDES)},
+        "obstacles": {"type": "array", "items": _CELL, "maxItems": 12},
+        "unreachable": {"type": "string", "maxLength": 200},
+        "rationale": {"type": "string", "maxLength": 300},
+    },
+    "required": ["moves", "window", "side", "obstacles", "unreachable", "rationale"],
+    "additionalProperties": False,
+}
+"""JSON schema of a decision (strict structured output: every field required, nothing else)."""
+
+SUMMARY_FIELDS: tuple[str, ...] = (
+    "current_position",
+    "destination",
+    "global_obstacles",
+    "path_history",
+    "verified_patterns",
+    "hypotheses",
+    "key_decision_points",
+)
+"""The seven fields of the paper's state summary (Section IV-B), in the paper's order."""
+
+SUMMARY_SCHEMA: dict[str, Any] = {
+    "title": "summary",
+    "type": "object",
+    "properties": {
+        "current_position": _CELL,
+        "destination": _CELL,
+        "global_obstacles": {"type": "array", "items": _CELL, "maxItems": 64},
+        "path_history": {"type": "array", "items": _CELL, "maxItems": 64},
+        "verified_patterns": {"type": "string", "maxLength": 300},
+        "hypotheses": {"type": "string", "maxLength": 300},
+        "key_decision_points": {"type": "array", "items": _CELL, "maxItems": 16},
+    },
+    "required": list(SUMMARY_FIELDS),
+    "additionalProperties": False,
+}
+"""JSON schema of the model-written state summary."""
+
+_DIRECTION_ALIASES: dict[str, int] = {
+    **{name.lower(): i for i, name in enumerate(DIRECTION_NAMES)},
+    "east": 0,
+    "northeast": 1,
+    "northwest": 2,
+    "west": 3,
+    "southwest": 4,
+    "southeast": 5,
+}
+
+Move = Offset | int
+"""A proposed move: a target cell (odd-r offset), or a direction index 0..5 relative to the previous cell."""
+
+
+@dataclass(frozen=True)
+class WindowAsk:
+    """The window the model asks for next."""
+
+    size: int
+    mode: str
+    contact: Offset | None
+    side: str
+
+
+@dataclass(frozen=True)
+class Answer:
+    """A parsed decision (cells are odd-r offset)."""
+
+    moves: tuple[Move, ...]
+    window: WindowAsk | None
+    """None when the answer did not say (the reasoner keeps the current window)."""
+    side: str | None
+    obstacles: tuple[Offset, ...]
+    unreachable: str | None
+    rationale: str
+
+
+@dataclass(frozen=True)
+class ParseFailure:
+    """Why an answer could not be read (fed back to the model as a Self-Check failure)."""
+
+    reason: str
+
+
+@dataclass(frozen=True)
+class Summary:
+    """A parsed model-written state summary (the seven fields, raw JSON values)."""
+
+    fields: dict[str, Any]
+
+
+# --- finding the JSON object ---------------------------------------------------------------------
+
+_FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
+_TRAILING_COMMA = re.compile(r",\s*([}\]])")
+_THINK = re.compile(r"<think>.*?</think>", re.DOTALL)
+
+
+def extract_object(text: str) -> dict[str, Any] | ParseFailure:
+    """The first JSON object in ``text`` (inside a code fence, or surrounded by prose).
+
+    Tolerates trailing commas and an inline ``<think>…</think>`` block (R1 distills).
+    """
+    text = _THINK.sub("", text).strip()
+    if not text:
+        return ParseFailure("empty answer")
+    candidates = [m.group(1) for m in _FENCE.finditer(text)] + [text]
+    saw_brace = False
+    for candidate in candidates:
+        for start in (i for i, ch in enumerate(candidate) if ch == "{"):
+            saw_brace = True
+            found = _decode_at(candidate, start)
+            if found is not None:
+                return found
+    if not saw_brace:
+        return ParseFailure("no JSON object in the answer")
+    return ParseFailure("the answer's JSON is malformed")
+
+
+def _decode_at(text: str, start: int) -> dict[str, Any] | None:
+    """Decode a JSON object starting at ``text[start]`` (retrying once without trailing commas)."""
+    decoder = json.JSONDecoder()
+    for attempt in (text[start:], _TRAILING_COMMA.sub(r"\1", text[start:])):
+        try:
+            value, _ = decoder.raw_decode(attempt)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(value, dict):
+            return value
+    return None
+
+
+# --- typed fields ------------------------------------------------------------------------------
+
+
+def parse_cell(value: Any) -> Offset | None:
+    """An odd-r offset cell from ``[x, y]``, ``{"x": x, "y": y}``, ``"x,y"`` or ``"(x, y)"``; None if unreadable."""
+    if isinstance(value, dict) and "x" in value and "y" in value:
+        value = [value["x"], value["y"]]
+    if isinstance(value, str):
+        value = re.findall(r"-?\d+", value)
+    if isinstance(value, list | tuple) and len(value) == 2:
+        try:
+            x, y = (int(v) for v in value)
+        except (TypeError, ValueError):
+            return None
+        if all(not isinstance(v, bool) for v in value):
+            return x, y
+    return None
+
+
+def parse_direction(value: Any) -> int | None:
+    """Direction index from a name (``"NE"``, ``"north-east"``, ``"northeast"``) or an index 0..5."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return value if 0 <= value < 6 else None
+    if isinstance(value, str):
+        return _DIRECTION_ALIASES.get(re.sub(r"[\s_\-]", "", value.strip().lower()))
+    return None
+
+
+def parse_decision(text: str) -> Answer | ParseFailure:
+    """Parse a model's decision (see the module docstring for the format)."""
+    obj = extract_object(text)
+    if isinstance(obj, ParseFailure):
+        return obj
+    moves = _parse_moves(obj)
+    if isinstance(moves, ParseFailure):
+        return moves
+    window = _parse_window(obj.get("window"))
+    if isinstance(window, ParseFailure):
+        return window
+    side = obj.get("side")
+    if side in (None, "", "none"):
+        side = None
+    elif side not in SIDES:
+        return ParseFailure(f"side must be one of {', '.join(SIDES)}, got {side!r}")
+    raw_obstacles = obj.get("obstacles") or []
+    obstacles = [parse_cell(c) for c in raw_obstacles] if isinstance(raw_obstacles, list) else [None]
+    if any(c is None for c in obstacles):
+        return ParseFailure("'obstacles' must be a list of [x, y] cells")
+    unreachable = obj.get("unreachable")
+    rationale = obj.get("rationale")
+    return Answer(
+        moves=moves,
+        window=window,
+        side=side,
+        obstacles=tuple(c for c in obstacles if c is not None),
+        unreachable=str(unreachable)[:300] if unreachable not in (None, "", False) else None,
+        rationale=str(rationale)[:500] if rationale is not None else "",
+    )
+
+
+def _parse_moves(obj: dict[str, Any]) -> tuple[Move, ...] | ParseFailure:
+    """The ``moves`` list: cells, direction names, or ``{"move": "E", "to": [x, y]}`` items."""
+    raw = obj.get("moves")
+    if raw is None and ("move" in obj or "to" in obj):  # a single move written at the top level
+        raw = [{"move": obj.get("move"), "to": obj.get("to")}]
+    if raw is None:
+        return ParseFailure("the answer has no 'moves' list")
+    if not isinstance(raw, list) or (len(raw) == 2 and all(isinstance(v, int) for v in raw)):
+        raw = [raw]  # a single move not wrapped in a list
+    if len(raw) > MAX_MOVES:
+        return ParseFailure(f"too many moves ({len(raw)} > {MAX_MOVES})")
+    moves: list[Move] = []
+    for i, item in enumerate(raw, start=1):
+        if isinstance(item, dict):
+            item = item.get("to") if item.get("to") is not None else item.get("move")
+        direction = parse_direction(item) if isinstance(item, str) and not re.search(r"\d", item) else None
+        cell = parse_cell(item) if direction is None else None
+        if direction is None and cell is None:
+            return ParseFailure(
+                f"move {i}: {item!r} is neither an [x, y] cell nor a direction ({', '.join(DIRECTION_NAMES)})"
+            )
+        moves.append(cell if cell is not None else direction)  # type: ignore[arg-type]
+    return tuple(moves)
+
+
+def _parse_window(raw: Any) -> WindowAsk | None | ParseFailure:
+    """The ``window`` request: an object, or a bare size (disc mode)."""
+    if raw is None:
+        return None
+    if isinstance(raw, int) and not isinstance(raw, bool):
+        raw = {"size": raw}
+    if not isinstance(raw, dict):
+        return ParseFailure("'window' must be an object {size, mode, contact, side}")
+    size = raw.get("size", 1)
+    if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= MAX_WINDOW:
+        return ParseFailure(f"window size must be an integer 1..{MAX_WINDOW}, got {size!r}")
+    mode = raw.get("mode") or "disc"
+    if mode not in WINDOW_MODES:
+        return ParseFailure(f"window mode must be 'disc' or 'frontier', got {mode!r}")
+    contact = parse_cell(raw.get("contact")) if raw.get("contact") else None
+    if mode == "frontier" and contact is None:
+        return ParseFailure("a frontier window needs 'contact': the [x, y] blocked neighbour to follow")
+    side = raw.get("side") or "both"
+    if side not in WINDOW_SIDES:
+        return ParseFailure(f"window side must be one of {', '.join(WINDOW_SIDES)}, got {side!r}")
+    return WindowAsk(size, mode, contact if mode == "frontier" else None, side)
+
+
+def parse_summary(text: str) -> Summary | ParseFailure:
+    """Parse a model-written state summary; every one of the seven fields must be present."""
+    obj = extract_object(text)
+    if isinstance(obj, ParseFailure):
+        return obj
+    missing = [f for f in SUMMARY_FIELDS if f not in obj]
+    if missing:
+        return ParseFailure(f"the summary lacks {', '.join(missing)}")
+    return Summary({f: obj[f] for f in SUMMARY_FIELDS})
