@@ -71,7 +71,9 @@ class ResponseCache:
         row = self._db.execute("SELECT reply FROM responses WHERE key = ?", (key,)).fetchone()
         return None if row is None else dict(json.loads(row[0]))
 
-    def put(self, key: str, model: str, messages: list[dict[str, str]], params: dict[str, Any], reply: dict[str, Any]) -> None:
+    def put(
+        self, key: str, model: str, messages: list[dict[str, str]], params: dict[str, Any], reply: dict[str, Any]
+    ) -> None:
         """Store ``reply`` under ``key`` (the first answer recorded for a request wins)."""
         if self.read_only:
             return

@@ -237,8 +237,9 @@ class LLMClient:
                     continue
                 raise LLMRequestError(f"the endpoint refused the request: {_describe(exc)}") from None
             except (openai.APIConnectionError, openai.RateLimitError, openai.InternalServerError) as exc:
+                retries = self.options.max_retries
                 raise LLMUnavailableError(
-                    f"LLM endpoint {self._where()} unavailable after {self.options.max_retries} retries: {_describe(exc)}"
+                    f"LLM endpoint {self._where()} unavailable after {retries} retries: {_describe(exc)}"
                 ) from None
             except openai.APIStatusError as exc:
                 if exc.status_code in (408, 409):
@@ -265,7 +266,7 @@ def _make_sdk_client(options: ClientOptions) -> openai.OpenAI:
     if key is None:
         if base_url is None or not _is_local(base_url):
             raise InputError(
-                "OPENAI_API_KEY is not set (needed for a remote endpoint; a local --base-url or --local-model needs none)"
+                "OPENAI_API_KEY is not set (a remote endpoint needs it; a local --base-url or --local-model does not)"
             )
         key = PLACEHOLDER_KEY
     register_secret(key)

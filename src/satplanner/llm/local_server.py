@@ -70,7 +70,7 @@ class LocalModelServer:
         self.stop_timeout_s = stop_timeout_s
         self.port = 0
         self._proc: subprocess.Popen[bytes] | None = None
-        self._log = tempfile.TemporaryFile()
+        self._log = tempfile.TemporaryFile()  # noqa: SIM115 (lives as long as the server; closed in stop())
 
     @property
     def base_url(self) -> str:

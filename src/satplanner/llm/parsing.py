@@ -254,7 +254,7 @@ def _parse_moves(obj: dict[str, Any]) -> tuple[Move, ...] | ParseFailure:
         return ParseFailure(f"too many moves ({len(raw)} > {MAX_MOVES})")
     moves: list[Move] = []
     for i, item in enumerate(raw, start=1):
-        if isinstance(item, dict):
+        if isinstance(item, dict) and ("to" in item or "move" in item):
             item = item.get("to") if item.get("to") is not None else item.get("move")
         direction = parse_direction(item) if isinstance(item, str) and not re.search(r"\d", item) else None
         cell = parse_cell(item) if direction is None else None
@@ -266,7 +266,7 @@ def _parse_moves(obj: dict[str, Any]) -> tuple[Move, ...] | ParseFailure:
     return tuple(moves)
 
 
-def _parse_window(raw: Any) -> WindowAsk | None | ParseFailure:
+def _parse_window(raw: Any) -> WindowAsk | ParseFailure | None:
     """The ``window`` request: an object, or a bare size (disc mode)."""
     if raw is None:
         return None

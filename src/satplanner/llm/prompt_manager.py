@@ -1,0 +1,331 @@
+"""The Prompt Manager (paper, Section IV-B, Eq. 1): o = o_system + o_memory + o_sensor.
+
+It compiles the three outputs of Fig. 3 into the structured natural-language prompt:
+
+* **o_system** — the task, the start and the goal, the odd-r coordinate convention, the
+  six actions by name (E, NE, NW, W, SW, SE, generated from :mod:`satplanner.hexgrid` so
+  the table cannot drift), the window mechanism and the answer format;
+* **o_memory** — the seven-field state summary, the recent turns it has not yet absorbed,
+  and the local memories retrieved for the current cell (:mod:`satplanner.agent.memory`);
+* **o_sensor** — the observation window: the six neighbours with their names, states and
+  distances to the goal, every cell of the window grouped by state, the frontier traces of
+  a frontier window, and a small ASCII drawing of the hexagons.
+
+The templates are files in ``satplanner/prompts/`` (``string.Template`` syntax, ``$name``).
+:data:`PROMPT_VERSION` is the version string in ``prompts/VERSION`` plus a hash of every
+template, so any edit of a prompt changes the version recorded with every result. The
+prompt holds nothing that varies between identical runs (no clock, no latency), so the
+same trial produces the same requests — which is what makes the response cache replay a
+trial exactly.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from string import Template
+
+from satplanner.agent.memory import MemoryView, StateSummary, TurnRecord
+from satplanner.agent.reasoner import SummaryRequest, TurnInput
+from satplanner.agent.window import ObservationWindow
+from satplanner.hexgrid import DIRECTION_NAMES, OFFSET_STEPS, Offset, distance, neighbors
+from satplanner.sensors import BLOCKED, FREE, UNKNOWN
+
+TEMPLATES = ("system", "memory", "sensor", "feedback", "decide", "summary")
+STATE_WORDS = {FREE: "free", BLOCKED: "blocked", UNKNOWN: "unknown"}
+_GLYPH = {FREE: ".", BLOCKED: "#", UNKNOWN: "?"}
+MAX_LISTED = 60
+"""Longest list of cells rendered in the memory (nearest first, the rest counted)."""
+MAX_RECENT = 10
+"""Recent turns rendered (the newest)."""
+
+
+def _prompt_dir() -> resources.abc.Traversable:
+    return resources.files("satplanner").joinpath("prompts")
+
+
+@cache
+def template(name: str) -> Template:
+    """The template ``prompts/<name>.txt``."""
+    return Template(_prompt_dir().joinpath(f"{name}.txt").read_text(encoding="utf-8"))
+
+
+def _prompt_version() -> str:
+    """``<VERSION>-<hash>``: the declared version plus the first 10 hex digits of SHA-256 over the templates."""
+    digest = hashlib.sha256()
+    for name in TEMPLATES:
+        digest.update(name.encode())
+        digest.update(_prompt_dir().joinpath(f"{name}.txt").read_bytes())
+    declared = _prompt_dir().joinpath("VERSION").read_text(encoding="utf-8").strip()
+    return f"{declared}-{digest.hexdigest()[:10]}"
+
+
+PROMPT_VERSION = _prompt_version()
+"""Recorded with every LLM result: a prompt change is visible in a diff and in the numbers."""
+
+
+@dataclass(frozen=True)
+class Prompt:
+    """One compiled prompt: the system part, the user part (memory + sensor + feedback + instruction)."""
+
+    system: str
+    memory: str
+    sensor: str
+    tail: str
+    """Self-Check feedback (when retrying) and the closing instruction."""
+
+    @property
+    def user(self) -> str:
+        return "\n\n".join(part for part in (self.memory, self.sensor, self.tail) if part)
+
+    @property
+    def text(self) -> str:
+        """The whole observation o = o_system + o_memory + o_sensor (+ feedback), as the model reads it."""
+        return self.system + "\n\n" + self.user
+
+    def messages(self) -> list[dict[str, str]]:
+        """Chat messages: the system prompt, then one user message."""
+        return [{"role": "system", "content": self.system}, {"role": "user", "content": self.user}]
+
+
+def decision_prompt(turn: TurnInput) -> Prompt:
+    """The prompt of one decision turn."""
+    tail = template("decide").substitute()
+    if turn.feedback:
+        reasons = "\n".join(f"- {r}" for r in turn.feedback)
+        tail = template("feedback").substitute(reasons=reasons) + "\n" + tail
+    return Prompt(
+        system_text(turn.start, turn.goal, turn.map_size),
+        memory_text(turn.memory, turn.position),
+        sensor_text(turn),
+        tail.strip(),
+    )
+
+
+def summary_prompt(request: SummaryRequest, start: Offset, map_size: tuple[int, int]) -> Prompt:
+    """The prompt that asks the model to write the seven-field state summary itself."""
+    tail = template("summary").substitute(turn=request.turn, position=cell(request.position), goal=cell(request.goal))
+    return Prompt(
+        system_text(start, request.goal, map_size),
+        memory_text(request.memory, request.position),
+        "",
+        tail.strip(),
+    )
+
+
+# --- o_system ---------------------------------------------------------------------------------------
+
+
+def system_text(start: Offset, goal: Offset, map_size: tuple[int, int]) -> str:
+    """o_system: task, start and goal, coordinates, actions, window mechanism, answer format."""
+
+    def actions(parity: int) -> str:
+        steps = zip(DIRECTION_NAMES, OFFSET_STEPS[parity], strict=True)
+        return "  ".join(f"{name} (x{_signed(dx)}, y{_signed(dy)})" for name, (dx, dy) in steps)
+
+    return (
+        template("system")
+        .substitute(
+            start=cell(start),
+            goal=cell(goal),
+            width=map_size[0],
+            height=map_size[1],
+            actions_even=actions(0),
+            actions_odd=actions(1),
+        )
+        .strip()
+    )
+
+
+def _signed(d: int) -> str:
+    return "" if d == 0 else f"{d:+d}"
+
+
+# --- o_memory ---------------------------------------------------------------------------------------
+
+
+def memory_text(view: MemoryView | None, position: Offset) -> str:
+    """o_memory: the state summary, the recent turns and the retrieved local memories ('' without memory)."""
+    if view is None:
+        return ""
+    return (
+        template("memory")
+        .substitute(
+            summary=summary_text(view.summary, position),
+            recent=recent_text(view.recent),
+            retrieved=retrieved_text(view, position),
+        )
+        .strip()
+    )
+
+
+def summary_text(summary: StateSummary | None, position: Offset) -> str:
+    """The seven fields of the state summary, one per line."""
+    if summary is None:
+        return "State summary: none yet."
+    points = summary.key_decision_points[-8:]
+    lines = [
+        f"State summary (written after turn {summary.turn} by {summary.author}):",
+        f"  1. current position: {cell(summary.current_position)}",
+        f"  2. destination: {cell(summary.destination)}",
+        f"  3. global obstacle list: {cell_list(summary.global_obstacles, near=position)}",
+        f"  4. path history: {path_list(summary.path_history)}",
+        "  5. verified obstacle patterns: "
+        + ("; ".join(_pattern(p.description, p.boundaries) for p in summary.verified_patterns) or "none"),
+        "  6. hypotheses about unexplored areas: " + ("; ".join(h.text for h in summary.hypotheses) or "none"),
+        "  7. key decision points: "
+        + ("; ".join(f"turn {d.turn} at {cell(d.position)}: {d.kind} {d.text}" for d in points) or "none"),
+    ]
+    return "\n".join(lines)
+
+
+def _pattern(description: str, boundaries: tuple[Offset, ...]) -> str:
+    ends = f" (ends at {', '.join(cell(b) for b in boundaries)})" if boundaries else ""
+    return description + ends
+
+
+def recent_text(recent: tuple[TurnRecord, ...]) -> str:
+    """The turns since the summary, newest last."""
+    if not recent:
+        return "Recent turns: none since the summary."
+    shown = recent[-MAX_RECENT:]
+    lines = ["Recent turns:" + (f" (the last {len(shown)} of {len(recent)})" if len(shown) < len(recent) else "")]
+    for rec in shown:
+        moved = ", ".join(cell(m) for m in rec.moves) if rec.moves else "no move"
+        line = f"  turn {rec.turn} at {cell(rec.position)}, window {rec.window.mode} {rec.window.size}: {moved}"
+        if rec.rationale:
+            line += f" ({rec.rationale[:120]})"
+        if rec.rejections:
+            line += f"; rejected: {'; '.join(r[:100] for r in rec.rejections)}"
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def retrieved_text(view: MemoryView, position: Offset) -> str:
+    """The local memories relevant to the current cell, most relevant first."""
+    if not view.retrieved:
+        return "Local memories near you: none."
+    lines = [f"Local memories near {cell(position)} (what was seen around cells visited before):"]
+    for r in view.retrieved:
+        e = r.entry
+        blocked = "blocked " + cell_list(sorted(e.blocked), near=e.cell) if e.blocked else "no obstacle seen"
+        lines.append(f"  {cell(e.cell)} relevance {r.relevance:.2f}, visited {e.visits}x: {blocked}")
+    return "\n".join(lines)
+
+
+# --- o_sensor ---------------------------------------------------------------------------------------
+
+
+def sensor_text(turn: TurnInput) -> str:
+    """o_sensor: the observation window as a list of cells and as a drawing."""
+    window = turn.window
+    counts = {s: len(window.cells_in(s)) for s in (FREE, BLOCKED, UNKNOWN)}
+    return (
+        template("sensor")
+        .substitute(
+            turn=turn.turn,
+            steps=turn.steps,
+            budget=turn.step_budget,
+            position=cell(turn.position),
+            goal=cell(turn.goal),
+            goal_distance=distance(turn.position, turn.goal),
+            neighbours=neighbour_lines(window, turn.goal, turn.map_size),
+            mode=window.mode,
+            size=window.size,
+            count=len(window),
+            free=counts[FREE],
+            blocked=counts[BLOCKED],
+            unknown=counts[UNKNOWN],
+            cells=window_cells(window),
+            frontier=frontier_text(window),
+            drawing=draw(window, turn.goal),
+        )
+        .strip()
+    )
+
+
+def neighbour_lines(window: ObservationWindow, goal: Offset, map_size: tuple[int, int]) -> str:
+    """``  E -> (5, 3) free, 6 to the goal`` for each of the six moves."""
+    w, h = map_size
+    lines = []
+    for name, n in zip(DIRECTION_NAMES, neighbors(window.center), strict=True):
+        if not (0 <= n[0] < w and 0 <= n[1] < h):
+            lines.append(f"  {name} -> {cell(n)} off the map")
+            continue
+        state = window.state(n)
+        word = STATE_WORDS.get(state if state is not None else UNKNOWN, "unknown")
+        lines.append(f"  {name} -> {cell(n)} {word}, {distance(n, goal)} to the goal")
+    return "\n".join(lines)
+
+
+def window_cells(window: ObservationWindow) -> str:
+    """The window's cells grouped by state (one line per state)."""
+    lines = []
+    for state in (FREE, BLOCKED, UNKNOWN):
+        cells = window.cells_in(state)
+        if cells:
+            lines.append(f"  {STATE_WORDS[state]}: {' '.join(cell(c) for c in cells)}")
+    return "\n".join(lines)
+
+
+def frontier_text(window: ObservationWindow) -> str:
+    """The frontier traces of a frontier window ('' for a disc)."""
+    f = window.frontier
+    if f is None:
+        return ""
+    lines = [f"\nFrontier of the obstacle at {cell(f.contact)} ({len(f.obstacle)} obstacle cells seen):"]
+    for t in f.traces:
+        end = f" at {cell(t.boundary)}" if t.boundary is not None else ""
+        path = " ".join(cell(c) for c in t.cells) or "no free cell yet"
+        lines.append(f"  {t.direction}: {t.status}{end} ({t.note}); free cells along it: {path}")
+    return "\n".join(lines)
+
+
+def draw(window: ObservationWindow, goal: Offset) -> str:
+    """A small ASCII hex drawing of the window: one character per cell, odd rows shifted by half a cell."""
+    xs = [c[0] for c in window.cells]
+    ys = [c[1] for c in window.cells]
+    x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+    lines = [f"  x = {x0}..{x1}"]
+    for y in range(y0, y1 + 1):
+        row = []
+        for x in range(x0, x1 + 1):
+            c = (x, y)
+            state = window.state(c)
+            if c == window.center:
+                row.append("@")
+            elif c == goal:
+                row.append("G")
+            else:
+                row.append(" " if state is None else _GLYPH[state])
+        lines.append(f"  y={y:<3}" + (" " if y & 1 else "") + " ".join(row).rstrip())
+    return "\n".join(lines)
+
+
+# --- cells --------------------------------------------------------------------------------------------
+
+
+def cell(c: Offset) -> str:
+    """``(x, y)``: the one way cells are written in prompts (the fake test server reads this form)."""
+    return f"({int(c[0])}, {int(c[1])})"
+
+
+def cell_list(cells: tuple[Offset, ...] | list[Offset], near: Offset) -> str:
+    """Cells nearest to ``near`` first, at most :data:`MAX_LISTED`, with a count of the others."""
+    if not cells:
+        return "none"
+    ordered = sorted(cells, key=lambda c: (distance(c, near), c[1], c[0]))
+    shown = " ".join(cell(c) for c in ordered[:MAX_LISTED])
+    rest = len(ordered) - MAX_LISTED
+    return shown + (f" (+{rest} farther away)" if rest > 0 else "")
+
+
+def path_list(path: tuple[Offset, ...]) -> str:
+    """The path, newest :data:`MAX_LISTED` cells, with a count of the older ones."""
+    if not path:
+        return "none"
+    shown = " ".join(cell(c) for c in path[-MAX_LISTED:])
+    older = len(path) - MAX_LISTED
+    return (f"({older} earlier cells) " if older > 0 else "") + shown + f" [{len(path) - 1} moves]"
