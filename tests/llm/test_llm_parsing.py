@@ -58,7 +58,8 @@ def test_directions_and_cell_spellings() -> None:
 
 
 def test_frontier_window_request() -> None:
-    text = '{"moves": [], "window": {"size": 3, "mode": "frontier", "contact": [6, 3], "side": "positive"}, "side": "none"}'
+    window = '{"size": 3, "mode": "frontier", "contact": [6, 3], "side": "positive"}'
+    text = '{"moves": [], "window": ' + window + ', "side": "none"}'
     answer = parse_decision(text)
     assert isinstance(answer, Answer) and answer.window == WindowAsk(3, "frontier", (6, 3), "positive")
 
