@@ -109,10 +109,11 @@ class Controller(Executor):
         self.moves: list[MoveReport] = []
         self.track: list[np.ndarray] = []
         self.track_moves: list[int] = []
-        self.commands_sent = 0
+        self.sent: list[CableCommand] = []
+        """Every command the actuators carried out, in order."""
         self.stopped: str | None = None
-        self.tracking: list[float] = []
-        """Ground distance (metres) between the reported and the predicted centre after each tip."""
+        self.reported: list[tuple[np.ndarray, np.ndarray]] = []
+        """(reported, predicted) ground centre (x, y) after each tip whose outcome carried a centre."""
 
     # --- Executor ----------------------------------------------------------------------------
 
@@ -155,13 +156,13 @@ class Controller(Executor):
             except Exception as exc:  # the link to the robot broke: nothing more can be done
                 self.stopped = f"{type(exc).__name__}: {exc}"
                 return self._report(target, False, {"error": self.stopped, "tips_done": step})
-            self.commands_sent += 1
+            self.sent.append(command)
             if outcome.face != tip.onto:
                 self.stopped = f"tip {step} of move {move} landed on {outcome.face} instead of {tip.onto}"
                 return self._report(target, False, {"error": self.stopped, "tips_done": step})
             state = self.model.tip(state, tip.hinge)
             if outcome.centre is not None:
-                self.tracking.append(float(np.linalg.norm(np.array(outcome.centre[:2]) - state.footprint)))
+                self.reported.append((np.array(outcome.centre[:2]), state.footprint))
         self.state = state
         self.cell = target
         self.path.append(target)
@@ -175,6 +176,7 @@ class Controller(Executor):
         done = [m for m in self.moves if m.ok]
         rolls = sum(int(m.info["rolls"]) for m in done)
         deviation = self.deviation()
+        tracking = self.tracking_errors()
         return {
             "moves_requested": len(self.moves),
             "moves_done": len(done),
@@ -183,9 +185,9 @@ class Controller(Executor):
             "mean_deviation": float(deviation.mean()) if len(deviation) else None,
             "max_deviation": float(deviation.max()) if len(deviation) else None,
             "max_arrival_error": max((float(m.info["arrival_error"]) for m in done), default=None),
-            "commands": self.commands_sent,
-            "mean_tracking_error": float(np.mean(self.tracking)) / self.length if self.tracking else None,
-            "max_tracking_error": float(np.max(self.tracking)) / self.length if self.tracking else None,
+            "commands": len(self.sent),
+            "mean_tracking_error": float(tracking.mean()) if len(tracking) else None,
+            "max_tracking_error": float(tracking.max()) if len(tracking) else None,
             "stopped": self.stopped,
             "mapping": self.mapping.to_dict() if self.mapping else None,
             "units": "strut lengths",
@@ -250,6 +252,10 @@ class Controller(Executor):
             return np.zeros(0)
         vertices = np.array([self.mapping.ground(c) for c in self.path])
         return polyline_distance(self.predicted_track()[:, :2], vertices) / self.length
+
+    def tracking_errors(self) -> np.ndarray:
+        """Distance between the reported and the predicted centre after each tip, in strut lengths."""
+        return np.array([np.linalg.norm(r - p) for r, p in self.reported]) / self.length
 
     def _report(self, target: Offset, ok: bool, info: dict[str, Any]) -> MoveReport:
         assert self.cell is not None
