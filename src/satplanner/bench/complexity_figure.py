@@ -9,6 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
 
 from satplanner.bench.complexity import Measurement, PowerFit
 from satplanner.render import PALETTE
@@ -57,7 +58,7 @@ def plot_complexity(measurements: list[Measurement], fits: list[PowerFit], out_s
     return paths
 
 
-def _guides(ax: plt.Axes, scenario: str) -> None:
+def _guides(ax: Axes, scenario: str) -> None:
     """Dotted reference slopes (1 and 2 against L; 1/2 and 1 against h·w), anchored at the lower left."""
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     slopes = (0.5, 1.0) if scenario == "wall" else (1.0, 2.0)

@@ -19,6 +19,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 from matplotlib.ticker import ScalarFormatter
 
 from satplanner.bench.store import ResultsDB, RunInfo
@@ -28,7 +29,7 @@ from satplanner.render import PALETTE, draw_cells, draw_endpoints, draw_map, dra
 from satplanner.scenario import Trial
 
 
-def save_both(fig: plt.Figure, stem: Path, dpi: int = 150) -> list[Path]:
+def save_both(fig: Figure, stem: Path, dpi: int = 150) -> list[Path]:
     """Save ``fig`` as ``stem``.png and ``stem``.svg and close it."""
     stem.parent.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -116,5 +117,6 @@ def search_space_scatter(db: ResultsDB, run: RunInfo, stem: Path) -> list[Path]:
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     legend = ax.legend(fontsize=8, loc="upper left", frameon=False, markerscale=2.5)
     for handle in legend.legend_handles:
-        handle.set_alpha(1.0)
+        if handle is not None:
+            handle.set_alpha(1.0)
     return save_both(fig, stem)

@@ -126,7 +126,7 @@ class Runner:
         except ImportError:
             raise SatplannerError("--dask-scheduler needs dask[distributed]: install satplanner[cluster]") from None
         try:
-            client = Client(self.dask_scheduler, timeout=10, set_as_default=False)
+            client = Client(self.dask_scheduler, timeout=10, set_as_default=False)  # type: ignore[no-untyped-call]
         except OSError as exc:
             raise SatplannerError(f"cannot reach the Dask scheduler {self.dask_scheduler}: {exc}") from None
         closers.append(client.close)

@@ -28,12 +28,10 @@ def figures(
 ) -> None:
     """Draw fig4-panel (every planner on one map) and search-space-scatter (from the stored run)."""
     trials = [t for f in scenario_files(scen or []) for t in load_trials(f)]
-    if trial is None:
-        chosen = pick_trial(trials)
-    else:
-        chosen = next((t for t in trials if t.trial_id == trial), None)
-        if chosen is None:
-            raise InputError(f"no trial {trial!r} in the scenario files")
+    found = pick_trial(trials) if trial is None else next((t for t in trials if t.trial_id == trial), None)
+    if found is None:
+        raise InputError(f"no trial {trial!r} in the scenario files")
+    chosen = found
     specs = parse_spec_list(planner) if planner else default_specs()[0]
     specs.sort(key=lambda s: table1_position(s.name, planner_class(s.name).family))
     problem = Problem(chosen.hexmap, chosen.start, chosen.goal, seed=trial_seed(chosen.trial_id))
