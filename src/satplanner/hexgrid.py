@@ -16,6 +16,9 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 
+import numpy as np
+import numpy.typing as npt
+
 Offset = tuple[int, int]
 """An odd-r offset coordinate ``(x, y)`` = (column, row)."""
 Axial = tuple[int, int]
@@ -199,6 +202,22 @@ def point_to_cell(px: float, py: float) -> Offset:
     q = px - r / 2.0
     c = cube_round(q, r, -q - r)
     return axial_to_offset((c[0], c[1]))
+
+
+def points_to_cells(points: npt.ArrayLike) -> npt.NDArray[np.int64]:
+    """Vectorised :func:`point_to_cell`: ``(n, 2)`` Euclidean points to ``(n, 2)`` odd-r offset ``(x, y)``."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    r = p[:, 1] / (SQRT3 / 2.0)
+    q = p[:, 0] - r / 2.0
+    s = -q - r
+    rq, rr, rs = np.rint(q), np.rint(r), np.rint(s)
+    dq, dr, ds = np.abs(rq - q), np.abs(rr - r), np.abs(rs - s)
+    fix_q = (dq > dr) & (dq > ds)
+    fix_r = ~fix_q & (dr > ds)
+    rq = np.where(fix_q, -rr - rs, rq)
+    rr = np.where(fix_r, -rq - rs, rr)
+    qi, ri = rq.astype(np.int64), rr.astype(np.int64)
+    return np.stack([qi + (ri - (ri & 1)) // 2, ri], axis=1)
 
 
 def euclidean(a: Offset, b: Offset) -> float:

@@ -19,6 +19,9 @@ PLANNERS: dict[str, str] = {
     "rrtstar": "satplanner.planners.rrtstar:RRTstar",
     "bitstar": "satplanner.planners.bitstar:BITstar",
     "dstar-lite": "satplanner.planners.dstar_lite:DStarLitePlanner",
+    "dwa": "satplanner.planners.dwa:DWA",
+    "apf": "satplanner.planners.apf:APF",
+    "rl": "satplanner.planners.rl:RL",
 }
 
 

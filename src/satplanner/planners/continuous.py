@@ -1,0 +1,215 @@
+"""Plumbing shared by the continuous real-time planners (DWA, APF) on the unknown hex map.
+
+The robot is a point moving in the Euclidean plane of cell centres (``hexgrid.center``: neighbouring
+centres one unit apart). It knows the map's bounds but not its contents: it senses with the same
+LiDAR as every unknown-map planner, from the cell that contains it, each time it enters a new cell,
+and remembers the centres of the obstacle cells it has sensed (plus the cells just beyond the map
+edge within range, since the bounds are known). A controller sees only those remembered obstacles.
+
+Motion is checked against the *true* map: the trajectory is followed in sub-steps of at most
+``SUBSTEP`` cell widths, mapped to the cells it passes through (``hexgrid.point_to_cell``), and
+entering a blocked or off-map cell ends the run with a collision. The cells visited, with
+consecutive repeats removed, form the reported path; if a sub-step ever jumps between two cells
+that are not neighbours, the hex line between them is inserted, so the path is always contiguous
+(an inserted blocked cell is a collision too).
+
+:func:`run_local_planner` is the loop common to both planners: command, move, goal test, progress
+watchdog (``stuck``) and step budget (``budget``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from satplanner.env import DEFAULT_LIDAR_RANGE
+from satplanner.errors import InputError
+from satplanner.hexgrid import SQRT3, Offset, center, direction_between, line, points_to_cells
+from satplanner.hexmap import HexMap
+from satplanner.planners.base import PlanResult, Problem
+from satplanner.planners.progress import ProgressWatchdog
+from satplanner.sensors import BLOCKED, Lidar
+
+SUBSTEP = 0.02
+"""Longest straight piece (cell widths) when following a trajectory through the cells."""
+HEX_CIRCUMRADIUS = 1.0 / SQRT3
+"""Centre-to-corner distance of a cell: a disc of this radius covers the whole hexagon."""
+
+
+@dataclass(frozen=True)
+class LocalPlannerOptions:
+    """Options shared by DWA and APF (units: cell widths, seconds of simulated time, control steps)."""
+
+    lidar_range: int = DEFAULT_LIDAR_RANGE
+    """LiDAR range in cells (the same sensor as every unknown-map planner)."""
+    max_steps: int = 1000
+    """Step budget: control steps before the run fails with "budget"."""
+    patience: int = 80
+    """Control steps without getting closer to the goal (by ``min_gain``) before failing with "stuck"."""
+    min_gain: float = 0.05
+    """Smallest gain in Euclidean distance to the goal that counts as progress."""
+
+    def __post_init__(self) -> None:
+        for name in ("lidar_range", "max_steps", "patience"):
+            if getattr(self, name) < 1:
+                raise InputError(f"option {name!r} must be at least 1, got {getattr(self, name)}")
+        if self.min_gain < 0:
+            raise InputError(f"option 'min_gain' must be >= 0, got {self.min_gain}")
+
+
+class SensedObstacles:
+    """Centres of the obstacle cells sensed so far (odd-r offset cells -> plane points), without repeats."""
+
+    def __init__(self, hexmap: HexMap, lidar_range: int) -> None:
+        self.hexmap = hexmap
+        self.lidar = Lidar(lidar_range)
+        self.cells: set[Offset] = set()
+        self.observed: set[Offset] = set()
+        """Every on-map cell the LiDAR has seen (free or blocked)."""
+        self._points: list[tuple[float, float]] = []
+        self._array = np.zeros((0, 2))
+
+    def sense(self, cell: Offset) -> None:
+        """Scan from odd-r offset ``cell`` and remember new obstacles, including the map edge just beyond."""
+        xs, ys, codes = self.lidar.cast(self.hexmap, cell)
+        w, h = self.hexmap.width, self.hexmap.height
+        inside = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
+        edge = ~inside & (xs >= -1) & (xs <= w) & (ys >= -1) & (ys <= h)
+        seen = codes != 0
+        self.observed.update(zip(xs[seen].tolist(), ys[seen].tolist(), strict=True))
+        hits = (codes == BLOCKED) | edge
+        for c in zip(xs[hits].tolist(), ys[hits].tolist(), strict=True):
+            if c not in self.cells:
+                self.cells.add(c)
+                self._points.append(center(c))
+        if len(self._points) != len(self._array):
+            self._array = np.array(self._points, dtype=np.float64)
+
+    def near(self, point: tuple[float, float], radius: float) -> npt.NDArray[np.float64]:
+        """``(m, 2)`` centres of the sensed obstacles within ``radius`` of ``point``."""
+        if not len(self._array):
+            return self._array
+        d = np.hypot(self._array[:, 0] - point[0], self._array[:, 1] - point[1])
+        return self._array[d <= radius]
+
+
+class PlaneRobot:
+    """A point robot on the unknown map: position in the plane, the cells it visited, what it sensed."""
+
+    def __init__(self, problem: Problem, lidar_range: int) -> None:
+        self.hexmap = problem.hexmap
+        self.goal_cell = problem.goal
+        self.goal = center(problem.goal)
+        self.position = center(problem.start)
+        self.cells: list[Offset] = [problem.start]
+        self.obstacles = SensedObstacles(problem.hexmap, lidar_range)
+        self.obstacles.sense(problem.start)
+        self.travelled = 0.0
+        self.collision_cell: Offset | None = None
+
+    @property
+    def cell(self) -> Offset:
+        """The odd-r offset cell containing the robot."""
+        return self.cells[-1]
+
+    @property
+    def at_goal(self) -> bool:
+        return self.cell == self.goal_cell
+
+    def distance_to_goal(self) -> float:
+        """Euclidean distance from the robot to the goal cell's centre."""
+        return math.hypot(self.goal[0] - self.position[0], self.goal[1] - self.position[1])
+
+    def follow(self, points: npt.NDArray[np.float64]) -> bool:
+        """Move through ``points`` (``(n, 2)`` plane positions) in order; False on a collision.
+
+        Stops early on reaching the goal cell, and on a collision stays at the last point before
+        it. Each segment is cut into sub-steps of at most :data:`SUBSTEP`; every cell entered is
+        checked against the true map and sensed from.
+        """
+        fine = substeps(np.vstack([self.position, points]))
+        steps = np.hypot(*np.diff(np.vstack([self.position, fine]), axis=0).T)
+        cells = points_to_cells(fine)
+        prev = np.vstack([self.cell, cells[:-1]])
+        stop = len(fine)
+        ok = True
+        for i in np.flatnonzero((cells != prev).any(axis=1)):
+            if not self._enter((int(cells[i, 0]), int(cells[i, 1]))):
+                stop, ok = int(i), False
+                break
+            if self.at_goal:
+                stop = int(i) + 1
+                break
+        if stop:
+            self.position = (float(fine[stop - 1, 0]), float(fine[stop - 1, 1]))
+            self.travelled += float(steps[:stop].sum())
+        return ok
+
+    def _enter(self, cell: Offset) -> bool:
+        """Record a move into odd-r offset ``cell`` (filling a non-neighbour jump with the hex line)."""
+        if cell == self.cell:
+            return True
+        steps = [cell] if direction_between(self.cell, cell) is not None else line(self.cell, cell)[1:]
+        for c in steps:
+            if not self.hexmap.is_free(c):
+                self.collision_cell = c
+                return False
+            self.cells.append(c)
+            self.obstacles.sense(c)
+        return True
+
+
+def substeps(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The polyline through ``points`` resampled so no piece exceeds :data:`SUBSTEP` (first point dropped)."""
+    seg = np.diff(points, axis=0)
+    n = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / SUBSTEP)).astype(np.int64)
+    owner = np.repeat(np.arange(len(seg)), n)
+    t = (np.arange(len(owner)) - np.repeat(np.cumsum(n) - n, n) + 1) / np.repeat(n, n)
+    out: npt.NDArray[np.float64] = points[owner] + seg[owner] * t[:, None]
+    return out
+
+
+class Controller(Protocol):
+    """One real-time planner's decision rule: the motion of the next control step."""
+
+    def command(self, robot: PlaneRobot) -> npt.NDArray[np.float64]:
+        """``(n, 2)`` plane points the robot moves through during the next control step."""
+        ...
+
+
+def run_local_planner(name: str, problem: Problem, opts: LocalPlannerOptions, controller: Controller) -> PlanResult:
+    """Drive ``controller`` on ``problem`` until the goal, a collision, the stuck rule or the step budget."""
+    robot = PlaneRobot(problem, opts.lidar_range)
+    watchdog = ProgressWatchdog(opts.patience, opts.min_gain)
+    watchdog.update(robot.distance_to_goal())
+    reason: str | None = "budget"
+    steps = 0
+    while steps < opts.max_steps and not robot.at_goal:
+        steps += 1
+        if not robot.follow(controller.command(robot)):
+            reason = "collision"
+            break
+        if not robot.at_goal and watchdog.update(robot.distance_to_goal()):
+            reason = "stuck"
+            break
+    if robot.at_goal:
+        reason = None
+    details: dict[str, object] = {
+        "control_steps": steps,
+        "trajectory_length": round(robot.travelled, 3),
+        "observed_cells": len(robot.obstacles.observed),
+    }
+    if robot.collision_cell is not None:
+        details["collision_cell"] = list(robot.collision_cell)
+    return PlanResult(
+        planner=name,
+        success=reason is None,
+        path=robot.cells,
+        search_space=None,
+        failure_reason=reason,
+        details=details,
+    )
