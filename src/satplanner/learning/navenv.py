@@ -2,52 +2,23 @@
 
 Training and inference run through this one class, so the agent is evaluated under exactly the
 observation, budget and stuck rule it was trained with. Without a fixed problem, each episode draws
-a problem from a :class:`ProblemPool` of generated maps (seeds disjoint from the benchmark's seed 0).
+a trial from a pool of generated trials (:func:`satplanner.problemsets.generated_trials`, seeds
+disjoint from the benchmark's).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from satplanner.dataset import DEFAULT_CONFIG, GeneratorConfig, generate_map, sample_pairs
 from satplanner.env import DEFAULT_LIDAR_RANGE, HexNavEnv, RewardConfig
-from satplanner.hexgrid import Offset, distance
-from satplanner.hexmap import HexMap
+from satplanner.hexgrid import distance
 from satplanner.learning.features import ContextEncoder
 from satplanner.planners.progress import ProgressWatchdog
-
-BENCHMARK_SEED = 0
-"""Seed of the benchmark dataset (``dataset.ensure_default_dataset``): never train or tune on it."""
-
-
-@dataclass(frozen=True)
-class PoolProblem:
-    """One generated problem (odd-r offset start and goal) and its optimal length in moves."""
-
-    hexmap: HexMap
-    start: Offset
-    goal: Offset
-    optimal_length: int
-
-
-def problem_pool(seed: int, maps: int, pairs: int, cfg: GeneratorConfig = DEFAULT_CONFIG) -> list[PoolProblem]:
-    """``maps`` x ``pairs`` problems drawn exactly as the dataset draws them, but from ``seed``.
-
-    Refuses the benchmark's seed, so no training or tuning run can touch the benchmark maps.
-    """
-    if seed == BENCHMARK_SEED:
-        raise ValueError(f"seed {BENCHMARK_SEED} is the benchmark dataset's: use a disjoint seed (e.g. >= 1000)")
-    out = []
-    for m in range(maps):
-        rng = np.random.default_rng((seed, m))
-        hexmap = generate_map(rng, cfg, f"hex-{seed}-{m:03d}.map")
-        out += [PoolProblem(hexmap, s, t, n) for s, t, n in sample_pairs(rng, hexmap, pairs, cfg)]
-    return out
+from satplanner.scenario import Trial
 
 
 class ContextNavEnv(gym.Env[np.ndarray, np.int64]):
@@ -62,7 +33,7 @@ class ContextNavEnv(gym.Env[np.ndarray, np.int64]):
 
     def __init__(
         self,
-        pool: list[PoolProblem] | None = None,
+        pool: list[Trial] | None = None,
         lidar_range: int = DEFAULT_LIDAR_RANGE,
         history: int = 16,
         max_steps: int = 300,

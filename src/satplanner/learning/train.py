@@ -2,7 +2,7 @@
 
 Needs the ``rl`` extra (torch, stable-baselines3). Torch runs on one thread: on this kind of
 2-core machine PPO was about 10x faster with one thread than with two. Training problems come from
-:func:`~satplanner.learning.navenv.problem_pool` with a seed disjoint from the benchmark's.
+:func:`~satplanner.problemsets.generated_trials` with a seed disjoint from the benchmark's.
 """
 
 from __future__ import annotations
@@ -17,15 +17,16 @@ from typing import Any
 import numpy as np
 
 from satplanner.env import DEFAULT_LIDAR_RANGE
-from satplanner.learning.navenv import ContextNavEnv, problem_pool
+from satplanner.learning.navenv import ContextNavEnv
 from satplanner.learning.policy import NumpyPolicy
+from satplanner.problemsets import TRAIN_SEED, generated_trials
 
 
 @dataclass(frozen=True)
 class TrainConfig:
     """Everything that determines the trained policy (stored in the policy file's ``meta``)."""
 
-    map_seed: int = 1000
+    map_seed: int = TRAIN_SEED
     """Generator seed of the training maps (the benchmark is seed 0; held-out evaluation uses 2000)."""
     maps: int = 300
     pairs: int = 20
@@ -50,7 +51,7 @@ class TrainConfig:
 
 def make_env_factory(cfg: TrainConfig) -> Callable[[], ContextNavEnv]:
     """A constructor of training environments sharing one problem pool."""
-    pool = problem_pool(cfg.map_seed, cfg.maps, cfg.pairs)
+    pool = generated_trials(cfg.map_seed, cfg.maps, cfg.pairs)
     return lambda: ContextNavEnv(pool, cfg.lidar_range, cfg.history, cfg.max_steps, cfg.patience)
 
 
