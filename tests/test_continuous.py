@@ -43,3 +43,14 @@ def test_watchdog_counts_steps_without_progress() -> None:
     assert not dog.update(9.95)  # less than min_gain: no progress
     assert not dog.update(9.5)  # progress resets the count
     assert [dog.update(9.5) for _ in range(3)] == [False, False, True]
+
+
+def test_following_into_a_wall_stops_before_it_with_free_contiguous_cells() -> None:
+    problem = open_problem()
+    wall = problem.hexmap.with_blocked([(9, y) for y in range(20)])
+    robot = PlaneRobot(type(problem)(wall, problem.start, problem.goal), lidar_range=3)
+    assert not robot.follow(np.array([center((14, 6))]))
+    assert robot.collision_cell is not None and not wall.is_free(robot.collision_cell)
+    assert all(wall.is_free(c) for c in robot.cells)
+    assert all(direction_between(a, b) is not None for a, b in zip(robot.cells, robot.cells[1:], strict=False))
+    assert robot.cell == robot.cells[-1] == point_to_cell(*robot.position)

@@ -9,7 +9,8 @@ edge within range, since the bounds are known). A controller sees only those rem
 Motion is checked against the *true* map: the trajectory is followed in sub-steps of at most
 ``SUBSTEP`` cell widths, mapped to the cells it passes through (``hexgrid.point_to_cell``), and
 entering a blocked or off-map cell ends the run with a collision. The cells visited, with
-consecutive repeats removed, form the reported path; if a sub-step ever jumps between two cells
+consecutive repeats removed, form the reported path (on success; a failed run reports no path, only
+its number of ``moves`` in ``details``, like every planner); if a sub-step ever jumps between two cells
 that are not neighbours, the hex line between them is inserted, so the path is always contiguous
 (an inserted blocked cell is a collision too).
 
@@ -199,6 +200,7 @@ def run_local_planner(name: str, problem: Problem, opts: LocalPlannerOptions, co
     if robot.at_goal:
         reason = None
     details: dict[str, object] = {
+        "moves": len(robot.cells) - 1,
         "control_steps": steps,
         "trajectory_length": round(robot.travelled, 3),
         "observed_cells": len(robot.obstacles.observed),
@@ -208,7 +210,7 @@ def run_local_planner(name: str, problem: Problem, opts: LocalPlannerOptions, co
     return PlanResult(
         planner=name,
         success=reason is None,
-        path=robot.cells,
+        path=robot.cells if reason is None else [],
         search_space=None,
         failure_reason=reason,
         details=details,

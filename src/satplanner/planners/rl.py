@@ -8,7 +8,8 @@ position and its recent motion (:mod:`satplanner.learning.features`). Inference 
 The agent runs in :class:`~satplanner.learning.navenv.ContextNavEnv`, the environment it was trained
 in: a move into an obstacle is refused and just counts (the episode goes on; the policy sees the
 refusal), so failures are "stuck" (no step closer to the goal for ``patience`` moves) or "budget"
-(``max_steps`` moves). The path is every cell the robot occupied, in order, revisits included.
+(``max_steps`` moves). The path is every cell the robot occupied, in order, revisits included
+(reported on success only; ``details["moves"]`` counts the moves made either way).
 Search space = distinct cells the LiDAR observed (seen free or blocked), as for SATPlanner.
 """
 
@@ -86,9 +87,9 @@ class RL(Planner):
         return PlanResult(
             planner=self.name,
             success=reason is None,
-            path=path,
+            path=path if reason is None else [],
             search_space=len(cells),
             failure_reason=reason,
-            details={"moves_tried": info["steps"], "collisions": collisions},
+            details={"moves": len(path) - 1, "moves_tried": info["steps"], "collisions": collisions},
             explored=cells,
         )
