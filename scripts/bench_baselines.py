@@ -10,9 +10,10 @@ weighted search space, the mean wall time per trial and the failure reasons; eve
 returned path is checked with :func:`satplanner.pathcheck.path_problem`. Trial ``i`` of the
 dataset is solved with ``Problem.seed = i``.
 
-``--check-bitstar`` also counts, for BIT*, the vertices of OMPL's planner data (which
-leaks memory in OMPL, see :mod:`satplanner.planners.bitstar`) beside the search space we
-report, and prints both means.
+``--hard-maps`` runs the SPECs on :data:`satplanner.hardmaps.HARD_MAPS` instead and prints
+each one's move count (or failure kind) beside the optimum. ``--check-bitstar`` also
+counts, for BIT*, the vertices of OMPL's planner data (which leaks memory in OMPL, see
+:mod:`satplanner.planners.bitstar`) beside the search space we report, and prints both means.
 """
 
 from __future__ import annotations
@@ -23,7 +24,9 @@ import time
 from typing import Any
 
 from satplanner.dataset import ensure_default_dataset
-from satplanner.metrics import TrialRecord, summarize
+from satplanner.graphsearch import best_first
+from satplanner.hardmaps import HARD_MAPS
+from satplanner.metrics import TrialRecord, failure_kind, summarize
 from satplanner.pathcheck import path_problem
 from satplanner.planners import Planner, Problem, make_planner, planner_class
 from satplanner.planners.bitstar import BITstar
@@ -56,9 +59,21 @@ class _CheckedBITstar(BITstar):
         return ours
 
 
-def run(planner: Planner, label: str, trials: list[Any]) -> list[TrialRecord]:
-    """Solve every trial, checking each returned path; invalid paths count as failures."""
-    records = []
+DETAILS = {
+    "ompl_cost": "continuous (OMPL) path length before conversion to moves",
+    "observed_cells": "cells observed by the LiDAR",
+    "repairs": "repairs (searches after new obstacles were seen)",
+}
+"""Planner-specific figures averaged over the successful trials, where a planner reports them."""
+
+
+def run(planner: Planner, label: str, trials: list[Any]) -> tuple[list[TrialRecord], dict[str, list[float]]]:
+    """Solve every trial, checking each returned path; invalid paths count as failures.
+
+    Also returns the :data:`DETAILS` figures of the successful trials.
+    """
+    records: list[TrialRecord] = []
+    details: dict[str, list[float]] = {key: [] for key in DETAILS}
     for i, t in enumerate(trials):
         result = planner.plan(Problem(t.hexmap, t.start, t.goal, seed=i))
         ok, reason = result.success, result.failure_reason
@@ -68,7 +83,25 @@ def run(planner: Planner, label: str, trials: list[Any]) -> list[TrialRecord]:
             TrialRecord(label, t.trial_id, ok, result.path_length if ok else None, result.search_space,
                         result.wall_time_s, reason)
         )
-    return records
+        for key, values in details.items():
+            if ok and result.details.get(key) is not None:
+                values.append(result.details[key])
+    return records, details
+
+
+def hard_map_table(specs: list[str]) -> None:
+    """Per hard map: the optimal move count and each SPEC's moves (or its failure kind), seed 1."""
+    planners = [parse_spec(spec) for spec in specs]
+    print(f"{'hard map':14} {'optimal':>8} " + " ".join(f"{spec:>14}" for spec in specs))
+    for name, make in HARD_MAPS.items():
+        mp = make()
+        best = best_first(mp.hexmap, mp.start, mp.goal, None).path
+        cells = []
+        for planner in planners:
+            r = planner.plan(Problem(mp.hexmap, mp.start, mp.goal, seed=1))
+            valid = r.success and path_problem(mp.hexmap, r.path, mp.start, mp.goal) is None
+            cells.append(str(r.path_length) if valid else failure_kind(r.failure_reason if not r.success else "bad"))
+        print(f"{name:14} {'-' if best is None else len(best) - 1:>8} " + " ".join(f"{c:>14}" for c in cells))
 
 
 def main() -> None:
@@ -76,11 +109,17 @@ def main() -> None:
     ap.add_argument("specs", nargs="*", default=list(DEFAULT_SPECS), help="planner[:key=value,...]")
     ap.add_argument("--trials", type=int, default=1000, help="first N trials of the default dataset")
     ap.add_argument("--check-bitstar", action="store_true", help="also count BIT*'s OMPL planner-data vertices")
+    ap.add_argument("--hard-maps", action="store_true", help="run the SPECs on the hand-made hard maps instead")
     args = ap.parse_args()
+    if args.hard_maps:
+        hard_map_table(args.specs)
+        return
     trials = [t for scen in ensure_default_dataset() for t in load_trials(scen)][: args.trials]
     optimal = sum(t.optimal_length for t in trials) / len(trials)
     print(f"{len(trials)} trials of the default dataset, mean optimal length {optimal:.2f} moves")
-    header = f"{'planner':42} {'success':>8} {'length':>7} {'search':>8} {'weighted':>9} {'s/trial':>8} {'total s':>8}"
+    width = max(12, *(len(spec) for spec in args.specs))
+    columns = f"{'success':>8} {'length':>7} {'search':>8} {'weighted':>9} {'s/trial':>8} {'total s':>8}"
+    header = f"{'planner':{width}} {columns}"
     print(header + "   paper (success / length / search)   failures")
     grand = 0.0
     for spec in args.specs:
@@ -88,7 +127,8 @@ def main() -> None:
         if args.check_bitstar and planner.name == "bitstar":
             planner = _CheckedBITstar(**dataclasses.asdict(planner.options))
         t0 = time.perf_counter()
-        row = summarize(run(planner, spec, trials))[0]
+        records, details = run(planner, spec, trials)
+        row = summarize(records)[0]
         total = time.perf_counter() - t0
         grand += total
         length = f"{row.path_length.mean:7.2f}" if row.path_length else f"{'-':>7}"
@@ -96,9 +136,12 @@ def main() -> None:
         weighted = f"{row.weighted_search_space:9.1f}" if row.weighted_search_space else f"{'-':>9}"
         wall = row.wall_time_s.mean if row.wall_time_s else 0.0
         print(
-            f"{spec:42} {row.success_rate:8.1%} {length} {space} {weighted} {wall:8.4f} {total:8.1f}"
+            f"{spec:{width}} {row.success_rate:8.1%} {length} {space} {weighted} {wall:8.4f} {total:8.1f}"
             f"   {PAPER.get(planner.name, '-'):34}  {row.failure_reasons or ''}"
         )
+        for key, values in details.items():
+            if values:
+                print(f"    {DETAILS[key]}: {sum(values) / len(values):.2f}")
         if isinstance(planner, _CheckedBITstar):
             n = len(planner.counts)
             pd, ours = (sum(c[k] for c in planner.counts) / n for k in (0, 1))

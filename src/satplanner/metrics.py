@@ -6,7 +6,8 @@
 * **Search space** — mean over the successful trials of what the planner explored:
   - graph search (A*, Dijkstra): expanded nodes, i.e. the closed set;
   - D* Lite: vertex expansions summed over the initial search and every repair;
-  - RRT*, BIT*: vertices in OMPL's planner data;
+  - RRT*: vertices in OMPL's planner data; BIT*: the samples it drew plus start and goal
+    (its graph before pruning; see :mod:`satplanner.planners.bitstar` for why);
   - SATPlanner: distinct cells put in front of the reasoner (the union of all
     observation windows); the RL agent: distinct cells its LiDAR observed;
   - DWA, APF: not applicable (None), as in the paper.
