@@ -20,6 +20,18 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, help="The tensegri
 PathOption = Annotated[str, typer.Option("--path", help="Hex cells 'x,y;x,y;...' (odd-r offset), neighbours in turn.")]
 
 
+KeyOption = Annotated[str | None, typer.Option(help="Shared robot key (visible to other users: prefer --key-file).")]
+KeyFileOption = Annotated[Path | None, typer.Option(help="File holding the shared robot key.")]
+
+
+def address_arg(text: str, option: str) -> tuple[str, int]:
+    """Parse ``HOST:PORT`` (port 0..65535), naming the option on failure."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 <= int(port) <= 65535:
+        raise InputError(f"bad {option}: expected HOST:PORT, got {text!r}")
+    return host, int(port)
+
+
 def path_arg(text: str) -> list[Offset]:
     """Parse --path, naming the cause on failure."""
     try:
@@ -80,3 +92,81 @@ def simulate(
         return
     typer.echo(execution_summary(result.metrics))
     typer.echo(f"wrote {out}" + (f" and {plot}" if plot else ""))
+
+
+@app.command()
+def serve(
+    bind: Annotated[str, typer.Option(help="HOST:PORT to listen on (UDP), e.g. 127.0.0.1:9750.")],
+    backend: Annotated[str, typer.Option(help="Simulated robot: kinematic or mujoco.")] = "kinematic",
+    key_file: KeyFileOption = None,
+    step_time: Annotated[float, typer.Option(help="Kinematic backend: wall seconds each command takes.")] = 0.0,
+    link_timeout: Annotated[float, typer.Option(help="Seconds of silence before the robot stops safely.")] = 2.0,
+) -> None:
+    """Serve a simulated robot on the LAN protocol (key: --key-file or $SATPLANNER_ROBOT_KEY)."""
+    import logging
+    import signal
+
+    from satplanner.robot.actuators import KinematicActuators
+    from satplanner.robot.calibration import gait_model
+    from satplanner.robot.protocol import Timings, load_key
+    from satplanner.robot.server import RobotServer
+    from satplanner.robot.simulation import BACKENDS, make_robot
+
+    key = load_key(key_file=key_file)
+    if backend not in BACKENDS:
+        raise InputError(f"unknown --backend {backend!r} (choose from {', '.join(BACKENDS)})")
+    if step_time < 0:
+        raise InputError("--step-time must be >= 0")
+    model = gait_model()
+    if backend == "kinematic":
+        robot = KinematicActuators(model, model.rest(model.robot.equilateral_faces[0]), step_time=step_time)
+    else:
+        robot = make_robot(backend, model)
+    if link_timeout <= Timings.heartbeat:
+        raise InputError(f"--link-timeout must be above the heartbeat interval ({Timings.heartbeat} s)")
+    timings = Timings(link_timeout=link_timeout)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    server = RobotServer(robot, key, address_arg(bind, "--bind"), timings)
+    signal.signal(signal.SIGTERM, lambda *_: server.stop())
+    signal.signal(signal.SIGINT, lambda *_: server.stop())
+    host, port = server.address
+    typer.echo(f"serving {backend} robot on {host}:{port}", err=True)
+    server.serve_forever()
+
+
+@app.command()
+def drive(
+    robot: Annotated[str, typer.Option(help="HOST:PORT of the robot.")],
+    path: PathOption,
+    key: KeyOption = None,
+    key_file: KeyFileOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the drive report as one JSON object.")] = False,
+) -> None:
+    """Drive the robot at --robot along --path over the LAN (exit 1 if it stopped before the end)."""
+    from satplanner.robot.calibration import gait_model
+    from satplanner.robot.client import RobotClient
+    from satplanner.robot.controller import Controller, roll_path
+    from satplanner.robot.protocol import load_key
+
+    cells = path_arg(path)
+    client = RobotClient(address_arg(robot, "--robot"), load_key(key, key_file))
+    try:
+        welcome = client.connect()
+        rtt = client.ping()
+        controller = Controller(client, gait_model())
+        roll_path(controller, cells)
+        report = {**controller.finish(), "rtt_ms": rtt * 1000, "previous_session": welcome.get("previous"),
+                  "retransmissions": client.retransmissions}  # fmt: skip
+    finally:
+        client.close()
+    done = [list(c) for c in controller.path[1:]]
+    report["cells_reached"] = done
+    if as_json:
+        typer.echo(json.dumps(report))
+    else:
+        typer.echo(f"drove {report['moves_done']}/{len(cells) - 1} moves ({report['rolls']} rolls, "
+                   f"{report['commands']} cable commands, {report['retransmissions']} retransmissions, "
+                   f"round trip {rtt * 1000:.2f} ms)")  # fmt: skip
+    if report["stopped"]:
+        typer.echo(f"stopped after move {report['moves_done']}: {report['stopped']}", err=True)
+        raise typer.Exit(1)

@@ -12,7 +12,10 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from satplanner.errors import InputError
-from satplanner.robot.model import Edge, Face, RobotParams, edge
+from satplanner.robot.model import Edge, Face, RobotParams, Tensegrity, edge
+
+CABLES = frozenset(Tensegrity().cables)
+"""The 24 cables (node pairs); the topology does not depend on the parameters."""
 
 
 @dataclass(frozen=True)
@@ -37,8 +40,8 @@ class CableCommand:
     last: bool = False
 
     def __post_init__(self) -> None:
-        if len(self.cable) != 2 or not all(0 <= n < 12 for n in self.cable) or self.cable[0] == self.cable[1]:
-            raise InputError(f"cable must join two different nodes 0..11, got {self.cable}")
+        if len(self.cable) != 2 or edge(*self.cable) not in CABLES:
+            raise InputError(f"cable must be one of the robot's 24 cables, got {self.cable}")
         object.__setattr__(self, "cable", edge(int(self.cable[0]), int(self.cable[1])))
         if not 0.1 <= self.contract_to < 1.0:
             raise InputError(f"contract_to must be in [0.1, 1), got {self.contract_to}")
@@ -72,7 +75,7 @@ class CableCommand:
         """Inverse of :meth:`to_dict`; InputError on a missing or mistyped field."""
         try:
             cable = data["cable"]
-            if not isinstance(cable, list) or not all(isinstance(n, int) for n in cable):
+            if not isinstance(cable, list) or not all(isinstance(n, int) and not isinstance(n, bool) for n in cable):
                 raise InputError("cable must be a list of two node numbers")
             return cls(
                 cable=(cable[0], cable[1]) if len(cable) == 2 else tuple(cable),  # type: ignore[arg-type]
