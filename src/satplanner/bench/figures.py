@@ -1,8 +1,11 @@
-"""The paper's figures, regenerated: a Fig. 4-like comparison panel and the search-space scatter.
+"""The paper's figures, regenerated: a Fig. 4-like comparison panel, a Fig. 5-like step sequence and
+the search-space scatter.
 
 * :func:`comparison_panel` — one map, one small multiple per planner: the cells that
   counted toward its search space shaded in its colour, its path drawn on top, start and
   goal marked (the paper's Fig. 4 shows A*, RRT*, the RL agent, DWA and SATPlanner this way).
+* :func:`step_sequence` — one SATPlanner trial traced and drawn turn by turn, with the
+  agent's own trace renderer (:mod:`satplanner.agent.trace_render`).
 * :func:`search_space_scatter` — search space against path length, one point per
   successful trial and one colour per planner, over a stored benchmark run (log–log).
 
@@ -22,9 +25,11 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import ScalarFormatter
 
+from satplanner.bench.specs import PlannerSpec
 from satplanner.bench.store import ResultsDB, RunInfo
 from satplanner.bench.tables import table1_position
-from satplanner.planners.base import PlanResult
+from satplanner.bench.trial import trial_seed
+from satplanner.planners.base import PlanResult, Problem
 from satplanner.render import PALETTE, draw_cells, draw_endpoints, draw_map, draw_path
 from satplanner.scenario import Trial
 
@@ -71,12 +76,16 @@ def comparison_panel(trial: Trial, results: list[tuple[str, PlanResult]], stem: 
         draw_path(overview, result.path, PALETTE[i % len(PALETTE)], label, width)
     draw_endpoints(overview, trial.start, trial.goal)
     overview.set_title("all planners' paths", fontsize=9)
-    overview.legend(fontsize=6, loc="lower right", framealpha=0.85)
+    handles, labels = overview.get_legend_handles_labels()
+    if len(flat) > n:  # a free panel: the legend goes there, off the map
+        flat[n].legend(handles, labels, loc="center", fontsize=9, frameon=False)
+    else:
+        overview.legend(handles, labels, fontsize=6, loc="upper left", bbox_to_anchor=(0.0, -0.02), ncols=4)
     for ax, (i, (label, result)) in zip(flat[1:], enumerate(results), strict=False):
         colour = PALETTE[i % len(PALETTE)]
-        draw_map(ax, trial.hexmap, grid_lines=False)
-        if result.explored:
+        if result.explored:  # shading first, so obstacles stay black on top of it
             draw_cells(ax, result.explored, facecolor=colour, edgecolor="none", alpha=0.28)
+        draw_map(ax, trial.hexmap, grid_lines=False)
         draw_path(ax, result.path, colour, width=2.2)
         draw_endpoints(ax, trial.start, trial.goal)
         outcome = f"{result.path_length} moves" if result.success else f"failed: {result.failure_reason or '?'}"
@@ -90,6 +99,27 @@ def comparison_panel(trial: Trial, results: list[tuple[str, PlanResult]], stem: 
         fontsize=10,
     )
     return save_both(fig, stem)
+
+
+def step_sequence(trial: Trial, stem: Path, spec: PlannerSpec, panels: int = 6) -> list[Path]:
+    """Trace ``spec`` (a SATPlanner configuration) on ``trial`` and draw the step sequence (PNG and SVG).
+
+    Returns no paths when the planner cannot trace (it has no ``trace_to``) or the agent's
+    trace renderer is not installed.
+    """
+    try:
+        from satplanner.agent.trace_render import render_trace
+    except ImportError:
+        return []
+    planner = spec.build()
+    trace_to = getattr(planner, "trace_to", None)
+    if trace_to is None:
+        return []
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    trace = stem.with_suffix(".jsonl")
+    trace_to(trace)
+    planner.plan(Problem(trial.hexmap, trial.start, trial.goal, seed=trial_seed(trial.trial_id)))
+    return [render_trace(trace, stem.with_suffix(suffix), panels=panels) for suffix in (".png", ".svg")]
 
 
 def search_space_scatter(db: ResultsDB, run: RunInfo, stem: Path) -> list[Path]:

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from satplanner.bench.figures import comparison_panel, pick_trial, search_space_scatter
+from satplanner.bench.figures import comparison_panel, pick_trial, search_space_scatter, step_sequence
 from satplanner.bench.specs import default_specs, parse_spec_list
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.tables import table1_position
@@ -26,7 +26,8 @@ def figures(
     db: Annotated[Path | None, typer.Option(help="Results database for the scatter (default: bench's).")] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("satplanner-figures"),
 ) -> None:
-    """Draw fig4-panel (every planner on one map) and search-space-scatter (from the stored run)."""
+    """Draw fig4-panel (every planner on one map), fig5-steps (SATPlanner's turns, when it is among the
+    planners) and search-space-scatter (from the stored run)."""
     trials = [t for f in scenario_files(scen or []) for t in load_trials(f)]
     found = pick_trial(trials) if trial is None else next((t for t in trials if t.trial_id == trial), None)
     if found is None:
@@ -37,6 +38,9 @@ def figures(
     problem = Problem(chosen.hexmap, chosen.start, chosen.goal, seed=trial_seed(chosen.trial_id))
     results = [(s.label, s.build().plan(problem)) for s in specs]
     written = comparison_panel(chosen, results, out / "fig4-panel")
+    agent = next((s for s in specs if s.name == "satplanner"), None)
+    if agent is not None:
+        written += step_sequence(chosen, out / "fig5-steps", agent)
     db_path = db or default_db()
     if db_path.exists():
         with ResultsDB(db_path, create=False) as store:
