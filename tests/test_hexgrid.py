@@ -103,3 +103,10 @@ def test_parse_cell_and_path() -> None:
             assert repr(bad) in str(exc)
         else:
             raise AssertionError(bad)
+
+
+@given(cells, cells, cells)
+def test_line_is_translation_invariant(a: hg.Offset, b: hg.Offset, shift: hg.Offset) -> None:
+    qa, qb, qs = hg.offset_to_axial(a), hg.offset_to_axial(b), hg.offset_to_axial(shift)
+    moved = hg.axial_line((qa[0] + qs[0], qa[1] + qs[1]), (qb[0] + qs[0], qb[1] + qs[1]))
+    assert moved == [(q + qs[0], r + qs[1]) for q, r in hg.axial_line(qa, qb)]

@@ -65,7 +65,8 @@ def test_a_motion_is_valid_only_when_its_whole_hex_line_is_free() -> None:
 @pytest.mark.parametrize("name", OMPL_PLANNERS)
 def test_solves_a_u_trap_with_a_valid_path(name: str) -> None:
     mp = u_trap()
-    result = make_planner(name).plan(Problem(mp.hexmap, mp.start, mp.goal, seed=3))
+    # A generous wall-clock net: on a loaded machine the default 1 s cap could fire first.
+    result = make_planner(name, max_time_s=60.0).plan(Problem(mp.hexmap, mp.start, mp.goal, seed=3))
     assert result.success, result.failure_reason
     assert path_problem(mp.hexmap, result.path, mp.start, mp.goal) is None
     assert result.search_space and result.search_space > 2

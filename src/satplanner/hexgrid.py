@@ -121,17 +121,24 @@ def distance(a: Offset, b: Offset) -> int:
 # --- lines, rings, discs -------------------------------------------------------------------
 
 
-def axial_line(a: Axial, b: Axial) -> list[Axial]:
+LINE_NUDGE: tuple[float, float] = (1e-6, 2e-6)
+"""Axial nudge of line endpoints (s gets -3e-6): three different values, so rounding never ties."""
+
+
+def axial_line(a: Axial, b: Axial, nudge: tuple[float, float] = LINE_NUDGE) -> list[Axial]:
     """Cells of the hex line from axial ``a`` to ``b`` inclusive (lerp and round).
 
-    A tiny nudge (Red Blob Games' epsilon trick) keeps points that fall exactly on a
-    cell edge deterministic, so the line is the same on every platform.
+    A tiny nudge (Red Blob Games' epsilon trick) moves points that fall exactly on a cell
+    edge off it. The nudge is different on q, r and s (:data:`LINE_NUDGE`), so no two cube
+    components tie and the line depends only on the displacement ``b - a``: shifting both
+    ends shifts the line.
     """
     n = axial_distance(a, b)
     if n == 0:
         return [a]
-    aq, ar = a[0] + 1e-6, a[1] + 1e-6
-    bq, br = b[0] + 1e-6, b[1] + 1e-6
+    eq, er = nudge
+    aq, ar = a[0] + eq, a[1] + er
+    bq, br = b[0] + eq, b[1] + er
     out: list[Axial] = []
     for i in range(n + 1):
         t = i / n

@@ -4,8 +4,9 @@ The LiDAR sees every cell within hex distance ``range`` of the robot whose line 
 is clear: a cell is visible when all cells strictly between the robot and it, on a hex
 line, are on the map and free. A blocked cell is seen but hides what lies behind it.
 Because a hex line is ambiguous where it runs exactly along cell edges, a cell counts as
-visible when *either* of the two nudged lines (Red Blob Games' ±epsilon trick) is clear;
-this makes visibility symmetric between two free cells.
+visible when *either* of the two oppositely nudged lines (``hexgrid.LINE_NUDGE`` and its
+negation, Red Blob Games' epsilon trick) is clear; this makes visibility symmetric
+between two free cells.
 
 Ray casting is vectorised: the lines from the origin to every cell of the disc are
 precomputed once per range as index tables into the disc, so a scan is one gather of the
@@ -20,7 +21,7 @@ from functools import lru_cache
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.hexgrid import Axial, Offset, axial_distance, cube_round, iter_disc_axial
+from satplanner.hexgrid import LINE_NUDGE, Offset, axial_distance, axial_line, iter_disc_axial
 from satplanner.hexmap import HexMap
 
 UNKNOWN, FREE, BLOCKED = 0, 1, 2
@@ -37,19 +38,6 @@ class RayTable:
     """Per nudge, ``(n, range)`` disc indices of the cells strictly between origin and target (padding: ``n``)."""
 
 
-def _nudged_line(target: Axial, eps: float) -> list[Axial]:
-    """Axial cells strictly between the origin and ``target`` on the line nudged by ``(eps, eps)``."""
-    n = axial_distance((0, 0), target)
-    out: list[Axial] = []
-    for i in range(1, n):
-        t = i / n
-        q = eps + target[0] * t
-        r = eps + target[1] * t
-        c = cube_round(q, r, -q - r)
-        out.append((c[0], c[1]))
-    return out
-
-
 @lru_cache(maxsize=16)
 def ray_table(rng: int) -> RayTable:
     """The :class:`RayTable` for LiDAR range ``rng`` (cached: computed once per range)."""
@@ -57,10 +45,10 @@ def ray_table(rng: int) -> RayTable:
     index = {a: i for i, a in enumerate(cells)}
     n = len(cells)
     tables = []
-    for eps in (1e-6, -1e-6):
+    for nudge in (LINE_NUDGE, (-LINE_NUDGE[0], -LINE_NUDGE[1])):
         table = np.full((n, max(rng, 1)), n, dtype=np.int64)
         for i, a in enumerate(cells):
-            for j, b in enumerate(_nudged_line(a, eps)):
+            for j, b in enumerate(axial_line((0, 0), a, nudge)[1:-1]):
                 table[i, j] = index[b]
         tables.append(table)
     return RayTable(np.array(cells, dtype=np.int64).reshape(-1, 2), (tables[0], tables[1]))

@@ -74,9 +74,8 @@ def test_sigkill_then_resume(dataset: Path, tmp_path: Path) -> None:
     subprocess.run(_bench(dataset, reference, "astar"), env=env, check=True, capture_output=True, timeout=120)
     assert rows == _rows(reference)  # same outcomes as an uninterrupted run of the same search
 
-    t0 = time.perf_counter()
+    # Rerunning a finished run does nothing (its time is measured by scripts, not asserted here).
     subprocess.run(_bench(dataset, db, "slow-astar"), env=env, check=True, capture_output=True, timeout=60)
-    assert time.perf_counter() - t0 < 5.0
     assert _rows(db) == rows
     log = sorted((tmp_path / "killed-logs").glob("run-*.log"))[-1].read_text()
     assert "dispatched 0 trials, stored 0" in log
