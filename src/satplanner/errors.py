@@ -23,3 +23,17 @@ class InputError(SatplannerError):
         if self.path is not None:
             where = f"{self.path}:{line}: " if line is not None else f"{self.path}: "
         super().__init__(f"{where}{cause}")
+
+
+def read_text_file(path: str | Path, kind: str) -> str:
+    """Read a UTF-8 text file, turning every failure into an :class:`InputError` naming it.
+
+    ``kind`` names the file in the message ("map file", "scenario file", ...).
+    """
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{kind} not found", p) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {kind}: {exc}", p) from None

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from satplanner.errors import InputError
+from satplanner.errors import InputError, read_text_file
 from satplanner.hexmap import HexMap
 
 MAP_TYPE = "hex-odd-r"
@@ -87,14 +87,7 @@ def _header_int(line: str, key: str, path: str | Path, lineno: int) -> int:
 
 def read_map(path: str | Path, reinterpret_octile: bool = False) -> HexMap:
     """Read a ``.map`` file; raises :class:`InputError` naming the file, line and cause."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("map file not found", p) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read map file: {exc}", p) from None
-    return parse_map(text, p, reinterpret_octile)
+    return parse_map(read_text_file(path, "map file"), Path(path), reinterpret_octile)
 
 
 def format_map(hexmap: HexMap) -> str:

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from satplanner.errors import InputError
+from satplanner.errors import InputError, read_text_file
 from satplanner.hexgrid import Offset
 from satplanner.hexmap import HexMap
 from satplanner.mapio import read_map
@@ -94,12 +94,7 @@ def load_trials(path: str | Path, reinterpret_octile: bool = False) -> list[Tria
     or malformed, its size disagrees, or a start or goal is off the map or blocked.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("scenario file not found", p) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read scenario file: {exc}", p) from None
+    text = read_text_file(p, "scenario file")
     maps: dict[str, HexMap] = {}
     trials = []
     lines = text.splitlines()
