@@ -21,11 +21,24 @@ from typing import Any, ClassVar
 
 from satplanner.agent.memory import MemoryView, StateSummary
 from satplanner.agent.window import ObservationWindow, WindowRequest
-from satplanner.errors import InputError
+from satplanner.errors import InputError, SatplannerError
 from satplanner.hexgrid import Offset
 
-REASONERS: dict[str, str] = {}
+REASONERS: dict[str, str] = {
+    "rule": "satplanner.agent.rule:RuleReasoner",
+}
 """Registered reasoners: ``name -> "module:Class"``; one line per reasoner."""
+
+
+class ReasonerUnavailable(SatplannerError):
+    """Raised by a reasoner that cannot answer at all (an endpoint that stays down).
+
+    Self-Check does not retry it: the trial ends as a failure with ``reason`` (e.g. ``llm-unavailable``).
+    """
+
+    def __init__(self, reason: str, detail: str = "") -> None:
+        self.reason = reason
+        super().__init__(f"{reason}: {detail}" if detail else reason)
 
 
 @dataclass(frozen=True)

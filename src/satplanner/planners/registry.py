@@ -22,6 +22,7 @@ PLANNERS: dict[str, str] = {
     "dwa": "satplanner.planners.dwa:DWA",
     "apf": "satplanner.planners.apf:APF",
     "rl": "satplanner.planners.rl:RL",
+    "satplanner": "satplanner.planners.satplanner:SATPlanner",
 }
 
 

@@ -1,0 +1,349 @@
+"""The SATPlanner agent loop (paper, Fig. 3): Sensors → Memory → window → Reasoning → Self-Check → Controller.
+
+Each turn:
+
+1. **Sensors**: the belief map holds every LiDAR scan so far (free / blocked / unknown).
+2. **Adaptive Observation Window**: the window the reasoner asked for is built from the
+   belief; its cells join the search space (the union of all windows).
+3. **Memory**: the summary, the recent turns and the local memories relevant here.
+4. **Reasoning**: the reasoner gets the window, the memory and the goal, and decides.
+5. **Self-Check**: the decision is verified; rejected ones are retried with the reason,
+   then the fallback ``rule`` reasoner decides. An invalid move is never executed.
+6. **Controller**: the moves go to the executor one at a time; each new scan updates the belief.
+
+The trial ends at the goal, when the goal is declared unreachable (with the reason), or on
+a budget (moves, or turns). Ablations: ``memory=False`` gives the reasoner no memory,
+``aow=False`` fixes the window at size 1, ``self_check=False`` executes decisions unverified.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from satplanner.agent.controller import SimulatedController
+from satplanner.agent.memory import (
+    DEFAULT_RELEVANCE_THRESHOLD,
+    DEFAULT_SUMMARY_INTERVAL,
+    DecisionPoint,
+    Hypothesis,
+    Memory,
+    ObstaclePattern,
+    TurnRecord,
+)
+from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
+from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
+from satplanner.agent.trace import TraceWriter
+from satplanner.agent.window import BOUNDARY, AdaptiveObservationWindow, Frontier, ObservationWindow, WindowRequest
+from satplanner.hexgrid import Offset
+from satplanner.hexmap import HexMap
+from satplanner.sensors import BeliefMap
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """The agent's switches and bounds (the planner's options map onto these)."""
+
+    memory: bool = True
+    aow: bool = True
+    self_check: bool = True
+    lidar_range: int = 6
+    max_window: int = 0
+    """Largest window size; 0 = the LiDAR range."""
+    step_budget: int = 0
+    """Moves allowed; 0 = 4 × the number of cells of the map."""
+    summary_interval: int = DEFAULT_SUMMARY_INTERVAL
+    relevance_threshold: float = DEFAULT_RELEVANCE_THRESHOLD
+    max_retries: int = 2
+
+    def window_bound(self) -> int:
+        if not self.aow:
+            return 1
+        return self.max_window if self.max_window > 0 else self.lidar_range
+
+    def move_budget(self, hexmap: HexMap) -> int:
+        return self.step_budget if self.step_budget > 0 else 4 * hexmap.width * hexmap.height
+
+
+@dataclass
+class TrialOutcome:
+    """What one trial of the agent produced (cells are odd-r offset)."""
+
+    success: bool
+    path: list[Offset]
+    failure_reason: str | None
+    shown: set[Offset]
+    """Every cell put in front of the reasoner: the search space."""
+    turns: int
+    decision_times: list[float]
+    window: dict[str, Any]
+    self_check: dict[str, Any]
+    memory: dict[str, Any]
+    reasoner: dict[str, Any] = field(default_factory=dict)
+
+    def details(self) -> dict[str, Any]:
+        """JSON-safe statistics for ``PlanResult.details``."""
+        times = self.decision_times
+        return {
+            "turns": self.turns,
+            "moves": len(self.path) - 1,
+            "decision_time_median_s": statistics.median(times) if times else 0.0,
+            "decision_time_max_s": max(times, default=0.0),
+            "window": self.window,
+            "self_check": self.self_check,
+            "memory": self.memory,
+            "reasoner_stats": self.reasoner,
+        }
+
+
+class Agent:
+    """One SATPlanner agent: a reasoner, its fallback and the configuration; runs trials."""
+
+    def __init__(self, reasoner: Reasoner, fallback: Reasoner, config: AgentConfig | None = None) -> None:
+        self.reasoner = reasoner
+        self.fallback = fallback
+        self.config = config or AgentConfig()
+
+    def run(
+        self, hexmap: HexMap, start: Offset, goal: Offset, seed: int = 0, trace: TraceWriter | None = None
+    ) -> TrialOutcome:
+        """Plan and execute one trial on the hidden ``hexmap``; the agent learns it only through the LiDAR."""
+        return _Trial(self, hexmap, start, goal, seed, trace).run()
+
+
+class _Trial:
+    """The state of one trial (kept apart from :class:`Agent`, which is reused across trials)."""
+
+    def __init__(
+        self, agent: Agent, hexmap: HexMap, start: Offset, goal: Offset, seed: int, trace: TraceWriter | None
+    ) -> None:
+        cfg = agent.config
+        self.agent, self.cfg, self.trace = agent, cfg, trace
+        self.start, self.goal = start, goal
+        self.map_size = (hexmap.width, hexmap.height)
+        self.controller = SimulatedController(hexmap, goal, cfg.lidar_range, seed)
+        self.belief = BeliefMap(hexmap.width, hexmap.height)
+        self.aow = AdaptiveObservationWindow(cfg.window_bound())
+        self.memory = Memory(goal, cfg.summary_interval, cfg.relevance_threshold)
+        self.check = SelfCheck(cfg.max_retries, cfg.self_check)
+        self.budget = cfg.move_budget(hexmap)
+        self.path = [start]
+        self.decision_times: list[float] = []
+        if trace is not None:
+            trace.write(
+                "trial",
+                {
+                    "map": {
+                        "name": hexmap.name,
+                        "width": hexmap.width,
+                        "height": hexmap.height,
+                        "digest": hexmap.digest,
+                    },
+                    "start": list(start),
+                    "goal": list(goal),
+                    "reasoner": agent.reasoner.name,
+                    "is_llm": agent.reasoner.is_llm,
+                    "fallback": agent.fallback.name,
+                    "config": asdict(cfg),
+                },
+            )
+
+    def run(self) -> TrialOutcome:
+        reasoner = self.agent.reasoner
+        reasoner.begin_trial(self.start, self.goal, self.map_size)
+        if self.agent.fallback is not reasoner:
+            self.agent.fallback.begin_trial(self.start, self.goal, self.map_size)
+        self.controller.start(self.start)
+        self.belief.update(self.controller.scan())
+        self.memory.record_position(self.start)
+        failure = self._loop()
+        stats = reasoner.end_trial()
+        if self.agent.fallback is not reasoner:
+            self.agent.fallback.end_trial()
+        outcome = TrialOutcome(
+            success=failure is None,
+            path=self.path,
+            failure_reason=failure,
+            shown=self.aow.shown,
+            turns=len(self.decision_times),
+            decision_times=self.decision_times,
+            window={**self.aow.stats(), "changes_log": [c.to_dict() for c in self.aow.changes]},
+            self_check={
+                "enabled": self.cfg.self_check,
+                "rejections": self.check.rejections,
+                "by_check": dict(sorted(self.check.by_check.items())),
+                "fallbacks": self.check.fallbacks,
+            },
+            memory={"enabled": self.cfg.memory, "summaries": self.memory.context.summaries},
+            reasoner=stats,
+        )
+        if self.trace is not None:
+            self.trace.write(
+                "result",
+                {
+                    "success": outcome.success,
+                    "path": [list(c) for c in outcome.path],
+                    "failure_reason": failure,
+                    "search_space": len(outcome.shown),
+                    **outcome.details(),
+                },
+            )
+        return outcome
+
+    def _loop(self) -> str | None:
+        """Turns until the goal (None) or a failure (its reason)."""
+        turn_budget = 2 * self.budget + 16
+        for turn in range(turn_budget):
+            position = self.controller.position
+            if position == self.goal:
+                return None
+            if len(self.path) - 1 >= self.budget:
+                return f"budget: {self.budget} moves without reaching the goal"
+            failure = self._turn(turn, position)
+            if failure is not None:
+                return failure
+        return None if self.controller.position == self.goal else f"budget: {turn_budget} turns"
+
+    def _turn(self, turn: int, position: Offset) -> str | None:
+        t0 = time.perf_counter()
+        window = self.aow.build(self.belief, position, self.goal)
+        view = self.memory.view(position) if self.cfg.memory else None
+        turn_input = TurnInput(
+            turn=turn,
+            steps=len(self.path) - 1,
+            position=position,
+            start=self.start,
+            goal=self.goal,
+            map_size=self.map_size,
+            window=window,
+            memory=view,
+            step_budget=self.budget,
+            max_window=self.aow.max_size,
+        )
+        t1 = time.perf_counter()
+        try:
+            checked = self.check.decide(self.agent.reasoner, turn_input, self.agent.fallback)
+        except ReasonerUnavailable as exc:
+            self._trace_turn(turn, turn_input, None, [], t0, None)
+            return exc.reason
+        t2 = time.perf_counter()
+        self.decision_times.append(t2 - t1)
+        decision = checked.decision
+        if decision is None:
+            self._trace_turn(turn, turn_input, checked, [], t0, t2 - t1)
+            return "self-check: no valid decision (reasoner and fallback rejected)"
+        reports, failure = self._execute(decision)
+        self._remember(turn, position, window, decision, checked, reports)
+        if self.cfg.aow:
+            self.aow.apply(turn, decision.window)
+        self._trace_turn(turn, turn_input, checked, reports, t0, t2 - t1)
+        self._maybe_summarize(turn)
+        return failure
+
+    def _execute(self, decision: Decision) -> tuple[list[dict[str, Any]], str | None]:
+        """Send the moves to the controller; a refused move ends the trial (the path would break)."""
+        if decision.unreachable is not None:
+            self.controller.declare_unreachable(decision.unreachable)
+            return [], f"unreachable: {decision.unreachable}"
+        reports = []
+        for target in decision.moves:
+            report = self.controller.execute(target)
+            reports.append({"target": list(target), "ok": report.ok, "position": list(report.position)})
+            if not report.ok:
+                why = report.info.get("error", "collision with an obstacle")
+                return reports, f"collision: move to {target} refused ({why})"
+            self.path.append(report.position)
+            self.memory.record_position(report.position)
+            self.belief.update(report.info["scan"])
+            if report.position == self.goal:
+                break
+        return reports, None
+
+    def _remember(
+        self,
+        turn: int,
+        position: Offset,
+        window: ObservationWindow,
+        decision: Decision,
+        checked: CheckedDecision,
+        reports: list[dict[str, Any]],
+    ) -> None:
+        """Write the turn into Memory: the context record, explored obstacles, key decision points."""
+        moved = tuple(tuple(r["target"]) for r in reports if r["ok"])
+        rejections = tuple(v.reason for a in checked.attempts for v in a.verdicts)
+        self.memory.record_turn(TurnRecord(turn, position, window, moved, decision.rationale, rejections))  # type: ignore[arg-type]
+        frontier = window.frontier
+        if frontier is not None and (frontier.done or window.size >= self.aow.max_size):
+            self._remember_frontier(frontier)
+        if decision.side is not None:
+            self.memory.add_decision_point(DecisionPoint(turn, position, "side-choice", decision.rationale))
+        if checked.fell_back:
+            self.memory.add_decision_point(DecisionPoint(turn, position, "fallback", "; ".join(rejections)))
+        if self.cfg.aow and _changes_window(self.aow.request, decision.window):
+            self.memory.add_decision_point(DecisionPoint(turn, position, "window", decision.window.reason))
+
+    def _remember_frontier(self, frontier: Frontier) -> None:
+        ends = tuple(t.boundary for t in frontier.traces if t.status == BOUNDARY and t.boundary is not None)
+        words = ", ".join(f"{t.direction} {t.status}" for t in frontier.traces)
+        self.memory.add_pattern(
+            ObstaclePattern(frontier.obstacle, ends, f"continuous obstacle at {frontier.contact} ({words})")
+        )
+        for t in frontier.traces:
+            if t.status != BOUNDARY and t.cells:
+                self.memory.add_hypothesis(
+                    Hypothesis(
+                        (t.cells[-1],), f"the obstacle may continue {t.direction} beyond {t.cells[-1]} ({t.note})"
+                    )
+                )
+
+    def _maybe_summarize(self, turn: int) -> None:
+        if not (self.cfg.memory and self.memory.context.due()):
+            return
+        position = self.controller.position
+        request = SummaryRequest(
+            turn, position, self.goal, self.memory.view(position), self.memory.draft_summary(turn, position)
+        )
+        summary = self.agent.reasoner.summarize(request)
+        self.memory.context.replace_with(summary)
+        if self.trace is not None:
+            self.trace.write("summary", summary.to_dict())
+
+    def _trace_turn(
+        self,
+        turn: int,
+        turn_input: TurnInput,
+        checked: CheckedDecision | None,
+        reports: list[dict[str, Any]],
+        t0: float,
+        decide_s: float | None,
+    ) -> None:
+        if self.trace is None:
+            return
+        view = turn_input.memory
+        self.trace.write(
+            "turn",
+            {
+                "turn": turn,
+                "position": list(turn_input.position),
+                "steps": turn_input.steps,
+                "window": turn_input.window.to_dict(),
+                "memory": None
+                if view is None
+                else {
+                    "summary_turn": None if view.summary is None else view.summary.turn,
+                    "recent_turns": len(view.recent),
+                    "retrieved": [list(r.entry.cell) for r in view.retrieved],
+                },
+                "attempts": [] if checked is None else [a.to_dict() for a in checked.attempts],
+                "fell_back": None if checked is None else checked.fell_back,
+                "moves": reports,
+                "next_window": {"size": self.aow.request.size, "mode": self.aow.request.mode},
+                "timing": {"decide_s": decide_s, "turn_s": time.perf_counter() - t0},
+            },
+        )
+
+
+def _changes_window(current: WindowRequest, requested: WindowRequest) -> bool:
+    return (current.size, current.mode) != (requested.size, requested.mode)

@@ -1,0 +1,245 @@
+"""The embedded ``rule`` reasoner: a deterministic policy, not a language model.
+
+It makes the decisions the paper asks the LLM to make, from the :class:`TurnInput` alone
+(the window and the memory; it keeps no knowledge of its own between turns):
+
+* **Fast thinking** (window size 1): follow the shortest path to the goal on what it has
+  been shown, treating cells it has not been shown as free (the free-space assumption of
+  D* Lite-style navigation). The known obstacles are the memory's global obstacle list,
+  the recent turns' windows and the current window.
+* **Window size and frontier exploration**: when every move that brings the robot closer
+  to the goal is blocked by a *continuous* obstacle (a blocked cell with a blocked
+  neighbour) that has not been explored yet, it stops and asks for a ``frontier`` window of
+  size 2 on that obstacle, then one size larger per turn while a trace is still
+  ``exploring`` and the size bound is not reached.
+* **Side choice**: once both traces have ended (boundary found, or bound hit), it takes the
+  first move of the shortest path on everything it has now been shown — which goes round
+  the side whose boundary gives the shorter way to the goal — names that side, and shrinks
+  the window back to 1.
+* **Backtracking and loops**: because the known obstacles only grow, the shortest-path
+  length under the free-space assumption never decreases, and each re-plan is caused by a
+  newly shown obstacle; backing out of a dead end is simply what the re-plan says. On a
+  finite map this reaches every reachable goal (each surprise adds an obstacle, and there
+  are finitely many), and when no path exists even with every unseen cell free, the goal
+  is provably unreachable and is declared so, with the reason.
+
+The optimistic path is computed here rather than with :func:`satplanner.graphsearch.best_first`
+because it runs on the reasoner's knowledge (a set of shown obstacles, everything else
+assumed free) and breaks ties between equally short paths toward the straight line to the
+goal, which keeps the most alternatives open in an unknown map.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from typing import Any
+
+from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
+from satplanner.agent.window import (
+    DISC,
+    FRONTIER,
+    Frontier,
+    ObservationWindow,
+    WindowRequest,
+)
+from satplanner.hexgrid import DIRECTION_NAMES, SQRT3, Offset, direction_between, distance, neighbors
+from satplanner.sensors import BLOCKED
+
+
+class RuleReasoner(Reasoner):
+    """Deterministic reasoner (see the module docstring). Never presented as an LLM."""
+
+    name = "rule"
+    is_llm = False
+
+    def __init__(self, **options: Any) -> None:
+        super().__init__(**options)
+        self._plan: list[Offset] = []
+        self._planned_with: frozenset[Offset] = frozenset()
+        self._plan_goal: Offset | None = None
+        self.replans = 0
+
+    def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:
+        self._plan, self._planned_with, self._plan_goal = [], frozenset(), None
+        self.replans = 0
+
+    def end_trial(self) -> dict[str, Any]:
+        return {"replans": self.replans}
+
+    # --- the decision --------------------------------------------------------------------
+
+    def decide(self, turn: TurnInput) -> Decision:
+        window = turn.window
+        frontier = window.frontier
+        if frontier is not None and not frontier.done and window.size < turn.max_window:
+            return _explore_further(window, frontier)
+        blocked = known_obstacles(turn)
+        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size)
+        if path is None:
+            return Decision(
+                (),
+                WindowRequest(1, DISC, reason="goal unreachable"),
+                "no path to the goal even with every unseen cell free",
+                unreachable=f"no path avoiding the {len(blocked)} obstacle cells seen: the goal is cut off",
+            )
+        if frontier is None and turn.max_window > 1:
+            contact = blocking_contact(turn, blocked)
+            if contact is not None:
+                return Decision(
+                    (),
+                    WindowRequest(2, FRONTIER, contact, reason=f"continuous obstacle at {contact} blocks the way"),
+                    f"slow thinking: every move toward the goal is blocked by the obstacle at {contact}; "
+                    "explore its frontier in both directions",
+                    claims=(ObstacleClaim(contact, True),),
+                )
+        return _move(turn, path, frontier)
+
+    # --- planning on the knowledge -------------------------------------------------------
+
+    def optimistic_path(
+        self, start: Offset, goal: Offset, blocked: set[Offset], map_size: tuple[int, int]
+    ) -> list[Offset] | None:
+        """Shortest path treating unshown cells as free; reuses the last plan while it stays valid.
+
+        The last plan is still a shortest path when the obstacles it was planned with are a
+        subset of ``blocked`` and none of the new ones lies on its remaining cells.
+        """
+        plan = self._plan
+        if self._plan_goal == goal and start in plan and self._planned_with <= blocked:
+            rest = plan[plan.index(start) :]
+            if blocked.isdisjoint(rest):
+                return rest
+        self.replans += 1
+        path = optimistic_astar(start, goal, blocked, map_size)
+        self._plan, self._planned_with, self._plan_goal = (path or []), frozenset(blocked), goal
+        return path
+
+
+def known_obstacles(turn: TurnInput) -> set[Offset]:
+    """Every obstacle cell the reasoner has been shown: memory plus the current window."""
+    blocked = turn.memory.known_blocked() if turn.memory is not None else set()
+    blocked.update(turn.window.cells_in(BLOCKED))
+    return blocked
+
+
+def explored_obstacles(turn: TurnInput) -> set[Offset]:
+    """Obstacle cells already explored by a frontier window (summary patterns and recent frontier windows)."""
+    out: set[Offset] = set()
+    memory = turn.memory
+    if memory is None:
+        return out
+    if memory.summary is not None:
+        for pattern in memory.summary.verified_patterns:
+            out.update(pattern.cells)
+    for rec in memory.recent:
+        if rec.window.frontier is not None:
+            out.update(rec.window.frontier.obstacle)
+    return out
+
+
+def blocking_contact(turn: TurnInput, blocked: set[Offset]) -> Offset | None:
+    """The blocked neighbour to explore, when every move closer to the goal is blocked by a continuous obstacle.
+
+    Continuous = the blocked cell has a blocked neighbour (in the window or in memory).
+    Obstacles already explored are not explored again. Odd-r offset cells.
+    """
+    pos, goal = turn.position, turn.goal
+    here = distance(pos, goal)
+    w, h = turn.map_size
+    toward = [n for n in neighbors(pos) if distance(n, goal) < here and 0 <= n[0] < w and 0 <= n[1] < h]
+    if not toward or any(turn.window.state(n) != BLOCKED for n in toward):
+        return None
+    explored = explored_obstacles(turn)
+    toward.sort(key=lambda n: _euclid(n, goal))
+    for n in toward:
+        if n not in explored and any(m in blocked for m in neighbors(n)):
+            return n
+    return None
+
+
+def _explore_further(window: ObservationWindow, frontier: Frontier) -> Decision:
+    status = ", ".join(f"{t.direction} {t.status}" for t in frontier.traces)
+    return Decision(
+        (),
+        WindowRequest(window.size + 1, FRONTIER, frontier.contact, reason=f"frontier not done ({status})"),
+        f"slow thinking: follow the obstacle at {frontier.contact} further ({status})",
+        claims=(ObstacleClaim(frontier.contact, True),),
+    )
+
+
+def _move(turn: TurnInput, path: list[Offset], frontier: Frontier | None) -> Decision:
+    """Take the first move of ``path``; after a frontier exploration, name the side and shrink."""
+    nxt = path[1]
+    d = direction_between(turn.position, nxt)
+    name = DIRECTION_NAMES[d] if d is not None else "?"
+    rationale = f"fast thinking: move {name} to {nxt}, {len(path) - 1} moves to the goal on what has been shown"
+    side = None
+    request = WindowRequest(1, DISC, reason="open space")
+    if frontier is not None:
+        side = chosen_side(frontier, path)
+        ends = ", ".join(
+            f"{t.direction}: {t.status}{'' if t.boundary is None else f' at {t.boundary}'}" for t in frontier.traces
+        )
+        rationale = f"side choice: go {side} round the obstacle at {frontier.contact} ({ends}); " + rationale
+        request = WindowRequest(1, DISC, reason=f"side chosen ({side}); back to the open-space window")
+    claims = (ObstacleClaim(nxt, False),)
+    return Decision((nxt,), request, rationale, claims=claims, side=side)
+
+
+def chosen_side(frontier: Frontier, path: list[Offset]) -> str:
+    """The trace the path follows most (``positive`` on a tie), or ``neither`` when it follows none."""
+    on_path = set(path)
+    shared, side = max((len(on_path.intersection(t.cells)), t.direction) for t in reversed(frontier.traces))
+    return side if shared > 0 else "neither"
+
+
+def _euclid(a: Offset, b: Offset) -> float:
+    ax, ay = a[0] + 0.5 * (a[1] & 1), a[1] * (SQRT3 / 2.0)
+    bx, by = b[0] + 0.5 * (b[1] & 1), b[1] * (SQRT3 / 2.0)
+    return math.hypot(ax - bx, ay - by)
+
+
+def optimistic_astar(
+    start: Offset, goal: Offset, blocked: set[Offset], map_size: tuple[int, int]
+) -> list[Offset] | None:
+    """A* from ``start`` to ``goal`` (odd-r offset) on the map's bounds with ``blocked`` cells removed.
+
+    Heap key ``(g + h, h, e)``: hex distance ``h`` is exact in open space, and among equally
+    short paths the node whose centre is closest to the goal in straight line (``e``) goes first.
+    """
+    w, hgt = map_size
+    if start in blocked or goal in blocked:
+        return None
+    gx, gy = goal
+    g: dict[Offset, int] = {start: 0}
+    parent: dict[Offset, Offset] = {}
+    closed: set[Offset] = set()
+    h0 = distance(start, goal)
+    heap: list[tuple[int, int, float, Offset]] = [(h0, h0, 0.0, start)]
+    while heap:
+        _, _, _, u = heapq.heappop(heap)
+        if u in closed:
+            continue
+        if u == goal:
+            return _walk_back(parent, goal)
+        closed.add(u)
+        gu = g[u] + 1
+        for v in neighbors(u):
+            x, y = v
+            if not (0 <= x < w and 0 <= y < hgt) or v in blocked or v in closed:
+                continue
+            if gu < g.get(v, 1 << 60):
+                g[v] = gu
+                parent[v] = u
+                hv = distance(v, goal)
+                heapq.heappush(heap, (gu + hv, hv, _euclid(v, (gx, gy)), v))
+    return None
+
+
+def _walk_back(parent: dict[Offset, Offset], goal: Offset) -> list[Offset]:
+    out = [goal]
+    while out[-1] in parent:
+        out.append(parent[out[-1]])
+    out.reverse()
+    return out

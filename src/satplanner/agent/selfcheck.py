@@ -1,0 +1,199 @@
+"""Self-Check (paper, Section IV-B): verify a decision before anything is executed.
+
+Two families of checks, as in the paper, plus the plumbing ones a real model needs:
+
+* **path topology** — every move goes to a neighbour of the previous cell (the first to a
+  neighbour of the robot), on the map, so the executed path never breaks;
+* **obstacles** — every move's target is shown free in the window (never a known obstacle,
+  never an unseen cell), and every obstacle claim agrees with what was shown (window and
+  memory): a cell claimed blocked must have been shown blocked, a cell claimed free must
+  have been shown free;
+* **declarations** — "unreachable" is accepted only when no path exists on the shown
+  obstacles even with every unseen cell free; a decision that neither moves nor changes
+  the window (a stall) is rejected.
+
+A reasoner that raises is a rejected proposal too, except :class:`ReasonerUnavailable`
+(e.g. an LLM endpoint that stays down), which ends the trial with its reason.
+
+A rejected decision's reasons are fed back to the reasoner (``TurnInput.feedback``) for a
+bounded number of retries; then the fallback reasoner (``rule``) decides. Every rejection
+is counted and kept; an invalid move is never executed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, TurnInput
+from satplanner.agent.rule import known_obstacles, optimistic_astar
+from satplanner.agent.window import ObservationWindow
+from satplanner.hexgrid import Offset, direction_between
+from satplanner.sensors import BLOCKED, FREE
+
+TOPOLOGY = "topology"
+OBSTACLE = "obstacle"
+CLAIM = "claim"
+DECLARATION = "declaration"
+STALL = "stall"
+REASONER_ERROR = "reasoner-error"
+CHECKS = (TOPOLOGY, OBSTACLE, CLAIM, DECLARATION, STALL, REASONER_ERROR)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """One failed check: which check and why, in words the reasoner is given back."""
+
+    check: str
+    reason: str
+
+    def to_dict(self) -> dict[str, str]:
+        return {"check": self.check, "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One proposal and its verdicts (empty verdicts = accepted)."""
+
+    reasoner: str
+    decision: Decision | None
+    verdicts: tuple[Verdict, ...]
+
+    @property
+    def accepted(self) -> bool:
+        return self.decision is not None and not self.verdicts
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "reasoner": self.reasoner,
+            "decision": None if self.decision is None else self.decision.to_dict(),
+            "verdicts": [v.to_dict() for v in self.verdicts],
+        }
+
+
+@dataclass(frozen=True)
+class CheckedDecision:
+    """The decision to execute (None if even the fallback failed) and every attempt that led to it."""
+
+    decision: Decision | None
+    attempts: tuple[Attempt, ...]
+    fell_back: bool
+
+    @property
+    def rejections(self) -> int:
+        return sum(not a.accepted for a in self.attempts)
+
+
+def verify(decision: Decision, turn: TurnInput) -> tuple[Verdict, ...]:
+    """Every check ``decision`` fails for ``turn`` (empty when it passes)."""
+    window = turn.window
+    out: list[Verdict] = []
+    if decision.unreachable is not None:
+        if decision.moves:
+            out.append(Verdict(DECLARATION, "a decision that declares the goal unreachable must not move"))
+        elif optimistic_astar(turn.position, turn.goal, known_obstacles(turn), turn.map_size) is not None:
+            out.append(Verdict(DECLARATION, "the goal is not unreachable: a path exists around every obstacle shown"))
+        return tuple(out)
+    out += _check_moves(decision.moves, turn.position, window, turn.map_size)
+    out += _check_claims(decision, turn)
+    if not decision.moves and _same_window(decision, window):
+        out.append(Verdict(STALL, "the decision neither moves nor changes the observation window"))
+    return tuple(out)
+
+
+def _check_moves(
+    moves: tuple[Offset, ...], position: Offset, window: ObservationWindow, map_size: tuple[int, int]
+) -> list[Verdict]:
+    out = []
+    prev = position
+    w, h = map_size
+    for i, target in enumerate(moves):
+        where = f"move {i + 1} to {target}"
+        if direction_between(prev, target) is None:
+            out.append(Verdict(TOPOLOGY, f"{where} is not a neighbour of {prev}: the path would break"))
+            break
+        if not (0 <= target[0] < w and 0 <= target[1] < h):
+            out.append(Verdict(TOPOLOGY, f"{where} leaves the map ({w}x{h})"))
+            break
+        state = window.state(target)
+        if state == BLOCKED:
+            out.append(Verdict(OBSTACLE, f"{where} enters a known obstacle"))
+            break
+        if state != FREE:
+            out.append(Verdict(OBSTACLE, f"{where} enters a cell not shown free in the window"))
+            break
+        prev = target
+    return out
+
+
+def _check_claims(decision: Decision, turn: TurnInput) -> list[Verdict]:
+    if not decision.claims:
+        return []
+    shown_blocked = known_obstacles(turn)
+    out = []
+    for claim in decision.claims:
+        state = turn.window.state(claim.cell)
+        if claim.blocked and claim.cell not in shown_blocked:
+            seen = "shown free" if state == FREE else "never shown blocked"
+            out.append(Verdict(CLAIM, f"claimed obstacle at {claim.cell} is {seen}"))
+        elif not claim.blocked and state != FREE:
+            seen = "a known obstacle" if claim.cell in shown_blocked else "not shown in the window"
+            out.append(Verdict(CLAIM, f"claimed free cell {claim.cell} is {seen}"))
+    return out
+
+
+def _same_window(decision: Decision, window: ObservationWindow) -> bool:
+    req = decision.window
+    contact = window.frontier.contact if window.frontier is not None else None
+    return (req.size, req.mode, req.contact if req.mode != "disc" else None) == (window.size, window.mode, contact)
+
+
+@dataclass
+class SelfCheck:
+    """Verify, feed back, retry, fall back; counts every rejection."""
+
+    max_retries: int = 2
+    enabled: bool = True
+    rejections: int = 0
+    by_check: dict[str, int] = field(default_factory=dict)
+    fallbacks: int = 0
+
+    def decide(self, reasoner: Reasoner, turn: TurnInput, fallback: Reasoner) -> CheckedDecision:
+        """Ask ``reasoner`` (retrying with feedback), then ``fallback``; only a verified decision is returned.
+
+        With the check switched off (ablation) the first proposal is returned unverified.
+        """
+        if not self.enabled:
+            attempt = self._attempt(reasoner, turn)
+            return CheckedDecision(attempt.decision, (attempt,), False)
+        attempts: list[Attempt] = []
+        feedback: list[str] = []
+        for _ in range(self.max_retries + 1):
+            attempt = self._attempt(reasoner, dataclasses.replace(turn, feedback=tuple(feedback)))
+            attempts.append(attempt)
+            if attempt.accepted:
+                return CheckedDecision(attempt.decision, tuple(attempts), False)
+            feedback += [v.reason for v in attempt.verdicts]
+        if fallback is not reasoner:
+            self.fallbacks += 1
+            attempt = self._attempt(fallback, dataclasses.replace(turn, feedback=tuple(feedback)))
+            attempts.append(attempt)
+            if attempt.accepted:
+                return CheckedDecision(attempt.decision, tuple(attempts), True)
+        return CheckedDecision(None, tuple(attempts), True)
+
+    def _attempt(self, reasoner: Reasoner, turn: TurnInput) -> Attempt:
+        try:
+            decision = reasoner.decide(turn)
+        except ReasonerUnavailable:
+            raise
+        except Exception as exc:  # a reasoner's failure is a rejected proposal, never a crash of the trial
+            attempt = Attempt(reasoner.name, None, (Verdict(REASONER_ERROR, f"{type(exc).__name__}: {exc}"),))
+        else:
+            attempt = Attempt(reasoner.name, decision, verify(decision, turn) if self.enabled else ())
+        if attempt.verdicts:
+            self.rejections += 1
+            for v in attempt.verdicts:
+                self.by_check[v.check] = self.by_check.get(v.check, 0) + 1
+        return attempt
