@@ -39,6 +39,7 @@ from satplanner.agent.trace import TraceWriter
 from satplanner.agent.window import BOUNDARY, AdaptiveObservationWindow, Frontier, ObservationWindow, WindowRequest
 from satplanner.hexgrid import Offset
 from satplanner.hexmap import HexMap
+from satplanner.mapio import format_map
 from satplanner.sensors import BeliefMap
 
 
@@ -141,6 +142,7 @@ class _Trial:
                         "height": hexmap.height,
                         "digest": hexmap.digest,
                     },
+                    "map_text": format_map(hexmap),
                     "start": list(start),
                     "goal": list(goal),
                     "reasoner": agent.reasoner.name,

@@ -2,8 +2,9 @@
 
 Lines, each with a ``kind``:
 
-* ``trial`` — first line: map (name, size, digest), start, goal, reasoner (and whether it
-  is an LLM), the agent's configuration;
+* ``trial`` — first line: map (name, size, digest, and the hidden map itself as ``.map``
+  text, for drawing only — the agent never reads it), start, goal, reasoner (and whether
+  it is an LLM), the agent's configuration;
 * ``turn`` — one per turn: the position, the window shown (size, mode, cells with states,
   frontier traces), the memory shown (summary turn, recent turns, retrieved entries), every
   attempt (the reasoner's decision, Self-Check's verdicts), the moves executed with their

@@ -55,8 +55,15 @@ def plan(
     octile: Annotated[bool, typer.Option(help="Read a MovingAI 'type octile' map as hex-odd-r.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")] = False,
     execute: Annotated[str, typer.Option(help="After planning, roll the path: none or sim (simulated robot)")] = "none",
+    reasoner: Annotated[str | None, typer.Option(help="satplanner: reasoner name (default rule).")] = None,
+    trace: Annotated[Path | None, typer.Option(help="satplanner: write the JSONL trace here.")] = None,
+    no_memory: Annotated[bool, typer.Option("--no-memory", help="satplanner: ablate Memory.")] = False,
+    no_aow: Annotated[bool, typer.Option("--no-aow", help="satplanner: window fixed at 1.")] = False,
+    no_self_check: Annotated[bool, typer.Option("--no-self-check", help="satplanner: ablate Self-Check.")] = False,
 ) -> None:
     """Plan one path on MAP from --start to --goal with --planner."""
+    from satplanner.planners.satplanner import agent_cli_options
+
     if execute not in ("none", "sim"):
         raise InputError(f"unknown --execute {execute!r} (choose none or sim)")
     hexmap = read_map(map_file, reinterpret_octile=octile)
@@ -64,7 +71,11 @@ def plan(
         problem = Problem(hexmap, cell_arg(start, "start"), cell_arg(goal, "goal"))
     except InputError as exc:
         raise InputError(exc.cause, map_file) from None
-    result = planner_from_cli(planner, option or []).plan(problem)  # type: ignore[attr-defined]
+    extra = agent_cli_options(planner, reasoner, trace, no_memory, no_aow, no_self_check)
+    chosen = planner_from_cli(planner, [*extra, *(option or [])])
+    if trace is not None:
+        chosen.trace_to(trace)  # type: ignore[attr-defined]
+    result = chosen.plan(problem)  # type: ignore[attr-defined]
     execution = None
     if execute == "sim" and result.success:
         from satplanner.robot.simulation import simulate
@@ -98,8 +109,11 @@ def dataset(
 
 @app.command()
 def render(
-    map_file: Annotated[Path, typer.Argument(metavar="MAP", help="A .map file (type hex-odd-r).")],
-    out: Annotated[Path, typer.Option(help="Output picture (.png or .svg).")],
+    out: Annotated[Path, typer.Option(help="Output picture (.png or .svg; .gif with --trace).")],
+    map_file: Annotated[Path | None, typer.Argument(metavar="[MAP]", help="A .map file (type hex-odd-r).")] = None,
+    trace: Annotated[
+        Path | None, typer.Option(help="Draw this SATPlanner trace (JSONL) as Fig. 5-like panels.")
+    ] = None,
     scen: Annotated[Path | None, typer.Option(help="Take start and goal from this .scen file.")] = None,
     index: Annotated[int, typer.Option(help="Problem index within --scen.")] = 0,
     start: Annotated[str | None, typer.Option(help="Start cell X,Y (odd-r offset).")] = None,
@@ -108,9 +122,16 @@ def render(
     shade: Annotated[str | None, typer.Option(help="Planner whose explored cells are shaded.")] = None,
     octile: Annotated[bool, typer.Option(help="Read a MovingAI 'type octile' map as hex-odd-r.")] = False,
 ) -> None:
-    """Draw MAP as hexagons with start, goal, planners' paths and one planner's explored cells."""
+    """Draw MAP as hexagons with start, goal, planners' paths and one planner's explored cells (or a --trace)."""
     from satplanner.render import render_problem
 
+    if trace is not None:
+        from satplanner.agent.trace_render import render_trace
+
+        typer.echo(f"wrote {render_trace(trace, out)}")
+        return
+    if map_file is None:
+        raise InputError("give a MAP to draw, or --trace FILE")
     if out.suffix.lower() not in (".png", ".svg"):
         raise InputError(f"--out must end in .png or .svg, got {out.name!r}")
     hexmap = read_map(map_file, reinterpret_octile=octile)

@@ -118,3 +118,26 @@ class SATPlanner(Planner):
         """Release the reasoner's resources."""
         if self._agent is not None:
             self._agent.reasoner.close()
+
+
+def agent_cli_options(
+    planner: str, reasoner: str | None, trace: Path | None, no_memory: bool, no_aow: bool, no_self_check: bool
+) -> list[str]:
+    """``satplanner plan``'s agent flags as ``key=value`` options; an error for any other planner."""
+    flags = {
+        "--reasoner": reasoner is not None,
+        "--trace": trace is not None,
+        "--no-memory": no_memory,
+        "--no-aow": no_aow,
+        "--no-self-check": no_self_check,
+    }
+    used = [name for name, on in flags.items() if on]
+    if planner != SATPlanner.name:
+        if used:
+            raise InputError(f"{', '.join(used)} only apply to --planner {SATPlanner.name}, not {planner!r}")
+        return []
+    out = [f"reasoner={reasoner}"] if reasoner is not None else []
+    out += [
+        f"{key}=false" for key, off in (("memory", no_memory), ("aow", no_aow), ("self_check", no_self_check)) if off
+    ]
+    return out

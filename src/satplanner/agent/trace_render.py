@@ -1,0 +1,166 @@
+"""Drawing a trial trace like the paper's Fig. 5: the step sequence of the agent.
+
+Each panel (or GIF frame) shows one turn: the hidden map faintly, the cells shown to the
+reasoner so far (pale), the obstacles it has been shown (black), the current observation
+window (blue; frontier traces in orange), the path so far (red), the robot, start and goal.
+Panels are chosen evenly over the trial, always including the turns where the window
+changed size; ``.gif`` output animates every turn (subsampled to at most ``max_frames``).
+Uses the hexagon helpers of :mod:`satplanner.render`.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+from PIL import Image
+
+from satplanner.errors import InputError
+from satplanner.hexgrid import SQRT3, Offset
+from satplanner.hexmap import HexMap
+from satplanner.mapio import parse_map
+from satplanner.render import centers, draw_cells, draw_endpoints, draw_path
+from satplanner.sensors import BLOCKED
+
+from .trace import read_trace
+
+
+class TraceView:
+    """A trace file read back: the hidden map, the trial header, the turns and the result."""
+
+    def __init__(self, path: str | Path) -> None:
+        records = read_trace(path)
+        if not records or records[0]["kind"] != "trial":
+            raise InputError("not a satplanner trace: the first record must be the trial header", path)
+        self.header = records[0]
+        self.turns = [r for r in records if r["kind"] == "turn"]
+        results = [r for r in records if r["kind"] == "result"]
+        self.result: dict[str, Any] | None = results[-1] if results else None
+        if not self.turns:
+            raise InputError("the trace has no turns", path)
+        self.hexmap: HexMap = parse_map(self.header["map_text"], path)
+        self.start: Offset = tuple(self.header["start"])  # type: ignore[assignment]
+        self.goal: Offset = tuple(self.header["goal"])  # type: ignore[assignment]
+
+    def key_turns(self, panels: int) -> list[int]:
+        """``panels`` turn indices: first and last, each frontier exploration's start and side choice, then evenly."""
+        n = len(self.turns)
+        if n <= panels:
+            return list(range(n))
+        modes = [rec["window"]["mode"] for rec in self.turns]
+        episodes = [i for i in range(1, n) if modes[i] != modes[i - 1]]
+        marks = [i if modes[i] == "frontier" else i - 1 for i in episodes]
+        picks = {0, n - 1}
+        for i in marks:
+            if len(picks) < panels:
+                picks.add(i)
+        for k in range(panels):
+            if len(picks) >= panels:
+                break
+            picks.add(round(k * (n - 1) / (panels - 1)))
+        return sorted(picks)
+
+    def state_at(self, turn: int) -> tuple[set[Offset], set[Offset], list[Offset]]:
+        """Cells shown and obstacles shown up to and including ``turn``, and the path executed before it."""
+        shown: set[Offset] = set()
+        blocked: set[Offset] = set()
+        for rec in self.turns[: turn + 1]:
+            for x, y, s in rec["window"]["cells"]:
+                shown.add((x, y))
+                if s == BLOCKED:
+                    blocked.add((x, y))
+        path = [self.start] + [tuple(m["position"]) for rec in self.turns[:turn] for m in rec["moves"] if m["ok"]]
+        return shown, blocked, path  # type: ignore[return-value]
+
+
+def draw_turn(ax: Any, view: TraceView, turn: int) -> None:
+    """One Fig. 5-like panel for ``turn`` on ``ax``."""
+    hexmap = view.hexmap
+    rec = view.turns[turn]
+    shown, blocked, path = view.state_at(turn)
+    ys, xs = np.nonzero(hexmap.blocked)
+    draw_cells(ax, np.stack([xs, ys], axis=1), facecolor="#e4e4e4", edgecolor="#e4e4e4")
+    free_shown = sorted(shown - blocked)
+    if free_shown:
+        draw_cells(ax, free_shown, facecolor="#fff3c4", edgecolor="#e8d48a")
+    if blocked:
+        draw_cells(ax, sorted(blocked), facecolor="#202020", edgecolor="#202020")
+    window = [(x, y) for x, y, _ in rec["window"]["cells"]]
+    draw_cells(ax, window, facecolor="#4f8fe0", edgecolor="#1f4f9f", alpha=0.45)
+    frontier = rec["window"].get("frontier")
+    if frontier:
+        trace_cells = [tuple(c) for t in frontier["traces"] for c in t["cells"]]
+        if trace_cells:
+            draw_cells(ax, trace_cells, facecolor="#ff9f3f", edgecolor="#b05f00", alpha=0.7)
+    draw_path(ax, path, "#d62728", width=2.5)
+    draw_endpoints(ax, view.start, view.goal)
+    ((rx, ry),) = centers([tuple(rec["position"])])
+    ax.plot(rx, ry, "o", ms=7, color="#1f4f9f", mec="white", zorder=6)
+    w = rec["window"]
+    decision = rec["attempts"][-1]["decision"] if rec["attempts"] else None
+    side = f", side {decision['side']}" if decision and decision.get("side") else ""
+    ax.set_title(f"turn {rec['turn']}: {w['mode']} window, size {w['size']}{side}", fontsize=9)
+    ax.set_xlim(-1.0, hexmap.width + 0.5)
+    ax.set_ylim(hexmap.height * SQRT3 / 2.0 + 0.5, -1.0)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def render_trace(trace: str | Path, out: str | Path, panels: int = 6, max_frames: int = 150) -> Path:
+    """Draw ``trace`` to ``out``: step panels (``.png``/``.svg``) or an animated ``.gif``."""
+    out_path = Path(out)
+    suffix = out_path.suffix.lower()
+    if suffix not in (".png", ".svg", ".gif"):
+        raise InputError(f"--out must end in .png, .svg or .gif, got {out_path.name!r}")
+    view = TraceView(trace)
+    if suffix == ".gif":
+        return _gif(view, out_path, max_frames)
+    turns = view.key_turns(panels)
+    cols = min(3, len(turns))
+    rows = math.ceil(len(turns) / cols)
+    aspect = view.hexmap.height * SQRT3 / 2 / max(view.hexmap.width, 1)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.2 * rows * aspect + 0.6), squeeze=False)
+    for ax, turn in zip(axes.ravel(), turns, strict=False):
+        draw_turn(ax, view, turn)
+    for ax in axes.ravel()[len(turns) :]:
+        ax.axis("off")
+    fig.suptitle(_title(view), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=110)
+    plt.close(fig)
+    return out_path
+
+
+def _title(view: TraceView) -> str:
+    reasoner = view.header["reasoner"] + (" (LLM)" if view.header.get("is_llm") else " (deterministic, not an LLM)")
+    res = view.result
+    if res is None:
+        outcome = "unfinished"
+    elif res["success"]:
+        outcome = f"reached the goal in {len(res['path']) - 1} moves, search space {res['search_space']}"
+    else:
+        outcome = f"failed: {res['failure_reason']}"
+    return f"{view.hexmap.name or 'map'}: {view.start} -> {view.goal}, reasoner {reasoner}; {outcome}"
+
+
+def _gif(view: TraceView, out: Path, max_frames: int) -> Path:
+    n = len(view.turns)
+    step = max(1, math.ceil(n / max_frames))
+    frames = []
+    aspect = view.hexmap.height * SQRT3 / 2 / max(view.hexmap.width, 1)
+    for turn in [*range(0, n, step), n - 1] if (n - 1) % step else range(0, n, step):
+        fig, ax = plt.subplots(figsize=(5.0, 5.0 * aspect + 0.4))
+        draw_turn(ax, view, turn)
+        fig.tight_layout()
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=80)
+        plt.close(fig)
+        buf.seek(0)
+        frames.append(Image.open(buf).convert("P", palette=Image.Palette.ADAPTIVE))
+    frames[0].save(out, save_all=True, append_images=frames[1:], duration=250, loop=0)
+    return out

@@ -1,0 +1,293 @@
+"""The agent end to end: AOW on a wall, Memory in a trial, Self-Check against bad reasoners, ablations,
+completeness on hard maps and unreachable goals, the trace."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from satplanner.agent.agent import Agent, AgentConfig
+from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput, make_reasoner
+from satplanner.agent.rule import RuleReasoner
+from satplanner.agent.selfcheck import CLAIM, DECLARATION, OBSTACLE, STALL, TOPOLOGY, verify
+from satplanner.agent.trace import TraceWriter, read_trace
+from satplanner.agent.window import FRONTIER, WindowRequest
+from satplanner.dataset import DEFAULT_CONFIG, generate_map
+from satplanner.graphsearch import bfs_distances
+from satplanner.hardmaps import HARD_MAPS, REACHABLE_HARD_MAPS
+from satplanner.hexmap import HexMap
+from satplanner.pathcheck import path_problem
+from satplanner.planners import Problem, make_planner
+
+
+def run(hexmap: HexMap, start, goal, reasoner: Reasoner | None = None, trace=None, **config):
+    rule = RuleReasoner()
+    agent = Agent(reasoner or rule, rule, AgentConfig(**config))
+    return agent.run(hexmap, start, goal, trace=trace)
+
+
+def wall_map() -> HexMap:
+    """A wall on row 9 from column 2 to 16: its east end is much nearer the robot's approach."""
+    grid = np.zeros((21, 25), dtype=bool)
+    grid[9, 2:17] = True
+    return HexMap(grid, "wall")
+
+
+# --- Adaptive Observation Window -----------------------------------------------------------
+
+
+def test_aow_on_a_wall_expands_finds_both_ends_takes_the_shorter_side_and_shrinks(tmp_path) -> None:
+    trace = TraceWriter(tmp_path / "t.jsonl")
+    out = run(wall_map(), (13, 16), (13, 2), trace=trace)
+    trace.close()
+    assert out.success
+    turns = [r for r in read_trace(tmp_path / "t.jsonl") if r["kind"] == "turn"]
+    frontier = [t for t in turns if t["window"]["mode"] == FRONTIER]
+    sizes = [t["window"]["size"] for t in frontier]
+    assert sizes == sorted(sizes) and sizes[0] == 2 and len(sizes) >= 2  # expands over several turns
+    last = frontier[-1]["window"]["frontier"]
+    assert {t["direction"] for t in last["traces"]} == {"positive", "negative"}
+    # The decision after the exploration names a side and goes round the nearer (east) end.
+    choice = turns[turns.index(frontier[-1])]["attempts"][-1]["decision"]
+    assert choice["side"] in ("positive", "negative") and choice["moves"]
+    assert max(x for x, y in out.path if y == 9) > 16  # crossed row 9 east of the wall
+    # ... and the window shrinks back to size 1 right after, with the reason recorded.
+    after = turns[turns.index(frontier[-1]) + 1]["window"]
+    assert after["size"] == 1 and after["mode"] == "disc"
+    reasons = [c["reason"] for c in out.window["changes_log"]]
+    assert any("blocks the way" in r for r in reasons) and any("side chosen" in r for r in reasons)
+    assert len(out.path) - 1 <= 1.25 * bfs_distances(wall_map(), (13, 16))[2, 13]
+
+
+def test_window_stays_at_size_one_in_open_space() -> None:
+    hexmap = HexMap(np.zeros((15, 15), dtype=bool))
+    out = run(hexmap, (1, 1), (13, 13))
+    assert out.success and out.window["max_size"] == 1 and out.window["changes"] == 0
+    assert len(out.shown) <= 7 + 3 * (len(out.path) - 1)
+
+
+# --- Memory in a trial -----------------------------------------------------------------------
+
+
+def test_memory_summaries_fill_the_seven_fields_and_drop_older_turns(tmp_path) -> None:
+    trace = TraceWriter(tmp_path / "t.jsonl")
+    out = run(wall_map(), (13, 16), (13, 2), trace=trace, summary_interval=4)
+    trace.close()
+    records = read_trace(tmp_path / "t.jsonl")
+    summaries = [r for r in records if r["kind"] == "summary"]
+    assert out.success and out.memory["summaries"] == len(summaries) >= 3
+    last = summaries[-1]
+    assert last["destination"] == [13, 2] and last["current_position"] in [list(c) for c in out.path]
+    assert last["global_obstacles"] and len(last["path_history"]) > 4
+    assert last["verified_patterns"] and last["key_decision_points"]
+    assert "hypotheses" in last
+    recent = [r["memory"]["recent_turns"] for r in records if r["kind"] == "turn"]
+    assert max(recent) <= 4 and recent.count(0) >= 3  # turns are replaced by each summary
+
+
+# --- Self-Check ----------------------------------------------------------------------------
+
+
+class Scripted(Reasoner):
+    """A fake reasoner that proposes ``bad`` first, every turn, then defers to rule on retries."""
+
+    name = "scripted"
+
+    def __init__(self, bad) -> None:
+        self.bad = bad
+        self.rule = RuleReasoner()
+        self.inputs: list[TurnInput] = []
+
+    def begin_trial(self, start, goal, map_size) -> None:
+        self.rule.begin_trial(start, goal, map_size)
+
+    def decide(self, turn: TurnInput) -> Decision:
+        self.inputs.append(turn)
+        if turn.feedback:
+            return self.rule.decide(turn)
+        return self.bad(turn)
+
+
+def far_move(t: TurnInput) -> Decision:
+    x, y = t.position
+    return Decision(((x + 2, y),), WindowRequest(1), "jump")
+
+
+def into_obstacle(t: TurnInput) -> Decision:
+    blocked = [c for c in t.window.cells_in(2)]
+    target = blocked[0] if blocked else (-1, t.position[1])
+    return Decision((target,), WindowRequest(1), "bump")
+
+
+def off_map(t: TurnInput) -> Decision:
+    return Decision(((-1, t.position[1]),) if t.position[0] == 0 else ((t.position[0] - 1, -1),), WindowRequest(1), "x")
+
+
+def hallucinated_claim(t: TurnInput) -> Decision:
+    good = RuleReasoner().decide(t)
+    free = t.window.cells_in(1)
+    return Decision(good.moves, good.window, "a wall here", claims=(ObstacleClaim(free[-1], True),))
+
+
+def false_unreachable(t: TurnInput) -> Decision:
+    return Decision((), WindowRequest(1), "give up", unreachable="no way")
+
+
+def stall(t: TurnInput) -> Decision:
+    return Decision((), WindowRequest(t.window.size, t.window.mode), "thinking")
+
+
+def test_verify_names_each_kind_of_bad_decision() -> None:
+    hexmap = wall_map()
+    seen: dict[str, set[str]] = {}
+    for bad, check in [
+        (far_move, TOPOLOGY),
+        (into_obstacle, OBSTACLE),
+        (off_map, TOPOLOGY),
+        (hallucinated_claim, CLAIM),
+        (false_unreachable, DECLARATION),
+        (stall, STALL),
+    ]:
+        fake = Scripted(bad)
+        start = (0, 8) if bad is off_map else (13, 10)
+        run(hexmap, start, (13, 2), reasoner=fake, step_budget=1)
+        first = fake.inputs[0]
+        seen[bad.__name__] = {v.check for v in verify(bad(first), first)}
+        assert check in seen[bad.__name__], (bad.__name__, seen)
+
+
+@pytest.mark.parametrize("bad", [far_move, into_obstacle, off_map, hallucinated_claim, false_unreachable, stall])
+def test_self_check_feeds_back_retries_and_the_executed_path_stays_valid(bad) -> None:
+    hexmap = wall_map()
+    start, goal = (1, 8), (13, 2)
+    fake = Scripted(bad)
+    out = run(hexmap, start, goal, reasoner=fake)
+    assert out.success and path_problem(hexmap, out.path, start, goal) is None
+    assert out.self_check["rejections"] >= out.turns  # the bad proposal is rejected every turn
+    assert any(t.feedback for t in fake.inputs)  # and the reason was fed back
+
+
+def test_self_check_falls_back_to_rule_after_bounded_retries() -> None:
+    class AlwaysBad(Reasoner):
+        name = "always-bad"
+
+        def decide(self, turn: TurnInput) -> Decision:
+            return far_move(turn)
+
+    hexmap = wall_map()
+    out = run(hexmap, (13, 16), (13, 2), reasoner=AlwaysBad(), max_retries=2)
+    assert out.success and path_problem(hexmap, out.path, (13, 16), (13, 2)) is None
+    assert out.self_check["rejections"] == 3 * out.turns and out.self_check["fallbacks"] == out.turns
+
+
+def test_a_reasoner_that_raises_is_rejected_not_fatal() -> None:
+    class Broken(Reasoner):
+        name = "broken"
+
+        def decide(self, turn: TurnInput) -> Decision:
+            raise RuntimeError("model returned nonsense")
+
+    out = run(wall_map(), (13, 16), (13, 2), reasoner=Broken())
+    assert out.success and out.self_check["by_check"]["reasoner-error"] == 3 * out.turns
+
+
+# --- ablations -----------------------------------------------------------------------------
+
+
+def test_no_self_check_executes_a_bad_move_and_the_trial_fails() -> None:
+    out = run(wall_map(), (13, 16), (13, 2), reasoner=Scripted(far_move), self_check=False)
+    assert not out.success and out.failure_reason.startswith("collision")
+    assert out.self_check["rejections"] == 0
+
+
+def test_no_aow_fixes_the_window_at_one() -> None:
+    out = run(wall_map(), (13, 16), (13, 2), aow=False)
+    assert out.success and out.window["max_size"] == 1 and out.window["frontier_turns"] == 0
+
+
+def test_no_memory_gives_the_reasoner_no_memory_and_it_loops_in_a_trap() -> None:
+    fake = Scripted(lambda t: RuleReasoner().decide(t))
+    u = HARD_MAPS["u_trap"]()
+    out = run(u.hexmap, u.start, u.goal, reasoner=fake, memory=False, step_budget=300)
+    assert all(t.memory is None for t in fake.inputs)
+    assert not out.success and out.failure_reason.startswith("budget")
+    assert run(u.hexmap, u.start, u.goal).success
+
+
+# --- completeness --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", REACHABLE_HARD_MAPS)
+def test_reaches_the_goal_of_every_hard_map(name: str) -> None:
+    mp = HARD_MAPS[name]()
+    result = make_planner("satplanner").plan(Problem(mp.hexmap, mp.start, mp.goal))
+    assert result.success, result.failure_reason
+    assert path_problem(mp.hexmap, result.path, mp.start, mp.goal) is None
+    assert result.details["reasoner"] == "rule" and result.details["reasoner_is_llm"] is False
+
+
+def test_unreachable_goal_is_declared_with_a_reason_without_looping() -> None:
+    mp = HARD_MAPS["unreachable"]()
+    result = make_planner("satplanner").plan(Problem(mp.hexmap, mp.start, mp.goal))
+    assert not result.success and result.failure_reason.startswith("unreachable:")
+    assert result.details["turns"] < 200
+
+
+def test_complete_on_random_maps_success_iff_reachable() -> None:
+    """On random cluttered maps (often with walled-off goals) success equals BFS reachability."""
+    planner = make_planner("satplanner")
+    rng = np.random.default_rng(11)
+    for k in range(30):
+        grid = rng.random((14, 16)) < 0.33
+        hexmap = HexMap(grid)
+        free = np.argwhere(~grid)
+        (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
+        start, goal = (int(sx), int(sy)), (int(gx), int(gy))
+        reachable = bfs_distances(hexmap, start)[goal[1], goal[0]] >= 0
+        result = planner.plan(Problem(hexmap, start, goal))
+        assert result.success == reachable, (k, result.failure_reason)
+        if reachable:
+            assert path_problem(hexmap, result.path, start, goal) is None
+        else:
+            assert result.failure_reason.startswith("unreachable:")
+
+
+def test_deterministic() -> None:
+    hexmap = generate_map(np.random.default_rng(5), DEFAULT_CONFIG)
+    free = np.argwhere(~hexmap.blocked)
+    start, goal = (int(free[0][1]), int(free[0][0])), (int(free[-1][1]), int(free[-1][0]))
+    if bfs_distances(hexmap, start)[goal[1], goal[0]] < 0:
+        pytest.skip("corner cells not connected on this map")
+    a = make_planner("satplanner").plan(Problem(hexmap, start, goal))
+    b = make_planner("satplanner").plan(Problem(hexmap, start, goal))
+    assert a.path == b.path and a.search_space == b.search_space
+
+
+# --- the trace -----------------------------------------------------------------------------
+
+
+def test_trace_has_one_record_per_turn_with_window_decision_verdicts_moves_timing(tmp_path) -> None:
+    planner = make_planner("satplanner")
+    planner.trace_to(tmp_path / "t.jsonl")
+    result = planner.plan(Problem(wall_map(), (13, 16), (13, 2)))
+    records = read_trace(tmp_path / "t.jsonl")
+    assert records[0]["kind"] == "trial" and records[0]["reasoner"] == "rule" and records[0]["is_llm"] is False
+    assert records[-1]["kind"] == "result" and records[-1]["search_space"] == result.search_space
+    turns = [r for r in records if r["kind"] == "turn"]
+    assert len(turns) == result.details["turns"]
+    for t in turns:
+        assert {"window", "attempts", "moves", "timing", "next_window", "position"} <= set(t)
+        assert t["attempts"][-1]["verdicts"] == []
+    shown = {(x, y) for t in turns for x, y, _ in t["window"]["cells"]}
+    assert len(shown) == result.search_space  # the search space is the union of the windows shown
+
+
+def test_search_space_counts_only_window_cells() -> None:
+    result = make_planner("satplanner").plan(Problem(wall_map(), (13, 16), (13, 2)))
+    assert result.search_space == len(result.explored)
+    assert {tuple(c) for c in result.details["executed_path"]} <= set(result.explored)
+
+
+def test_unknown_reasoner_option_is_rejected() -> None:
+    with pytest.raises(Exception, match="takes no options"):
+        make_reasoner("rule", temperature="0")
