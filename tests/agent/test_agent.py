@@ -285,7 +285,7 @@ def test_trace_has_one_record_per_turn_with_window_decision_verdicts_moves_timin
 def test_search_space_counts_only_window_cells() -> None:
     result = make_planner("satplanner").plan(Problem(wall_map(), (13, 16), (13, 2)))
     assert result.search_space == len(result.explored)
-    assert {tuple(c) for c in result.details["executed_path"]} <= set(result.explored)
+    assert set(result.path) <= set(result.explored)
 
 
 def test_unknown_reasoner_option_is_rejected() -> None:

@@ -54,7 +54,7 @@ class AgentConfig:
     max_window: int = 0
     """Largest window size; 0 = the LiDAR range."""
     step_budget: int = 0
-    """Moves allowed; 0 = 4 × the number of cells of the map."""
+    """Moves allowed (turns: this plus 16 × the largest window); 0 = 4 × the number of cells of the map."""
     summary_interval: int = DEFAULT_SUMMARY_INTERVAL
     relevance_threshold: float = DEFAULT_RELEVANCE_THRESHOLD
     max_retries: int = 2
@@ -196,7 +196,7 @@ class _Trial:
 
     def _loop(self) -> str | None:
         """Turns until the goal (None) or a failure (its reason)."""
-        turn_budget = 2 * self.budget + 16
+        turn_budget = self.budget + 16 * self.aow.max_size
         for turn in range(turn_budget):
             position = self.controller.position
             if position == self.goal:

@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from satplanner.agent.agent import Agent, AgentConfig
+from satplanner.agent.agent import Agent, AgentConfig, TrialOutcome
 from satplanner.agent.memory import DEFAULT_RELEVANCE_THRESHOLD, DEFAULT_SUMMARY_INTERVAL
 from satplanner.agent.reasoner import Reasoner, make_reasoner
 from satplanner.agent.trace import TraceWriter
@@ -44,7 +44,7 @@ class SATPlannerOptions:
     max_window: int = 0
     """Largest window size; 0 = the LiDAR range."""
     step_budget: int = 0
-    """Moves allowed; 0 = 4 × the number of cells of the map."""
+    """Moves allowed (turns: this plus 16 × the largest window); 0 = 4 × the number of cells of the map."""
     summary_interval: int = DEFAULT_SUMMARY_INTERVAL
     relevance_threshold: float = DEFAULT_RELEVANCE_THRESHOLD
     max_retries: int = 2
@@ -76,6 +76,8 @@ class SATPlanner(Planner):
         )
         self._agent: Agent | None = None
         self.trace_path: Path | None = None
+        self.last_outcome: TrialOutcome | None = None
+        """The last trial's full outcome (per-turn decision times, cells shown), for evaluation scripts."""
 
     def trace_to(self, path: str | Path | None) -> None:
         """Write the JSONL trace of the next trials to ``path`` (None: no trace)."""
@@ -98,6 +100,7 @@ class SATPlanner(Planner):
         finally:
             if trace is not None:
                 trace.close()
+        self.last_outcome = out
         return PlanResult(
             planner=self.name,
             success=out.success,
@@ -108,7 +111,7 @@ class SATPlanner(Planner):
             details={
                 "reasoner": agent.reasoner.name,
                 "reasoner_is_llm": agent.reasoner.is_llm,
-                "executed_path": [[x, y] for x, y in out.path],
+                **({} if out.success else {"executed_path": [[x, y] for x, y in out.path]}),
                 **out.details(),
             },
             explored=sorted(out.shown),
