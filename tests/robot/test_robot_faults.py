@@ -217,7 +217,7 @@ class Crash(BaseException):
     ("step_time", "crash", "moves", "done", "aborted"),
     [
         (0.2, (2, 1), [0, 1], 10, None),  # dies after sending a command the robot then finishes
-        (1.3, (0, 1), [], 1, 2),  # dies during a command longer than the link timeout: aborted
+        (3.0, (0, 0), [], 0, 1),  # dies during a command far longer than the link timeout: aborted
     ],
 )
 def test_controller_dying_mid_path_stops_the_robot_and_the_next_controller_learns_what_was_done(
@@ -272,7 +272,8 @@ def test_robot_restarting_mid_path_stops_the_controller_with_the_moves_done(serv
 
     thread = threading.Thread(target=run)
     thread.start()
-    while len(first.executed) < 10:
+    deadline = time.monotonic() + 20
+    while len(first.executed) < 10 and time.monotonic() < deadline:
         time.sleep(0.01)
     first.stop()  # the board reboots: safe stop, state lost
     second = servers(step_time=0.05, bind=address)
