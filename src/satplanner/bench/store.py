@@ -229,8 +229,8 @@ class ResultsDB:
         else:
             row = self.conn.execute(query + " ORDER BY run_id DESC LIMIT 1").fetchone()
         if row is None:
-            what = f"run {run_id}" if run_id is not None else f"{kind or 'any'} run"
-            raise InputError(f"the database has no {what}", self.path)
+            what = f"run {run_id}" if run_id is not None else (f"{kind} run" if kind else "recorded run")
+            raise InputError(f"the database has no {what} (run satplanner bench first)", self.path)
         rid, rkind, dataset, specs, command, finished = row
         keys = [self._key(s) for s in json.loads(specs)]
         return RunInfo(rid, rkind, dataset, keys, command, finished is not None)
