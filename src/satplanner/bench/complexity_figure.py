@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from satplanner.bench.complexity import Measurement, PowerFit
-from satplanner.render import PALETTE
+from satplanner.bench.figures import planner_colour
 
 _MARKERS = {"sparse-axis": "o", "sparse-30deg": "^", "wall": "s"}
 _TITLES = {
@@ -25,7 +25,7 @@ _TITLES = {
 def plot_complexity(measurements: list[Measurement], fits: list[PowerFit], out_stem: Path) -> list[Path]:
     """Three panels (sparse on-axis, sparse off-axis, wall); writes ``out_stem``.png and .svg."""
     planners = list(dict.fromkeys(m.planner for m in measurements))
-    colour = {p: PALETTE[i % len(PALETTE)] for i, p in enumerate(planners)}
+    colour = {p: planner_colour(p.split(":", 1)[0]) for p in planners}
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), constrained_layout=True)
     for ax, scenario in zip(axes, ("sparse-axis", "sparse-30deg", "wall"), strict=True):
         against = "h*w" if scenario == "wall" else "L"

@@ -30,8 +30,16 @@ from satplanner.bench.store import ResultsDB, RunInfo
 from satplanner.bench.tables import table1_position
 from satplanner.bench.trial import trial_seed
 from satplanner.planners.base import PlanResult, Problem
-from satplanner.render import PALETTE, draw_cells, draw_endpoints, draw_map, draw_path
+from satplanner.planners.registry import planner_class, planner_names
+from satplanner.render import draw_cells, draw_endpoints, draw_map, draw_path
 from satplanner.scenario import Trial
+
+
+def planner_colour(name: str) -> str:
+    """A fixed colour per registered planner (tab10, in Table I order), the same in every figure."""
+    names = sorted(planner_names(), key=lambda n: table1_position(n, planner_class(n).family))
+    index = names.index(name) if name in names else len(names)
+    return str(matplotlib.colors.to_hex(matplotlib.colormaps["tab10"](index % 10)))
 
 
 def save_both(fig: Figure, stem: Path, dpi: int = 150) -> list[Path]:
@@ -73,7 +81,7 @@ def comparison_panel(trial: Trial, results: list[tuple[str, PlanResult]], stem: 
     draw_map(overview, trial.hexmap, grid_lines=False)
     for i, (label, result) in enumerate(results):
         width = 1.2 + 0.9 * (len(results) - 1 - i)  # widest first: identical paths stay visible
-        draw_path(overview, result.path, PALETTE[i % len(PALETTE)], label, width)
+        draw_path(overview, result.path, planner_colour(result.planner), label, width)
     draw_endpoints(overview, trial.start, trial.goal)
     overview.set_title("all planners' paths", fontsize=9)
     handles, labels = overview.get_legend_handles_labels()
@@ -81,8 +89,8 @@ def comparison_panel(trial: Trial, results: list[tuple[str, PlanResult]], stem: 
         flat[n].legend(handles, labels, loc="center", fontsize=9, frameon=False)
     else:
         overview.legend(handles, labels, fontsize=6, loc="upper left", bbox_to_anchor=(0.0, -0.02), ncols=4)
-    for ax, (i, (label, result)) in zip(flat[1:], enumerate(results), strict=False):
-        colour = PALETTE[i % len(PALETTE)]
+    for ax, (label, result) in zip(flat[1:], results, strict=False):
+        colour = planner_colour(result.planner)
         if result.explored:  # shading first, so obstacles stay black on top of it
             draw_cells(ax, result.explored, facecolor=colour, edgecolor="none", alpha=0.28)
         draw_map(ax, trial.hexmap, grid_lines=False)
@@ -127,14 +135,14 @@ def search_space_scatter(db: ResultsDB, run: RunInfo, stem: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     rng = np.random.default_rng(0)
     keys = sorted(run.keys, key=lambda k: table1_position(k.spec.name, k.family))  # the panel's colours
-    for i, key in enumerate(keys):
+    for key in keys:
         rows = [r for r in db.outcomes(key, run.dataset_hash) if r["success"] and r["search_space"]]
         if not rows:
             continue
         lengths = np.array([r["path_length"] for r in rows], float)
         spaces = np.array([r["search_space"] for r in rows], float)
         jitter = 1.0 + rng.uniform(-0.015, 0.015, len(lengths))  # integer lengths would stack
-        colour = PALETTE[i % len(PALETTE)]
+        colour = planner_colour(key.spec.name)
         label = f"{key.label} (median {np.median(spaces):.0f}, n={len(rows)})"
         ax.scatter(lengths * jitter, spaces, s=7, alpha=0.35, color=colour, edgecolors="none", label=label)
     ax.set_xscale("log")
