@@ -2,8 +2,9 @@
 the search-space scatter.
 
 * :func:`comparison_panel` — one map, one small multiple per planner: the cells that
-  counted toward its search space shaded in its colour, its path drawn on top, start and
-  goal marked (the paper's Fig. 4 shows A*, RRT*, the RL agent, DWA and SATPlanner this way).
+  counted toward its search space shaded in its colour, its path drawn on top (a failed
+  run's trajectory dashed, when the planner reports it as ``details["executed_path"]``), start
+  and goal marked (the paper's Fig. 4 shows A*, RRT*, the RL agent, DWA and SATPlanner this way).
 * :func:`step_sequence` — one SATPlanner trial traced and drawn turn by turn, with the
   agent's own trace renderer (:mod:`satplanner.agent.trace_render`).
 * :func:`search_space_scatter` — search space against path length, one point per
@@ -31,7 +32,7 @@ from satplanner.bench.tables import table1_position
 from satplanner.bench.trial import trial_seed
 from satplanner.planners.base import PlanResult, Problem
 from satplanner.planners.registry import planner_class, planner_names
-from satplanner.render import draw_cells, draw_endpoints, draw_map, draw_path
+from satplanner.render import centers, draw_cells, draw_endpoints, draw_map, draw_path
 from satplanner.scenario import Trial
 
 
@@ -95,6 +96,10 @@ def comparison_panel(trial: Trial, results: list[tuple[str, PlanResult]], stem: 
             draw_cells(ax, result.explored, facecolor=colour, edgecolor="none", alpha=0.28)
         draw_map(ax, trial.hexmap, grid_lines=False)
         draw_path(ax, result.path, colour, width=2.2)
+        tried = result.details.get("executed_path") if not result.success else None
+        if tried:  # a failed run's trajectory, when the planner reports it
+            pts = centers([(int(x), int(y)) for x, y in tried])
+            ax.plot(pts[:, 0], pts[:, 1], "--", color=colour, lw=1.8, zorder=4)
         draw_endpoints(ax, trial.start, trial.goal)
         outcome = f"{result.path_length} moves" if result.success else f"failed: {result.failure_reason or '?'}"
         space = "search space /" if result.search_space is None else f"search space {result.search_space}"
