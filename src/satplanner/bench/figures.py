@@ -15,6 +15,7 @@ Both draw with the hex helpers of :mod:`satplanner.render` and write PNG and SVG
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -136,30 +137,60 @@ def step_sequence(trial: Trial, stem: Path, spec: PlannerSpec, panels: int = 6) 
 
 
 def search_space_scatter(db: ResultsDB, run: RunInfo, stem: Path) -> list[Path]:
-    """Search space against path length over every successful stored trial of ``run``, per planner."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    rng = np.random.default_rng(0)
-    keys = sorted(run.keys, key=lambda k: table1_position(k.spec.name, k.family))  # the panel's colours
+    """Search space against path length, one point per successful stored trial of ``run``.
+
+    Small multiples, one panel per planner on shared log–log axes: the planner's trials in its
+    colour with their binned median, every other planner's trials in light grey behind them.
+    """
+    keys = sorted(run.keys, key=lambda k: table1_position(k.spec.name, k.family))  # the panel's order
+    data = {}
     for key in keys:
         rows = [r for r in db.outcomes(key, run.dataset_hash) if r["success"] and r["search_space"]]
-        if not rows:
-            continue
-        lengths = np.array([r["path_length"] for r in rows], float)
-        spaces = np.array([r["search_space"] for r in rows], float)
-        jitter = 1.0 + rng.uniform(-0.015, 0.015, len(lengths))  # integer lengths would stack
+        if rows:
+            data[key] = (
+                np.array([r["path_length"] for r in rows], float),
+                np.array([r["search_space"] for r in rows], float),
+            )
+    n = max(1, len(data))
+    cols = min(4, n)
+    rows_n = math.ceil(n / cols)
+    fig, axes = plt.subplots(
+        rows_n, cols, figsize=(3.4 * cols, 2.9 * rows_n + 0.4), sharex=True, sharey=True, squeeze=False,
+        layout="constrained",
+    )  # fmt: skip
+    every = np.concatenate([np.stack(v, axis=1) for v in data.values()]) if data else np.zeros((0, 2))
+    rng = np.random.default_rng(0)
+    for ax, (key, (lengths, spaces)) in zip(axes.flat, data.items(), strict=False):
         colour = planner_colour(key.spec.name)
-        label = f"{key.label} (median {np.median(spaces):.0f}, n={len(rows)})"
-        ax.scatter(lengths * jitter, spaces, s=7, alpha=0.35, color=colour, edgecolors="none", label=label)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    for axis in (ax.xaxis, ax.yaxis):
-        axis.set_major_formatter(ScalarFormatter())
-    ax.set_xlabel("path length (moves)")
-    ax.set_ylabel("search space (cells)")
-    ax.set_title(f"Search space against path length, {db.dataset_trials(run.dataset_hash)} trials", fontsize=11)
-    ax.grid(True, which="both", lw=0.3, alpha=0.5)
-    legend = ax.legend(fontsize=8, loc="upper left", frameon=False, markerscale=2.5)
-    for handle in legend.legend_handles:
-        if handle is not None:
-            handle.set_alpha(1.0)
+        ax.scatter(every[:, 0], every[:, 1], s=3, color="#cfcfcf", edgecolors="none", rasterized=True)
+        jitter = 1.0 + rng.uniform(-0.02, 0.02, len(lengths))  # integer lengths would stack
+        ax.scatter(lengths * jitter, spaces, s=5, alpha=0.45, color=colour, edgecolors="none", rasterized=True)
+        edges = np.geomspace(lengths.min(), lengths.max() + 1, 9)
+        mids, medians = [], []
+        for lo, hi in itertools.pairwise(edges):
+            inside = (lengths >= lo) & (lengths < hi)
+            if inside.sum() >= 5:
+                mids.append(math.sqrt(lo * hi))
+                medians.append(float(np.median(spaces[inside])))
+        ax.plot(mids, medians, "-", color="black", lw=1.2)
+        ax.plot(mids, medians, "-", color=colour, lw=0.8)
+        ax.set_title(f"{key.label}: median {np.median(spaces):.0f} (n={len(lengths)})", fontsize=9)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.grid(True, which="major", lw=0.3, alpha=0.5)
+    for ax in list(axes.flat)[len(data):]:
+        ax.set_axis_off()
+    for i, ax in enumerate(list(axes.flat)[: len(data)]):
+        if i + cols >= len(data):  # nothing below this panel: it carries the x axis
+            ax.set_xlabel("path length (moves)")
+            ax.tick_params(labelbottom=True)
+            ax.xaxis.set_major_formatter(ScalarFormatter())
+    for ax in axes[:, 0]:
+        ax.set_ylabel("search space (cells)")
+        ax.yaxis.set_major_formatter(ScalarFormatter())
+    fig.suptitle(
+        f"Search space against path length over {db.dataset_trials(run.dataset_hash)} trials "
+        "(successful trials; line: binned median; grey: all planners)",
+        fontsize=10,
+    )
     return save_both(fig, stem)
