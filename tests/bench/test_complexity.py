@@ -7,7 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from satplanner.bench.complexity import environments, fit_power, fits, measure, sparse_environment, wall_environment
+from satplanner.bench.complexity import (
+    PowerFit,
+    environments,
+    fit_power,
+    fits,
+    measure,
+    sparse_environment,
+    verdict,
+    wall_environment,
+)
 from satplanner.bench.specs import PlannerSpec
 from satplanner.hexgrid import distance
 
@@ -42,3 +51,11 @@ def test_astar_hex_is_linear_in_open_space() -> None:
     ms = measure([PlannerSpec.of("astar-hex")], envs)
     (fit,) = fits(ms)
     assert fit.exponent == pytest.approx(1.0, abs=0.05)
+
+
+def test_verdict_compares_the_ci_with_the_claim() -> None:
+    linear = PowerFit("sparse-axis", "satplanner", "L", 1.02, 0.98, 1.06, 1.0, 0.99, 10)
+    quadratic = PowerFit("sparse-axis", "satplanner", "L", 1.9, 1.8, 2.0, 1.0, 0.99, 10)
+    assert (verdict(linear), verdict(quadratic)) == ("agrees", "differs")
+    assert verdict(PowerFit("sparse-30deg", "astar-hex", "L", 1.3, 1.2, 1.4, 1.0, 0.9, 9)) == "agrees"
+    assert verdict(PowerFit("wall", "dijkstra", "h*w", 1.0, 0.9, 1.1, 1.0, 0.9, 9)) == ""  # the paper says nothing

@@ -217,17 +217,35 @@ def fits(measurements: list[Measurement]) -> list[PowerFit]:
     return out
 
 
-CLAIMS: dict[tuple[str, str], dict[str, str]] = {
-    ("sparse-axis", "L"): {"satplanner": "Θ(L): p = 1", "astar": "Θ(L)…Θ(L²): 1 ≤ p ≤ 2"},
-    ("sparse-30deg", "L"): {"satplanner": "Θ(L): p = 1", "astar": "Θ(L)…Θ(L²): 1 ≤ p ≤ 2"},
-    ("wall", "h*w"): {"satplanner": "Θ(h+w): p = 1/2", "astar": "Θ(h·w): p = 1"},
-    ("wall", "h+w"): {"satplanner": "Θ(h+w): p = 1", "astar": "Θ(h·w): p = 2"},
+CLAIMS: dict[tuple[str, str], dict[str, tuple[str, float, float]]] = {
+    ("sparse-axis", "L"): {"satplanner": ("Θ(L): p = 1", 1, 1), "astar": ("Θ(L)…Θ(L²): 1 ≤ p ≤ 2", 1, 2)},
+    ("sparse-30deg", "L"): {"satplanner": ("Θ(L): p = 1", 1, 1), "astar": ("Θ(L)…Θ(L²): 1 ≤ p ≤ 2", 1, 2)},
+    ("wall", "h*w"): {"satplanner": ("Θ(h+w): p = 1/2", 0.5, 0.5), "astar": ("Θ(h·w): p = 1", 1, 1)},
+    ("wall", "h+w"): {"satplanner": ("Θ(h+w): p = 1", 1, 1), "astar": ("Θ(h·w): p = 2", 2, 2)},
 }
-"""The paper's claim for each fit, by planner family name (A* variants share A*'s claim)."""
+"""The paper's claim each fit tests, by planner (A* variants share A*'s claim): text and exponent range."""
+
+TOLERANCE = 0.1
+"""How far (in exponent) a fit's 95% CI may sit from the claimed range and still count as agreeing."""
+
+
+def _claim(fit: PowerFit) -> tuple[str, float, float] | None:
+    name = fit.planner.split(":", 1)[0]
+    key = "astar" if name.startswith("astar") else name
+    return CLAIMS.get((fit.scenario, fit.against), {}).get(key)
 
 
 def claim_for(fit: PowerFit) -> str:
     """The paper's claim that a fit tests, or "" when the paper makes none for that planner."""
-    name = fit.planner.split(":", 1)[0]
-    key = "astar" if name.startswith("astar") else name
-    return CLAIMS.get((fit.scenario, fit.against), {}).get(key, "")
+    claim = _claim(fit)
+    return claim[0] if claim else ""
+
+
+def verdict(fit: PowerFit) -> str:
+    """``agrees`` when the exponent's 95% CI comes within :data:`TOLERANCE` of the claimed range, else
+    ``differs``; "" without a claim."""
+    claim = _claim(fit)
+    if claim is None:
+        return ""
+    _, low, high = claim
+    return "agrees" if fit.low <= high + TOLERANCE and fit.high >= low - TOLERANCE else "differs"

@@ -12,7 +12,7 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, environments, fits, measure
+from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, environments, fits, measure, verdict
 from satplanner.bench.complexity_figure import plot_complexity
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, parse_spec_list
 from satplanner.planners.registry import planner_names
@@ -50,7 +50,7 @@ def complexity(
     out.mkdir(parents=True, exist_ok=True)
     figures = plot_complexity(measurements, results, out / "complexity")
     payload = {
-        "fits": [{**f.to_dict(), "paper_claim": claim_for(f)} for f in results],
+        "fits": [{**f.to_dict(), "paper_claim": claim_for(f), "verdict": verdict(f)} for f in results],
         "measurements": [m.__dict__ for m in measurements],
     }
     (out / "complexity.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
@@ -58,12 +58,12 @@ def complexity(
         typer.echo(json.dumps(payload["fits"], indent=1))
         return
     table = Table(title="Search-space exponents p in S ≈ c·x^p (95% CI), against the paper's Section IV-D")
-    for col in ("Scenario", "Planner", "x", "p", "95% CI", "R²", "n", "paper's claim"):
+    for col in ("Scenario", "Planner", "x", "p", "95% CI", "R²", "n", "paper's claim", "verdict"):
         table.add_column(col, justify="right" if col in ("p", "95% CI", "R²", "n") else "left")
     for f in results:
         table.add_row(
             f.scenario, f.planner, f.against, f"{f.exponent:.3f}", f"[{f.low:.3f}, {f.high:.3f}]",
-            f"{f.r2:.3f}", str(f.n), claim_for(f),
+            f"{f.r2:.3f}", str(f.n), claim_for(f), verdict(f),
         )  # fmt: skip
     console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
     console.print(table)
