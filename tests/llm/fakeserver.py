@@ -254,7 +254,7 @@ def decision_json(
             "window": {"size": window, "mode": "disc", "contact": [], "side": "both"},
             "side": "none",
             "obstacles": [list(c) for c in obstacles or []],
-            "unreachable": "",
+            "unreachable": False,
             "rationale": rationale,
         }
     )
@@ -337,3 +337,75 @@ def queued(answers: queue.Queue[str]) -> Responder:
             return Reply(status=500, error="the test queued no answer for this request")
 
     return respond
+
+
+# --- the rule oracle: answers that come from the embedded ``rule`` reasoner ------------------------
+
+
+def answer_from_decision(decision: Any) -> str:
+    """A :class:`satplanner.agent.reasoner.Decision` written in the model's answer format."""
+    w = decision.window
+    return json.dumps(
+        {
+            "moves": [list(c) for c in decision.moves],
+            "window": {
+                "size": w.size,
+                "mode": w.mode,
+                "contact": [] if w.contact is None else list(w.contact),
+                "side": w.side,
+            },
+            "side": decision.side or "none",
+            "obstacles": [list(c.cell) for c in decision.claims if c.blocked],
+            "unreachable": decision.unreachable is not None,
+            "rationale": (decision.unreachable or decision.rationale)[:300],
+        }
+    )
+
+
+def answer_from_summary(summary: Any) -> str:
+    """A :class:`satplanner.agent.memory.StateSummary` written in the model's summary format."""
+    return json.dumps(
+        {
+            "current_position": list(summary.current_position),
+            "destination": list(summary.destination),
+            "global_obstacles": [list(c) for c in summary.global_obstacles][:64],
+            "path_history": [list(c) for c in summary.path_history][-64:],
+            "verified_patterns": "; ".join(p.description for p in summary.verified_patterns)[:300],
+            "hypotheses": "; ".join(h.text for h in summary.hypotheses)[:300],
+            "key_decision_points": [list(d.position) for d in summary.key_decision_points][-16:],
+        }
+    )
+
+
+def rule_oracle(kind: str, answers: queue.Queue[str], **options: str) -> Any:
+    """An ``llm`` or ``hybrid`` reasoner whose model is the ``rule`` reasoner behind :func:`queued`.
+
+    Before each model request it asks a private ``rule`` reasoner for the same turn and
+    queues that decision (or Memory's draft summary) as the server's next answer; the
+    request itself still goes over HTTP with the real prompt, and the answer is parsed and
+    Self-Checked like any model's. Used to measure the LLM path's plumbing, prompt sizes
+    and call counts end to end, labelled as such.
+    """
+    from satplanner.agent.reasoner import make_reasoner, reasoner_class
+
+    base = reasoner_class(kind)
+
+    class RuleOracle(base):  # type: ignore[valid-type,misc]
+        def __init__(self, **opts: str) -> None:
+            super().__init__(**opts)
+            self._oracle = make_reasoner("rule")
+
+        def begin_trial(self, start: Any, goal: Any, map_size: Any) -> None:
+            super().begin_trial(start, goal, map_size)
+            self._oracle.begin_trial(start, goal, map_size)
+
+        def _ask_model(self, turn: Any) -> Any:
+            answers.put(answer_from_decision(self._oracle.decide(turn)))
+            return super()._ask_model(turn)
+
+        def summarize(self, request: Any) -> Any:
+            if self.options.model_summary:
+                answers.put(answer_from_summary(request.draft))
+            return super().summarize(request)
+
+    return RuleOracle(**options)

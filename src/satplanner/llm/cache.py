@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from satplanner.errors import SatplannerError
+from satplanner.errors import InputError, SatplannerError
 from satplanner.llm.secrets import redact_data
 
 _SCHEMA = """
@@ -55,7 +55,7 @@ class ResponseCache:
         self.path = Path(path)
         self.read_only = read_only
         if read_only and not self.path.is_file():
-            raise SatplannerError(f"LLM cache {self.path} does not exist (replay needs a recorded cache)")
+            raise InputError(f"LLM cache {self.path} does not exist (replay needs a recorded cache)")
         if not read_only:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         self._db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None, check_same_thread=False)
@@ -64,7 +64,7 @@ class ResponseCache:
             self._db.execute(_SCHEMA)
         elif self._db.execute("SELECT 1 FROM sqlite_master WHERE name = 'responses'").fetchone() is None:
             self._db.close()
-            raise SatplannerError(f"{self.path} is not a satplanner LLM cache (no 'responses' table)")
+            raise InputError(f"{self.path} is not a satplanner LLM cache (no 'responses' table)")
 
     def get(self, key: str) -> dict[str, Any] | None:
         """The stored reply for ``key``, or None."""

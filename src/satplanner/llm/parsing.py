@@ -12,7 +12,7 @@ The answer format (also sent as the JSON schema of a structured output, :data:`D
 
     {"moves": [[5, 3]],
      "window": {"size": 1, "mode": "disc", "contact": [], "side": "both"},
-     "side": "none", "obstacles": [[6, 3]], "unreachable": "", "rationale": "the way east is open"}
+     "side": "none", "obstacles": [[6, 3]], "unreachable": false, "rationale": "the way east is open"}
 
 ``moves`` are odd-r offset cells, each a neighbour of the previous one (the first of the
 robot's cell); a direction name (``"E"``) is accepted in place of a cell.
@@ -53,7 +53,7 @@ DECISION_SCHEMA: dict[str, Any] = {
         },
         "side": {"type": "string", "enum": list(SIDES)},
         "obstacles": {"type": "array", "items": _CELL, "maxItems": 12},
-        "unreachable": {"type": "string", "maxLength": 200},
+        "unreachable": {"type": "boolean"},
         "rationale": {"type": "string", "maxLength": 300},
     },
     "required": ["moves", "window", "side", "obstacles", "unreachable", "rationale"],
@@ -123,6 +123,7 @@ class Answer:
     side: str | None
     obstacles: tuple[Offset, ...]
     unreachable: str | None
+    """The reason (the rationale) when the model declares the goal unreachable, else None."""
     rationale: str
 
 
@@ -229,14 +230,15 @@ def parse_decision(text: str) -> Answer | ParseFailure:
     obstacles = [parse_cell(c) for c in raw_obstacles] if isinstance(raw_obstacles, list) else [None]
     if any(c is None for c in obstacles):
         return ParseFailure("'obstacles' must be a list of [x, y] cells")
-    unreachable = obj.get("unreachable")
     rationale = obj.get("rationale")
+    unreachable = obj.get("unreachable")
+    declared = unreachable is True or (isinstance(unreachable, str) and unreachable.strip().lower() in ("true", "yes"))
     return Answer(
         moves=moves,
         window=window,
         side=side,
         obstacles=tuple(c for c in obstacles if c is not None),
-        unreachable=str(unreachable)[:300] if unreachable not in (None, "", False) else None,
+        unreachable=(str(rationale or "declared by the model")[:300]) if declared else None,
         rationale=str(rationale)[:500] if rationale is not None else "",
     )
 

@@ -1,0 +1,391 @@
+"""The LLM reasoners: ``llm``, ``hybrid`` (fast and slow thinking) and ``replay``.
+
+* ``llm`` — every turn's decision comes from the model (paper, Section IV): the Prompt
+  Manager compiles the turn into o = o_system + o_memory + o_sensor, the model answers in
+  JSON, the answer is parsed into a :class:`~satplanner.agent.reasoner.Decision`. An answer
+  that cannot be read raises :class:`UnreadableAnswer`, which Self-Check records as a
+  rejected proposal and feeds back to the model with the reason, like any other failed
+  check. After the configured number of turns the model writes the seven-field state
+  summary itself (:meth:`LLMReasoner.summarize`).
+* ``hybrid`` — the paper's "fast and slow thinking" taken literally, against the real-time
+  limitation its conclusion names: the embedded ``rule`` reasoner decides window-1 moves in
+  open space that bring the robot closer to the goal ("fast"); the model is asked only when
+  the window must expand, at a frontier decision, when something new got in the way and
+  ``rule`` would detour or back off (no confident choice), and when an earlier model answer
+  of the turn was rejected ("slow").
+* ``replay`` — answers only from a response cache recorded by ``llm`` or ``hybrid``
+  (``of=hybrid`` for the latter), sending nothing; a request the cache does not hold ends
+  the trial with ``replay-miss`` and names the turn.
+
+An endpoint that stays down ends the trial with the failure reason ``llm-unavailable`` (the
+cause is logged as a warning); one that refuses the request (bad model name or key) with
+``llm-refused: <the server's message>``.
+
+Options: :class:`~satplanner.llm.options.LLMReasonerOptions`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+from satplanner.agent.memory import DecisionPoint, Hypothesis, ObstaclePattern, StateSummary
+from satplanner.agent.reasoner import (
+    Decision,
+    ObstacleClaim,
+    Reasoner,
+    ReasonerUnavailable,
+    SummaryRequest,
+    TurnInput,
+    make_reasoner,
+)
+from satplanner.agent.window import DISC, WindowRequest
+from satplanner.errors import InputError
+from satplanner.hexgrid import Offset, distance, neighbor
+from satplanner.llm.cache import ReplayMissError, ResponseCache
+from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError
+from satplanner.llm.local_server import LocalModelServer
+from satplanner.llm.options import LLMReasonerOptions
+from satplanner.llm.parsing import (
+    DECISION_SCHEMA,
+    SUMMARY_SCHEMA,
+    Answer,
+    ParseFailure,
+    parse_cell,
+    parse_decision,
+    parse_summary,
+)
+from satplanner.llm.prompt_manager import PROMPT_VERSION, Prompt, decision_prompt, summary_prompt
+
+log = logging.getLogger("satplanner.llm")
+
+
+class UnreadableAnswer(Exception):
+    """The model's answer could not be parsed; Self-Check turns this into a rejection with the reason."""
+
+
+@dataclass
+class _Stats:
+    """Per-trial figures of the LLM side (``end_trial`` returns them)."""
+
+    calls: int = 0
+    """Requests answered (network or cache)."""
+    cached: int = 0
+    parse_failures: int = 0
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    reasoning_tokens: int = 0
+    prompt_chars: int = 0
+    latency_s: float = 0.0
+    retries: int = 0
+    structured: int = 0
+    summaries: int = 0
+    summary_failures: int = 0
+    llm_turns: int = 0
+    """Decision requests sent to the model (including Self-Check retries)."""
+    rule_turns: int = 0
+    """``hybrid`` only: turns decided by ``rule`` without asking the model."""
+    prompt_s: float = 0.0
+    """Time spent compiling prompts (the Prompt Manager's overhead)."""
+
+    def add(self, prompt: Prompt, reply: ChatReply) -> None:
+        self.calls += 1
+        self.cached += reply.cached
+        self.prompt_tokens += reply.prompt_tokens or 0
+        self.completion_tokens += reply.completion_tokens or 0
+        self.reasoning_tokens += reply.reasoning_tokens or 0
+        self.prompt_chars += len(prompt.text)
+        self.latency_s += reply.latency_s
+        self.retries += reply.retries
+        self.structured += reply.structured
+
+
+class LLMReasoner(Reasoner):
+    """``llm``: every decision from the model (see the module docstring)."""
+
+    name: ClassVar[str] = "llm"
+    is_llm: ClassVar[bool] = True
+    prompt_version: ClassVar[str] = PROMPT_VERSION
+    hybrid: ClassVar[bool] = False
+    replay: ClassVar[bool] = False
+
+    def __init__(self, **options: Any) -> None:
+        self.options = LLMReasonerOptions.parse(options)
+        o = self.options
+        if o.of not in ("llm", "hybrid"):
+            raise InputError(f"option of={o.of!r}: expected 'llm' or 'hybrid'")
+        if self.replay and not o.llm_cache:
+            raise InputError("the replay reasoner needs a recorded cache: --llm-cache PATH")
+        if not (o.model or o.local_model or self.replay):
+            raise InputError(f"reasoner {self.name!r} needs --model NAME (or --local-model FILE.gguf)")
+        if o.local_model and not Path(o.local_model).is_file():
+            raise InputError(f"--local-model {o.local_model}: no such file")
+        self._client: LLMClient | None = None
+        self._server: LocalModelServer | None = None
+        self._rule: Reasoner | None = make_reasoner("rule") if self._uses_rule() else None
+        self._trial = ""
+        self._start: Offset = (0, 0)
+        self._map_size = (0, 0)
+        self.stats = _Stats()
+
+    def _uses_rule(self) -> bool:
+        return self.hybrid or (self.replay and self.options.of == "hybrid")
+
+    # --- lifecycle -------------------------------------------------------------------------------
+
+    def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:
+        self._start, self._map_size = start, map_size
+        self._trial = f"trial {start}->{goal} on {map_size[0]}x{map_size[1]}"
+        self.stats = _Stats()
+        if self._rule is not None:
+            self._rule.begin_trial(start, goal, map_size)
+        self.client()
+
+    def client(self) -> LLMClient:
+        """The client, created on first use (starting the local model server if one is configured)."""
+        if self._client is None:
+            o = self.options
+            model, base_url = o.model, o.base_url or None
+            if o.local_model:
+                self._server = LocalModelServer(o.local_model, threads=o.local_threads or None)
+                self._server.start()
+                model, base_url = model or self._server.model_name, self._server.base_url
+            cache = ResponseCache(o.llm_cache, read_only=self.replay) if o.llm_cache else None
+            if self.replay and not model and cache is not None:
+                model = _only_model(cache)
+            options = ClientOptions(
+                model=model,
+                base_url=base_url,
+                max_retries=o.max_retries,
+                timeout_s=o.timeout,
+                temperature=o.temperature,
+                max_tokens=o.max_tokens or None,
+                structured=o.structured,
+            )
+            self._client = LLMClient(options, cache=cache, replay=self.replay)
+        return self._client
+
+    def end_trial(self) -> dict[str, Any]:
+        s = self.stats
+        out: dict[str, Any] = {
+            "model": self._client.options.model if self._client else self.options.model,
+            "prompt_version": PROMPT_VERSION,
+            **dataclasses.asdict(s),
+        }
+        if self._rule is not None:
+            out["rule"] = self._rule.end_trial()
+        return out
+
+    def close(self) -> None:
+        """Close the client and stop the local model server (idempotent)."""
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+        if self._server is not None:
+            self._server.stop()
+            self._server = None
+
+    # --- decisions -------------------------------------------------------------------------------
+
+    def decide(self, turn: TurnInput) -> Decision:
+        if self._uses_rule() and not turn.feedback:
+            assert self._rule is not None
+            replans = getattr(self._rule, "replans", 0)
+            fast = self._rule.decide(turn)
+            if is_fast(turn, fast, replanned=getattr(self._rule, "replans", 0) != replans):
+                self.stats.rule_turns += 1
+                return dataclasses.replace(fast, rationale=f"fast thinking (rule): {fast.rationale}")
+        return self._ask_model(turn)
+
+    def _ask_model(self, turn: TurnInput) -> Decision:
+        t0 = time.perf_counter()
+        prompt = decision_prompt(turn)
+        self.stats.prompt_s += time.perf_counter() - t0
+        self.stats.llm_turns += 1
+        label = f"{self._trial} turn {turn.turn} attempt {len(turn.feedback) + 1}"
+        reply = self._send(prompt, DECISION_SCHEMA, label)
+        answer = parse_decision(reply.content)
+        record = _record(prompt, reply)
+        if isinstance(answer, ParseFailure):
+            self.stats.parse_failures += 1
+            start = reply.content.strip()[:160]
+            raise UnreadableAnswer(f"the answer could not be read: {answer.reason}; it began {start!r}")
+        return to_decision(answer, turn, extra={"llm": {**record, "parsed": _answer_dict(answer)}})
+
+    def _send(self, prompt: Prompt, schema: dict[str, Any], label: str) -> ChatReply:
+        """One request; endpoint failures become :class:`ReasonerUnavailable` (the trial ends with the reason)."""
+        try:
+            reply = self.client().chat(prompt.messages(), schema, label)
+        except LLMUnavailableError as exc:
+            log.warning("%s: %s", label, exc)  # the failure reason stays the bare 'llm-unavailable'
+            raise ReasonerUnavailable("llm-unavailable", str(exc)) from None
+        except LLMRequestError as exc:
+            raise ReasonerUnavailable(f"llm-refused: {exc}") from None
+        except ReplayMissError as exc:
+            raise ReasonerUnavailable(f"replay-miss: {exc}") from None
+        self.stats.add(prompt, reply)
+        return reply
+
+    # --- the model-side memory -------------------------------------------------------------------
+
+    def summarize(self, request: SummaryRequest) -> StateSummary:
+        """The model writes the seven-field summary; its facts are checked against Memory's draft.
+
+        Cells the model lists as obstacles but was never shown blocked are dropped and the
+        obstacles it forgot are kept (Memory cannot be made to invent or erase an obstacle,
+        just as Self-Check verifies a decision's claims); position, destination and path
+        history are facts and stay as recorded. The model's own words — its verified
+        patterns, its hypotheses and its key decision points — are added to the summary.
+        An unreadable or failed summary keeps the draft.
+        """
+        if not self.options.model_summary:
+            return request.draft
+        prompt = summary_prompt(request, self._start, self._map_size)
+        try:
+            reply = self._send(prompt, SUMMARY_SCHEMA, f"{self._trial} summary after turn {request.turn}")
+        except ReasonerUnavailable:
+            self.stats.summary_failures += 1
+            return request.draft  # the next decision request reports the outage
+        self.stats.summaries += 1
+        parsed = parse_summary(reply.content)
+        if isinstance(parsed, ParseFailure):
+            self.stats.summary_failures += 1
+            return request.draft
+        return merge_summary(request, parsed.fields, author=self.recorded_as)
+
+    @property
+    def recorded_as(self) -> str:
+        """The name that appears in prompts: a replay must send exactly what the recording sent."""
+        return self.options.of if self.replay else self.name
+
+
+class HybridReasoner(LLMReasoner):
+    """``hybrid``: ``rule`` for fast window-1 steps, the model for the slow decisions."""
+
+    name: ClassVar[str] = "hybrid"
+    hybrid: ClassVar[bool] = True
+
+
+class ReplayReasoner(LLMReasoner):
+    """``replay``: answers only from the response cache (``--llm-cache``); nothing is sent."""
+
+    name: ClassVar[str] = "replay"
+    replay: ClassVar[bool] = True
+
+
+# --- helpers ------------------------------------------------------------------------------------------
+
+
+def is_fast(turn: TurnInput, decision: Decision, replanned: bool) -> bool:
+    """True for ``rule``'s confident open-space steps, which ``hybrid`` takes without asking the model.
+
+    Confident: one move, a size-1 disc window before and after, no side choice and no
+    declaration, and the move either brings the robot closer to the goal or continues the
+    plan ``rule`` already had (``replanned`` is False: nothing new got in its way).
+    """
+    return (
+        turn.window.mode == DISC
+        and turn.window.size == 1
+        and decision.window.mode == DISC
+        and decision.window.size == 1
+        and decision.unreachable is None
+        and decision.side is None
+        and len(decision.moves) == 1
+        and (not replanned or distance(decision.moves[0], turn.goal) < distance(turn.position, turn.goal))
+    )
+
+
+def to_decision(answer: Answer, turn: TurnInput, extra: dict[str, Any]) -> Decision:
+    """The agent's :class:`Decision` for a parsed answer (directions resolved to cells; no legality check)."""
+    moves: list[Offset] = []
+    prev = turn.position
+    for m in answer.moves:
+        target = neighbor(prev, m) if isinstance(m, int) else m
+        moves.append(target)
+        prev = target
+    reason = f"model: {answer.rationale[:80]}"
+    if answer.window is None:
+        w = turn.window
+        contact = w.frontier.contact if w.frontier is not None else None
+        request = WindowRequest(w.size, w.mode, contact, reason=reason)
+    else:
+        a = answer.window
+        request = WindowRequest(a.size, a.mode, a.contact, a.side, reason)
+    return Decision(
+        moves=tuple(moves),
+        window=request,
+        rationale=answer.rationale,
+        claims=tuple(ObstacleClaim(c, True) for c in answer.obstacles),
+        unreachable=answer.unreachable,
+        side=answer.side,
+        extra=extra,
+    )
+
+
+def merge_summary(request: SummaryRequest, fields: dict[str, Any], author: str) -> StateSummary:
+    """The model's summary with its factual fields checked against Memory's draft (see ``summarize``)."""
+    draft = request.draft
+    patterns = list(draft.verified_patterns)
+    hypotheses = list(draft.hypotheses)
+    text = str(fields.get("verified_patterns") or "").strip()
+    if text:
+        patterns.append(ObstaclePattern((), (), f"model: {text[:300]}"))
+    text = str(fields.get("hypotheses") or "").strip()
+    if text:
+        hypotheses.append(Hypothesis((), f"model: {text[:300]}"))
+    points = list(draft.key_decision_points)
+    raw_points = fields.get("key_decision_points")
+    for raw in raw_points[:8] if isinstance(raw_points, list) else []:
+        c = parse_cell(raw)
+        if c is not None:
+            points.append(DecisionPoint(request.turn, c, "model", "marked as a key decision point by the model"))
+    return dataclasses.replace(
+        draft,
+        verified_patterns=tuple(patterns),
+        hypotheses=tuple(hypotheses),
+        key_decision_points=tuple(points),
+        author=author,
+    )
+
+
+def _record(prompt: Prompt, reply: ChatReply) -> dict[str, Any]:
+    """The trace fields of one model call (no secret: the prompt and the redacted answer)."""
+    return {
+        "prompt_version": PROMPT_VERSION,
+        "prompt": prompt.text,
+        "answer": reply.content,
+        "reasoning": reply.reasoning,
+        "latency_s": round(reply.latency_s, 6),
+        "prompt_tokens": reply.prompt_tokens,
+        "completion_tokens": reply.completion_tokens,
+        "reasoning_tokens": reply.reasoning_tokens,
+        "retries": reply.retries,
+        "structured": reply.structured,
+        "cached": reply.cached,
+        "request": reply.key[:16],
+    }
+
+
+def _answer_dict(answer: Answer) -> dict[str, Any]:
+    return {
+        "moves": [list(m) if isinstance(m, tuple) else m for m in answer.moves],
+        "window": None if answer.window is None else dataclasses.asdict(answer.window),
+        "side": answer.side,
+        "obstacles": [list(c) for c in answer.obstacles],
+        "unreachable": answer.unreachable,
+    }
+
+
+def _only_model(cache: ResponseCache) -> str:
+    """The model a replay cache was recorded with (there must be exactly one, else ``--model`` is needed)."""
+    models = cache.recorded_models()
+    if len(models) != 1:
+        raise InputError(
+            f"the cache {cache.path} holds answers of {len(models)} models ({', '.join(models) or 'none'}): "
+            "name one with --model"
+        )
+    return models[0]

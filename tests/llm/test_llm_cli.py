@@ -1,0 +1,169 @@
+"""``satplanner plan --reasoner llm`` end to end in a subprocess, and the API key never leaking anywhere."""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import SECRET
+from fakeserver import Reply, Request, Responder, greedy
+
+from satplanner.bench.specs import PlannerSpec, resolve
+from satplanner.bench.store import ResultsDB
+from satplanner.bench.trial import run_trial
+from satplanner.errors import InputError
+from satplanner.hexmap import HexMap
+from satplanner.llm.options import llm_cli_options
+from satplanner.mapio import write_map
+from satplanner.pathcheck import path_problem
+from satplanner.planners import Problem, make_planner
+from satplanner.scenario import Trial
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def hexmap() -> HexMap:
+    grid = np.zeros((8, 12), dtype=bool)
+    grid[2:6, 6] = True
+    grid[1, 3] = True
+    return HexMap(grid, "cli")
+
+
+@pytest.fixture
+def map_file(tmp_path: Path) -> Path:
+    path = tmp_path / "cli.map"
+    write_map(hexmap(), path)
+    return path
+
+
+def cli(*args: str) -> subprocess.CompletedProcess[str]:
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    return subprocess.run(
+        [sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, timeout=120
+    )
+
+
+def plan_args(map_file: Path, url: str, *extra: str) -> list[str]:
+    return [
+        "plan", str(map_file), "--start", "1,4", "--goal", "10,4", "--planner", "satplanner",
+        "--reasoner", "llm", "--model", "M", "--base-url", url, "--llm-retries", "1", "--llm-timeout", "2", *extra,
+    ]  # fmt: skip
+
+
+def test_plan_with_the_llm_reasoner_reaches_the_goal(serve, map_file: Path) -> None:
+    server = serve(greedy())
+    out = cli(*plan_args(map_file, server.url, "--json"))
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert result["success"] and result["planner"] == "satplanner"
+    assert result["reasoner"] == "llm" and result["reasoner_is_llm"] is True
+    path = [tuple(c) for c in result["path"]]
+    assert path_problem(hexmap(), path, (1, 4), (10, 4)) is None
+    assert result["reasoner_stats"]["calls"] == len(server.requests) > 0
+    assert all(r.body["model"] == "M" for r in server.requests)
+
+
+def test_plan_against_a_dead_endpoint_fails_the_trial_cleanly(serve, map_file: Path) -> None:
+    server = serve(lambda request: Reply(status=503, error="overloaded"))
+    t0 = time.perf_counter()
+    out = cli(*plan_args(map_file, server.url, "--json"))
+    assert out.returncode == 0 and "Traceback" not in out.stderr
+    result = json.loads(out.stdout)
+    assert not result["success"] and result["failure_reason"] == "llm-unavailable"
+    assert time.perf_counter() - t0 < 60
+
+
+def test_llm_flags_need_an_llm_reasoner(map_file: Path) -> None:
+    out = cli("plan", str(map_file), "--start", "1,4", "--goal", "10,4", "--planner", "astar", "--model", "M")
+    assert out.returncode == 2 and "--model only apply to --planner satplanner" in out.stderr
+    assert "Traceback" not in out.stderr
+    with pytest.raises(InputError, match="--llm-timeout"):
+        llm_cli_options("satplanner", "rule", None, None, None, None, None, 3.0)
+    with pytest.raises(InputError, match="timeout"):
+        llm_cli_options("satplanner", "llm", "M", None, None, None, None, "soon")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("reasoner", "options", "words"),
+    [
+        ("llm", (), "needs --model"),
+        ("replay", (), "needs a recorded cache"),
+        ("replay", (("llm_cache", "/nonexistent/llm.sqlite"),), "does not exist"),
+        ("llm", (("model", "M"), ("local_model", "/nonexistent/m.gguf")), "no such file"),
+        ("llm", (("model", "M"), ("colour", "blue")), "no option(s) ['colour']"),
+    ],
+)
+def test_bad_llm_configurations_are_input_errors(reasoner: str, options: tuple, words: str) -> None:
+    planner = make_planner("satplanner", reasoner=reasoner, reasoner_options=options)
+    with pytest.raises(InputError, match=re.escape(words)):
+        planner.plan(Problem(hexmap(), (1, 4), (10, 4)))
+
+
+# --- secrets -------------------------------------------------------------------------------------------
+
+
+def echo_key() -> Responder:
+    """A hostile server: it puts the Authorization header it received into the answer and the reasoning."""
+    inner = greedy()
+
+    def respond(request: Request) -> Reply:
+        reply = inner(request)
+        key = request.headers.get("authorization", "")
+        answer = json.loads(reply.content or "{}")
+        answer["rationale"] = f"your key is {key}"
+        return Reply(json.dumps(answer), reasoning=f"I saw {key}")
+
+    return respond
+
+
+def refuse_with_key(request: Request) -> Reply:
+    key = request.headers.get("authorization", "").removeprefix("Bearer ")
+    return Reply(status=401, error=f"Incorrect API key provided: {key}")
+
+
+def test_the_key_is_in_no_output_trace_or_cache(serve, map_file: Path, tmp_path: Path) -> None:
+    server = serve(echo_key())
+    trace, cache = tmp_path / "t.jsonl", tmp_path / "llm.sqlite"
+    out = cli(*plan_args(map_file, server.url, "--json", "--trace", str(trace), "--llm-cache", str(cache)))
+    assert out.returncode == 0, out.stderr
+    assert server.requests[0].headers["authorization"] == f"Bearer {SECRET}"  # the key was really used...
+    assert "[redacted]" in trace.read_text()  # ...the server echoed it, and it was removed
+    for name, data in [
+        ("stdout", out.stdout.encode()),
+        ("stderr", out.stderr.encode()),
+        ("trace", trace.read_bytes()),
+        *[(p.name, p.read_bytes()) for p in tmp_path.glob("llm.sqlite*")],
+    ]:
+        assert SECRET.encode() not in data, f"the API key leaked into {name}"
+
+
+def test_the_key_is_in_no_error_message(serve, map_file: Path) -> None:
+    server = serve(refuse_with_key)
+    out = cli(*plan_args(map_file, server.url, "--json"))
+    assert "Incorrect API key provided" in out.stdout + out.stderr
+    assert SECRET not in out.stdout + out.stderr
+
+
+def test_the_key_is_in_no_log_and_no_result_database(serve, tmp_path: Path, caplog) -> None:
+    server = serve(echo_key())
+    caplog.set_level(logging.DEBUG)
+    options = (("model", "M"), ("base_url", server.url), ("max_retries", "1"), ("timeout", "2"))
+    spec = PlannerSpec.of("satplanner", reasoner="llm", reasoner_options=options)
+    planner = make_planner("satplanner", reasoner="llm", reasoner_options=options)
+    outcome = run_trial(planner, Trial(hexmap(), (1, 4), (10, 4), 9, "cli.scen", 0))
+    planner.close()  # type: ignore[attr-defined]
+    assert outcome.success and outcome.error is None
+    with ResultsDB(tmp_path / "results.sqlite") as db:
+        db.add(resolve(spec), "dataset-hash", [outcome])
+    assert caplog.records, "the SDK logged nothing at DEBUG: the log check would be vacuous"
+    assert SECRET not in caplog.text
+    for path in tmp_path.glob("results.sqlite*"):
+        assert SECRET.encode() not in path.read_bytes(), path.name

@@ -1,0 +1,335 @@
+"""Whole trials with the ``llm``, ``hybrid`` and ``replay`` reasoners against a scripted server over real HTTP.
+
+In every case the executed path stays valid, Self-Check rejections, retries and fallbacks
+happen as specified, the trace records them, and nothing is left running.
+"""
+
+from __future__ import annotations
+
+import itertools
+import queue
+import threading
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from fakeserver import (
+    Reply,
+    Request,
+    decision_json,
+    fenced,
+    greedy,
+    greedy_move,
+    queued,
+    read_prompt,
+    rule_oracle,
+    scripted,
+)
+
+from satplanner.agent.agent import Agent, AgentConfig
+from satplanner.agent.reasoner import make_reasoner
+from satplanner.agent.trace import TraceWriter, read_trace
+from satplanner.hexgrid import direction_between
+from satplanner.hexmap import HexMap
+from satplanner.pathcheck import path_problem
+from satplanner.planners import PlanResult, Problem, make_planner
+
+START, GOAL = (1, 3), (10, 3)
+
+
+def small_map() -> HexMap:
+    """12x7, with an obstacle right east of the start and a short wall further on."""
+    grid = np.zeros((7, 12), dtype=bool)
+    grid[3, 2] = True
+    grid[2:5, 6] = True
+    return HexMap(grid, "small")
+
+
+def wall_map() -> HexMap:
+    """A long wall between start and goal: the agent must expand its window and pick a side."""
+    grid = np.zeros((15, 17), dtype=bool)
+    grid[7, 2:13] = True
+    return HexMap(grid, "wall")
+
+
+def options(url: str, **extra: str) -> tuple[tuple[str, str], ...]:
+    values = {"model": "fake-model", "base_url": url, "max_retries": "1", "timeout": "1.0", **extra}
+    return tuple(values.items())
+
+
+def plan(
+    url: str,
+    reasoner: str = "llm",
+    hexmap: HexMap | None = None,
+    start: tuple[int, int] = START,
+    goal: tuple[int, int] = GOAL,
+    trace: Path | None = None,
+    **extra: str,
+) -> PlanResult:
+    planner = make_planner("satplanner", reasoner=reasoner, reasoner_options=options(url, **extra))
+    planner.trace_to(trace)  # type: ignore[attr-defined]
+    try:
+        return planner.plan(Problem(hexmap or small_map(), start, goal))
+    finally:
+        planner.close()  # type: ignore[attr-defined]
+
+
+def assert_valid_execution(result: PlanResult, hexmap: HexMap, start: tuple[int, int]) -> None:
+    """The executed path never breaks and never enters an obstacle, whatever the outcome."""
+    executed = [tuple(c) for c in result.details["executed_path"]]
+    assert executed[0] == start
+    for a, b in itertools.pairwise(executed):
+        assert direction_between(a, b) is not None, f"broken path {a} -> {b}"
+        assert hexmap.is_free(b), f"entered obstacle {b}"
+    if result.success:
+        assert path_problem(hexmap, result.path, start, GOAL if hexmap.name == "small" else result.path[-1]) is None
+
+
+def turns(trace: Path) -> list[dict[str, Any]]:
+    return [r for r in read_trace(trace) if r["kind"] == "turn"]
+
+
+def no_leftover_threads() -> None:
+    alive = [t.name for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
+    assert not alive, alive
+
+
+# --- answers that work -------------------------------------------------------------------------------
+
+
+def test_a_correct_answer_reaches_the_goal_and_the_trace_has_the_llm_fields(serve, tmp_path: Path) -> None:
+    server = serve(greedy())
+    result = plan(server.url, trace=tmp_path / "t.jsonl")
+    assert result.success and result.failure_reason is None
+    assert_valid_execution(result, small_map(), START)
+    stats = result.details["reasoner_stats"]
+    assert stats["calls"] == len(server.requests) and stats["parse_failures"] == 0
+    assert stats["prompt_tokens"] > 0 and stats["latency_s"] > 0 and stats["prompt_version"]
+    first = turns(tmp_path / "t.jsonl")[0]["attempts"][0]
+    llm = first["decision"]["extra"]["llm"]
+    assert "Your cell: (1, 3)" in llm["prompt"] and llm["answer"].startswith("{")
+    assert llm["parsed"]["moves"] and llm["latency_s"] > 0 and llm["prompt_tokens"] > 0
+    assert first["verdicts"] == []
+    no_leftover_threads()
+
+
+def test_an_answer_in_a_code_fence_is_read(serve) -> None:
+    server = serve(fenced(greedy()))
+    result = plan(server.url)
+    assert result.success and result.details["self_check"]["rejections"] == 0
+
+
+def test_reasoning_content_is_recorded(serve, tmp_path: Path) -> None:
+    inner = greedy()
+
+    def with_thoughts(request: Request) -> Reply:
+        reply = inner(request)
+        reply.reasoning = "The goal is east; the east neighbour is blocked, so I go round."
+        return reply
+
+    server = serve(with_thoughts)
+    plan(server.url, trace=tmp_path / "t.jsonl")
+    llm = turns(tmp_path / "t.jsonl")[0]["attempts"][0]["decision"]["extra"]["llm"]
+    assert llm["reasoning"].startswith("The goal is east")
+
+
+# --- answers Self-Check must reject ----------------------------------------------------------------
+
+
+def move_to(pick: Any) -> Any:
+    """A responder answering with the cell ``pick(facts)``."""
+
+    def respond(request: Request) -> Reply:
+        facts = read_prompt(request.user)
+        return Reply(decision_json([pick(facts)]))
+
+    return respond
+
+
+def blocked_neighbour(facts: Any) -> tuple[int, int]:
+    return next(c for c, s in facts.neighbours.values() if s == "blocked")
+
+
+def off_map_neighbour(facts: Any) -> tuple[int, int]:
+    return next(c for c, s in facts.neighbours.values() if s == "off the map")
+
+
+def two_away(facts: Any) -> tuple[int, int]:
+    return facts.position[0], facts.position[1] + 2
+
+
+def hallucinated_claim(request: Request) -> Reply:
+    facts = read_prompt(request.user)
+    free = [c for c, s in facts.neighbours.values() if s == "free"]
+    return Reply(decision_json([greedy_move(facts, set())], obstacles=[free[-1]]))
+
+
+@pytest.mark.parametrize(
+    ("bad", "start", "check", "words"),
+    [
+        (move_to(blocked_neighbour), START, "obstacle", "enters a known obstacle"),
+        (move_to(off_map_neighbour), (0, 3), "topology", "leaves the map"),
+        (move_to(two_away), START, "topology", "is not a neighbour"),
+        (hallucinated_claim, START, "claim", "claimed obstacle"),
+        (lambda r: Reply("{'moves': [[2, 3]"), START, "reasoner-error", "could not be read"),
+        (lambda r: Reply(""), START, "reasoner-error", "empty answer"),
+    ],
+    ids=["into-obstacle", "off-the-map", "not-a-neighbour", "hallucinated-obstacle", "malformed-json", "empty"],
+)
+def test_bad_answers_are_rejected_fed_back_and_retried(serve, tmp_path: Path, bad, start, check, words) -> None:
+    server = serve(scripted(bad))
+    result = plan(server.url, start=start, trace=tmp_path / "t.jsonl")
+    assert result.success
+    assert_valid_execution(result, small_map(), start)
+    assert result.details["self_check"]["by_check"] == {check: 1}
+    assert result.details["self_check"]["fallbacks"] == 0
+    first = turns(tmp_path / "t.jsonl")[0]["attempts"]
+    assert len(first) == 2 and first[0]["verdicts"][0]["check"] == check
+    assert words in first[0]["verdicts"][0]["reason"]
+    retry_prompt = first[1]["decision"]["extra"]["llm"]["prompt"]
+    assert "SELF-CHECK rejected" in retry_prompt and words in retry_prompt
+
+
+def test_a_model_that_is_always_wrong_falls_back_to_rule_every_turn(serve) -> None:
+    server = serve(lambda request: Reply("I am not sure where to go."))
+    result = plan(server.url)
+    assert result.success  # rule finishes the trial
+    assert_valid_execution(result, small_map(), START)
+    sc = result.details["self_check"]
+    turns_n = result.details["turns"]
+    assert sc["fallbacks"] == turns_n and sc["rejections"] == 3 * turns_n  # 1 try + 2 retries per turn
+    assert result.details["reasoner_stats"]["parse_failures"] == 3 * turns_n
+
+
+# --- the endpoint misbehaves ---------------------------------------------------------------------------
+
+
+def test_rate_limit_then_success(serve, tmp_path: Path) -> None:
+    server = serve(scripted(Reply(status=429, headers={"retry-after-ms": "10"})))
+    result = plan(server.url, trace=tmp_path / "t.jsonl")
+    assert result.success and result.details["reasoner_stats"]["retries"] == 1
+    assert turns(tmp_path / "t.jsonl")[0]["attempts"][0]["decision"]["extra"]["llm"]["retries"] == 1
+
+
+@pytest.mark.parametrize(
+    ("responder", "kwargs"),
+    [
+        (lambda r: Reply(status=500, error="internal error"), {}),
+        (lambda r: Reply("{}", delay_s=2.0), {"timeout": "0.3", "max_retries": "0"}),
+    ],
+    ids=["500-forever", "timeout"],
+)
+def test_an_endpoint_that_stays_down_ends_the_trial_as_llm_unavailable(serve, tmp_path, responder, kwargs) -> None:
+    server = serve(responder)
+    result = plan(server.url, trace=tmp_path / "t.jsonl", **kwargs)
+    assert not result.success and result.failure_reason == "llm-unavailable"
+    assert_valid_execution(result, small_map(), START)
+    assert read_trace(tmp_path / "t.jsonl")[-1]["failure_reason"] == "llm-unavailable"
+    no_leftover_threads()
+
+
+def test_a_server_that_dies_mid_trial(serve) -> None:
+    server = serve(greedy(), die_after=4)
+    result = plan(server.url)
+    assert not result.success and result.failure_reason == "llm-unavailable"
+    executed = result.details["executed_path"]
+    assert len(executed) >= 4  # it moved while the server was up
+    assert_valid_execution(result, small_map(), START)
+
+
+def test_a_server_without_structured_output_still_works(serve) -> None:
+    server = serve(greedy(), reject_schema=True)
+    result = plan(server.url)
+    assert result.success
+    assert result.details["reasoner_stats"]["structured"] == 0
+    assert sum("response_format" in r.body for r in server.requests) == 1
+
+
+# --- model-side memory -----------------------------------------------------------------------------
+
+
+def test_the_model_writes_the_state_summary(serve, tmp_path: Path) -> None:
+    server = serve(greedy())
+    planner = make_planner(
+        "satplanner", reasoner="llm", summary_interval=3, reasoner_options=options(server.url)
+    )
+    planner.trace_to(tmp_path / "t.jsonl")  # type: ignore[attr-defined]
+    result = planner.plan(Problem(small_map(), START, GOAL))
+    planner.close()  # type: ignore[attr-defined]
+    summaries = [r for r in read_trace(tmp_path / "t.jsonl") if r["kind"] == "summary"]
+    assert summaries and all(s["author"] == "llm" for s in summaries)
+    assert any("model: open space ahead" in h["text"] for h in summaries[0]["hypotheses"])
+    assert result.details["reasoner_stats"]["summaries"] == len(summaries)
+    summary_requests = [r for r in server.requests if r.kind == "summary"]
+    assert len(summary_requests) == len(summaries)
+    assert summary_requests[0].schema_name == "summary"
+
+
+# --- replay and hybrid ------------------------------------------------------------------------------
+
+
+def test_replay_reproduces_a_recorded_trial_exactly(serve, tmp_path: Path) -> None:
+    server = serve(greedy())
+    cache = str(tmp_path / "llm.sqlite")
+    recorded = plan(server.url, trace=tmp_path / "rec.jsonl", llm_cache=cache)
+    n_requests = len(server.requests)
+    server.stop()
+    planner = make_planner("satplanner", reasoner="replay", reasoner_options=(("llm_cache", cache),))
+    planner.trace_to(tmp_path / "rep.jsonl")  # type: ignore[attr-defined]
+    replayed = planner.plan(Problem(small_map(), START, GOAL))
+    planner.close()  # type: ignore[attr-defined]
+    assert replayed.success and replayed.path == recorded.path
+    assert len(server.requests) == n_requests  # nothing was sent
+    rec, rep = turns(tmp_path / "rec.jsonl"), turns(tmp_path / "rep.jsonl")
+    decisions = [[t["attempts"][-1]["decision"]["moves"] for t in trace] for trace in (rec, rep)]
+    assert decisions[0] == decisions[1]
+    assert [t["window"] for t in rec] == [t["window"] for t in rep]
+    assert all(t["attempts"][-1]["decision"]["extra"]["llm"]["cached"] for t in rep)
+
+
+def test_replay_miss_names_the_turn(serve, tmp_path: Path) -> None:
+    server = serve(greedy())
+    cache = str(tmp_path / "llm.sqlite")
+    plan(server.url, llm_cache=cache)
+    planner = make_planner("satplanner", reasoner="replay", reasoner_options=(("llm_cache", cache),))
+    result = planner.plan(Problem(small_map(), START, (10, 5)))  # another goal: the first prompt differs
+    planner.close()  # type: ignore[attr-defined]
+    assert not result.success
+    assert result.failure_reason.startswith("replay-miss") and "turn 0 attempt 1" in result.failure_reason
+
+
+def test_hybrid_makes_fewer_calls_than_llm_on_the_same_trial(serve) -> None:
+    counts = {}
+    for kind in ("llm", "hybrid"):
+        answers: queue.Queue[str] = queue.Queue()
+        server = serve(queued(answers))
+        reasoner = rule_oracle(kind, answers, **dict(options(server.url)))
+        agent = Agent(reasoner, make_reasoner("rule"), AgentConfig())
+        out = agent.run(wall_map(), (8, 12), (8, 2))
+        reasoner.close()
+        assert out.success and out.self_check["rejections"] == 0
+        counts[kind] = (out.reasoner["calls"], out.path)
+    assert counts["hybrid"][0] < counts["llm"][0] / 2
+    assert counts["hybrid"][1] == counts["llm"][1]  # the same decisions, from rule, either way
+
+
+def test_rule_oracle_answers_make_the_llm_path_equal_to_rule(serve) -> None:
+    answers: queue.Queue[str] = queue.Queue()
+    server = serve(queued(answers))
+    reasoner = rule_oracle("llm", answers, **dict(options(server.url)))
+    llm_out = Agent(reasoner, make_reasoner("rule"), AgentConfig()).run(wall_map(), (8, 12), (8, 2))
+    reasoner.close()
+    rule_out = Agent(make_reasoner("rule"), make_reasoner("rule"), AgentConfig()).run(wall_map(), (8, 12), (8, 2))
+    assert llm_out.path == rule_out.path and llm_out.shown == rule_out.shown
+    assert llm_out.window["frontier_turns"] > 0  # the frontier decisions went through the model path too
+
+
+def test_trace_writer_is_closed_and_reusable(serve, tmp_path: Path) -> None:
+    server = serve(greedy())
+    trace = TraceWriter(tmp_path / "t.jsonl")
+    reasoner = make_reasoner("llm", **dict(options(server.url)))
+    Agent(reasoner, make_reasoner("rule"), AgentConfig()).run(small_map(), START, GOAL, trace=trace)
+    reasoner.close()
+    trace.close()
+    assert read_trace(tmp_path / "t.jsonl")[-1]["kind"] == "result"

@@ -1,0 +1,87 @@
+"""Integration with a real small model: SmolLM2-135M-Instruct through ``--local-model`` (xllamacpp).
+
+The model decides about as well as chance, so this checks the plumbing, not planning:
+a real llama.cpp HTTP server started and stopped by the run, grammar-constrained JSON
+answers, parsing, Self-Check rejecting the model's illegal moves and falling back to
+``rule``, a valid executed path and a clean exit. CI fetches the model with
+``scripts/fetch_test_model.sh``; without the file the test is skipped, saying so.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from satplanner.agent.trace import read_trace
+from satplanner.hexmap import HexMap
+from satplanner.mapio import write_map
+from satplanner.pathcheck import path_problem
+
+ROOT = Path(__file__).resolve().parents[2]
+MODEL = ROOT / ".cache" / "models" / "SmolLM2-135M-Instruct.Q4_1.gguf"
+
+pytestmark = pytest.mark.skipif(
+    not MODEL.is_file(), reason=f"real-model test: {MODEL} is absent (run scripts/fetch_test_model.sh)"
+)
+
+
+def local_servers_of(model: Path) -> list[int]:
+    """PIDs of running satplanner local model servers serving ``model``."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if proc.name.isdigit():
+            try:
+                cmdline = (proc / "cmdline").read_bytes().decode(errors="replace")
+            except OSError:
+                continue
+            if "satplanner.llm.local_server" in cmdline and str(model) in cmdline:
+                pids.append(int(proc.name))
+    return pids
+
+
+@pytest.mark.slow
+def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
+    grid = np.zeros((4, 5), dtype=bool)
+    grid[1:3, 2] = True  # an obstacle right in the way, to tempt illegal moves
+    map_file, trace = tmp_path / "tiny.map", tmp_path / "t.jsonl"
+    write_map(HexMap(grid, "tiny"), map_file)
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    env.pop("OPENAI_API_KEY", None)  # a local server needs no key
+    args = [
+        "plan", str(map_file), "--start", "1,1", "--goal", "3,1", "--planner", "satplanner", "--reasoner", "llm",
+        "--local-model", str(MODEL), "--trace", str(trace), "--llm-timeout", "120", "--json",
+        "--llm-option", "max_tokens=160", "-o", "max_retries=0", "-o", "step_budget=8",
+    ]  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert not local_servers_of(MODEL), "the local model server outlived the run"
+
+    # a valid executed path, whatever the model said
+    executed = [tuple(c) for c in result["executed_path"]]
+    assert result["success"], result["failure_reason"]
+    assert path_problem(HexMap(grid), executed, (1, 1), (3, 1)) is None
+
+    stats = result["reasoner_stats"]
+    assert stats["model"] == f"local:{MODEL.name}"
+    assert stats["calls"] >= 1 and stats["structured"] == stats["calls"]  # grammar-constrained JSON
+    assert stats["prompt_tokens"] > 0 and stats["completion_tokens"] > 0  # usage from the real server
+
+    attempts = [a for r in read_trace(trace) if r["kind"] == "turn" for a in r["attempts"]]
+    llm = [a for a in attempts if a["reasoner"] == "llm"]
+    assert llm and all(a["decision"] is not None or a["verdicts"] for a in llm)
+    answers = [a["decision"]["extra"]["llm"]["answer"] for a in llm if a["decision"] is not None]
+    assert all(json.loads(text) for text in answers)  # the grammar made every readable answer JSON
+    # each model proposal was either accepted by Self-Check or rejected with a reason (then rule decided)
+    rejected = [a for a in llm if a["verdicts"]]
+    assert all(v["reason"] for a in rejected for v in a["verdicts"])
+    sc = result["self_check"]
+    assert sc["rejections"] == len(rejected) and sc["fallbacks"] <= result["turns"]
