@@ -26,6 +26,9 @@ from satplanner.hexgrid import Offset
 
 REASONERS: dict[str, str] = {
     "rule": "satplanner.agent.rule:RuleReasoner",
+    "llm": "satplanner.llm.reasoners:LLMReasoner",
+    "hybrid": "satplanner.llm.reasoners:HybridReasoner",
+    "replay": "satplanner.llm.reasoners:ReplayReasoner",
 }
 """Registered reasoners: ``name -> "module:Class"``; one line per reasoner."""
 

@@ -36,10 +36,10 @@ def cell_arg(text: str, role: str) -> Offset:
         raise InputError(f"bad --{role}: {exc}") from None
 
 
-def planner_from_cli(name: str, options: list[str]) -> object:
-    """Build a registered planner from its name and ``key=value`` option strings."""
+def planner_from_cli(name: str, options: list[str], **typed: object) -> object:
+    """Build a registered planner from its name, ``key=value`` option strings and already typed options."""
     cls = planner_class(name)
-    return make_planner(name, **cls.parse_options(options))
+    return make_planner(name, **cls.parse_options(options), **typed)
 
 
 OptionList = Annotated[list[str] | None, typer.Option("--option", "-o", help="Planner option KEY=VALUE (repeatable).")]
@@ -60,8 +60,16 @@ def plan(
     no_memory: Annotated[bool, typer.Option("--no-memory", help="satplanner: ablate Memory.")] = False,
     no_aow: Annotated[bool, typer.Option("--no-aow", help="satplanner: window fixed at 1.")] = False,
     no_self_check: Annotated[bool, typer.Option("--no-self-check", help="satplanner: ablate Self-Check.")] = False,
+    model: Annotated[str | None, typer.Option(help="LLM reasoners: model name.")] = None,
+    base_url: Annotated[str | None, typer.Option(help="LLM reasoners: base URL (default $OPENAI_BASE_URL).")] = None,
+    llm_cache: Annotated[Path | None, typer.Option(help="LLM reasoners: SQLite response cache.")] = None,
+    local_model: Annotated[Path | None, typer.Option(help="LLM reasoners: serve this GGUF locally.")] = None,
+    llm_retries: Annotated[int | None, typer.Option(help="LLM reasoners: SDK retries (429, 5xx, timeouts).")] = None,
+    llm_timeout: Annotated[float | None, typer.Option(help="LLM reasoners: seconds per attempt.")] = None,
+    llm_option: Annotated[list[str] | None, typer.Option(help="LLM reasoners: option KEY=VALUE (repeatable).")] = None,
 ) -> None:
     """Plan one path on MAP from --start to --goal with --planner."""
+    from satplanner.llm.options import llm_cli_options
     from satplanner.planners.satplanner import agent_cli_options
 
     if execute not in ("none", "sim"):
@@ -72,10 +80,16 @@ def plan(
     except InputError as exc:
         raise InputError(exc.cause, map_file) from None
     extra = agent_cli_options(planner, reasoner, trace, no_memory, no_aow, no_self_check)
-    chosen = planner_from_cli(planner, [*extra, *(option or [])])
+    llm = llm_cli_options(
+        planner, reasoner, model, base_url, llm_cache, local_model, llm_retries, llm_timeout, llm_option or []
+    )
+    chosen = planner_from_cli(planner, [*extra, *(option or [])], **llm)
     if trace is not None:
         chosen.trace_to(trace)  # type: ignore[attr-defined]
-    result = chosen.plan(problem)  # type: ignore[attr-defined]
+    try:
+        result = chosen.plan(problem)  # type: ignore[attr-defined]
+    finally:
+        getattr(chosen, "close", lambda: None)()  # stops a --local-model server
     execution = None
     if execute == "sim" and result.success:
         from satplanner.robot.simulation import simulate
