@@ -404,8 +404,11 @@ def rule_oracle(kind: str, answers: queue.Queue[str], **options: str) -> Any:
             return super()._ask_model(turn)
 
         def summarize(self, request: Any) -> Any:
-            if self.options.model_summary:
-                answers.put(answer_from_summary(request.draft))
-            return super().summarize(request)
+            calls = self.stats.calls
+            answers.put(answer_from_summary(request.draft))
+            summary = super().summarize(request)
+            if self.stats.calls == calls:  # the reasoner kept the draft without asking: withdraw the answer
+                answers.get_nowait()
+            return summary
 
     return RuleOracle(**options)

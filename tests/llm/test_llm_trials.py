@@ -77,7 +77,7 @@ def plan(
 
 def assert_valid_execution(result: PlanResult, hexmap: HexMap, start: tuple[int, int]) -> None:
     """The executed path never breaks and never enters an obstacle, whatever the outcome."""
-    executed = [tuple(c) for c in result.details["executed_path"]]
+    executed = result.path if result.success else [tuple(c) for c in result.details["executed_path"]]
     assert executed[0] == start
     for a, b in itertools.pairwise(executed):
         assert direction_between(a, b) is not None, f"broken path {a} -> {b}"

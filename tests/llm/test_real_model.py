@@ -66,7 +66,7 @@ def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
     assert not local_servers_of(MODEL), "the local model server outlived the run"
 
     # a valid executed path, whatever the model said
-    executed = [tuple(c) for c in result["executed_path"]]
+    executed = [tuple(c) for c in result["path"]]
     assert result["success"], result["failure_reason"]
     assert path_problem(HexMap(grid), executed, (1, 1), (3, 1)) is None
 

@@ -131,6 +131,8 @@ class LLMReasoner(Reasoner):
         self._start: Offset = (0, 0)
         self._map_size = (0, 0)
         self.stats = _Stats()
+        self._turns_summarized = 0
+        """``stats.llm_turns`` at the last model-written summary."""
 
     def _uses_rule(self) -> bool:
         return self.hybrid or (self.replay and self.options.of == "hybrid")
@@ -141,6 +143,7 @@ class LLMReasoner(Reasoner):
         self._start, self._map_size = start, map_size
         self._trial = f"trial {start}->{goal} on {map_size[0]}x{map_size[1]}"
         self.stats = _Stats()
+        self._turns_summarized = 0
         if self._rule is not None:
             self._rule.begin_trial(start, goal, map_size)
         self.client()
@@ -240,10 +243,12 @@ class LLMReasoner(Reasoner):
         just as Self-Check verifies a decision's claims); position, destination and path
         history are facts and stay as recorded. The model's own words — its verified
         patterns, its hypotheses and its key decision points — are added to the summary.
-        An unreadable or failed summary keeps the draft.
+        An unreadable or failed summary keeps the draft, and so does a ``hybrid`` trial in
+        which the model was not asked anything since the last summary.
         """
-        if not self.options.model_summary:
-            return request.draft
+        if not self.options.model_summary or self.stats.llm_turns == self._turns_summarized:
+            return request.draft  # hybrid: the model was not asked since the last summary, nothing of its own to add
+        self._turns_summarized = self.stats.llm_turns
         prompt = summary_prompt(request, self._start, self._map_size)
         try:
             reply = self._send(prompt, SUMMARY_SCHEMA, f"{self._trial} summary after turn {request.turn}")
