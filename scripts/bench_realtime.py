@@ -5,7 +5,9 @@
 
 Each trial runs through the benchmark's own :func:`satplanner.bench.trial.run_trial` (independent
 path check), and the metrics are those of :mod:`satplanner.metrics`. Prints, per planner: success
-rate with its 95% interval, failure reasons counted, mean path length, search space (RL only),
+rate with its 95% interval, failure reasons counted, mean path length (and the mean optimal length
+of the same solved trials, since a planner that solves only easy trials has short paths), search
+space (RL only),
 mean wall time per trial and the total wall time, with the paper's Table I values alongside.
 """
 
@@ -38,12 +40,15 @@ def main() -> None:
     total = time.perf_counter()
     for name in args.planner:
         t0 = time.perf_counter()
-        row, _ = evaluate(make_planner(name), trials)
+        row, outcomes = evaluate(make_planner(name), trials)
         d, paper = row.to_dict(), TABLE_I[name]
+        solved = [t.optimal_length for t, o in zip(trials, outcomes, strict=True) if o.success]
+        optimal = sum(solved) / len(solved) if solved else None
         low, high = d["success_rate_ci95"]
         print(
             f"{name:4s} success {d['success_rate']:.3f} (95% CI {low:.3f}-{high:.3f}; paper {paper.success_rate:.3f})  "
-            f"length {fmt(d['path_length'], '.2f')} (paper {paper.path_length:.2f})  "
+            f"length {fmt(d['path_length'], '.2f')} (paper {paper.path_length:.2f}; "
+            f"optimal on the same trials {fmt(optimal, '.2f')})  "
             f"search space {fmt(d['search_space'], '.1f')} (paper {fmt(paper.search_space, '.2f')})  "
             f"wall {d['wall_time_s'] * 1000:.1f} ms/trial  total {time.perf_counter() - t0:.1f} s  "
             f"failures {d['failure_reasons']}",

@@ -23,12 +23,15 @@ def main() -> None:
     parser.add_argument("--maps", type=int, default=50)
     parser.add_argument("--pairs", type=int, default=10)
     parser.add_argument("--seed", type=int, default=HELDOUT_SEED)
+    parser.add_argument("--patience", type=int, default=None, help="override the planner's stuck rule")
+    parser.add_argument("--max-steps", type=int, default=None, help="override the planner's move budget")
     args = parser.parse_args()
     meta = load_policy(args.policy).meta
     if args.seed == meta["config"]["map_seed"]:
         raise SystemExit(f"seed {args.seed} is the policy's training seed: not held out")
     trials = generated_trials(args.seed, args.maps, args.pairs)
-    row, _ = evaluate(make_planner("rl", policy=args.policy), trials)
+    limits = {k: v for k, v in (("patience", args.patience), ("max_steps", args.max_steps)) if v is not None}
+    row, _ = evaluate(make_planner("rl", policy=args.policy, **limits), trials)
     d = row.to_dict()
     low, high = d["success_rate_ci95"]
     print(f"policy trained in {meta.get('train_seconds')} s on seed {meta['config']['map_seed']}")

@@ -4,10 +4,10 @@
     PYTHONPATH=src /work/venv/bin/python scripts/tune_realtime.py --planner apf --maps 10
 
 Tuning maps: generator seed ``problemsets.TUNE_SEED`` (3000) — never the benchmark's seed 0. Each
-planner is swept in two stages: a grid over its objective (DWA's weights, APF's gains and radii)
-from the current defaults, then a grid over its remaining shape parameters around the best of
-stage 1. Configurations are ranked by success rate, then by mean path length; the give-up rules
-(``patience``, ``max_steps``) are not tuned. The printed best configuration is what the planners'
+planner is swept in stages (:data:`STAGES`): a grid over its objective (DWA's weights, APF's gains
+and radii), then a grid over its remaining shape parameters around the best so far. Configurations
+are ranked by success rate, then by mean path length; the give-up rules (``patience``, ``max_steps``)
+are not tuned. The printed best configuration is what the planners'
 Options defaults were set to (docs/baselines-realtime.md records the run).
 """
 
@@ -24,14 +24,21 @@ from satplanner.scenario import Trial
 
 STAGES: dict[str, list[dict[str, list[Any]]]] = {
     "dwa": [
-        {"heading_weight": [0.2, 0.4, 0.6], "clearance_weight": [0.3, 0.6, 1.0], "velocity_weight": [0.2, 0.5]},
-        {"predict_time": [1.0, 1.6, 2.4], "max_yaw_rate": [1.5, 3.0]},
+        {"heading_weight": [0.2, 0.4, 0.6], "clearance_weight": [0.3, 1.0, 2.0], "velocity_weight": [0.2, 0.5, 1.0]},
+        {"predict_time": [1.0, 1.6, 2.4], "max_yaw_rate": [1.0, 1.5, 3.0]},
+        {"heading_weight": [0.1, 0.2], "clearance_weight": [2.0, 4.0], "velocity_weight": [1.0, 2.0]},
     ],
     "apf": [
-        {"repulsive_gain": [0.1, 0.3, 1.0, 3.0], "influence_radius": [0.5, 1.0, 2.0], "attractive_radius": [1.0, 3.0]},
+        {
+            "repulsive_gain": [0.01, 0.03, 0.1, 0.3],
+            "influence_radius": [1.0, 2.0, 3.0],
+            "attractive_radius": [0.5, 1.0, 3.0],
+        },
         {"step_size": [0.05, 0.1, 0.2]},
     ],
 }
+"""The grids, starting from the Options defaults; each stage starts from the best of the previous one.
+DWA's stage 3 extends stage 1's weights past the edges where stage 1 found its best."""
 
 
 def grid(axes: dict[str, list[Any]]) -> list[dict[str, Any]]:

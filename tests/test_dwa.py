@@ -7,6 +7,7 @@ import pytest
 from local_planner_checks import assert_honest
 from realtime_maps import open_problem, u_trap_problem, walled_goal_problem
 from satplanner.errors import InputError
+from satplanner.hardmaps import u_trap
 from satplanner.hexgrid import distance
 from satplanner.planners import make_planner
 from satplanner.planners.base import Problem
@@ -23,8 +24,8 @@ def test_reaches_the_goal_in_open_space(goal: tuple[int, int]) -> None:
     assert result.search_space is None
 
 
-def test_stuck_in_a_u_trap_facing_the_goal() -> None:
-    problem = u_trap_problem()
+@pytest.mark.parametrize("problem", [u_trap_problem(), Problem(*u_trap())], ids=["cup", "hardmaps-u-trap"])
+def test_stuck_in_a_u_trap_facing_the_goal(problem: Problem) -> None:
     result = make_planner("dwa").plan(problem)
     assert result.failure_reason == "stuck"
     assert_honest(problem, result)

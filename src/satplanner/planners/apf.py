@@ -35,13 +35,13 @@ MIN_RHO = 1e-3
 class APFOptions(LocalPlannerOptions):
     """APF parameters (cell widths); defaults tuned by ``scripts/tune_realtime.py``."""
 
-    step_size: float = 0.1
+    step_size: float = 0.05
     """Length of one gradient step (cells); one step is one control step of ``max_steps``/``patience``."""
     attractive_gain: float = 1.0
-    attractive_radius: float = 2.0
+    attractive_radius: float = 1.0
     """Distance to the goal beyond which the attraction stops growing (quadratic -> conic)."""
-    repulsive_gain: float = 0.5
-    influence_radius: float = 1.0
+    repulsive_gain: float = 0.03
+    influence_radius: float = 2.0
     """Obstacles whose surface is farther than this (cells) exert no force (Khatib's rho0)."""
 
     def __post_init__(self) -> None:

@@ -39,6 +39,8 @@ SUBSTEP = 0.02
 """Longest straight piece (cell widths) when following a trajectory through the cells."""
 HEX_CIRCUMRADIUS = 1.0 / SQRT3
 """Centre-to-corner distance of a cell: a disc of this radius covers the whole hexagon."""
+HEX_INRADIUS = 0.5
+"""Centre-to-edge distance of a cell: a disc of this radius lies inside the hexagon."""
 
 
 @dataclass(frozen=True)
@@ -132,6 +134,8 @@ class PlaneRobot:
         it. Each segment is cut into sub-steps of at most :data:`SUBSTEP`; every cell entered is
         checked against the true map and sensed from.
         """
+        if self._stays_inside(points):
+            return True
         fine = substeps(np.vstack([self.position, points]))
         steps = np.hypot(*np.diff(np.vstack([self.position, fine]), axis=0).T)
         cells = points_to_cells(fine)
@@ -149,6 +153,25 @@ class PlaneRobot:
             self.position = (float(fine[stop - 1, 0]), float(fine[stop - 1, 1]))
             self.travelled += float(steps[:stop].sum())
         return ok
+
+    def _stays_inside(self, points: npt.NDArray[np.float64]) -> bool:
+        """Fast path: move if the robot and ``points`` all lie in the current cell's inscribed disc.
+
+        The disc is convex and inside the hexagon, so the whole polyline stays in the cell.
+        """
+        cx, cy = center(self.cell)
+        x, y = self.position
+        if math.hypot(x - cx, y - cy) >= HEX_INRADIUS:
+            return False
+        length = 0.0
+        for px, py in points.tolist():
+            if math.hypot(px - cx, py - cy) >= HEX_INRADIUS:
+                return False
+            length += math.hypot(px - x, py - y)
+            x, y = px, py
+        self.position = (x, y)
+        self.travelled += length
+        return True
 
     def _enter(self, cell: Offset) -> bool:
         """Record a move into odd-r offset ``cell`` (filling a non-neighbour jump with the hex line)."""

@@ -47,7 +47,7 @@ class DWAOptions(LocalPlannerOptions):
 
     max_speed: float = 1.0
     """Top forward speed (cells/s); the robot never drives backwards (min speed 0)."""
-    max_yaw_rate: float = 2.0
+    max_yaw_rate: float = 1.0
     """Top yaw rate (rad/s)."""
     max_accel: float = 2.0
     """Forward acceleration limit (cells/s²), which sets the window's velocity extent."""
@@ -61,9 +61,9 @@ class DWAOptions(LocalPlannerOptions):
     """Velocities sampled across the window."""
     w_samples: int = 11
     """Yaw rates sampled across the window."""
-    heading_weight: float = 1.0
-    clearance_weight: float = 0.4
-    velocity_weight: float = 0.3
+    heading_weight: float = 0.1
+    clearance_weight: float = 2.0
+    velocity_weight: float = 1.0
     clearance_cap: float = 1.5
     """Clearance beyond this (cells) scores the same as this."""
     robot_radius: float = 0.05
@@ -155,7 +155,7 @@ class DWAController:
         centre, or, if the robot is already that close, when it comes any closer.
         """
         o = self.o
-        reach = o.max_speed * o.predict_time + o.clearance_cap + HEX_CIRCUMRADIUS
+        reach = o.max_speed * o.predict_time + HEX_CIRCUMRADIUS + o.robot_radius  # no arc gets farther
         obstacles = robot.obstacles.near(robot.position, reach)
         if not len(obstacles):
             return np.full(len(v), np.inf)
