@@ -6,11 +6,14 @@ Controller's calibrated kinematic prediction, and every tip lands on the intende
 
 from __future__ import annotations
 
+import os
 import threading
 
 import numpy as np
 import pytest
 
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for the video test; set before mujoco loads
 pytest.importorskip("mujoco")
 
 from satplanner.hexgrid import neighbor
@@ -75,3 +78,22 @@ def test_an_aborted_command_returns_the_cables_to_rest() -> None:
     assert np.allclose(robot.data.ctrl, MODEL.robot.rest_length)
     robot.safe_stop()
     assert np.allclose(robot.data.ctrl, MODEL.robot.rest_length)
+
+
+def test_a_video_of_a_tip(tmp_path) -> None:
+    from PIL import Image
+
+    from satplanner.errors import InputError
+    from satplanner.robot.video import GifRecorder
+
+    robot = MujocoActuators(MODEL, MODEL.rest(START), warmup=False)
+    try:
+        recorder = GifRecorder(robot, every=0.5, size=(96, 72))
+    except InputError as exc:  # no OpenGL for offscreen rendering here
+        pytest.skip(str(exc))
+    tip = MODEL.rolls(START)[0].first
+    robot.execute(CableCommand.for_tip(MODEL.robot.params, tip.cable, True))
+    out = tmp_path / "tip.gif"
+    frames = recorder.save(out)
+    with Image.open(out) as gif:
+        assert gif.n_frames == frames > 5

@@ -60,6 +60,7 @@ def simulate(
     out: Annotated[Path, typer.Option(help="Trajectory CSV to write.")],
     backend: Annotated[str, typer.Option(help="Simulated robot: kinematic or mujoco.")] = "kinematic",
     plot: Annotated[Path | None, typer.Option(help="Also draw the hex path, prediction and trace (.png/.svg).")] = None,
+    video: Annotated[Path | None, typer.Option(help="Mujoco backend: also write an animated .gif.")] = None,
     rigid: Annotated[
         bool, typer.Option(help="Predict with ideal no-slip rolling instead of the calibrated gait.")
     ] = False,
@@ -79,8 +80,11 @@ def simulate(
         raise InputError(f"unknown --backend {backend!r} (choose from {', '.join(BACKENDS)})")
     if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
         raise InputError(f"--plot must end in .png or .svg, got {plot.name!r}")
+    if video is not None and (video.suffix.lower() != ".gif" or backend != "mujoco"):
+        raise InputError("--video needs --backend mujoco and a .gif file name")
     heading = None if cell_heading is None else math.radians(cell_heading)
-    result = simulate(cells, backend, gait_model(rigid=rigid), MappingSpec(scale=cell_size, heading=heading))
+    mapping = MappingSpec(scale=cell_size, heading=heading)
+    result = simulate(cells, backend, gait_model(rigid=rigid), mapping, video=video)
     result.write_csv(out)
     if plot is not None:
         from satplanner.robot.plot import plot_simulation
@@ -91,7 +95,7 @@ def simulate(
         typer.echo(json.dumps(result.metrics))
         return
     typer.echo(execution_summary(result.metrics))
-    typer.echo(f"wrote {out}" + (f" and {plot}" if plot else ""))
+    typer.echo("wrote " + ", ".join(str(p) for p in (out, plot, video) if p is not None))
 
 
 @app.command()

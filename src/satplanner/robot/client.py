@@ -279,6 +279,8 @@ class RobotClient(Actuators):
         with self._send_lock:
             self.seq += 1
             self.sent.add(self.seq)
+            if len(self.sent) > 4096:  # only recent numbers can still be answered
+                self.sent = {n for n in self.sent if n > self.seq - 1024}
             self._last_send = time.monotonic()
             self._send_raw({**message, "sid": self.sid, "seq": self.seq})
 

@@ -12,8 +12,10 @@ the robot settle. ``mujoco`` is imported here only, so the rest of satplanner ru
 
 from __future__ import annotations
 
+import os
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -26,6 +28,8 @@ from satplanner.robot.model import Face, Tensegrity
 
 
 def _import_mujoco() -> Any:
+    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+        os.environ["MUJOCO_GL"] = "egl"  # headless rendering (videos); must be chosen before the import
     try:
         import mujoco
     except ImportError:
@@ -42,11 +46,12 @@ def mjcf(robot: Tensegrity, nodes: np.ndarray) -> str:
         ra, rb = nodes[a] - centre, nodes[b] - centre
         bodies.append(
             f'<body name="strut{k}" pos="{_xyz(centre)}"><joint type="free" damping="{p.joint_damping}"/>'
-            f'<geom type="capsule" fromto="{_xyz(ra)} {_xyz(rb)}" size="{p.strut_radius}" mass="{p.strut_mass}"/>'
+            f'<geom type="capsule" fromto="{_xyz(ra)} {_xyz(rb)}" size="{p.strut_radius}" mass="{p.strut_mass}" '
+            f'rgba="0.85 0.45 0.1 1"/>'
             f'<site name="node{a}" pos="{_xyz(ra)}"/><site name="node{b}" pos="{_xyz(rb)}"/></body>'
         )
     tendons = "".join(
-        f'<spatial name="cable{i}" damping="{p.cable_damping}" width="0.005">'
+        f'<spatial name="cable{i}" damping="{p.cable_damping}" width="0.005" rgba="0.1 0.3 0.8 1">'
         f'<site site="node{a}"/><site site="node{b}"/></spatial>'
         for i, (a, b) in enumerate(robot.cables)
     )
@@ -59,7 +64,10 @@ def mjcf(robot: Tensegrity, nodes: np.ndarray) -> str:
         f'<mujoco model="six-strut tensegrity">'
         f'<option timestep="{p.timestep}" gravity="0 0 {-p.gravity}" integrator="implicitfast"/>'
         f'<default><geom friction="{p.friction}" condim="3"/></default>'
-        f'<worldbody><light pos="0 0 10" dir="0 0 -1"/><geom name="floor" type="plane" size="100 100 0.1"/>'
+        '<asset><texture name="grid" type="2d" builtin="checker" rgb1=".92 .92 .92" rgb2=".8 .8 .8" '
+        'width="256" height="256"/><material name="floor" texture="grid" texrepeat="200 200" reflectance="0"/></asset>'
+        f'<worldbody><light pos="0 0 10" dir="0 0 -1"/>'
+        '<geom name="floor" type="plane" size="100 100 0.1" material="floor"/>'
         f"{''.join(bodies)}</worldbody><tendon>{tendons}</tendon><actuator>{actuators}</actuator></mujoco>"
     )
 
@@ -100,6 +108,10 @@ class MujocoActuators(Actuators):
         self.record_every = max(record_every, self.robot.params.timestep)
         self.trace = []
         self._next_record = 0.0
+        self.on_frame: Callable[[], None] | None = None
+        """Called every ``frame_every`` simulated seconds (video recording)."""
+        self.frame_every = 0.25
+        self._next_frame = 0.0
         self.sim_time = 0.0
         self.wall_time = 0.0
         self._run(settle)
@@ -146,6 +158,9 @@ class MujocoActuators(Actuators):
 
     def _step(self) -> None:
         self._mj.mj_step(self.mj_model, self.data)
+        if self.on_frame is not None and self.data.time >= self._next_frame:
+            self._next_frame = self.data.time + self.frame_every
+            self.on_frame()
         if self.data.time >= self._next_record:
             self._record()
 

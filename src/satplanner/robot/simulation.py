@@ -70,14 +70,24 @@ def simulate(
     model: RollingModel | None = None,
     mapping: HexGroundMap | MappingSpec | None = None,
     options: ControllerOptions | None = None,
+    video: Path | None = None,
 ) -> SimulationResult:
-    """Roll ``path`` (odd-r offset cells) with the Controller on a ``backend`` robot."""
+    """Roll ``path`` (odd-r offset cells) with the Controller on a ``backend`` robot (``video``: mujoco only)."""
+    if video is not None and backend != "mujoco":
+        raise InputError("a video needs the mujoco backend")
     model = model or gait_model()
     robot = make_robot(backend, model)
+    recorder = None
+    if video is not None:
+        from satplanner.robot.video import GifRecorder
+
+        recorder = GifRecorder(robot)  # type: ignore[arg-type]
     controller = Controller(robot, model, mapping, options)
     wall = time.perf_counter()
     roll_path(controller, path)
     wall = time.perf_counter() - wall
+    if recorder is not None and video is not None:
+        recorder.save(video)
     metrics = controller.finish()
     trace = np.array([(s.time, s.x, s.y, s.z) for s in robot.trace])
     assert controller.mapping is not None
