@@ -12,6 +12,7 @@ would cost in cells observed. It bounds how short an unknown-map path can be mad
 looking more.
 
     PYTHONPATH=src python scripts/eval_agent.py [--scen DIR_OR_FILES...] [--no-ablations] [--no-reference]
+        [--reference-range R] [--step-budget N]
 """
 
 from __future__ import annotations
@@ -119,6 +120,7 @@ def main() -> None:
     ap.add_argument("--scen", nargs="*", default=[], help=".scen files or folders (default: the 1,000-trial dataset)")
     ap.add_argument("--no-ablations", action="store_true")
     ap.add_argument("--no-reference", action="store_true")
+    ap.add_argument("--reference-range", type=int, default=6, help="LiDAR range of the free-space reference")
     ap.add_argument("--step-budget", type=int, default=1000, help="SATPlanner's move budget per trial (default 1000)")
     args = ap.parse_args()
     trials = load(args.scen)
@@ -127,11 +129,15 @@ def main() -> None:
     for label, opts in SPECS if not args.no_ablations else SPECS[:1]:
         runs.append(run_planner(label, "satplanner", trials, step_budget=args.step_budget, **opts))
     if not args.no_reference:
-        runs.append(free_space_reference(trials, 6))
+        runs.append(free_space_reference(trials, args.reference_range))
     rows = summarize([r for records, _ in runs for r in records])
     base = {row.planner: row for row in rows}
-    for row, (_, extra) in zip(rows, runs, strict=True):
+    optimal = {t.trial_id: t.optimal_length for t in trials}
+    for row, (records, extra) in zip(rows, runs, strict=True):
         print(line(row, base, extra))
+        ok = [r for r in records if r.success and r.path_length is not None]
+        long = sum(r.path_length > 1.1 * optimal[r.trial_id] for r in ok)  # type: ignore[operator]
+        print(f"{'':<30} {long} of {len(ok)} solved trials more than 10% longer than optimal")
         if row.failure_reasons:
             print(f"{'':<30} failures: {row.failure_reasons}")
 
