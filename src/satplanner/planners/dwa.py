@@ -103,19 +103,20 @@ class DWAController:
         return v_lo + (v_hi - v_lo) * self._v_grid, w_lo + (w_hi - w_lo) * self._w_grid
 
     def rollout(
-        self, start: tuple[float, float], v: npt.NDArray[np.float64], w: npt.NDArray[np.float64], steps: int, dt: float
-    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """Unicycle arcs at constant ``(v, w)``: ``(k, steps, 2)`` points and ``(k,)`` final yaws."""
-        yaw = self.yaw + np.outer(w, np.arange(1, steps + 1) * dt)
+        self, start: tuple[float, float], v: npt.NDArray[np.float64], w: npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.float64]:
+        """Unicycle arcs at constant ``(v, w)`` over the horizon: ``(k, horizon, 2)`` points, one per ``dt``."""
+        dt = self.o.dt
+        yaw = self.yaw + np.outer(w, np.arange(1, self.horizon + 1) * dt)
         xs = start[0] + np.cumsum(v[:, None] * np.cos(yaw) * dt, axis=1)
         ys = start[1] + np.cumsum(v[:, None] * np.sin(yaw) * dt, axis=1)
-        return np.stack([xs, ys], axis=-1), yaw[:, -1]
+        return np.stack([xs, ys], axis=-1)
 
     def command(self, robot: PlaneRobot) -> npt.NDArray[np.float64]:
         """Pick the best admissible ``(v, w)``, apply it for one ``dt``, return the points driven through."""
         o = self.o
         v, w = self.window()
-        arcs, _ = self.rollout(robot.position, v, w, self.horizon, o.dt)
+        arcs = self.rollout(robot.position, v, w)
         dist = self.free_distance(robot, arcs, v)
         admissible = v <= np.sqrt(2.0 * dist * o.max_accel)  # Fox et al.: the robot can still stop in time
         if admissible.any():
