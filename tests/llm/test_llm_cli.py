@@ -22,6 +22,7 @@ from satplanner.bench.trial import run_trial
 from satplanner.errors import InputError
 from satplanner.hexmap import HexMap
 from satplanner.llm.options import llm_cli_options
+from satplanner.llm.prompt_manager import PROMPT_VERSION
 from satplanner.mapio import write_map
 from satplanner.pathcheck import path_problem
 from satplanner.planners import Problem, make_planner
@@ -167,3 +168,10 @@ def test_the_key_is_in_no_log_and_no_result_database(serve, tmp_path: Path, capl
     assert SECRET not in caplog.text
     for path in tmp_path.glob("results.sqlite*"):
         assert SECRET.encode() not in path.read_bytes(), path.name
+
+
+def test_llm_configurations_carry_the_prompt_version_into_the_results_key() -> None:
+    llm = resolve(PlannerSpec.of("satplanner", reasoner="llm", reasoner_options=(("model", "M"),)))
+    rule = resolve(PlannerSpec.of("satplanner"))
+    assert llm.prompt_version == PROMPT_VERSION and llm.network_bound
+    assert rule.prompt_version == "-" and not rule.network_bound

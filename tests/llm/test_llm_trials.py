@@ -30,8 +30,10 @@ from fakeserver import (
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import make_reasoner
 from satplanner.agent.trace import TraceWriter, read_trace
+from satplanner.errors import InputError
 from satplanner.hexgrid import direction_between
 from satplanner.hexmap import HexMap
+from satplanner.llm.turn_view import render_llm_turn, turn_text
 from satplanner.pathcheck import path_problem
 from satplanner.planners import PlanResult, Problem, make_planner
 
@@ -187,6 +189,8 @@ def test_bad_answers_are_rejected_fed_back_and_retried(serve, tmp_path: Path, ba
     first = turns(tmp_path / "t.jsonl")[0]["attempts"]
     assert len(first) == 2 and first[0]["verdicts"][0]["check"] == check
     assert words in first[0]["verdicts"][0]["reason"]
+    rejected = first[0]["decision"]["extra"] if first[0]["decision"] else first[0]["extra"]
+    assert "Your cell:" in rejected["llm"]["prompt"] and "answer" in rejected["llm"]  # the trace keeps both
     retry_prompt = first[1]["decision"]["extra"]["llm"]["prompt"]
     assert "SELF-CHECK rejected" in retry_prompt and words in retry_prompt
 
@@ -333,3 +337,16 @@ def test_trace_writer_is_closed_and_reusable(serve, tmp_path: Path) -> None:
     reasoner.close()
     trace.close()
     assert read_trace(tmp_path / "t.jsonl")[-1]["kind"] == "result"
+
+
+def test_a_traced_turn_is_drawn_beside_its_prompt_and_answer(serve, tmp_path: Path) -> None:
+    server = serve(scripted(lambda r: Reply("")))
+    plan(server.url, trace=tmp_path / "t.jsonl")
+    lines = turn_text(turns(tmp_path / "t.jsonl")[0])
+    text = "\n".join(lines)
+    assert "proposal 1 by llm: reasoner-error" in text and "empty answer" in text
+    assert "Your cell: (1, 3)" in text and '"moves": [[' in text and "proposal 2 by llm: accepted" in text
+    out = render_llm_turn(tmp_path / "t.jsonl", 0, tmp_path / "turn.png")
+    assert out.stat().st_size > 10_000
+    with pytest.raises(InputError, match="--turn 999"):
+        render_llm_turn(tmp_path / "t.jsonl", 999, tmp_path / "x.png")

@@ -59,6 +59,8 @@ class Attempt:
     reasoner: str
     decision: Decision | None
     verdicts: tuple[Verdict, ...]
+    extra: dict[str, Any] = field(default_factory=dict)
+    """For a proposal that raised: the exception's JSON-safe ``extra`` (an LLM's prompt and unreadable answer)."""
 
     @property
     def accepted(self) -> bool:
@@ -69,6 +71,7 @@ class Attempt:
             "reasoner": self.reasoner,
             "decision": None if self.decision is None else self.decision.to_dict(),
             "verdicts": [v.to_dict() for v in self.verdicts],
+            **({"extra": self.extra} if self.extra else {}),
         }
 
 
@@ -189,7 +192,9 @@ class SelfCheck:
         except ReasonerUnavailable:
             raise
         except Exception as exc:  # a reasoner's failure is a rejected proposal, never a crash of the trial
-            attempt = Attempt(reasoner.name, None, (Verdict(REASONER_ERROR, f"{type(exc).__name__}: {exc}"),))
+            verdict = Verdict(REASONER_ERROR, f"{type(exc).__name__}: {exc}")
+            extra = getattr(exc, "extra", None)
+            attempt = Attempt(reasoner.name, None, (verdict,), dict(extra) if isinstance(extra, dict) else {})
         else:
             attempt = Attempt(reasoner.name, decision, verify(decision, turn) if self.enabled else ())
         if attempt.verdicts:

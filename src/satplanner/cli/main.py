@@ -135,10 +135,16 @@ def render(
     planner: Annotated[str, typer.Option(help="Comma-separated planners whose paths to draw.")] = "",
     shade: Annotated[str | None, typer.Option(help="Planner whose explored cells are shaded.")] = None,
     octile: Annotated[bool, typer.Option(help="Read a MovingAI 'type octile' map as hex-odd-r.")] = False,
+    turn: Annotated[int | None, typer.Option(help="With --trace: this turn beside its prompt and answer.")] = None,
 ) -> None:
     """Draw MAP as hexagons with start, goal, planners' paths and one planner's explored cells (or a --trace)."""
     from satplanner.render import render_problem
 
+    if trace is not None and turn is not None:
+        from satplanner.llm.turn_view import render_llm_turn
+
+        typer.echo(f"wrote {render_llm_turn(trace, turn, out)}")
+        return
     if trace is not None:
         from satplanner.agent.trace_render import render_trace
 

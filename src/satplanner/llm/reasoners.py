@@ -65,7 +65,14 @@ log = logging.getLogger("satplanner.llm")
 
 
 class UnreadableAnswer(Exception):
-    """The model's answer could not be parsed; Self-Check turns this into a rejection with the reason."""
+    """The model's answer could not be parsed; Self-Check turns this into a rejection with the reason.
+
+    ``extra`` carries the call's trace fields (prompt, raw answer, ...), which Self-Check keeps.
+    """
+
+    def __init__(self, message: str, extra: dict[str, Any]) -> None:
+        super().__init__(message)
+        self.extra = extra
 
 
 @dataclass
@@ -216,7 +223,10 @@ class LLMReasoner(Reasoner):
         if isinstance(answer, ParseFailure):
             self.stats.parse_failures += 1
             start = reply.content.strip()[:160]
-            raise UnreadableAnswer(f"the answer could not be read: {answer.reason}; it began {start!r}")
+            raise UnreadableAnswer(
+                f"the answer could not be read: {answer.reason}; it began {start!r}",
+                {"llm": {**record, "parse_failure": answer.reason}},
+            )
         return to_decision(answer, turn, extra={"llm": {**record, "parsed": _answer_dict(answer)}})
 
     def _send(self, prompt: Prompt, schema: dict[str, Any], label: str) -> ChatReply:

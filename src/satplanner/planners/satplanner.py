@@ -24,7 +24,7 @@ from pathlib import Path
 
 from satplanner.agent.agent import Agent, AgentConfig, TrialOutcome
 from satplanner.agent.memory import DEFAULT_RELEVANCE_THRESHOLD, DEFAULT_SUMMARY_INTERVAL
-from satplanner.agent.reasoner import Reasoner, make_reasoner
+from satplanner.agent.reasoner import Reasoner, make_reasoner, reasoner_class
 from satplanner.agent.trace import TraceWriter
 from satplanner.env import DEFAULT_LIDAR_RANGE
 from satplanner.errors import InputError
@@ -116,6 +116,11 @@ class SATPlanner(Planner):
             },
             explored=sorted(out.shown),
         )
+
+    def prompt_version(self) -> str | None:
+        """The Prompt Manager's version when the reasoner prompts a model (part of a stored result's key)."""
+        version = getattr(reasoner_class(self.options.reasoner), "prompt_version", None)
+        return None if version is None else str(version)
 
     def close(self) -> None:
         """Release the reasoner's resources."""
