@@ -5,12 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
-from fakeserver import FakeLLMServer, Responder
-
-from satplanner.llm.client import ClientOptions
-
-SECRET = "sk-test-SECRET-0123456789abcdef"
-"""The API key the tests use; it must never show up in anything satplanner writes."""
+from fakeserver import SECRET, FakeLLMServer, Responder
 
 
 @pytest.fixture(autouse=True)
@@ -33,10 +28,3 @@ def serve() -> Iterator[object]:
     yield start
     for server in servers:
         server.__exit__()
-
-
-def fast_options(url: str, **overrides: object) -> ClientOptions:
-    """Client options for tests: one retry, 1 s timeout."""
-    values: dict[str, object] = {"model": "fake-model", "base_url": url, "max_retries": 1, "timeout_s": 1.0}
-    values.update(overrides)
-    return ClientOptions(**values)  # type: ignore[arg-type]

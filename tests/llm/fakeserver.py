@@ -25,7 +25,19 @@ from dataclasses import dataclass, field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
+from satplanner.llm.client import ClientOptions
+
 Cell = tuple[int, int]
+
+SECRET = "sk-test-SECRET-0123456789abcdef"
+"""The API key the tests use; it must never show up in anything satplanner writes."""
+
+
+def fast_options(url: str, **overrides: object) -> ClientOptions:
+    """Client options for tests: one retry, 1 s timeout."""
+    values: dict[str, object] = {"model": "fake-model", "base_url": url, "max_retries": 1, "timeout_s": 1.0}
+    values.update(overrides)
+    return ClientOptions(**values)  # type: ignore[arg-type]
 
 
 @dataclass

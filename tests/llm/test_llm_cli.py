@@ -13,8 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import SECRET
-from fakeserver import Reply, Request, Responder, greedy
+from fakeserver import SECRET, Reply, Request, Responder, greedy
 
 from satplanner.bench.specs import PlannerSpec, resolve
 from satplanner.bench.store import ResultsDB

@@ -6,8 +6,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import fast_options
-from fakeserver import Reply, decision_json, scripted
+from fakeserver import Reply, decision_json, fast_options, scripted
 
 from satplanner.errors import InputError
 from satplanner.llm.cache import ReplayMissError, ResponseCache
