@@ -15,7 +15,7 @@ Two families of idealised environments, as in the paper:
   with ``h ∝ w`` that is an exponent of 1/2 against 1 in ``h·w``.
 
 For each planner we fit ``log S = log c + p·log x`` by least squares (``x`` = optimal path
-length L, or h·w) and report p with its 95% confidence interval (Student's t on the slope).
+length L on the sparse maps, h·w for the wall) and report p with its 95% confidence interval (Student's t on the slope).
 The x-axis is the problem's optimal length (BFS), the same for every planner.
 """
 
@@ -74,7 +74,7 @@ class PowerFit:
     scenario: str
     planner: str
     against: str
-    """``L`` (optimal path length), ``h*w`` or ``h+w``."""
+    """``L`` (optimal path length) or ``h*w``."""
     exponent: float
     low: float
     high: float
@@ -197,7 +197,11 @@ def fit_power(xs: list[float], ys: list[float]) -> tuple[float, float, float, fl
 
 
 def fits(measurements: list[Measurement]) -> list[PowerFit]:
-    """Exponents per (scenario, planner): sparse against L; wall against h·w and against h+w."""
+    """Exponents per (scenario, planner): sparse maps against L, the wall against h·w.
+
+    With ``h ∝ w``, Θ(h+w) is an exponent of 1/2 in h·w and Θ(h·w) an exponent of 1, so one
+    fit separates the paper's two claims (a fit against h+w would only double the exponent).
+    """
     groups: dict[tuple[str, str], list[Measurement]] = {}
     for m in measurements:
         if m.success and m.search_space:
@@ -206,14 +210,10 @@ def fits(measurements: list[Measurement]) -> list[PowerFit]:
     for (scenario, planner), ms in groups.items():
         if len(ms) < 3:
             continue
-        axes: list[tuple[str, list[float]]]
-        if scenario == "wall":
-            axes = [("h*w", [float(m.h * m.w) for m in ms]), ("h+w", [float(m.h + m.w) for m in ms])]
-        else:
-            axes = [("L", [float(m.optimal_length) for m in ms])]
-        for against, xs in axes:
-            p, lo, hi, c, r2 = fit_power(xs, [float(m.search_space or 0) for m in ms])
-            out.append(PowerFit(scenario, planner, against, p, lo, hi, c, r2, len(ms)))
+        against = "h*w" if scenario == "wall" else "L"
+        xs = [float(m.h * m.w) if scenario == "wall" else float(m.optimal_length) for m in ms]
+        p, lo, hi, c, r2 = fit_power(xs, [float(m.search_space or 0) for m in ms])
+        out.append(PowerFit(scenario, planner, against, p, lo, hi, c, r2, len(ms)))
     return out
 
 
@@ -221,7 +221,6 @@ CLAIMS: dict[tuple[str, str], dict[str, tuple[str, float, float]]] = {
     ("sparse-axis", "L"): {"satplanner": ("Θ(L): p = 1", 1, 1), "astar": ("Θ(L)…Θ(L²): 1 ≤ p ≤ 2", 1, 2)},
     ("sparse-30deg", "L"): {"satplanner": ("Θ(L): p = 1", 1, 1), "astar": ("Θ(L)…Θ(L²): 1 ≤ p ≤ 2", 1, 2)},
     ("wall", "h*w"): {"satplanner": ("Θ(h+w): p = 1/2", 0.5, 0.5), "astar": ("Θ(h·w): p = 1", 1, 1)},
-    ("wall", "h+w"): {"satplanner": ("Θ(h+w): p = 1", 1, 1), "astar": ("Θ(h·w): p = 2", 2, 2)},
 }
 """The paper's claim each fit tests, by planner (A* variants share A*'s claim): text and exponent range."""
 

@@ -31,9 +31,11 @@ class BenchProgress:
         self.keys = keys
         self.counts = [list(s) for s in stored]
         self.quiet = quiet
+        width = max([len(k.label) for k in keys] + [len("all planners")])
+        self.width = min(width, 40)
         self.progress = Progress(
-            TextColumn("{task.description:<28}"),
-            BarColumn(bar_width=28),
+            TextColumn(f"{{task.description:<{self.width}}}"),
+            BarColumn(bar_width=16),
             MofNCompleteColumn(),
             TextColumn("{task.fields[rate]}"),
             TimeElapsedColumn(),
@@ -58,7 +60,7 @@ class BenchProgress:
         if sum(pending) and len(self.keys) > 1:
             self.overall = self.progress.add_task("all planners", total=sum(pending), rate="")
         for i, (key, n) in enumerate(zip(self.keys, pending, strict=True)):
-            self.tasks.append(self.progress.add_task(key.label[:28], total=n, rate=self._rate(i)))
+            self.tasks.append(self.progress.add_task(key.label[: self.width], total=n, rate=self._rate(i)))
 
     def unit(self, key: SpecKey, outcomes: list[TrialOutcome]) -> None:
         """Advance ``key``'s bar by a finished unit."""
