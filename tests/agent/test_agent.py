@@ -26,11 +26,16 @@ def run(hexmap: HexMap, start, goal, reasoner: Reasoner | None = None, trace=Non
     return agent.run(hexmap, start, goal, trace=trace)
 
 
-def wall_map() -> HexMap:
-    """A wall on row 9 from column 2 to 16: its east end is much nearer the robot's approach."""
+def wall_map(x0: int = 2, x1: int = 16) -> HexMap:
+    """A wall on row 9 from column ``x0`` to ``x1``; by default its east end is much nearer the robot's approach."""
     grid = np.zeros((21, 25), dtype=bool)
-    grid[9, 2:17] = True
+    grid[9, x0 : x1 + 1] = True
     return HexMap(grid, "wall")
+
+
+def frontier_turns(trace_file) -> tuple[list[dict], list[dict]]:
+    turns = [r for r in read_trace(trace_file) if r["kind"] == "turn"]
+    return turns, [t for t in turns if t["window"]["mode"] == FRONTIER]
 
 
 # --- Adaptive Observation Window -----------------------------------------------------------
@@ -41,12 +46,13 @@ def test_aow_on_a_wall_expands_finds_both_ends_takes_the_shorter_side_and_shrink
     out = run(wall_map(), (13, 16), (13, 2), trace=trace)
     trace.close()
     assert out.success
-    turns = [r for r in read_trace(tmp_path / "t.jsonl") if r["kind"] == "turn"]
-    frontier = [t for t in turns if t["window"]["mode"] == FRONTIER]
+    turns, frontier = frontier_turns(tmp_path / "t.jsonl")
     sizes = [t["window"]["size"] for t in frontier]
     assert sizes == sorted(sizes) and sizes[0] == 2 and len(sizes) >= 2  # expands over several turns
-    last = frontier[-1]["window"]["frontier"]
-    assert {t["direction"] for t in last["traces"]} == {"positive", "negative"}
+    last = {t["direction"]: t for t in frontier[-1]["window"]["frontier"]["traces"]}
+    assert set(last) == {"positive", "negative"}
+    assert last["negative"]["status"] == "boundary" and last["negative"]["boundary"] == [17, 9]  # the east end
+    assert last["positive"]["status"] in ("bound", "exploring")  # the far west end: a bound is hit
     # The decision after the exploration names a side and goes round the nearer (east) end.
     choice = turns[turns.index(frontier[-1])]["attempts"][-1]["decision"]
     assert choice["side"] in ("positive", "negative") and choice["moves"]
@@ -57,6 +63,17 @@ def test_aow_on_a_wall_expands_finds_both_ends_takes_the_shorter_side_and_shrink
     reasons = [c["reason"] for c in out.window["changes_log"]]
     assert any("blocks the way" in r for r in reasons) and any("side chosen" in r for r in reasons)
     assert len(out.path) - 1 <= 1.25 * bfs_distances(wall_map(), (13, 16))[2, 13]
+
+
+def test_aow_on_a_short_wall_finds_both_boundaries_and_goes_round_the_nearer(tmp_path) -> None:
+    trace = TraceWriter(tmp_path / "t.jsonl")
+    out = run(wall_map(9, 15), (13, 16), (13, 2), trace=trace)
+    trace.close()
+    turns, frontier = frontier_turns(tmp_path / "t.jsonl")
+    traces = {t["direction"]: t for t in frontier[-1]["window"]["frontier"]["traces"]}
+    assert traces["positive"]["boundary"] == [8, 9] and traces["negative"]["boundary"] == [16, 9]
+    assert out.success and max(x for x, y in out.path if y == 9) == 16  # east: 2 cells from the robot, west 4
+    assert turns[turns.index(frontier[-1]) + 1]["window"]["size"] == 1
 
 
 def test_window_stays_at_size_one_in_open_space() -> None:
