@@ -210,6 +210,8 @@ class RobotClient(Actuators):
             return None
         if not isinstance(result, dict) or "error" in result:
             raise LinkError("actuator-fault", f"the robot could not carry out command {cid}: {result}")
+        if result.get("aborted"):
+            raise LinkError("safe-stop", f"the robot at {self.where} stopped safely during command {cid}")
         return result
 
     def _outcome(self, result: dict[str, Any], cid: int) -> StepOutcome:

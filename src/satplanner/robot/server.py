@@ -309,22 +309,27 @@ class RobotServer:
             self._end_session("link-lost")
 
     def _end_session(self, reason: str) -> None:
-        """Abort any running command, bring all cables to rest and close the session."""
+        """Abort any running command, bring all cables to rest and close the session.
+
+        Runs in the serving thread only (so no datagram is handled meanwhile); the session is
+        cleared after its summary is recorded, so whoever sees no session sees its summary.
+        """
         with self.lock:
             session = self.session
-            if session is None:
-                return
-            self.session = None
+        if session is None:
+            return
         self._abort.set()
         if self._worker is not None:
             self._worker.join(timeout=60)
         self.actuators.safe_stop()
-        done = [e for e in self.executed if e.sid == session.sid]
-        aborted = next((e.id for e in done if e.aborted), None)
-        self.previous = SessionSummary(
-            session.sid, sum(not e.aborted for e in done), list(session.moves_done), aborted, reason,
-            list(self.actuators.face()),
-        )  # fmt: skip
+        with self.lock:
+            done = [e for e in self.executed if e.sid == session.sid]
+            aborted = next((e.id for e in done if e.aborted), None)
+            self.previous = SessionSummary(
+                session.sid, sum(not e.aborted for e in done), list(session.moves_done), aborted, reason,
+                list(self.actuators.face()),
+            )  # fmt: skip
+            self.session = None
         log.info("session %s ended (%s): %s", session.sid, reason, self.previous.to_dict())
 
     # --- sending --------------------------------------------------------------------------------
