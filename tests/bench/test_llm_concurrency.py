@@ -1,4 +1,5 @@
-"""Network-bound (LLM) configurations run in threads, ``--llm-concurrency`` at a time, each trial stored."""
+"""Network-bound (LLM) configurations run in threads, ``--llm-concurrency`` at a time, each trial stored
+with the planner's prompt version in its key."""
 
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ class FakeRemotePlanner(AStar):
 
     name = "fake-remote"
     needs_network = True
+    prompt_version = "prompts-v-test"
     active = 0
     peak = 0
     lock = threading.Lock()
@@ -43,6 +45,7 @@ def test_llm_bound_trials_run_concurrently(
     (row,) = bench_json("--scen", str(small_dataset), "--planner", "fake-remote", "--db", str(db),
                         "--llm-concurrency", "5")  # fmt: skip
     assert row["trials"] == 20 and row["success_rate"] == 1.0
+    assert row["prompt_version"] == "prompts-v-test"  # part of the stored key
     assert FakeRemotePlanner.peak == 5  # bounded by --llm-concurrency, and actually concurrent
     with sqlite3.connect(db) as conn:
         assert conn.execute("SELECT COUNT(DISTINCT finished_at) FROM trials").fetchone()[0] > 4  # stored one by one
