@@ -79,3 +79,25 @@ def test_sigkill_then_resume(dataset: Path, tmp_path: Path) -> None:
     assert _rows(db) == rows
     log = sorted((tmp_path / "killed-logs").glob("run-*.log"))[-1].read_text()
     assert "dispatched 0 trials, stored 0" in log
+
+
+def test_ctrl_c_stops_at_once_and_keeps_what_finished(dataset: Path, tmp_path: Path) -> None:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(SRC), str(HERE)])}
+    db = tmp_path / "interrupted.sqlite"
+    proc = subprocess.Popen(_bench(dataset, db, "slow-astar"), env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60
+        while _stored(db) < 10 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        os.killpg(proc.pid, signal.SIGINT)  # as a terminal does: the whole process group
+        t0 = time.monotonic()
+        _, stderr = proc.communicate(timeout=20)
+        stopped_in = time.monotonic() - t0
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, stderr
+    assert "rerun the same command to resume" in stderr and "Traceback" not in stderr, stderr
+    assert stopped_in < 3.0
+    assert 10 <= _stored(db) < 60

@@ -16,7 +16,7 @@ import logging
 import multiprocessing
 import os
 import queue
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -37,6 +37,10 @@ class WorkUnit:
     spec: PlannerSpec
     trials: tuple[Trial, ...]
     network_bound: bool = False
+
+
+Closer = Callable[[bool], None]
+"""Shuts a backend down; the argument says whether the run is being aborted."""
 
 
 class WorkerCrash(SatplannerError):
@@ -84,24 +88,26 @@ class Runner:
     def run(self, units: list[WorkUnit]) -> Iterator[tuple[WorkUnit, list[TrialOutcome]]]:
         """Run every unit; yield ``(unit, outcomes)`` in completion order, in the caller's thread."""
         done: queue.Queue[tuple[WorkUnit, Any]] = queue.Queue()
-        closers: list[Any] = []
+        closers: list[Closer] = []
+        finished = False
         try:
             for unit, future in self._submit(units, closers):
                 future.add_done_callback(lambda f, u=unit: done.put((u, f)))
             for _ in units:
                 unit, future = _next(done)
                 yield unit, _result(future)
+            finished = True
         finally:
             for close in reversed(closers):
-                close()
+                close(not finished)
 
-    def _submit(self, units: list[WorkUnit], closers: list[Any]) -> Iterator[tuple[WorkUnit, Any]]:
+    def _submit(self, units: list[WorkUnit], closers: list[Closer]) -> Iterator[tuple[WorkUnit, Any]]:
         """Submit each unit to its backend, registering how to shut each backend down."""
         cpu = [u for u in units if not u.network_bound]
         net = [u for u in units if u.network_bound]
         if net:
             threads = ThreadPoolExecutor(self.llm_concurrency, thread_name_prefix="satplanner-llm")
-            closers.append(lambda: threads.shutdown(wait=True, cancel_futures=True))
+            closers.append(lambda abort: threads.shutdown(wait=not abort, cancel_futures=True))
             yield from ((u, threads.submit(run_unit, u.spec, u.trials, False)) for u in net)
         if not cpu:
             return
@@ -109,7 +115,7 @@ class Runner:
             yield from self._submit_dask(cpu, closers)
             return
         pool = self._local_pool(len(cpu))
-        closers.append(lambda: pool.shutdown(wait=True, cancel_futures=True))
+        closers.append(lambda abort: _shutdown(pool, abort))
         yield from ((u, pool.submit(run_unit, u.spec, u.trials)) for u in cpu)
 
     def _local_pool(self, n_units: int) -> Executor:
@@ -119,7 +125,7 @@ class Runner:
         ctx = multiprocessing.get_context("forkserver")
         return ProcessPoolExecutor(min(self.workers, n_units), mp_context=ctx, initializer=_init_worker)
 
-    def _submit_dask(self, units: list[WorkUnit], closers: list[Any]) -> Iterator[tuple[WorkUnit, Any]]:
+    def _submit_dask(self, units: list[WorkUnit], closers: list[Closer]) -> Iterator[tuple[WorkUnit, Any]]:
         """Submit units to the Dask scheduler at ``dask_scheduler``."""
         try:
             from distributed import Client
@@ -129,9 +135,18 @@ class Runner:
             client = Client(self.dask_scheduler, timeout=10, set_as_default=False)  # type: ignore[no-untyped-call]
         except OSError as exc:
             raise SatplannerError(f"cannot reach the Dask scheduler {self.dask_scheduler}: {exc}") from None
-        closers.append(client.close)
+        closers.append(lambda abort: client.close())  # type: ignore[no-untyped-call]
         for u in units:
             yield u, client.submit(run_unit, u.spec, u.trials, pure=False)
+
+
+def _shutdown(pool: Executor, abort: bool) -> None:
+    """Stop a pool; on abort (Ctrl-C, an error) stop its worker processes at once instead of letting
+    them finish units whose results nobody will store."""
+    pool.shutdown(wait=not abort, cancel_futures=True)
+    if abort:
+        for process in (getattr(pool, "_processes", None) or {}).values():
+            process.terminate()
 
 
 def _next(done: queue.Queue[tuple[WorkUnit, Any]]) -> tuple[WorkUnit, Any]:
