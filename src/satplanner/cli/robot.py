@@ -110,7 +110,7 @@ def serve(
     import logging
     import signal
 
-    from satplanner.robot.actuators import KinematicActuators
+    from satplanner.robot.actuators import Actuators, KinematicActuators
     from satplanner.robot.calibration import gait_model
     from satplanner.robot.protocol import Timings, load_key
     from satplanner.robot.server import RobotServer
@@ -122,6 +122,7 @@ def serve(
     if step_time < 0:
         raise InputError("--step-time must be >= 0")
     model = gait_model()
+    robot: Actuators
     if backend == "kinematic":
         robot = KinematicActuators(model, model.rest(model.robot.equilateral_faces[0]), step_time=step_time)
     else:
@@ -149,10 +150,11 @@ def drive(
     """Drive the robot at --robot along --path over the LAN (exit 1 if it stopped before the end)."""
     from satplanner.robot.calibration import gait_model
     from satplanner.robot.client import RobotClient
-    from satplanner.robot.controller import Controller, roll_path
+    from satplanner.robot.controller import Controller, check_path, roll_path
     from satplanner.robot.protocol import load_key
 
     cells = path_arg(path)
+    check_path(cells)
     client = RobotClient(address_arg(robot, "--robot"), load_key(key, key_file))
     try:
         welcome = client.connect()

@@ -264,13 +264,18 @@ class Controller(Executor):
         return report
 
 
-def roll_path(controller: Controller, path: list[Offset]) -> list[MoveReport]:
-    """Start ``controller`` on ``path[0]`` and execute every move; stop at the first failure."""
+def check_path(path: list[Offset]) -> None:
+    """InputError unless ``path`` is a non-empty chain of neighbouring odd-r offset cells."""
     if not path:
         raise InputError("empty path")
     for a, b in itertools.pairwise(path):
         if direction_between(a, b) is None:
             raise InputError(f"path is broken: {a} -> {b} are not neighbouring cells")
+
+
+def roll_path(controller: Controller, path: list[Offset]) -> list[MoveReport]:
+    """Start ``controller`` on ``path[0]`` and execute every move; stop at the first failure."""
+    check_path(path)
     controller.start(path[0])
     reports = []
     for cell in path[1:]:

@@ -84,10 +84,10 @@ class FaultyLink:
             return
         if rng.random() < f.corrupt:
             self.counts[f"{direction}:corrupted"] += 1
-            data = bytearray(data)
+            flipped = bytearray(data)
             for _ in range(1 + rng.randrange(3)):
-                data[rng.randrange(len(data))] ^= 1 << rng.randrange(8)
-            data = bytes(data)
+                flipped[rng.randrange(len(flipped))] ^= 1 << rng.randrange(8)
+            data = bytes(flipped)
         copies = 2 if rng.random() < f.duplicate else 1
         self.counts[f"{direction}:duplicated"] += copies - 1
         if direction not in self.held and rng.random() < f.reorder:

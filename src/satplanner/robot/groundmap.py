@@ -14,6 +14,7 @@ from __future__ import annotations
 import cmath
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -52,7 +53,7 @@ class HexGroundMap:
         ax, ay = center(self.anchor)
         return point_to_cell(ax + v.real, ay - v.imag)
 
-    def to_dict(self) -> dict[str, float | list[int]]:
+    def to_dict(self) -> dict[str, Any]:
         """JSON-ready description (for reports)."""
         return {
             "anchor": list(self.anchor),

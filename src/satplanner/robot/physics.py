@@ -95,7 +95,7 @@ class MujocoActuators(Actuators):
         warmup: bool = True,
     ) -> None:
         mujoco = _import_mujoco()
-        self._mj = mujoco
+        self.mujoco_module = mujoco
         self.model = model
         self.robot = model.robot
         nodes = state.pose.apply(self.robot.nodes)
@@ -157,7 +157,7 @@ class MujocoActuators(Actuators):
     # --- stepping -----------------------------------------------------------------------------
 
     def _step(self) -> None:
-        self._mj.mj_step(self.mj_model, self.data)
+        self.mujoco_module.mj_step(self.mj_model, self.data)
         if self.on_frame is not None and self.data.time >= self._next_frame:
             self._next_frame = self.data.time + self.frame_every
             self.on_frame()

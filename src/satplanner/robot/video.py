@@ -18,7 +18,7 @@ class GifRecorder:
     """Records ``physics`` while it runs; :meth:`save` writes the GIF."""
 
     def __init__(self, physics: MujocoActuators, every: float = 0.4, size: tuple[int, int] = (320, 240)) -> None:
-        mujoco = physics._mj
+        mujoco = physics.mujoco_module
         try:
             self.renderer = mujoco.Renderer(physics.mj_model, height=size[1], width=size[0])
         except Exception as exc:  # no usable OpenGL (EGL/OSMesa) on this machine
