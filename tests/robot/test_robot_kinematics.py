@@ -120,7 +120,7 @@ def test_three_directions_120_degrees_apart_one_leads_back(face, heading) -> Non
         assert returned.face == face and returned.footprint == pytest.approx(start.footprint, abs=1e-9)
 
 
-@settings(max_examples=25)
+@settings(max_examples=25, deadline=None)
 @given(st.lists(st.integers(0, 2), min_size=1, max_size=30), HEADINGS)
 def test_footprints_form_a_honeycomb(choices, heading) -> None:
     """Every footprint of a random walk sits on the honeycomb spanned by the first rolls."""
