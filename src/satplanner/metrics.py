@@ -28,8 +28,6 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from scipy import stats
-
 
 @dataclass(frozen=True)
 class TrialRecord:
@@ -62,6 +60,8 @@ class MeanCI:
         mean = math.fsum(values) / n
         if n == 1:
             return cls(mean, mean, mean, 1)
+        from scipy import stats  # deferred: scipy.stats costs ~1 s of import time for every CLI call
+
         var = math.fsum((v - mean) ** 2 for v in values) / (n - 1)
         half = float(stats.t.ppf(0.975, n - 1)) * math.sqrt(var / n)
         return cls(mean, mean - half, mean + half, n)
