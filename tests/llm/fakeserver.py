@@ -296,16 +296,28 @@ def greedy_move(facts: PromptFacts, visited: set[Cell]) -> Cell:
     return min(free, key=lambda c: (c in visited, hex_distance(c, facts.goal), c))
 
 
+_VISITED = re.compile(r"^\s*turn \d+ at \((-?\d+), (-?\d+)\)", re.M)
+_PATH = re.compile(r"path history: (.*)$", re.M)
+
+
+def visited_cells(text: str) -> set[Cell]:
+    """Cells the prompt's memory says the robot has been at (recent turns and the summary's path history)."""
+    cells = {(int(m[1]), int(m[2])) for m in _VISITED.finditer(text)}
+    for line in _PATH.findall(text):
+        cells |= {(int(x), int(y)) for x, y in re.findall(r"\((-?\d+), (-?\d+)\)", line)}
+    return cells
+
+
 def greedy() -> Responder:
-    """Answers sensibly from the prompt alone: step to the free neighbour nearest the goal (window 1)."""
-    visited: set[Cell] = set()
+    """Answers sensibly from the prompt alone, like a model would: step to the free neighbour nearest the
+    goal, preferring cells the memory does not list as visited (window 1). Keeps no state of its own."""
 
     def respond(request: Request) -> Reply:
         if request.kind == "summary":
             return Reply(SUMMARY_JSON)
         facts = read_prompt(request.user)
-        visited.add(facts.position)
-        return Reply(decision_json([greedy_move(facts, visited)], rationale="closest free neighbour to the goal"))
+        move = greedy_move(facts, visited_cells(request.user))
+        return Reply(decision_json([move], rationale="closest free neighbour to the goal"))
 
     return respond
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import itertools
 import queue
 import threading
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -350,3 +351,20 @@ def test_a_traced_turn_is_drawn_beside_its_prompt_and_answer(serve, tmp_path: Pa
     assert out.stat().st_size > 10_000
     with pytest.raises(InputError, match="--turn 999"):
         render_llm_turn(tmp_path / "t.jsonl", 999, tmp_path / "x.png")
+
+
+def test_one_reasoner_serves_parallel_trials(serve) -> None:
+    """The benchmark runs LLM trials in threads that share one planner: per-trial state must not mix."""
+    server = serve(greedy())
+    planner = make_planner("satplanner", reasoner="hybrid", reasoner_options=options(server.url))
+    goals = [(10, 3), (10, 5), (9, 1), (11, 6)]
+    alone = {g: planner.plan(Problem(small_map(), START, g)) for g in goals}
+    with ThreadPoolExecutor(4) as pool:
+        results = pool.map(lambda g: planner.plan(Problem(small_map(), START, g)), goals)
+        together = dict(zip(goals, results, strict=True))
+    planner.close()  # type: ignore[attr-defined]
+    for g in goals:
+        a, b = alone[g], together[g]
+        assert b.success and b.path == a.path
+        sa, sb = a.details["reasoner_stats"], b.details["reasoner_stats"]
+        assert (sb["llm_turns"], sb["rule_turns"], sb["calls"]) == (sa["llm_turns"], sa["rule_turns"], sa["calls"])

@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 import sqlite3
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -59,6 +60,7 @@ class ResponseCache:
         if not read_only:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         self._db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None, check_same_thread=False)
+        self._lock = threading.Lock()  # one connection, shared by the benchmark's LLM threads
         if not read_only:
             self._db.execute("PRAGMA journal_mode=WAL")
             self._db.execute(_SCHEMA)
@@ -68,7 +70,8 @@ class ResponseCache:
 
     def get(self, key: str) -> dict[str, Any] | None:
         """The stored reply for ``key``, or None."""
-        row = self._db.execute("SELECT reply FROM responses WHERE key = ?", (key,)).fetchone()
+        with self._lock:
+            row = self._db.execute("SELECT reply FROM responses WHERE key = ?", (key,)).fetchone()
         return None if row is None else dict(json.loads(row[0]))
 
     def put(
@@ -77,17 +80,16 @@ class ResponseCache:
         """Store ``reply`` under ``key`` (the first answer recorded for a request wins)."""
         if self.read_only:
             return
-        self._db.execute(
-            "INSERT OR IGNORE INTO responses (key, model, params, request, reply, created) VALUES (?, ?, ?, ?, ?, ?)",
-            (
-                key,
-                model,
-                canonical_json(params),
-                canonical_json(redact_data({"model": model, "messages": messages, "params": params})),
-                canonical_json(redact_data(reply)),
-                time.time(),
-            ),
+        row = (
+            key,
+            model,
+            canonical_json(params),
+            canonical_json(redact_data({"model": model, "messages": messages, "params": params})),
+            canonical_json(redact_data(reply)),
+            time.time(),
         )
+        with self._lock:
+            self._db.execute("INSERT OR IGNORE INTO responses VALUES (?, ?, ?, ?, ?, ?)", row)
 
     def recorded_models(self) -> list[str]:
         """The distinct model names the cache holds answers for."""

@@ -28,8 +28,9 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -111,6 +112,21 @@ class _Stats:
         self.structured += reply.structured
 
 
+@dataclass
+class _Trial:
+    """The per-trial state of a reasoner (one per thread: LLM trials may run in parallel threads)."""
+
+    label: str
+    """Names the trial in errors (``trial (3, 4)->(20, 17) on 32x32``)."""
+    start: Offset
+    map_size: tuple[int, int]
+    rule: Reasoner | None
+    """``hybrid`` (and its replay): the private ``rule`` reasoner that takes the fast steps."""
+    stats: _Stats = field(default_factory=_Stats)
+    turns_summarized: int = 0
+    """``stats.llm_turns`` at the last model-written summary."""
+
+
 class LLMReasoner(Reasoner):
     """``llm``: every decision from the model (see the module docstring)."""
 
@@ -133,13 +149,8 @@ class LLMReasoner(Reasoner):
             raise InputError(f"--local-model {o.local_model}: no such file")
         self._client: LLMClient | None = None
         self._server: LocalModelServer | None = None
-        self._rule: Reasoner | None = make_reasoner("rule") if self._uses_rule() else None
-        self._trial = ""
-        self._start: Offset = (0, 0)
-        self._map_size = (0, 0)
-        self.stats = _Stats()
-        self._turns_summarized = 0
-        """``stats.llm_turns`` at the last model-written summary."""
+        self._lock = threading.Lock()
+        self._local = threading.local()
 
     def _uses_rule(self) -> bool:
         return self.hybrid or (self.replay and self.options.of == "hybrid")
@@ -147,47 +158,62 @@ class LLMReasoner(Reasoner):
     # --- lifecycle -------------------------------------------------------------------------------
 
     def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:
-        self._start, self._map_size = start, map_size
-        self._trial = f"trial {start}->{goal} on {map_size[0]}x{map_size[1]}"
-        self.stats = _Stats()
-        self._turns_summarized = 0
-        if self._rule is not None:
-            self._rule.begin_trial(start, goal, map_size)
+        rule = make_reasoner("rule") if self._uses_rule() else None
+        if rule is not None:
+            rule.begin_trial(start, goal, map_size)
+        self._local.trial = _Trial(f"trial {start}->{goal} on {map_size[0]}x{map_size[1]}", start, map_size, rule)
         self.client()
+
+    @property
+    def _t(self) -> _Trial:
+        """This thread's trial (the benchmark runs LLM trials in threads that share one reasoner)."""
+        trial: _Trial | None = getattr(self._local, "trial", None)
+        if trial is None:
+            raise RuntimeError("begin_trial() was not called in this thread")
+        return trial
+
+    @property
+    def stats(self) -> _Stats:
+        """This thread's current trial's figures."""
+        return self._t.stats
 
     def client(self) -> LLMClient:
         """The client, created on first use (starting the local model server if one is configured)."""
-        if self._client is None:
-            o = self.options
-            model, base_url = o.model, o.base_url or None
-            if o.local_model:
-                self._server = LocalModelServer(o.local_model, threads=o.local_threads or None)
-                self._server.start()
-                model, base_url = model or self._server.model_name, self._server.base_url
-            cache = ResponseCache(o.llm_cache, read_only=self.replay) if o.llm_cache else None
-            if self.replay and not model and cache is not None:
-                model = _only_model(cache)
-            options = ClientOptions(
-                model=model,
-                base_url=base_url,
-                max_retries=o.max_retries,
-                timeout_s=o.timeout,
-                temperature=o.temperature,
-                max_tokens=o.max_tokens or None,
-                structured=o.structured,
-            )
-            self._client = LLMClient(options, cache=cache, replay=self.replay)
+        with self._lock:
+            return self._client or self._make_client()
+
+    def _make_client(self) -> LLMClient:
+        o = self.options
+        model, base_url = o.model, o.base_url or None
+        if o.local_model:
+            self._server = LocalModelServer(o.local_model, threads=o.local_threads or None)
+            self._server.start()
+            model, base_url = model or self._server.model_name, self._server.base_url
+        cache = ResponseCache(o.llm_cache, read_only=self.replay) if o.llm_cache else None
+        if self.replay and not model and cache is not None:
+            model = _only_model(cache)
+        options = ClientOptions(
+            model=model,
+            base_url=base_url,
+            max_retries=o.max_retries,
+            timeout_s=o.timeout,
+            temperature=o.temperature,
+            max_tokens=o.max_tokens or None,
+            structured=o.structured,
+        )
+        self._client = LLMClient(options, cache=cache, replay=self.replay)
         return self._client
 
     def end_trial(self) -> dict[str, Any]:
         s = self.stats
+        rule = self._t.rule
         out: dict[str, Any] = {
             "model": self._client.options.model if self._client else self.options.model,
             "prompt_version": PROMPT_VERSION,
             **dataclasses.asdict(s),
         }
-        if self._rule is not None:
-            out["rule"] = self._rule.end_trial()
+        if rule is not None:
+            out["rule"] = rule.end_trial()
         return out
 
     def close(self) -> None:
@@ -202,11 +228,11 @@ class LLMReasoner(Reasoner):
     # --- decisions -------------------------------------------------------------------------------
 
     def decide(self, turn: TurnInput) -> Decision:
-        if self._uses_rule() and not turn.feedback:
-            assert self._rule is not None
-            replans = getattr(self._rule, "replans", 0)
-            fast = self._rule.decide(turn)
-            if is_fast(turn, fast, replanned=getattr(self._rule, "replans", 0) != replans):
+        rule = self._t.rule
+        if rule is not None and not turn.feedback:
+            replans = getattr(rule, "replans", 0)
+            fast = rule.decide(turn)
+            if is_fast(turn, fast, replanned=getattr(rule, "replans", 0) != replans):
                 self.stats.rule_turns += 1
                 return dataclasses.replace(fast, rationale=f"fast thinking (rule): {fast.rationale}")
         return self._ask_model(turn)
@@ -216,7 +242,7 @@ class LLMReasoner(Reasoner):
         prompt = decision_prompt(turn)
         self.stats.prompt_s += time.perf_counter() - t0
         self.stats.llm_turns += 1
-        label = f"{self._trial} turn {turn.turn} attempt {len(turn.feedback) + 1}"
+        label = f"{self._t.label} turn {turn.turn} attempt {len(turn.feedback) + 1}"
         reply = self._send(prompt, DECISION_SCHEMA, label)
         answer = parse_decision(reply.content)
         record = _record(prompt, reply)
@@ -256,12 +282,13 @@ class LLMReasoner(Reasoner):
         An unreadable or failed summary keeps the draft, and so does a ``hybrid`` trial in
         which the model was not asked anything since the last summary.
         """
-        if not self.options.model_summary or self.stats.llm_turns == self._turns_summarized:
+        t = self._t
+        if not self.options.model_summary or t.stats.llm_turns == t.turns_summarized:
             return request.draft  # hybrid: the model was not asked since the last summary, nothing of its own to add
-        self._turns_summarized = self.stats.llm_turns
-        prompt = summary_prompt(request, self._start, self._map_size)
+        t.turns_summarized = t.stats.llm_turns
+        prompt = summary_prompt(request, t.start, t.map_size)
         try:
-            reply = self._send(prompt, SUMMARY_SCHEMA, f"{self._trial} summary after turn {request.turn}")
+            reply = self._send(prompt, SUMMARY_SCHEMA, f"{t.label} summary after turn {request.turn}")
         except ReasonerUnavailable:
             self.stats.summary_failures += 1
             return request.draft  # the next decision request reports the outage
