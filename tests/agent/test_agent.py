@@ -308,3 +308,27 @@ def test_search_space_counts_only_window_cells() -> None:
 def test_unknown_reasoner_option_is_rejected() -> None:
     with pytest.raises(Exception, match="takes no options"):
         make_reasoner("rule", temperature="0")
+
+
+def test_an_unparseable_answer_is_a_parse_rejection_with_its_extra_kept(tmp_path) -> None:
+    from satplanner.agent.reasoner import ReasonerError
+
+    class Garbled(Reasoner):
+        name = "garbled"
+
+        def decide(self, turn: TurnInput) -> Decision:
+            raise ReasonerError("no JSON object in the answer", extra={"answer": "I think north?"})
+
+    trace = TraceWriter(tmp_path / "t.jsonl")
+    out = run(wall_map(), (13, 16), (13, 2), reasoner=Garbled(), trace=trace)
+    trace.close()
+    assert out.success and out.self_check["by_check"]["parse"] == 3 * out.turns
+    first = next(r for r in read_trace(tmp_path / "t.jsonl") if r["kind"] == "turn")["attempts"][0]
+    assert first["verdicts"] == [{"check": "parse", "reason": "no JSON object in the answer"}]
+    assert first["extra"] == {"answer": "I think north?"}
+
+
+def test_reasoner_options_text_reaches_the_reasoner() -> None:
+    planner = make_planner("satplanner", reasoner_options="temperature=0")
+    with pytest.raises(Exception, match="takes no options"):
+        planner.plan(Problem(wall_map(), (13, 16), (13, 2)))

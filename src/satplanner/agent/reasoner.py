@@ -44,6 +44,20 @@ class ReasonerUnavailable(SatplannerError):
         super().__init__(f"{reason}: {detail}" if detail else reason)
 
 
+class ReasonerError(Exception):
+    """A reasoner's answer that cannot become a :class:`Decision` (e.g. an LLM reply that does not parse).
+
+    Self-Check records it as a rejected attempt with ``check`` and ``reason`` (fed back to the
+    reasoner on the retry) and keeps ``extra`` (the prompt, the raw answer) in the trace.
+    """
+
+    def __init__(self, reason: str, check: str = "parse", extra: dict[str, Any] | None = None) -> None:
+        self.reason = reason
+        self.check = check
+        self.extra = extra or {}
+        super().__init__(reason)
+
+
 @dataclass(frozen=True)
 class ObstacleClaim:
     """An assertion a decision makes about one cell: blocked (True) or free (False)."""

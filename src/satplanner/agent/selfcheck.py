@@ -10,7 +10,9 @@ Two families of checks, as in the paper, plus the plumbing ones a real model nee
   have been shown free;
 * **declarations** — "unreachable" is accepted only when no path exists on the shown
   obstacles even with every unseen cell free; a decision that neither moves nor changes
-  the window (a stall) is rejected.
+  the window (a stall) is rejected;
+* **parse** — an answer the reasoner could not turn into a decision
+  (:class:`~satplanner.agent.reasoner.ReasonerError`, e.g. malformed JSON from a model).
 
 A reasoner that raises is a rejected proposal too, except :class:`ReasonerUnavailable`
 (e.g. an LLM endpoint that stays down), which ends the trial with its reason.
@@ -26,7 +28,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, TurnInput
+from satplanner.agent.reasoner import Decision, Reasoner, ReasonerError, ReasonerUnavailable, TurnInput
 from satplanner.agent.rule import known_obstacles, optimistic_astar
 from satplanner.agent.window import ObservationWindow
 from satplanner.hexgrid import Offset, direction_between
@@ -37,8 +39,9 @@ OBSTACLE = "obstacle"
 CLAIM = "claim"
 DECLARATION = "declaration"
 STALL = "stall"
+PARSE = "parse"
 REASONER_ERROR = "reasoner-error"
-CHECKS = (TOPOLOGY, OBSTACLE, CLAIM, DECLARATION, STALL, REASONER_ERROR)
+CHECKS = (TOPOLOGY, OBSTACLE, CLAIM, DECLARATION, STALL, PARSE, REASONER_ERROR)
 
 
 @dataclass(frozen=True)
@@ -191,6 +194,8 @@ class SelfCheck:
             decision = reasoner.decide(turn)
         except ReasonerUnavailable:
             raise
+        except ReasonerError as exc:
+            attempt = Attempt(reasoner.name, None, (Verdict(exc.check, exc.reason),), exc.extra)
         except Exception as exc:  # a reasoner's failure is a rejected proposal, never a crash of the trial
             verdict = Verdict(REASONER_ERROR, f"{type(exc).__name__}: {exc}")
             extra = getattr(exc, "extra", None)

@@ -36,7 +36,8 @@ class SATPlannerOptions:
     """SATPlanner's options (see the module docstring)."""
 
     reasoner: str = "rule"
-    reasoner_options: tuple[tuple[str, str], ...] = ()
+    reasoner_options: tuple[tuple[str, str], ...] | str = ()
+    """Options passed to the reasoner: ``(key, value)`` pairs, or ``"key=value;key=value"`` text (CLI)."""
     memory: bool = True
     aow: bool = True
     self_check: bool = True
@@ -87,7 +88,7 @@ class SATPlanner(Planner):
         """The agent (created on first use: an LLM reasoner may start a server)."""
         if self._agent is None:
             opts: SATPlannerOptions = self.options
-            reasoner = make_reasoner(opts.reasoner, **dict(opts.reasoner_options))
+            reasoner = make_reasoner(opts.reasoner, **reasoner_kwargs(opts.reasoner_options))
             fallback: Reasoner = reasoner if opts.reasoner == "rule" else make_reasoner("rule")
             self._agent = Agent(reasoner, fallback, self.config)
         return self._agent
@@ -126,6 +127,19 @@ class SATPlanner(Planner):
         """Release the reasoner's resources."""
         if self._agent is not None:
             self._agent.reasoner.close()
+
+
+def reasoner_kwargs(options: tuple[tuple[str, str], ...] | str) -> dict[str, str]:
+    """The reasoner's options as a dict, from pairs or from ``"key=value;key=value"`` text."""
+    if not isinstance(options, str):
+        return dict(options)
+    out = {}
+    for item in filter(None, (p.strip() for p in options.split(";"))):
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"bad reasoner option {item!r}: expected KEY=VALUE (several separated by ';')")
+        out[key.strip()] = value.strip()
+    return out
 
 
 def agent_cli_options(
