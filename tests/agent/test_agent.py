@@ -332,3 +332,14 @@ def test_reasoner_options_text_reaches_the_reasoner() -> None:
     planner = make_planner("satplanner", reasoner_options="temperature=0")
     with pytest.raises(Exception, match="takes no options"):
         planner.plan(Problem(wall_map(), (13, 16), (13, 2)))
+
+
+def test_one_planner_shared_by_threads_gives_the_sequential_results() -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    problems = [Problem(HARD_MAPS[n]().hexmap, HARD_MAPS[n]().start, HARD_MAPS[n]().goal) for n in REACHABLE_HARD_MAPS]
+    planner = make_planner("satplanner")
+    alone = [(r.path, r.search_space) for r in map(planner.plan, problems)]
+    with ThreadPoolExecutor(3) as pool:
+        shared = [(r.path, r.search_space) for r in pool.map(planner.plan, problems)]
+    assert shared == alone

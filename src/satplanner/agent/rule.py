@@ -33,6 +33,8 @@ from __future__ import annotations
 
 import heapq
 import math
+import threading
+from dataclasses import dataclass, field
 from typing import Any
 
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
@@ -55,17 +57,21 @@ class RuleReasoner(Reasoner):
 
     def __init__(self, **options: Any) -> None:
         super().__init__(**options)
-        self._plan: list[Offset] = []
-        self._planned_with: frozenset[Offset] = frozenset()
-        self._plan_goal: Offset | None = None
-        self.replans = 0
+        self._local = threading.local()
+
+    @property
+    def _cache(self) -> _PlanCache:
+        """This thread's plan cache (the benchmark may run trials of one planner in parallel threads)."""
+        cache: _PlanCache | None = getattr(self._local, "cache", None)
+        if cache is None:
+            cache = self._local.cache = _PlanCache()
+        return cache
 
     def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:
-        self._plan, self._planned_with, self._plan_goal = [], frozenset(), None
-        self.replans = 0
+        self._local.cache = _PlanCache()
 
     def end_trial(self) -> dict[str, Any]:
-        return {"replans": self.replans}
+        return {"replans": self._cache.replans}
 
     # --- the decision --------------------------------------------------------------------
 
@@ -105,15 +111,27 @@ class RuleReasoner(Reasoner):
         The last plan is still a shortest path when the obstacles it was planned with are a
         subset of ``blocked`` and none of the new ones lies on its remaining cells.
         """
-        plan = self._plan
-        if self._plan_goal == goal and start in plan and self._planned_with <= blocked:
+        cache = self._cache
+        plan = cache.plan
+        if cache.goal == goal and cache.map_size == map_size and start in plan and cache.planned_with <= blocked:
             rest = plan[plan.index(start) :]
             if blocked.isdisjoint(rest):
                 return rest
-        self.replans += 1
+        cache.replans += 1
         path = optimistic_astar(start, goal, blocked, map_size)
-        self._plan, self._planned_with, self._plan_goal = (path or []), frozenset(blocked), goal
+        cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), frozenset(blocked), goal, map_size
         return path
+
+
+@dataclass
+class _PlanCache:
+    """The last optimistic plan and what it was computed with (reused only while it is still a shortest path)."""
+
+    plan: list[Offset] = field(default_factory=list)
+    planned_with: frozenset[Offset] = frozenset()
+    goal: Offset | None = None
+    map_size: tuple[int, int] | None = None
+    replans: int = 0
 
 
 def known_obstacles(turn: TurnInput) -> set[Offset]:

@@ -19,6 +19,7 @@ threshold and Self-Check's retries.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -77,8 +78,12 @@ class SATPlanner(Planner):
         )
         self._agent: Agent | None = None
         self.trace_path: Path | None = None
-        self.last_outcome: TrialOutcome | None = None
-        """The last trial's full outcome (per-turn decision times, cells shown), for evaluation scripts."""
+        self._local = threading.local()
+
+    @property
+    def last_outcome(self) -> TrialOutcome | None:
+        """This thread's last trial's full outcome (per-turn decision times, cells shown), for evaluation scripts."""
+        return getattr(self._local, "last_outcome", None)
 
     def trace_to(self, path: str | Path | None) -> None:
         """Write the JSONL trace of the next trials to ``path`` (None: no trace)."""
@@ -101,7 +106,7 @@ class SATPlanner(Planner):
         finally:
             if trace is not None:
                 trace.close()
-        self.last_outcome = out
+        self._local.last_outcome = out
         return PlanResult(
             planner=self.name,
             success=out.success,
