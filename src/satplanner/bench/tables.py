@@ -212,11 +212,13 @@ def rich_table(t: BenchTable) -> Table:
 
 
 def _caption(t: BenchTable) -> str:
-    lines = [
-        "Means over successful trials ± 95% CI half-width; Weighted SS = mean search space × mean path length; "
-        "Common path = mean length on the trials every listed planner solved; '/' = not applicable.",
-        "Columns 'paper:' are the paper's published numbers (its own dataset and LLM), not ours.",
-    ]
+    first = "Means over successful trials ± 95% CI half-width"
+    if t.kind == "table1":
+        first += (
+            "; Weighted SS = mean search space × mean path length; "
+            "Common path = mean length on the trials every listed planner solved; '/' = not applicable"
+        )
+    lines = [first + ".", "Columns 'paper:' are the paper's published numbers (its own dataset and LLM), not ours."]
     failures = [f"{r.key.label}: {_failures(r.metrics)}" for r in t.rows if r.metrics.failure_reasons]
     if failures:
         lines.append("Failures by reason — " + "; ".join(failures))
