@@ -26,7 +26,6 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy import stats
 
 from satplanner.bench.specs import PlannerSpec
 from satplanner.graphsearch import bfs_distances
@@ -191,6 +190,8 @@ def measure(
 def fit_power(xs: list[float], ys: list[float]) -> tuple[float, float, float, float, float]:
     """Least-squares fit of ``log y = a + p log x``: (p, p_low, p_high, e^a, r²) with a 95% CI on p."""
     lx, ly = np.log(np.asarray(xs, float)), np.log(np.asarray(ys, float))
+    from scipy import stats  # deferred: scipy.stats costs ~1 s of import time for every CLI call
+
     res = stats.linregress(lx, ly)
     half = float(stats.t.ppf(0.975, len(xs) - 2)) * float(res.stderr) if len(xs) > 2 else math.inf
     return float(res.slope), float(res.slope) - half, float(res.slope) + half, math.exp(res.intercept), res.rvalue**2

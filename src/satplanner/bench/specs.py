@@ -97,7 +97,7 @@ class SpecKey:
 def resolve(spec: PlannerSpec) -> SpecKey:
     """Instantiate ``spec`` once to read its configuration, family, prompt version and network needs."""
     planner = spec.build()
-    config = planner_config(planner)
+    config = planner.config()
     canonical = json.dumps(config, sort_keys=True, default=str)
     return SpecKey(
         spec=spec,
@@ -107,12 +107,6 @@ def resolve(spec: PlannerSpec) -> SpecKey:
         prompt_version=prompt_version(planner, config),
         network_bound=is_network_bound(planner, config),
     )
-
-
-def planner_config(planner: Planner) -> dict[str, Any]:
-    """The planner's ``config()``, looked up on its class (robust to an instance attribute named ``config``)."""
-    config: dict[str, Any] = type(planner).config(planner)
-    return config
 
 
 def prompt_version(planner: Planner, config: dict[str, Any]) -> str:
@@ -167,7 +161,7 @@ def default_specs() -> tuple[list[PlannerSpec], list[str]]:
         except Exception as exc:  # an optional dependency missing: skip this planner, say so
             warnings.append(f"planner {name!r} left out: {type(exc).__name__}: {exc}")
             continue
-        if not is_network_bound(planner, planner_config(planner)):
+        if not is_network_bound(planner, planner.config()):
             specs.append(spec)
     return specs, warnings
 

@@ -13,7 +13,6 @@ from rich.progress import Progress
 from rich.table import Table
 
 from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, environments, fits, measure, verdict
-from satplanner.bench.complexity_figure import plot_complexity
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, parse_spec_list
 from satplanner.planners.registry import planner_names
 
@@ -48,6 +47,8 @@ def complexity(
         measurements = measure(specs, envs, lambda: bar.advance(task))
     results = fits(measurements)
     out.mkdir(parents=True, exist_ok=True)
+    from satplanner.bench.complexity_figure import plot_complexity  # matplotlib only when plotting
+
     figures = plot_complexity(measurements, results, out / "complexity")
     payload = {
         "fits": [{**f.to_dict(), "paper_claim": claim_for(f), "verdict": verdict(f)} for f in results],

@@ -7,7 +7,6 @@ from typing import Annotated
 
 import typer
 
-from satplanner.bench.figures import comparison_panel, pick_trial, search_space_scatter, step_sequence
 from satplanner.bench.specs import default_specs, parse_spec_list
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.tables import table1_position
@@ -29,6 +28,8 @@ def figures(
     """Draw fig4-panel (every planner on one map), fig5-steps (SATPlanner's turns, when it is among the
     planners) and search-space-scatter (from the stored run)."""
     trials = [t for f in scenario_files(scen or []) for t in load_trials(f)]
+    from satplanner.bench.figures import comparison_panel, pick_trial, search_space_scatter, step_sequence  # matplotlib
+
     found = pick_trial(trials) if trial is None else next((t for t in trials if t.trial_id == trial), None)
     if found is None:
         raise InputError(f"no trial {trial!r} in the scenario files")

@@ -65,7 +65,7 @@ class SATPlanner(Planner):
         opts: SATPlannerOptions = self.options
         if opts.lidar_range < 1:
             raise InputError("satplanner option lidar_range must be at least 1")
-        self.config = AgentConfig(
+        self.agent_config = AgentConfig(
             memory=opts.memory,
             aow=opts.aow,
             self_check=opts.self_check,
@@ -95,7 +95,7 @@ class SATPlanner(Planner):
             opts: SATPlannerOptions = self.options
             reasoner = make_reasoner(opts.reasoner, **reasoner_kwargs(opts.reasoner_options))
             fallback: Reasoner = reasoner if opts.reasoner == "rule" else make_reasoner("rule")
-            self._agent = Agent(reasoner, fallback, self.config)
+            self._agent = Agent(reasoner, fallback, self.agent_config)
         return self._agent
 
     def _plan(self, problem: Problem) -> PlanResult:
