@@ -98,3 +98,11 @@ def test_dataset_then_render(tmp_path: Path) -> None:
 def test_render_rejects_unknown_format(small_map: Path, tmp_path: Path) -> None:
     out = run("render", str(small_map), "--out", str(tmp_path / "x.jpg"))
     assert out.returncode == 2 and "must end in .png or .svg" in out.stderr
+
+
+@pytest.mark.parametrize(
+    ("setting", "message"), [("bogus=1", "bad generator setting 'bogus=1'"), ("min_distance=99", "no map in 20 draws")]
+)
+def test_bad_generator_settings_exit_2(tmp_path: Path, setting: str, message: str) -> None:
+    out = run("dataset", "--out", str(tmp_path / "d"), "--maps", "1", "-g", setting)
+    assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr

@@ -49,3 +49,23 @@ def test_default_calibration_is_close_to_the_paper(tmp_path: Path) -> None:
     # The full default set's mean is 26.13 (scripts/calibrate_dataset.py); a 30-map sample stays near it.
     lengths = [t.optimal_length for s in write_dataset(tmp_path, maps=30, pairs=10, seed=0) for t in load_trials(s)]
     assert 23.0 < float(np.mean(lengths)) < 29.0
+
+
+def test_generator_settings_override_the_defaults() -> None:
+    from satplanner.dataset import DEFAULT_CONFIG, generator_config
+
+    cfg = generator_config(["width=22", "wall_length=4-9", "scatter-density=0.2"])
+    assert (cfg.width, cfg.wall_length, cfg.scatter_density) == (22, (4, 9), 0.2)
+    assert cfg.height == DEFAULT_CONFIG.height
+
+
+def test_impossible_settings_are_a_clear_error(tmp_path: Path) -> None:
+    import pytest
+
+    from satplanner.dataset import generator_config
+    from satplanner.errors import InputError
+
+    with pytest.raises(InputError, match="no map in 20 draws holds 10 connected start-goal pairs at least 30 moves"):
+        write_dataset(tmp_path, maps=1, cfg=generator_config(["width=5", "min_distance=30"]))
+    with pytest.raises(InputError, match="expects int"):
+        generator_config(["walls=many"])

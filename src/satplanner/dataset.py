@@ -18,6 +18,7 @@ path length is close to the 25.97 moves of the paper's Table I (A*).
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
 from collections import deque
@@ -26,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from satplanner.errors import InputError
 from satplanner.graphsearch import bfs_distances
 from satplanner.hexgrid import AXIAL_DIRECTIONS, Axial, Offset, axial_to_offset, iter_disc_axial, offset_to_axial
 from satplanner.hexmap import HexMap
@@ -56,6 +58,27 @@ class GeneratorConfig:
 
 
 DEFAULT_CONFIG = GeneratorConfig()
+
+
+def generator_config(pairs: list[str]) -> GeneratorConfig:
+    """The default configuration with ``KEY=VALUE`` overrides (ranges as ``LOW-HIGH``, e.g. ``wall_length=4-9``)."""
+    values: dict[str, object] = {}
+    fields = {f.name: f for f in dataclasses.fields(GeneratorConfig)}
+    for pair in pairs:
+        key, sep, raw = pair.partition("=")
+        key = key.strip().replace("-", "_")
+        if not sep or key not in fields:
+            raise InputError(f"bad generator setting {pair!r}; known: {', '.join(fields)}")
+        default = getattr(DEFAULT_CONFIG, key)
+        try:
+            if isinstance(default, tuple):
+                low, _, high = raw.partition("-")
+                values[key] = (int(low), int(high))
+            else:
+                values[key] = type(default)(raw)
+        except ValueError:
+            raise InputError(f"generator setting {key!r} expects {type(default).__name__}, got {raw!r}") from None
+    return dataclasses.replace(DEFAULT_CONFIG, **values)  # type: ignore[arg-type]
 
 
 def _segment(origin: Axial, direction: int, length: int) -> list[Axial]:
@@ -145,6 +168,31 @@ def sample_pairs(
     return out
 
 
+MAP_ATTEMPTS = 20
+"""Draws per map index before giving up when a map cannot hold the requested pairs."""
+
+
+def generate_problems(
+    rng: np.random.Generator, cfg: GeneratorConfig, pairs: int, name: str = ""
+) -> tuple[HexMap, list[tuple[Offset, Offset, int]]]:
+    """A random map and ``pairs`` (start, goal, optimal length) on it.
+
+    A map too cluttered (or too small for ``min_distance``) to hold the pairs is redrawn from
+    the same stream, so results stay deterministic; after :data:`MAP_ATTEMPTS` draws the
+    settings are reported as impossible.
+    """
+    for _ in range(MAP_ATTEMPTS):
+        hexmap = generate_map(rng, cfg, name)
+        try:
+            return hexmap, sample_pairs(rng, hexmap, pairs, cfg)
+        except ValueError:
+            continue
+    raise InputError(
+        f"{name or 'map'}: no map in {MAP_ATTEMPTS} draws holds {pairs} connected start-goal pairs at least "
+        f"{cfg.min_distance} moves apart on {cfg.width}x{cfg.height}; lower the minimum distance or the obstacles"
+    )
+
+
 def write_dataset(
     out: str | Path, maps: int = 100, pairs: int = 10, seed: int = 0, cfg: GeneratorConfig = DEFAULT_CONFIG
 ) -> list[Path]:
@@ -155,12 +203,9 @@ def write_dataset(
     for m in range(maps):
         rng = np.random.default_rng((seed, m))
         name = f"hex-{seed}-{m:03d}"
-        hexmap = generate_map(rng, cfg, name + ".map")
+        hexmap, problems = generate_problems(rng, cfg, pairs, name + ".map")
         (root / f"{name}.map").write_text(format_map(hexmap), encoding="utf-8")
-        entries = [
-            ScenarioEntry(0, f"{name}.map", hexmap.width, hexmap.height, s, t, length)
-            for s, t, length in sample_pairs(rng, hexmap, pairs, cfg)
-        ]
+        entries = [ScenarioEntry(0, f"{name}.map", hexmap.width, hexmap.height, s, t, n) for s, t, n in problems]
         scen = root / f"{name}.map.scen"
         scen.write_text(format_scen(entries), encoding="utf-8")
         scens.append(scen)

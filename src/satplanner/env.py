@@ -25,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from satplanner.dataset import GeneratorConfig, generate_map, sample_pairs
+from satplanner.dataset import GeneratorConfig, generate_problems
 from satplanner.hexgrid import Offset, center, distance, neighbor
 from satplanner.hexmap import HexMap
 from satplanner.sensors import Lidar, Scan, scan_from_codes
@@ -97,8 +97,8 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         start = opts.get("start", self._fixed[1])
         goal = opts.get("goal", self._fixed[2])
         if hexmap is None:
-            hexmap = generate_map(self.np_random, self.generator)
-            start, goal, _ = sample_pairs(self.np_random, hexmap, 1, self.generator)[0]
+            hexmap, problems = generate_problems(self.np_random, self.generator, 1)
+            start, goal, _ = problems[0]
         if start is None or goal is None:
             raise ValueError("a fixed map needs a start and a goal")
         hexmap.check_cell(start, "start")

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from satplanner.bench.trial import TrialOutcome, run_trial
-from satplanner.dataset import DEFAULT_CONFIG, GeneratorConfig, generate_map, sample_pairs
+from satplanner.dataset import DEFAULT_CONFIG, GeneratorConfig, generate_problems
 from satplanner.metrics import PlannerMetrics, TrialRecord, summarize
 from satplanner.planners.base import Planner
 from satplanner.scenario import Trial
@@ -36,8 +36,8 @@ def generated_trials(seed: int, maps: int, pairs: int, cfg: GeneratorConfig = DE
     for m in range(maps):
         rng = np.random.default_rng((seed, m))
         name = f"hex-{seed}-{m:03d}.map"
-        hexmap = generate_map(rng, cfg, name)
-        for k, (s, t, n) in enumerate(sample_pairs(rng, hexmap, pairs, cfg)):
+        hexmap, problems = generate_problems(rng, cfg, pairs, name)
+        for k, (s, t, n) in enumerate(problems):
             out.append(Trial(hexmap, s, t, n, name + ".scen", k))
     return out
 

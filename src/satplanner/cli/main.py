@@ -113,11 +113,15 @@ def dataset(
     maps: Annotated[int, typer.Option(min=1, help="Number of random maps.")] = 100,
     pairs: Annotated[int, typer.Option(min=1, help="Start-goal pairs per map.")] = 10,
     seed: Annotated[int, typer.Option(help="Random seed (same seed and arguments: byte-identical files).")] = 0,
+    generator: Annotated[
+        list[str] | None,
+        typer.Option("--generator", "-g", help="Generator setting KEY=VALUE (repeatable), e.g. width=22 walls=3."),
+    ] = None,
 ) -> None:
     """Write the paper's evaluation set: MAPS random maps x PAIRS start-goal pairs (.map + .scen)."""
-    from satplanner.dataset import dataset_hash, write_dataset
+    from satplanner.dataset import dataset_hash, generator_config, write_dataset
 
-    scens = write_dataset(out, maps, pairs, seed)
+    scens = write_dataset(out, maps, pairs, seed, generator_config(generator or []))
     typer.echo(f"wrote {maps} maps and {maps * pairs} trials to {out} (dataset sha256 {dataset_hash(scens)[:16]})")
 
 
