@@ -13,7 +13,8 @@ It compiles the three outputs of Fig. 3 into the structured natural-language pro
 
 The templates are files in ``satplanner/prompts/`` (``string.Template`` syntax, ``$name``).
 :data:`PROMPT_VERSION` is the version string in ``prompts/VERSION`` plus a hash of every
-template, so any edit of a prompt changes the version recorded with every result. The
+template and of this module (which fills them), so any edit of a prompt changes the
+version recorded with every result. The
 prompt holds nothing that varies between identical runs (no clock, no latency), so the
 same trial produces the same requests — which is what makes the response cache replay a
 trial exactly.
@@ -25,6 +26,7 @@ import hashlib
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
+from pathlib import Path
 from string import Template
 
 from satplanner.agent.memory import MemoryView, StateSummary, TurnRecord
@@ -53,11 +55,16 @@ def template(name: str) -> Template:
 
 
 def _prompt_version() -> str:
-    """``<VERSION>-<hash>``: the declared version plus the first 10 hex digits of SHA-256 over the templates."""
+    """``<VERSION>-<hash>``: the declared version plus 10 hex digits of SHA-256 over the templates and this module.
+
+    This module's source is hashed too because it fills the templates: a change in how a
+    window or the memory is written changes the prompt as much as a template edit does.
+    """
     digest = hashlib.sha256()
     for name in TEMPLATES:
         digest.update(name.encode())
         digest.update(_prompt_dir().joinpath(f"{name}.txt").read_bytes())
+    digest.update(Path(__file__).read_bytes())
     declared = _prompt_dir().joinpath("VERSION").read_text(encoding="utf-8").strip()
     return f"{declared}-{digest.hexdigest()[:10]}"
 
@@ -176,7 +183,7 @@ def summary_text(summary: StateSummary | None, position: Offset) -> str:
         + ("; ".join(_pattern(p.description, p.boundaries) for p in summary.verified_patterns) or "none"),
         "  6. hypotheses about unexplored areas: " + ("; ".join(h.text for h in summary.hypotheses) or "none"),
         "  7. key decision points: "
-        + ("; ".join(f"turn {d.turn} at {cell(d.position)}: {d.kind} {d.text}" for d in points) or "none"),
+        + ("; ".join(f"turn {d.turn} at {cell(d.position)}: {d.kind} {d.text[:100]}" for d in points) or "none"),
     ]
     return "\n".join(lines)
 
