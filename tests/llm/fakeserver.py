@@ -87,6 +87,7 @@ class Reply:
     error: str = "scripted error"
     drop: bool = False
     """Close the connection without answering."""
+    finish_reason: str = "stop"
 
 
 Responder = Callable[[Request], Reply]
@@ -163,7 +164,7 @@ class FakeLLMServer:
             "object": "chat.completion",
             "created": int(time.time()),
             "model": self.model,
-            "choices": [{"index": 0, "finish_reason": "stop", "message": message}],
+            "choices": [{"index": 0, "finish_reason": reply.finish_reason, "message": message}],
             "usage": {
                 "prompt_tokens": -(-prompt_chars // 4),
                 "completion_tokens": -(-len(content) // 4),

@@ -57,6 +57,13 @@ def test_directions_and_cell_spellings() -> None:
     assert isinstance(single, Answer) and single.moves == ((4, 7),)
 
 
+def test_a_truncated_answer_is_not_mistaken_for_its_nested_window() -> None:
+    text = decision_json([(5, 3)], obstacles=[(6, 3), (7, 3)])
+    cut = text[: text.index('"obstacles"') + 20]  # the window object is complete, the answer is not
+    result = parse_decision(cut)
+    assert isinstance(result, ParseFailure) and "malformed" in result.reason
+
+
 def test_frontier_window_request() -> None:
     window = '{"size": 3, "mode": "frontier", "contact": [6, 3], "side": "positive"}'
     text = '{"moves": [], "window": ' + window + ', "side": "none"}'

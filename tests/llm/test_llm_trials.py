@@ -177,8 +177,11 @@ def hallucinated_claim(request: Request) -> Reply:
         (hallucinated_claim, START, "claim", "claimed obstacle"),
         (lambda r: Reply("{'moves': [[2, 3]"), START, "reasoner-error", "could not be read"),
         (lambda r: Reply(""), START, "reasoner-error", "empty answer"),
+        (lambda r: Reply('{"moves": [[2, 2]], "window": {', finish_reason="length"), START, "reasoner-error",
+         "cut off at the token limit"),
     ],
-    ids=["into-obstacle", "off-the-map", "not-a-neighbour", "hallucinated-obstacle", "malformed-json", "empty"],
+    ids=["into-obstacle", "off-the-map", "not-a-neighbour", "hallucinated-obstacle", "malformed-json", "empty",
+         "cut-off"],
 )
 def test_bad_answers_are_rejected_fed_back_and_retried(serve, tmp_path: Path, bad, start, check, words) -> None:
     server = serve(scripted(bad))

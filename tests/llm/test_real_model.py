@@ -56,7 +56,7 @@ def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
     args = [
         "plan", str(map_file), "--start", "1,1", "--goal", "3,1", "--planner", "satplanner", "--reasoner", "llm",
         "--local-model", str(MODEL), "--trace", str(trace), "--llm-timeout", "120", "--json",
-        "--llm-option", "max_tokens=160", "-o", "max_retries=0", "-o", "step_budget=8",
+        "--llm-option", "max_tokens=256", "-o", "max_retries=0", "-o", "step_budget=8",
     ]  # fmt: skip
     out = subprocess.run(
         [sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, timeout=300
@@ -79,7 +79,8 @@ def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
     llm = [a for a in attempts if a["reasoner"] == "llm"]
     assert llm and all(a["decision"] is not None or a["verdicts"] for a in llm)
     answers = [a["decision"]["extra"]["llm"]["answer"] for a in llm if a["decision"] is not None]
-    assert all(json.loads(text) for text in answers)  # the grammar made every readable answer JSON
+    assert answers, "no answer of the model could be read"
+    assert all(json.loads(text) for text in answers)  # under the grammar, a readable answer is plain JSON
     # each model proposal was either accepted by Self-Check or rejected with a reason (then rule decided)
     rejected = [a for a in llm if a["verdicts"]]
     assert all(v["reason"] for a in rejected for v in a["verdicts"])

@@ -246,7 +246,8 @@ class LLMClient:
                     raise LLMUnavailableError(f"LLM endpoint {self._where()} unavailable: {_describe(exc)}") from None
                 raise LLMRequestError(f"the endpoint refused the request: {_describe(exc)}") from None
             completion = raw.parse()
-            return _reply_from(completion, retries=raw.retries_taken, structured="response_format" in kwargs)
+            retries = int(getattr(raw, "retries_taken", 0))  # absent from older SDKs
+            return _reply_from(completion, retries=retries, structured="response_format" in kwargs)
 
     def close(self) -> None:
         """Close the SDK's HTTP connections and the cache."""

@@ -27,8 +27,8 @@ from typing import Any
 
 from satplanner.hexgrid import DIRECTION_NAMES, Offset
 
-MAX_MOVES = 8
-"""At most this many moves per answer."""
+MAX_MOVES = 4
+"""At most this many moves per answer (small models fill every array to its maximum)."""
 MAX_WINDOW = 6
 WINDOW_MODES = ("disc", "frontier")
 WINDOW_SIDES = ("both", "positive", "negative")
@@ -52,7 +52,7 @@ DECISION_SCHEMA: dict[str, Any] = {
             "additionalProperties": False,
         },
         "side": {"type": "string", "enum": list(SIDES)},
-        "obstacles": {"type": "array", "items": _CELL, "maxItems": 12},
+        "obstacles": {"type": "array", "items": _CELL, "maxItems": 8},
         "unreachable": {"type": "boolean"},
         "rationale": {"type": "string", "maxLength": 300},
     },
@@ -148,10 +148,12 @@ _TRAILING_COMMA = re.compile(r",\s*([}\]])")
 _THINK = re.compile(r"<think>.*?</think>", re.DOTALL)
 
 
-def extract_object(text: str) -> dict[str, Any] | ParseFailure:
-    """The first JSON object in ``text`` (inside a code fence, or surrounded by prose).
+def extract_object(text: str, keys: tuple[str, ...] = ()) -> dict[str, Any] | ParseFailure:
+    """The first JSON object in ``text`` (inside a code fence, or surrounded by prose) with one of ``keys``.
 
-    Tolerates trailing commas and an inline ``<think>…</think>`` block (R1 distills).
+    Requiring a known key keeps a nested object of a broken answer (the ``window`` of a
+    decision cut off at the token limit) from passing for the answer. Tolerates trailing
+    commas and an inline ``<think>…</think>`` block (R1 distills).
     """
     text = _THINK.sub("", text).strip()
     if not text:
@@ -162,7 +164,7 @@ def extract_object(text: str) -> dict[str, Any] | ParseFailure:
         for start in (i for i, ch in enumerate(candidate) if ch == "{"):
             saw_brace = True
             found = _decode_at(candidate, start)
-            if found is not None:
+            if found is not None and (not keys or any(k in found for k in keys)):
                 return found
     if not saw_brace:
         return ParseFailure("no JSON object in the answer")
@@ -212,7 +214,7 @@ def parse_direction(value: Any) -> int | None:
 
 def parse_decision(text: str) -> Answer | ParseFailure:
     """Parse a model's decision (see the module docstring for the format)."""
-    obj = extract_object(text)
+    obj = extract_object(text, ("moves", "move", "window"))
     if isinstance(obj, ParseFailure):
         return obj
     moves = _parse_moves(obj)
@@ -293,7 +295,7 @@ def _parse_window(raw: Any) -> WindowAsk | ParseFailure | None:
 
 def parse_summary(text: str) -> Summary | ParseFailure:
     """Parse a model-written state summary; every one of the seven fields must be present."""
-    obj = extract_object(text)
+    obj = extract_object(text, SUMMARY_FIELDS)
     if isinstance(obj, ParseFailure):
         return obj
     missing = [f for f in SUMMARY_FIELDS if f not in obj]

@@ -13,8 +13,8 @@ It compiles the three outputs of Fig. 3 into the structured natural-language pro
 
 The templates are files in ``satplanner/prompts/`` (``string.Template`` syntax, ``$name``).
 :data:`PROMPT_VERSION` is the version string in ``prompts/VERSION`` plus a hash of every
-template and of this module (which fills them), so any edit of a prompt changes the
-version recorded with every result. The
+template, of this module (which fills them) and of the answers' JSON schemas, so any
+edit of a prompt changes the version recorded with every result. The
 prompt holds nothing that varies between identical runs (no clock, no latency), so the
 same trial produces the same requests — which is what makes the response cache replay a
 trial exactly.
@@ -23,6 +23,7 @@ trial exactly.
 from __future__ import annotations
 
 import hashlib
+import json
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -33,6 +34,7 @@ from satplanner.agent.memory import MemoryView, StateSummary, TurnRecord
 from satplanner.agent.reasoner import SummaryRequest, TurnInput
 from satplanner.agent.window import ObservationWindow
 from satplanner.hexgrid import DIRECTION_NAMES, OFFSET_STEPS, Offset, distance, neighbors
+from satplanner.llm.parsing import DECISION_SCHEMA, SUMMARY_SCHEMA
 from satplanner.sensors import BLOCKED, FREE, UNKNOWN
 
 TEMPLATES = ("system", "memory", "sensor", "feedback", "decide", "summary")
@@ -55,16 +57,18 @@ def template(name: str) -> Template:
 
 
 def _prompt_version() -> str:
-    """``<VERSION>-<hash>``: the declared version plus 10 hex digits of SHA-256 over the templates and this module.
+    """``<VERSION>-<hash>``: the declared version plus 10 hex digits of SHA-256 over what shapes a request.
 
-    This module's source is hashed too because it fills the templates: a change in how a
-    window or the memory is written changes the prompt as much as a template edit does.
+    That is the templates, this module's source (it fills them: a change in how a window or
+    the memory is written changes the prompt as much as a template edit does) and the JSON
+    schemas of the answers (sent as structured output).
     """
     digest = hashlib.sha256()
     for name in TEMPLATES:
         digest.update(name.encode())
         digest.update(_prompt_dir().joinpath(f"{name}.txt").read_bytes())
     digest.update(Path(__file__).read_bytes())
+    digest.update(json.dumps([DECISION_SCHEMA, SUMMARY_SCHEMA], sort_keys=True).encode())
     declared = _prompt_dir().joinpath("VERSION").read_text(encoding="utf-8").strip()
     return f"{declared}-{digest.hexdigest()[:10]}"
 

@@ -249,8 +249,9 @@ class LLMReasoner(Reasoner):
         if isinstance(answer, ParseFailure):
             self.stats.parse_failures += 1
             start = reply.content.strip()[:160]
+            cut = " (cut off at the token limit: answer shorter)" if reply.finish_reason == "length" else ""
             raise UnreadableAnswer(
-                f"the answer could not be read: {answer.reason}; it began {start!r}",
+                f"the answer could not be read: {answer.reason}{cut}; it began {start!r}",
                 {"llm": {**record, "parse_failure": answer.reason}},
             )
         return to_decision(answer, turn, extra={"llm": {**record, "parsed": _answer_dict(answer)}})
