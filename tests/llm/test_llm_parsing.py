@@ -49,9 +49,11 @@ def test_trailing_commas_are_tolerated() -> None:
 
 
 def test_directions_and_cell_spellings() -> None:
-    answer = parse_decision('{"moves": ["E", "north-east", "3,4", {"move": "SW"}, {"x": 1, "y": 2}], "window": 1}')
+    answer = parse_decision('{"moves": ["E", "north-east", "3,4", {"move": "SW"}], "window": 1}')
     assert isinstance(answer, Answer)
-    assert answer.moves == (0, 1, (3, 4), 4, (1, 2))
+    assert answer.moves == (0, 1, (3, 4), 4)
+    answer = parse_decision('{"moves": [{"x": 1, "y": 2}, {"move": "E", "to": [2, 2]}]}')
+    assert isinstance(answer, Answer) and answer.moves == ((1, 2), (2, 2))
     assert parse_decision('{"move": "W"}') == parse_decision('{"moves": ["W"]}')
     single = parse_decision('{"moves": [4, 7]}')
     assert isinstance(single, Answer) and single.moves == ((4, 7),)
