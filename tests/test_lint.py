@@ -19,7 +19,7 @@ def test_ruff_check_is_clean() -> None:
 CORE = [
     "hexgrid.py", "hexmap.py", "mapio.py", "scenario.py", "graphsearch.py", "metrics.py", "pathcheck.py",
     "sensors.py", "dataset.py", "errors.py", "executor.py", "planners/base.py", "planners/astar.py",
-    "planners/dijkstra.py", "planners/registry.py",
+    "planners/dijkstra.py", "planners/registry.py", "registry.py",
 ]  # fmt: skip
 
 

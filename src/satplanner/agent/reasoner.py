@@ -14,7 +14,6 @@ names the reasoner that made the decisions.
 
 from __future__ import annotations
 
-import importlib
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -23,6 +22,7 @@ from satplanner.agent.memory import MemoryView, StateSummary
 from satplanner.agent.window import ObservationWindow, WindowRequest
 from satplanner.errors import InputError, SatplannerError
 from satplanner.hexgrid import Offset
+from satplanner.registry import LazyRegistry
 
 REASONERS: dict[str, str] = {
     "rule": "satplanner.agent.rule:RuleReasoner",
@@ -170,22 +170,19 @@ class Reasoner(ABC):
         """Release resources (servers, clients) when the planner is done."""
 
 
+_REGISTRY: LazyRegistry[Reasoner] = LazyRegistry("reasoner", REASONERS)
+
+
 def reasoner_names() -> list[str]:
     """Registered reasoner names, in registry order."""
-    return list(REASONERS)
+    return _REGISTRY.names()
 
 
 def reasoner_class(name: str) -> type[Reasoner]:
     """The class registered under ``name``; unknown names raise :class:`InputError`."""
-    try:
-        target = REASONERS[name]
-    except KeyError:
-        raise InputError(f"unknown reasoner {name!r}; known: {', '.join(REASONERS)}") from None
-    module, _, attr = target.partition(":")
-    cls: type[Reasoner] = getattr(importlib.import_module(module), attr)
-    return cls
+    return _REGISTRY.get(name)
 
 
 def make_reasoner(name: str, **options: Any) -> Reasoner:
     """Instantiate the reasoner registered under ``name`` with ``options``."""
-    return reasoner_class(name)(**options)
+    return _REGISTRY.make(name, **options)

@@ -6,11 +6,10 @@ dependencies (OMPL, torch, MuJoCo) load only when their planner is used.
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
 
-from satplanner.errors import InputError
 from satplanner.planners.base import Planner
+from satplanner.registry import LazyRegistry
 
 PLANNERS: dict[str, str] = {
     "astar": "satplanner.planners.astar:AStar",
@@ -26,22 +25,19 @@ PLANNERS: dict[str, str] = {
 }
 
 
+_REGISTRY: LazyRegistry[Planner] = LazyRegistry("planner", PLANNERS)
+
+
 def planner_names() -> list[str]:
     """Registered planner names, in registry order."""
-    return list(PLANNERS)
+    return _REGISTRY.names()
 
 
 def planner_class(name: str) -> type[Planner]:
     """The class registered under ``name``; unknown names raise :class:`InputError`."""
-    try:
-        target = PLANNERS[name]
-    except KeyError:
-        raise InputError(f"unknown planner {name!r}; known: {', '.join(PLANNERS)}") from None
-    module, _, attr = target.partition(":")
-    cls: type[Planner] = getattr(importlib.import_module(module), attr)
-    return cls
+    return _REGISTRY.get(name)
 
 
 def make_planner(name: str, **options: Any) -> Planner:
     """Instantiate the planner registered under ``name`` with ``options``."""
-    return planner_class(name)(**options)
+    return _REGISTRY.make(name, **options)
