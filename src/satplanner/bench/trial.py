@@ -15,6 +15,7 @@ import zlib
 from dataclasses import dataclass, field
 from typing import Any
 
+from satplanner.metrics import failure_kind
 from satplanner.pathcheck import path_problem
 from satplanner.planners.base import Planner, Problem
 from satplanner.scenario import Trial
@@ -37,6 +38,10 @@ class TrialOutcome:
     """Set when the planner raised: the trial is not stored and is retried on the next run."""
 
 
+TRANSIENT_FAILURES = frozenset({"llm-unavailable"})
+"""Failure kinds caused by the world, not the planner (an LLM endpoint that stayed down)."""
+
+
 def trial_seed(trial_id: str) -> int:
     """A stable per-trial seed (CRC-32 of the trial id), so sampling planners are reproducible."""
     return zlib.crc32(trial_id.encode())
@@ -56,6 +61,11 @@ def run_trial(planner: Planner, trial: Trial) -> TrialOutcome:
             None,
             time.perf_counter() - t0,
             error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}",
+        )
+    if not result.success and failure_kind(result.failure_reason) in TRANSIENT_FAILURES:
+        # The endpoint was down: not an outcome of the planner, so not stored; the next run retries it.
+        return TrialOutcome(
+            trial.trial_id, False, None, None, result.wall_time_s, error=f"transient: {result.failure_reason}"
         )
     path = [[int(x), int(y)] for x, y in result.path]
     success, reason, warning = result.success, result.failure_reason, None
