@@ -130,10 +130,27 @@ def render_trace(trace: str | Path, out: str | Path, panels: int = 6, max_frames
     for ax in axes.ravel()[len(turns) :]:
         ax.axis("off")
     fig.suptitle(_title(view), fontsize=10)
-    fig.tight_layout()
+    fig.legend(handles=_legend_handles(), loc="lower center", ncol=7, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0.0, 0.05, 1.0, 1.0))
     fig.savefig(out_path, dpi=110)
     plt.close(fig)
     return out_path
+
+
+def _legend_handles() -> list[Any]:
+    """What the colours of :func:`draw_turn` mean, for the figure's shared legend."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    return [
+        Patch(facecolor="#4f8fe0", edgecolor="#1f4f9f", alpha=0.45, label="this turn's window"),
+        Patch(facecolor="#ff9f3f", edgecolor="#b05f00", alpha=0.7, label="frontier traces"),
+        Patch(facecolor="#fff3c4", edgecolor="#e8d48a", label="free cells shown so far"),
+        Patch(facecolor="#202020", label="obstacles shown so far"),
+        Patch(facecolor="#e4e4e4", label="obstacles never shown"),
+        Line2D([], [], color="#d62728", lw=2.5, label="path so far"),
+        Line2D([], [], marker="o", color="#1f4f9f", mec="white", lw=0, label="robot"),
+    ]
 
 
 def _title(view: TraceView) -> str:
