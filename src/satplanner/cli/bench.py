@@ -17,9 +17,9 @@ from rich.console import Console
 
 from satplanner.bench.ablation import ablation_specs
 from satplanner.bench.progress import BenchProgress
-from satplanner.bench.run import close_run_log, open_run_log, run_benchmark
+from satplanner.bench.run import RunReport, close_run_log, open_run_log, run_benchmark
 from satplanner.bench.runner import Runner
-from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, default_specs, parse_spec_list, resolve
+from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, SpecKey, default_specs, parse_spec_list, resolve
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.tables import BenchTable, compute_table, csv_table, markdown_table, rich_table
 from satplanner.cli.experiment import experiment_app
@@ -101,7 +101,6 @@ def bench(
     err = Console(stderr=True, highlight=False)
     files = scenario_files(scen or [])
     trials: list[Trial] = [t for f in files for t in load_trials(f, reinterpret_octile=octile)]
-    dhash = dataset_hash(files)
     if table2:
         if planner:
             raise InputError("--table2 runs SATPlanner's ablations; do not combine it with --planner")
@@ -112,15 +111,35 @@ def bench(
         specs, notes = default_specs()
         for note in notes:
             err.print(f"[yellow]warning:[/] {note}")
-    keys = [resolve(s) for s in specs]
-    path = db or default_db()
+    runner = Runner(workers, dask_scheduler, llm_concurrency)
+    kind = "table2" if table2 else "table1"
+    report, table = run_specs([resolve(s) for s in specs], files, trials, kind, db or default_db(), runner, quiet, err)
+    emit(table, as_json, markdown, csv)
+    exit_on_errors(report, err)
+
+
+def run_specs(
+    keys: list[SpecKey],
+    files: list[Path],
+    trials: list[Trial],
+    kind: str,
+    path: Path,
+    runner: Runner,
+    quiet: bool,
+    err: Console,
+) -> tuple[RunReport, BenchTable]:
+    """Run what the database at ``path`` does not hold yet for ``keys`` on ``trials``; the run's table.
+
+    Shared by ``bench`` and the experiments that are built from benchmark runs. Ctrl-C
+    keeps every finished trial and exits 130; warnings are printed on ``err``.
+    """
+    dhash = dataset_hash(files)
     with ResultsDB(path) as store:
         source = ", ".join(str(f) for f in files[:3]) + (" ..." if len(files) > 3 else "")
         store.register(keys, dhash, len(trials), source)
-        run_id = store.start_run("table2" if table2 else "table1", dhash, keys, " ".join(sys.argv))
+        run_id = store.start_run(kind, dhash, keys, " ".join(sys.argv))
         log = open_run_log(path, run_id)
         log.info("run %d: %d trials from %d scenario files, dataset %s", run_id, len(trials), len(files), dhash)
-        runner = Runner(workers, dask_scheduler, llm_concurrency)
         try:
             with BenchProgress(keys, [store.tally(k, dhash) for k in keys], quiet, err) as bar:
                 report = run_benchmark(store, run_id, keys, trials, dhash, runner, log, bar.unit, bar.start)
@@ -132,8 +151,11 @@ def bench(
             close_run_log(log)
         for w in report.warnings:
             err.print(f"[yellow]warning:[/] {w}")
-        table = compute_table(store, store.run(run_id))
-    emit(table, as_json, markdown, csv)
+        return report, compute_table(store, store.run(run_id))
+
+
+def exit_on_errors(report: RunReport, err: Console) -> None:
+    """Exit 1 naming the first trials that raised (they were not stored, so a rerun retries them)."""
     if report.errors:
         for e in report.errors[:10]:
             err.print(f"[red]error:[/] {e}")

@@ -69,3 +69,65 @@ def complexity(
     console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
     console.print(table)
     console.print("wrote " + ", ".join(str(p) for p in [*figures, out / "complexity.json"]))
+
+
+@experiment_app.command()
+def tradeoff(
+    planner: Annotated[
+        list[str] | None,
+        typer.Option(help="Planner specs (default: SATPlanner variants and D* Lite at LiDAR ranges 1-20)."),
+    ] = None,
+    scen: Annotated[
+        list[Path] | None, typer.Option(help="Scenario file or folder (repeatable); default: the 1,000-trial set.")
+    ] = None,
+    db: Annotated[Path | None, typer.Option(help="Results database (SQLite); default beside the dataset.")] = None,
+    workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
+    out: Annotated[Path, typer.Option(help="Folder for tradeoff.png/.svg/.json.")] = Path("satplanner-figures"),
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the points as JSON.")] = False,
+) -> None:
+    """Path length against cells used, relative to A*: every configuration, the paper's rows, issue #3's target."""
+    from satplanner.bench.runner import Runner
+    from satplanner.bench.specs import resolve
+    from satplanner.bench.store import ResultsDB
+    from satplanner.bench.tradeoff import REFERENCE, default_specs, paper_points, tradeoff_point
+    from satplanner.cli.bench import default_db, exit_on_errors, run_specs, scenario_files
+    from satplanner.dataset import dataset_hash
+    from satplanner.scenario import load_trials
+
+    specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
+    keys = [resolve(s) for s in specs]
+    files = scenario_files(scen or [])
+    trials = [t for f in files for t in load_trials(f)]
+    err = Console(stderr=True, highlight=False)
+    path = db or default_db()
+    report, _ = run_specs(keys, files, trials, "tradeoff", path, Runner(workers), quiet, err)
+    dhash = dataset_hash(files)
+    with ResultsDB(path) as store:
+        reference = store.outcomes(keys[0], dhash)
+        measured = [tradeoff_point(k, store.outcomes(k, dhash), reference) for k in keys[1:]]
+    for key, point in zip(keys[1:], measured, strict=True):
+        if point is None:
+            err.print(f"[yellow]warning:[/] {key.label} reports no search space or observed cells: not placed")
+    points = [p for p in measured if p is not None] + paper_points()
+    out.mkdir(parents=True, exist_ok=True)
+    from satplanner.bench.tradeoff_figure import plot_tradeoff  # matplotlib only when plotting
+
+    figures = plot_tradeoff(points, out / "tradeoff")
+    payload = [p.to_dict() for p in points]
+    (out / "tradeoff.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
+    if as_json:
+        typer.echo(json.dumps(payload, indent=1))
+    else:
+        table = Table(title="Path against cells used, both / A* on the full map (paired over solved trials)")
+        for col in ("Configuration", "Source", "Solved", "Cells used", "Cells / A*", "Path", "Path / A*", "Target"):
+            table.add_column(col, justify="left" if col in ("Configuration", "Source") else "right")
+        for p in points:
+            table.add_row(
+                p.label, p.source, f"{p.solved}/{p.trials}", f"{p.mean_cells:.1f}", f"{p.cells_ratio:.3f}",
+                f"{p.mean_path:.2f}", f"{p.path_ratio:.3f}", "met" if p.in_target else "no",
+            )  # fmt: skip
+        console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
+        console.print(table)
+        console.print("wrote " + ", ".join(str(p) for p in [*figures, out / "tradeoff.json"]))
+    exit_on_errors(report, err)

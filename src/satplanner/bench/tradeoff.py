@@ -1,0 +1,140 @@
+"""Path length against the cells a planner used: where issue #3's targets lie among what is reachable.
+
+An agent in an unknown map buys shorter paths with information. This experiment places
+every configuration on one plane, against A* on the full map over the same trials:
+
+* **x, cells used / A*'s search space** — for SATPlanner its search space (the union of
+  the observation windows: every cell whose state its reasoner was shown); for a planner
+  that reports ``details["observed_cells"]`` (D* Lite: every cell its LiDAR observed, all
+  of which feeds its plan) that count; for planners on the full map their search space.
+* **y, path length / A*'s optimal length.**
+
+Both are *paired* ratios of sums over the trials the configuration solved (Σ own / Σ A*'s
+on those trials), so a planner that fails the hard trials is not flattered by averaging
+over the easy ones only. The default set sweeps D* Lite's LiDAR range — free-space
+navigation given more and more of the map — beside SATPlanner's configurations; the
+paper's own two SATPlanner rows (Tables I and II, normalised by its A*) and the issue's
+target box are drawn for reference, labelled as what they are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from satplanner.bench.paper import TABLE_I, TABLE_II
+from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, SpecKey
+
+REFERENCE = PlannerSpec.of("astar")
+"""The paper's A* (Euclidean heuristic, Eq. 2) on the full map: the denominator of both ratios."""
+
+DSTAR_RANGES: tuple[int, ...] = (1, 2, 3, 6, 10, 20)
+"""LiDAR ranges of the D* Lite sweep (1 = the six neighbours, like SATPlanner's size-1 window)."""
+
+TARGET_CELLS = 0.55
+TARGET_PATH = 1.03
+"""Issue #3's targets for SATPlanner: search space ≤ 0.55 × A*'s and path ≤ 1.03 × A*'s."""
+
+
+def default_specs() -> list[PlannerSpec]:
+    """SATPlanner (rule) and its window variants, then D* Lite over :data:`DSTAR_RANGES`."""
+    sat = PlannerSpec.of("satplanner", reasoner=DEFAULT_REASONER)
+    return [
+        sat,
+        sat.with_options(aow=False),
+        sat.with_options(max_window=3),
+        *(PlannerSpec.of("dstar-lite", lidar_range=r) for r in DSTAR_RANGES),
+    ]
+
+
+@dataclass(frozen=True)
+class TradeoffPoint:
+    """One configuration on the plane (ratios against :data:`REFERENCE` on the trials it solved)."""
+
+    label: str
+    planner: str
+    trials: int
+    solved: int
+    cells_ratio: float
+    path_ratio: float
+    mean_cells: float
+    mean_path: float
+    source: str = "ours"
+    """``ours`` (measured here) or ``paper`` (the paper's published row)."""
+    detail: str = ""
+    """What sets this point apart, for the figure (e.g. ``lidar_range=6 (default)``)."""
+
+    @property
+    def in_target(self) -> bool:
+        """True when the point meets both of issue #3's targets (and solved every trial)."""
+        return self.solved == self.trials and self.cells_ratio <= TARGET_CELLS and self.path_ratio <= TARGET_PATH
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**asdict(self), "in_target": self.in_target}
+
+
+def cells_used(outcome: dict[str, Any]) -> float | None:
+    """The cells a stored trial used (see the module docstring); None when the planner reports none."""
+    observed = outcome["details"].get("observed_cells")
+    value = observed if observed is not None else outcome["search_space"]
+    return None if value is None else float(value)
+
+
+def tradeoff_point(
+    key: SpecKey, outcomes: list[dict[str, Any]], reference: list[dict[str, Any]]
+) -> TradeoffPoint | None:
+    """The point of one configuration's stored trials, paired with the reference's; None without cells."""
+    ref = {o["trial_id"]: o for o in reference if o["success"]}
+    paired = [(o, ref[o["trial_id"]]) for o in outcomes if o["success"] and o["trial_id"] in ref]
+    cells = [cells_used(o) for o, _ in paired]
+    if not paired or any(c is None for c in cells):
+        return None
+    own_cells = sum(c for c in cells if c is not None)
+    own_path = sum(o["path_length"] for o, _ in paired)
+    ref_cells = sum(r["search_space"] for _, r in paired)
+    ref_path = sum(r["path_length"] for _, r in paired)
+    n = len(paired)
+    return TradeoffPoint(
+        key.label,
+        key.spec.name,
+        len(outcomes),
+        n,
+        own_cells / ref_cells,
+        own_path / ref_path,
+        own_cells / n,
+        own_path / n,
+        detail=point_detail(key),
+    )
+
+
+def point_detail(key: SpecKey) -> str:
+    """The spec's own options (``reasoner=rule`` left out), or ``default``; a LiDAR range is always named."""
+    options = [o for o in key.label.partition(":")[2].split(",") if o and o != f"reasoner={DEFAULT_REASONER}"]
+    text = ",".join(options) or "default"
+    if "lidar_range" in key.config and "lidar_range" not in dict(key.spec.options):
+        text += f" (lidar_range={key.config['lidar_range']})"
+    return text
+
+
+def paper_points() -> list[TradeoffPoint]:
+    """The paper's SATPlanner rows (Table I and Table II) normalised by its own A* row (its maps, its LLM)."""
+    astar = TABLE_I["astar"]
+    assert astar.search_space is not None
+    out = []
+    for label, row in (("paper, Table I", TABLE_I["satplanner"]), ("paper, Table II", TABLE_II["full"])):
+        assert row.search_space is not None
+        out.append(
+            TradeoffPoint(
+                label,
+                "satplanner",
+                1000,
+                round(1000 * row.success_rate),
+                row.search_space / astar.search_space,
+                row.path_length / astar.path_length,
+                row.search_space,
+                row.path_length,
+                source="paper",
+                detail="its maps, its LLM",
+            )
+        )
+    return out

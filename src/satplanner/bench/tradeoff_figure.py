@@ -1,0 +1,54 @@
+"""The trade-off experiment's figure: path length against cells used, both relative to A* on the full map."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+from matplotlib.patches import Rectangle
+from matplotlib.ticker import ScalarFormatter
+
+from satplanner.bench.figures import planner_colour, save_both
+from satplanner.bench.tradeoff import TARGET_CELLS, TARGET_PATH, TradeoffPoint
+
+
+def plot_tradeoff(points: list[TradeoffPoint], out_stem: Path) -> list[Path]:
+    """One scatter (x log-scaled): our points filled, joined per planner; the paper's hollow; the target box."""
+    fig, ax = plt.subplots(figsize=(8.5, 5.6), constrained_layout=True)
+    ax.set_xscale("log")
+    ours = [p for p in points if p.source == "ours"]
+    for planner in dict.fromkeys(p.planner for p in ours):
+        series = sorted((p for p in ours if p.planner == planner), key=lambda p: p.cells_ratio)
+        colour = planner_colour(planner)
+        xs, ys = [p.cells_ratio for p in series], [p.path_ratio for p in series]
+        if planner == "dstar-lite":  # one sweep: join it
+            ax.plot(xs, ys, "-", color=colour, lw=1, alpha=0.6)
+        ax.scatter(xs, ys, s=42, color=colour, zorder=3, label=f"{planner} (ours, this dataset)")
+        for p in series:
+            left = planner != "dstar-lite"  # SATPlanner's points crowd D* Lite's first ones: label them leftward
+            ax.annotate(
+                p.detail, (p.cells_ratio, p.path_ratio), xytext=(-6 if left else 5, 4), textcoords="offset points",
+                fontsize=7.5, color=colour, ha="right" if left else "left",
+            )  # fmt: skip
+    for p in (p for p in points if p.source == "paper"):
+        ax.scatter([p.cells_ratio], [p.path_ratio], s=60, facecolors="none", edgecolors="black", zorder=3)
+        ax.annotate(f"{p.label} ({p.detail})", (p.cells_ratio, p.path_ratio), xytext=(6, -11),
+                    textcoords="offset points", fontsize=7.5)  # fmt: skip
+    x0 = min(0.3, *(p.cells_ratio * 0.8 for p in points))
+    ax.add_patch(Rectangle((x0, 0.995), TARGET_CELLS - x0, TARGET_PATH - 0.995, color="tab:green", alpha=0.15, lw=0))
+    ax.annotate(f"issue #3 target\n(≤ {TARGET_CELLS} × cells, ≤ {TARGET_PATH} × path)", (x0 * 1.05, 1.0),
+                fontsize=7.5, color="darkgreen", va="bottom")  # fmt: skip
+    ax.axhline(1.0, color="grey", lw=0.8, ls=":")
+    ax.set_xlim(x0, max(p.cells_ratio for p in points) * 1.6)
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(ScalarFormatter())
+    ax.tick_params(axis="x", which="minor", labelsize=7)
+    ax.set_xlabel("cells used / A*'s search space (SATPlanner: cells shown to the reasoner; D* Lite: cells observed)")
+    ax.set_ylabel("path length / A*'s optimal length")
+    ax.set_title("What an unknown-map agent pays for information (paired ratios over solved trials)", fontsize=11)
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax.legend(fontsize=8, loc="upper right", frameon=False)
+    return save_both(fig, out_stem)

@@ -1,0 +1,76 @@
+"""The trade-off experiment: paired ratios, what counts as cells used, the paper's points, the CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from benchutil import invoke
+
+from satplanner.bench.paper import TABLE_I, TABLE_II
+from satplanner.bench.specs import PlannerSpec, resolve
+from satplanner.bench.tradeoff import TradeoffPoint, cells_used, paper_points, point_detail, tradeoff_point
+
+
+def outcome(trial: str, success: bool, path: int | None, space: int | None, **details: int) -> dict:
+    return {"trial_id": trial, "success": success, "path_length": path, "search_space": space, "details": details}
+
+
+REFERENCE = [outcome("a", True, 10, 100), outcome("b", True, 20, 300)]
+
+
+def test_ratios_are_paired_over_the_solved_trials() -> None:
+    """A failed trial drops out of both sums, so the point is not flattered by the easy trials alone."""
+    own = [outcome("a", True, 12, 50), outcome("b", False, None, 80)]
+    p = tradeoff_point(resolve(PlannerSpec.of("satplanner")), own, REFERENCE)
+    assert p is not None
+    assert (p.trials, p.solved) == (2, 1)
+    assert p.path_ratio == pytest.approx(12 / 10)
+    assert p.cells_ratio == pytest.approx(50 / 100)
+    assert not p.in_target  # one trial unsolved
+
+
+def test_observed_cells_count_for_unknown_map_planners() -> None:
+    assert cells_used(outcome("a", True, 12, 999, observed_cells=40)) == 40
+    assert cells_used(outcome("a", True, 12, 70)) == 70
+    key = resolve(PlannerSpec.of("dstar-lite", lidar_range=2))
+    p = tradeoff_point(
+        key, [outcome("a", True, 10, 999, observed_cells=30), outcome("b", True, 20, 5, observed_cells=70)], REFERENCE
+    )
+    assert p is not None and p.cells_ratio == pytest.approx(100 / 400) and p.path_ratio == 1.0
+    assert p.in_target and p.detail == "lidar_range=2"
+
+
+def test_planner_without_search_space_is_not_placed() -> None:
+    assert tradeoff_point(resolve(PlannerSpec.of("dwa")), [outcome("a", True, 10, None)], REFERENCE) is None
+
+
+def test_detail_names_the_default_lidar_range() -> None:
+    assert point_detail(resolve(PlannerSpec.of("dstar-lite"))).startswith("default (lidar_range=")
+    assert point_detail(resolve(PlannerSpec.of("satplanner", aow=False))).startswith("aow=false")
+
+
+def test_paper_points_are_normalised_by_the_papers_astar() -> None:
+    table1, table2 = paper_points()
+    assert table1.source == table2.source == "paper"
+    assert table1.path_ratio == pytest.approx(TABLE_I["satplanner"].path_length / TABLE_I["astar"].path_length)
+    assert table2.cells_ratio == pytest.approx(TABLE_II["full"].search_space / TABLE_I["astar"].search_space)
+    assert not table1.in_target  # 63.59 / 101.33 = 0.628 > 0.55
+
+
+def test_cli_writes_figure_and_json(small_dataset: Path, tmp_path: Path) -> None:
+    out = tmp_path / "fig"
+    text = invoke(
+        "experiment", "tradeoff", "--scen", str(small_dataset), "--db", str(tmp_path / "r.sqlite"),
+        "--planner", "satplanner,dstar-lite:lidar_range=1", "--workers", "1", "--out", str(out), "--json", "-q",
+    )  # fmt: skip
+    points = [TradeoffPoint(**{k: v for k, v in p.items() if k != "in_target"}) for p in json.loads(text)]
+    assert [p.label for p in points] == [
+        "satplanner", "dstar-lite:lidar_range=1", "paper, Table I", "paper, Table II"
+    ]  # fmt: skip
+    for p in points[:2]:
+        assert p.source == "ours" and p.solved == p.trials == 20
+        assert p.path_ratio >= 1.0  # nothing beats the optimum on the same trials
+    assert (out / "tradeoff.png").stat().st_size > 10_000
+    assert json.loads((out / "tradeoff.json").read_text()) == json.loads(text)
