@@ -10,7 +10,7 @@ from benchutil import invoke
 
 from satplanner.bench.paper import TABLE_I, TABLE_II
 from satplanner.bench.specs import PlannerSpec, resolve
-from satplanner.bench.tradeoff import TradeoffPoint, cells_used, paper_points, point_detail, tradeoff_point
+from satplanner.bench.tradeoff import TradeoffPoint, cells_used, footprint, paper_points, point_detail, tradeoff_point
 
 
 def outcome(trial: str, success: bool, path: int | None, space: int | None, **details: int) -> dict:
@@ -65,7 +65,9 @@ def test_cli_writes_figure_and_json(small_dataset: Path, tmp_path: Path) -> None
         "experiment", "tradeoff", "--scen", str(small_dataset), "--db", str(tmp_path / "r.sqlite"),
         "--planner", "satplanner,dstar-lite:lidar_range=1", "--workers", "1", "--out", str(out), "--json", "-q",
     )  # fmt: skip
-    points = [TradeoffPoint(**{k: v for k, v in p.items() if k != "in_target"}) for p in json.loads(text)]
+    payload = json.loads(text)
+    points = [TradeoffPoint(**{k: v for k, v in p.items() if k != "in_target"}) for p in payload["points"]]
+    assert 0 < payload["window1_floor"] < 1  # the optimal path's footprint is smaller than A*'s expansions here
     assert [p.label for p in points] == [
         "satplanner", "dstar-lite:lidar_range=1", "paper, Table I", "paper, Table II"
     ]  # fmt: skip
@@ -74,3 +76,10 @@ def test_cli_writes_figure_and_json(small_dataset: Path, tmp_path: Path) -> None
         assert p.path_ratio >= 1.0  # nothing beats the optimum on the same trials
     assert (out / "tradeoff.png").stat().st_size > 10_000
     assert json.loads((out / "tradeoff.json").read_text()) == json.loads(text)
+
+
+def test_footprint_of_a_straight_path_and_at_the_edge() -> None:
+    """A straight path of L moves in open space has a footprint of 7 + 3L; off-map cells do not count."""
+    straight = [[x, 5] for x in range(3, 9)]  # 5 moves east
+    assert footprint(straight, 20, 20) == 7 + 3 * 5
+    assert footprint([[0, 0]], 20, 20) == 3  # the corner: itself, east, and one below (odd-r, even row)

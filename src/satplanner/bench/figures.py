@@ -178,7 +178,7 @@ def search_space_scatter(db: ResultsDB, run: RunInfo, stem: Path) -> list[Path]:
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.grid(True, which="major", lw=0.3, alpha=0.5)
-    for ax in list(axes.flat)[len(data):]:
+    for ax in list(axes.flat)[len(data) :]:
         ax.set_axis_off()
     for i, ax in enumerate(list(axes.flat)[: len(data)]):
         if i + cols >= len(data):  # nothing below this panel: it carries the x axis

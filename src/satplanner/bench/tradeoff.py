@@ -15,6 +15,11 @@ over the easy ones only. The default set sweeps D* Lite's LiDAR range — free-s
 navigation given more and more of the map — beside SATPlanner's configurations; the
 paper's own two SATPlanner rows (Tables I and II, normalised by its A*) and the issue's
 target box are drawn for reference, labelled as what they are.
+
+The *window-1 footprint* of A*'s optimal paths (every on-map cell within one step of the
+path) is drawn too: an agent whose every turn shows at least the six neighbours (the
+paper's smallest window) shows at least the footprint of the path it drives, so no such
+agent driving an optimal path gets left of that line.
 """
 
 from __future__ import annotations
@@ -24,6 +29,8 @@ from typing import Any
 
 from satplanner.bench.paper import TABLE_I, TABLE_II
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, SpecKey
+from satplanner.hexgrid import disc
+from satplanner.scenario import Trial
 
 REFERENCE = PlannerSpec.of("astar")
 """The paper's A* (Euclidean heuristic, Eq. 2) on the full map: the denominator of both ratios."""
@@ -114,6 +121,24 @@ def point_detail(key: SpecKey) -> str:
     if "lidar_range" in key.config and "lidar_range" not in dict(key.spec.options):
         text += f" (lidar_range={key.config['lidar_range']})"
     return text
+
+
+def footprint(path: list[list[int]], width: int, height: int) -> int:
+    """On-map cells within hex distance 1 of any cell of ``path`` (odd-r offset ``[x, y]`` pairs)."""
+    cells = {c for x, y in path for c in disc((x, y), 1)}
+    return sum(0 <= x < width and 0 <= y < height for x, y in cells)
+
+
+def window1_floor(trials: list[Trial], reference: list[dict[str, Any]]) -> float | None:
+    """Σ window-1 footprint of the reference's (optimal) paths / Σ its search space, over its solved trials."""
+    by_id = {t.trial_id: t for t in trials}
+    solved = [o for o in reference if o["success"] and o["trial_id"] in by_id]
+    if not solved:
+        return None
+    cells = sum(
+        footprint(o["path"], by_id[o["trial_id"]].hexmap.width, by_id[o["trial_id"]].hexmap.height) for o in solved
+    )
+    return cells / sum(o["search_space"] for o in solved)
 
 
 def paper_points() -> list[TradeoffPoint]:

@@ -15,8 +15,11 @@ from satplanner.bench.figures import planner_colour, save_both
 from satplanner.bench.tradeoff import TARGET_CELLS, TARGET_PATH, TradeoffPoint
 
 
-def plot_tradeoff(points: list[TradeoffPoint], out_stem: Path) -> list[Path]:
-    """One scatter (x log-scaled): our points filled, joined per planner; the paper's hollow; the target box."""
+def plot_tradeoff(points: list[TradeoffPoint], floor: float | None, out_stem: Path) -> list[Path]:
+    """One scatter (x log-scaled): our points filled, joined per planner; the paper's hollow; the target box.
+
+    ``floor`` (the window-1 footprint of the optimal paths, relative to A*) is drawn as a dashed line.
+    """
     fig, ax = plt.subplots(figsize=(8.5, 5.6), constrained_layout=True)
     ax.set_xscale("log")
     ours = [p for p in points if p.source == "ours"]
@@ -39,9 +42,13 @@ def plot_tradeoff(points: list[TradeoffPoint], out_stem: Path) -> list[Path]:
                     textcoords="offset points", fontsize=7.5)  # fmt: skip
     x0 = min(0.3, *(p.cells_ratio * 0.8 for p in points))
     ax.add_patch(Rectangle((x0, 0.995), TARGET_CELLS - x0, TARGET_PATH - 0.995, color="tab:green", alpha=0.15, lw=0))
-    ax.annotate(f"issue #3 target\n(≤ {TARGET_CELLS} × cells, ≤ {TARGET_PATH} × path)", (x0 * 1.05, 1.0),
-                fontsize=7.5, color="darkgreen", va="bottom")  # fmt: skip
+    target = f"issue #3 target\n(≤ {TARGET_CELLS} × cells, ≤ {TARGET_PATH} × path)"
+    ax.annotate(target, (x0 * 1.02, TARGET_PATH + 0.004), fontsize=7.5, color="darkgreen", va="bottom")
     ax.axhline(1.0, color="grey", lw=0.8, ls=":")
+    if floor is not None:
+        ax.axvline(floor, color="tab:green", lw=0.9, ls="--")
+        ax.annotate(f"window-1 footprint of the\noptimal paths: {floor:.3f}", (floor, 1.12), xytext=(4, 0),
+                    textcoords="offset points", fontsize=7.5, color="darkgreen")  # fmt: skip
     ax.set_xlim(x0, max(p.cells_ratio for p in points) * 1.6)
     ax.xaxis.set_major_formatter(ScalarFormatter())
     ax.xaxis.set_minor_formatter(ScalarFormatter())

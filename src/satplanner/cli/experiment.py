@@ -84,13 +84,13 @@ def tradeoff(
     workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
     out: Annotated[Path, typer.Option(help="Folder for tradeoff.png/.svg/.json.")] = Path("satplanner-figures"),
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
-    as_json: Annotated[bool, typer.Option("--json", help="Print the points as JSON.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print {window1_floor, points: [...]} as JSON.")] = False,
 ) -> None:
     """Path length against cells used, relative to A*: every configuration, the paper's rows, issue #3's target."""
     from satplanner.bench.runner import Runner
     from satplanner.bench.specs import resolve
     from satplanner.bench.store import ResultsDB
-    from satplanner.bench.tradeoff import REFERENCE, default_specs, paper_points, tradeoff_point
+    from satplanner.bench.tradeoff import REFERENCE, default_specs, paper_points, tradeoff_point, window1_floor
     from satplanner.cli.bench import default_db, exit_on_errors, run_specs, scenario_files
     from satplanner.dataset import dataset_hash
     from satplanner.scenario import load_trials
@@ -110,11 +110,12 @@ def tradeoff(
         if point is None:
             err.print(f"[yellow]warning:[/] {key.label} reports no search space or observed cells: not placed")
     points = [p for p in measured if p is not None] + paper_points()
+    floor = window1_floor(trials, reference)
     out.mkdir(parents=True, exist_ok=True)
     from satplanner.bench.tradeoff_figure import plot_tradeoff  # matplotlib only when plotting
 
-    figures = plot_tradeoff(points, out / "tradeoff")
-    payload = [p.to_dict() for p in points]
+    figures = plot_tradeoff(points, floor, out / "tradeoff")
+    payload = {"window1_floor": floor, "points": [p.to_dict() for p in points]}
     (out / "tradeoff.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
     if as_json:
         typer.echo(json.dumps(payload, indent=1))
@@ -129,5 +130,7 @@ def tradeoff(
             )  # fmt: skip
         console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
         console.print(table)
+        if floor is not None:
+            console.print(f"window-1 footprint of A*'s optimal paths: {floor:.3f} × A*'s search space")
         console.print("wrote " + ", ".join(str(p) for p in [*figures, out / "tradeoff.json"]))
     exit_on_errors(report, err)
