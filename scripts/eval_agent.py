@@ -3,7 +3,9 @@
 Runs, on the default 1,000-trial dataset (or the ``.scen`` files given): ``astar`` (the
 paper's A*, Euclidean heuristic), ``astar-hex``, SATPlanner (rule) and its Table II
 ablations, then prints success, mean path length, mean search space, weighted search
-space, the ratios against both A*s, SATPlanner's median decision time and wall time.
+space, the ratios against both A*s, SATPlanner's median decision time and wall time, and
+two readings of "path" besides the one driven: the *route found* (the shortest path
+through the cells the reasoner was shown free) and the loop-erased driven path.
 
 Also prints a *reference* that is not SATPlanner: free-space navigation (re-plan the
 shortest path on everything the LiDAR has seen, unseen cells assumed free, one move per
@@ -20,12 +22,16 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from satplanner.agent.rule import optimistic_astar
 from satplanner.dataset import ensure_default_dataset
+from satplanner.graphsearch import best_first
+from satplanner.hexgrid import Offset
+from satplanner.hexmap import HexMap
 from satplanner.metrics import PlannerMetrics, TrialRecord, summarize
 from satplanner.planners import Problem, make_planner
 from satplanner.planners.satplanner import SATPlanner
@@ -50,6 +56,7 @@ def load(paths: list[str]) -> list[Trial]:
 def run_planner(label: str, name: str, trials: list[Trial], **options: object) -> tuple[list[TrialRecord], dict]:
     planner = make_planner(name, **options)
     records, times = [], []
+    routes: list[tuple[int, int, int]] = []
     t0 = time.perf_counter()
     for trial in trials:
         r = planner.plan(Problem(trial.hexmap, trial.start, trial.goal))
@@ -60,6 +67,8 @@ def run_planner(label: str, name: str, trials: list[Trial], **options: object) -
         )
         if isinstance(planner, SATPlanner) and planner.last_outcome is not None:
             times += planner.last_outcome.decision_times
+            if r.success:
+                routes.append((route_found(trial, r.explored), loop_erased(r.path), r.path_length))
     extra = {"total_s": time.perf_counter() - t0}
     if times:
         extra |= {
@@ -67,7 +76,35 @@ def run_planner(label: str, name: str, trials: list[Trial], **options: object) -
             "p99_decision_ms": 1e3 * float(np.percentile(times, 99)),
             "turns": len(times),
         }
+    if routes:
+        found, erased, driven = (sum(col) for col in zip(*routes, strict=True))
+        extra |= {"route_over_driven": found / driven, "erased_over_driven": erased / driven}
     return records, extra
+
+
+def route_found(trial: Trial, shown: Sequence[Offset]) -> int:
+    """Length of the shortest path through the cells the reasoner was shown free (the route it found)."""
+    known_free = np.ones_like(trial.hexmap.blocked)
+    for x, y in shown:
+        known_free[y, x] = trial.hexmap.blocked[y, x]
+    out = best_first(HexMap(known_free), trial.start, trial.goal, "hex")
+    assert out.path is not None, "the executed path runs through shown free cells"
+    return len(out.path) - 1
+
+
+def loop_erased(path: Sequence[Offset]) -> int:
+    """Moves left in ``path`` once every loop (a return to a cell already on it) is cut out."""
+    out: list[Offset] = []
+    at: dict[Offset, int] = {}
+    for cell in path:
+        if cell in at:
+            for dropped in out[at[cell] + 1 :]:
+                del at[dropped]
+            del out[at[cell] + 1 :]
+        else:
+            at[cell] = len(out)
+            out.append(cell)
+    return len(out) - 1
 
 
 def free_space_reference(trials: list[Trial], lidar_range: int) -> tuple[list[TrialRecord], dict]:
@@ -107,6 +144,12 @@ def line(row: PlannerMetrics, base: dict[str, PlannerMetrics], extra: dict) -> s
         timing += (
             f", decision median {extra['median_decision_ms']:.3f} ms"
             f" (p99 {extra['p99_decision_ms']:.3f} ms, {extra['turns']} turns)"
+        )
+    if "route_over_driven" in extra:
+        timing += (
+            f"\n{'':<30} route found (shortest through cells shown free): path x"
+            f"{extra['route_over_driven'] * pl / base['astar'].path_length.mean:.3f}; loop-erased path:"  # type: ignore[union-attr]
+            f" x{extra['erased_over_driven'] * pl / base['astar'].path_length.mean:.3f} (against astar)"  # type: ignore[union-attr]
         )
     wss = row.weighted_search_space or float("nan")
     return (
