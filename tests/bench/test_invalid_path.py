@@ -47,9 +47,7 @@ def broken_registered(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(registry.PLANNERS, "broken-test", f"{__name__}:BrokenPlanner")
 
 
-def test_invalid_path_is_a_failure_with_a_warning(
-    broken_registered: None, small_dataset: Path, tmp_path: Path
-) -> None:
+def test_invalid_path_is_a_failure_with_a_warning(broken_registered: None, small_dataset: Path, tmp_path: Path) -> None:
     args = ["bench", "--scen", str(small_dataset), "--db", str(tmp_path / "r.sqlite"), "--workers", "1", "--quiet"]
     result = CliRunner().invoke(app, [*args, "--planner", "broken-test,astar", "--json"])
     assert result.exit_code == 0, result.output

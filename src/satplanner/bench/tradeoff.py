@@ -16,10 +16,10 @@ navigation given more and more of the map — beside SATPlanner's configurations
 paper's own two SATPlanner rows (Tables I and II, normalised by its A*) and the issue's
 target box are drawn for reference, labelled as what they are.
 
-The *window-1 footprint* of A*'s optimal paths (every on-map cell within one step of the
-path) is drawn too: an agent whose every turn shows at least the six neighbours (the
-paper's smallest window) shows at least the footprint of the path it drives, so no such
-agent driving an optimal path gets left of that line.
+The *window-1 footprint* of A*'s optimal paths (every on-map cell within one step of a
+path cell but the goal) is drawn too: an agent whose every turn shows at least the six
+neighbours (the paper's smallest window) shows at least the footprint of the cells it
+decides from, so no such agent driving an optimal path gets left of that line.
 """
 
 from __future__ import annotations
@@ -70,6 +70,9 @@ class TradeoffPoint:
     """``ours`` (measured here) or ``paper`` (the paper's published row)."""
     detail: str = ""
     """What sets this point apart, for the figure (e.g. ``lidar_range=6 (default)``)."""
+    trail_share: float | None = None
+    """Σ window-1 footprint of the cells it decided from (its path but the goal) / Σ cells used: how much of
+    what it used is its own trail (at most 1 for SATPlanner, whose every turn shows the six neighbours)."""
 
     @property
     def in_target(self) -> bool:
@@ -88,9 +91,15 @@ def cells_used(outcome: dict[str, Any]) -> float | None:
 
 
 def tradeoff_point(
-    key: SpecKey, outcomes: list[dict[str, Any]], reference: list[dict[str, Any]]
+    key: SpecKey,
+    outcomes: list[dict[str, Any]],
+    reference: list[dict[str, Any]],
+    sizes: dict[str, tuple[int, int]] | None = None,
 ) -> TradeoffPoint | None:
-    """The point of one configuration's stored trials, paired with the reference's; None without cells."""
+    """The point of one configuration's stored trials, paired with the reference's; None without cells.
+
+    With ``sizes`` (trial id -> map width, height) the point also gets its ``trail_share``.
+    """
     ref = {o["trial_id"]: o for o in reference if o["success"]}
     paired = [(o, ref[o["trial_id"]]) for o in outcomes if o["success"] and o["trial_id"] in ref]
     cells = [cells_used(o) for o, _ in paired]
@@ -101,6 +110,9 @@ def tradeoff_point(
     ref_cells = sum(r["search_space"] for _, r in paired)
     ref_path = sum(r["path_length"] for _, r in paired)
     n = len(paired)
+    trail = None
+    if sizes is not None:
+        trail = sum(footprint(o["path"][:-1], *sizes[o["trial_id"]]) for o, _ in paired) / own_cells
     return TradeoffPoint(
         key.label,
         key.spec.name,
@@ -111,6 +123,7 @@ def tradeoff_point(
         own_cells / n,
         own_path / n,
         detail=point_detail(key),
+        trail_share=trail,
     )
 
 
@@ -130,13 +143,13 @@ def footprint(path: list[list[int]], width: int, height: int) -> int:
 
 
 def window1_floor(trials: list[Trial], reference: list[dict[str, Any]]) -> float | None:
-    """Σ window-1 footprint of the reference's (optimal) paths / Σ its search space, over its solved trials."""
+    """Σ window-1 footprint of the reference's (optimal) paths but their goals / Σ its search space (solved trials)."""
     by_id = {t.trial_id: t for t in trials}
     solved = [o for o in reference if o["success"] and o["trial_id"] in by_id]
     if not solved:
         return None
     cells = sum(
-        footprint(o["path"], by_id[o["trial_id"]].hexmap.width, by_id[o["trial_id"]].hexmap.height) for o in solved
+        footprint(o["path"][:-1], by_id[o["trial_id"]].hexmap.width, by_id[o["trial_id"]].hexmap.height) for o in solved
     )
     return cells / sum(o["search_space"] for o in solved)
 

@@ -105,7 +105,8 @@ def tradeoff(
     dhash = dataset_hash(files)
     with ResultsDB(path) as store:
         reference = store.outcomes(keys[0], dhash)
-        measured = [tradeoff_point(k, store.outcomes(k, dhash), reference) for k in keys[1:]]
+        sizes = {t.trial_id: (t.hexmap.width, t.hexmap.height) for t in trials}
+        measured = [tradeoff_point(k, store.outcomes(k, dhash), reference, sizes) for k in keys[1:]]
     for key, point in zip(keys[1:], measured, strict=True):
         if point is None:
             err.print(f"[yellow]warning:[/] {key.label} reports no search space or observed cells: not placed")
@@ -121,12 +122,14 @@ def tradeoff(
         typer.echo(json.dumps(payload, indent=1))
     else:
         table = Table(title="Path against cells used, both / A* on the full map (paired over solved trials)")
-        for col in ("Configuration", "Source", "Solved", "Cells used", "Cells / A*", "Path", "Path / A*", "Target"):
+        columns = ("Configuration", "Source", "Solved", "Cells used", "Cells / A*", "Path", "Path / A*", "Own trail")
+        for col in (*columns, "Target"):
             table.add_column(col, justify="left" if col in ("Configuration", "Source") else "right")
         for p in points:
             table.add_row(
                 p.label, p.source, f"{p.solved}/{p.trials}", f"{p.mean_cells:.1f}", f"{p.cells_ratio:.3f}",
-                f"{p.mean_path:.2f}", f"{p.path_ratio:.3f}", "met" if p.in_target else "no",
+                f"{p.mean_path:.2f}", f"{p.path_ratio:.3f}",
+                "—" if p.trail_share is None else f"{100 * p.trail_share:.1f}%", "met" if p.in_target else "no",
             )  # fmt: skip
         console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
         console.print(table)
