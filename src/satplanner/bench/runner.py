@@ -16,6 +16,7 @@ import logging
 import multiprocessing
 import os
 import queue
+import signal
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -66,7 +67,13 @@ def run_unit(spec: PlannerSpec, trials: tuple[Trial, ...], warm_up: bool = True)
 
 
 def _init_worker() -> None:
-    """Pool worker set-up: one BLAS/torch thread per process (more threads only slow 2 cores down)."""
+    """Pool worker set-up: one BLAS/torch thread per process (more threads only slow 2 cores down).
+
+    Workers ignore SIGINT: Ctrl-C in a terminal reaches the whole process group, and a worker
+    interrupted inside a compiled callback (numba's cache write) prints a stray traceback. The
+    parent handles Ctrl-C and terminates the workers itself (:func:`_shutdown`).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
         os.environ[var] = "1"
     logging.getLogger("distributed").setLevel(logging.ERROR)
