@@ -14,6 +14,7 @@ from rich.table import Table
 
 from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, environments, fits, measure, verdict
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, parse_spec_list
+from satplanner.bench.tradeoff import TradeoffPoint
 from satplanner.planners.registry import planner_names
 
 experiment_app = typer.Typer(no_args_is_help=True, help="Experiments of the paper beyond Table I.")
@@ -92,7 +93,6 @@ def tradeoff(
     from satplanner.bench.store import ResultsDB
     from satplanner.bench.tradeoff import REFERENCE, default_specs, paper_points, tradeoff_point, window1_floor
     from satplanner.cli.bench import default_db, exit_on_errors, run_specs, scenario_files
-    from satplanner.dataset import dataset_hash
     from satplanner.scenario import load_trials
 
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
@@ -101,8 +101,8 @@ def tradeoff(
     trials = [t for f in files for t in load_trials(f)]
     err = Console(stderr=True, highlight=False)
     path = db or default_db()
-    report, _ = run_specs(keys, files, trials, "tradeoff", path, Runner(workers), quiet, err)
-    dhash = dataset_hash(files)
+    report, stored = run_specs(keys, files, trials, "tradeoff", path, Runner(workers), quiet, err)
+    dhash = stored.dataset_hash
     with ResultsDB(path) as store:
         reference = store.outcomes(keys[0], dhash)
         sizes = {t.trial_id: (t.hexmap.width, t.hexmap.height) for t in trials}
@@ -121,19 +121,24 @@ def tradeoff(
     if as_json:
         typer.echo(json.dumps(payload, indent=1))
     else:
-        table = Table(title="Path against cells used, both / A* on the full map (paired over solved trials)")
-        columns = ("Configuration", "Source", "Solved", "Cells used", "Cells / A*", "Path", "Path / A*", "Own trail")
-        for col in (*columns, "Target"):
-            table.add_column(col, justify="left" if col in ("Configuration", "Source") else "right")
-        for p in points:
-            table.add_row(
-                p.label, p.source, f"{p.solved}/{p.trials}", f"{p.mean_cells:.1f}", f"{p.cells_ratio:.3f}",
-                f"{p.mean_path:.2f}", f"{p.path_ratio:.3f}",
-                "—" if p.trail_share is None else f"{100 * p.trail_share:.1f}%", "met" if p.in_target else "no",
-            )  # fmt: skip
-        console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
-        console.print(table)
-        if floor is not None:
-            console.print(f"window-1 footprint of A*'s optimal paths: {floor:.3f} × A*'s search space")
-        console.print("wrote " + ", ".join(str(p) for p in [*figures, out / "tradeoff.json"]))
+        _print_tradeoff(points, floor, [*figures, out / "tradeoff.json"])
     exit_on_errors(report, err)
+
+
+def _print_tradeoff(points: list[TradeoffPoint], floor: float | None, written: list[Path]) -> None:
+    """The trade-off points as a rich table on stdout, then the floor and the files written."""
+    table = Table(title="Path against cells used, both / A* on the full map (paired over solved trials)")
+    columns = ("Configuration", "Source", "Solved", "Cells used", "Cells / A*", "Path", "Path / A*", "Own trail")
+    for col in (*columns, "Target"):
+        table.add_column(col, justify="left" if col in ("Configuration", "Source") else "right")
+    for p in points:
+        table.add_row(
+            p.label, p.source, f"{p.solved}/{p.trials}", f"{p.mean_cells:.1f}", f"{p.cells_ratio:.3f}",
+            f"{p.mean_path:.2f}", f"{p.path_ratio:.3f}",
+            "—" if p.trail_share is None else f"{100 * p.trail_share:.1f}%", "met" if p.in_target else "no",
+        )  # fmt: skip
+    console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
+    console.print(table)
+    if floor is not None:
+        console.print(f"window-1 footprint of A*'s optimal paths: {floor:.3f} × A*'s search space")
+    console.print("wrote " + ", ".join(str(p) for p in written))
