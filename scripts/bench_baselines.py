@@ -5,12 +5,12 @@
 A SPEC is a registered planner name, optionally with options: ``rrtstar`` or
 ``rrtstar:iterations=500,first_solution=true``. Without SPECs the three baselines run with
 their defaults. For each SPEC it prints success rate, mean path length and search space
-over the successful trials (the paper's definitions, :mod:`satplanner.metrics`), the
+over the successful trials (the paper's definitions, :mod:`satplanner.bench.metrics`), the
 weighted search space, the mean wall time per trial and the failure reasons; every
-returned path is checked with :func:`satplanner.pathcheck.path_problem`. Trial ``i`` of the
+returned path is checked with :func:`satplanner.world.pathcheck.path_problem`. Trial ``i`` of the
 dataset is solved with ``Problem.seed = i``.
 
-``--hard-maps`` runs the SPECs on :data:`satplanner.hardmaps.HARD_MAPS` instead and prints
+``--hard-maps`` runs the SPECs on :data:`satplanner.world.hardmaps.HARD_MAPS` instead and prints
 each one's move count (or failure kind) beside the optimum. ``--check-bitstar`` also
 counts, for BIT*, the vertices of OMPL's planner data (which leaks memory in OMPL, see
 :mod:`satplanner.planners.bitstar`) beside the search space we report, and prints both means.
@@ -23,15 +23,15 @@ import dataclasses
 import time
 from typing import Any
 
-from satplanner.dataset import ensure_default_dataset
-from satplanner.graphsearch import best_first
-from satplanner.hardmaps import HARD_MAPS
-from satplanner.metrics import TrialRecord, failure_kind, summarize
-from satplanner.pathcheck import path_problem
+from satplanner.bench.metrics import TrialRecord, failure_kind, summarize
 from satplanner.planners import Planner, Problem, make_planner, planner_class
 from satplanner.planners.bitstar import BITstar
 from satplanner.planners.ompl_common import HexPlane, planner_data_vertices
-from satplanner.scenario import load_trials
+from satplanner.world.dataset import ensure_default_dataset
+from satplanner.world.graphsearch import best_first
+from satplanner.world.hardmaps import HARD_MAPS
+from satplanner.world.pathcheck import path_problem
+from satplanner.world.scenario import load_trials
 
 DEFAULT_SPECS = ("rrtstar", "bitstar", "dstar-lite")
 PAPER = {"rrtstar": "100% / 36.52 / 142.42", "bitstar": "81.9% / 28.33 / 412.31", "dstar-lite": "not in the paper"}
@@ -80,8 +80,15 @@ def run(planner: Planner, label: str, trials: list[Any]) -> tuple[list[TrialReco
         if ok and (bad := path_problem(t.hexmap, result.path, t.start, t.goal)):
             ok, reason = False, f"invalid path: {bad}"
         records.append(
-            TrialRecord(label, t.trial_id, ok, result.path_length if ok else None, result.search_space,
-                        result.wall_time_s, reason)
+            TrialRecord(
+                label,
+                t.trial_id,
+                ok,
+                result.path_length if ok else None,
+                result.search_space,
+                result.wall_time_s,
+                reason,
+            )
         )
         for key, values in details.items():
             if ok and result.details.get(key) is not None:

@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from satplanner.dataset import DEFAULT_CONFIG, generate_map
-from satplanner.sensors import Lidar, ray_table
+from satplanner.sim.sensors import Lidar, ray_table
+from satplanner.world.dataset import DEFAULT_CONFIG, generate_map
 
 
 def main() -> None:

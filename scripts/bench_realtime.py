@@ -1,10 +1,10 @@
 """DWA, APF and the RL navigator on the default benchmark dataset (1,000 trials), beside Table I.
 
-    PYTHONPATH=src /work/venv/bin/python scripts/bench_realtime.py
-    PYTHONPATH=src /work/venv/bin/python scripts/bench_realtime.py --planner dwa --limit 200
+    python scripts/bench_realtime.py
+    python scripts/bench_realtime.py --planner dwa --limit 200
 
 Each trial runs through the benchmark's own :func:`satplanner.bench.trial.run_trial` (independent
-path check), and the metrics are those of :mod:`satplanner.metrics`. Prints, per planner: success
+path check), and the metrics are those of :mod:`satplanner.bench.metrics`. Prints, per planner: success
 rate with its 95% interval, failure reasons counted, mean path length (and the mean optimal length
 of the same solved trials, since a planner that solves only easy trials has short paths), search
 space (RL only),
@@ -17,10 +17,10 @@ import argparse
 import time
 
 from satplanner.bench.paper import TABLE_I
-from satplanner.dataset import ensure_default_dataset
+from satplanner.bench.problemsets import evaluate
 from satplanner.planners import make_planner
-from satplanner.problemsets import evaluate
-from satplanner.scenario import load_trials
+from satplanner.world.dataset import ensure_default_dataset
+from satplanner.world.scenario import load_trials
 
 PLANNERS = ("dwa", "apf", "rl")
 

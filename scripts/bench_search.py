@@ -19,9 +19,9 @@ from collections.abc import Callable
 import networkx as nx
 import numpy as np
 
-from satplanner.hexgrid import euclidean, neighbors
-from satplanner.hexmap import HexMap
 from satplanner.planners import Problem, make_planner
+from satplanner.world.hexgrid import euclidean, neighbors
+from satplanner.world.hexmap import HexMap
 
 Pair = tuple[tuple[int, int], tuple[int, int]]
 

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from satplanner.dataset import write_dataset
-from satplanner.scenario import load_trials
+from satplanner.world.dataset import write_dataset
+from satplanner.world.scenario import load_trials
 
 
 def main() -> None:

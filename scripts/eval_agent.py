@@ -28,15 +28,15 @@ from pathlib import Path
 import numpy as np
 
 from satplanner.agent.rule import optimistic_astar
-from satplanner.dataset import ensure_default_dataset
-from satplanner.graphsearch import best_first
-from satplanner.hexgrid import Offset
-from satplanner.hexmap import HexMap
-from satplanner.metrics import PlannerMetrics, TrialRecord, summarize
+from satplanner.bench.metrics import PlannerMetrics, TrialRecord, summarize
 from satplanner.planners import Problem, make_planner
 from satplanner.planners.satplanner import SATPlanner
-from satplanner.scenario import Trial, load_trials
-from satplanner.sensors import BLOCKED, BeliefMap, Lidar
+from satplanner.sim.sensors import BLOCKED, BeliefMap, Lidar
+from satplanner.world.dataset import ensure_default_dataset
+from satplanner.world.graphsearch import best_first
+from satplanner.world.hexgrid import Offset
+from satplanner.world.hexmap import HexMap
+from satplanner.world.scenario import Trial, load_trials
 
 SPECS: list[tuple[str, dict[str, object]]] = [
     ("satplanner (rule)", {}),

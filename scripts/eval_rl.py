@@ -1,7 +1,7 @@
 """Success rate of an RL policy on held-out generated maps (seed disjoint from training and benchmark).
 
-    PYTHONPATH=src /work/venv/bin/python scripts/eval_rl.py                 # the shipped policy
-    PYTHONPATH=src /work/venv/bin/python scripts/eval_rl.py --policy /tmp/p.npz --maps 20
+    python scripts/eval_rl.py                 # the shipped policy
+    python scripts/eval_rl.py --policy /tmp/p.npz --maps 20
 
 Held-out maps: generator seed ``problemsets.HELDOUT_SEED`` (2000); the policy was trained on seed
 1000 (``TrainConfig.map_seed``) and the benchmark is seed 0.
@@ -12,9 +12,9 @@ from __future__ import annotations
 import argparse
 import json
 
+from satplanner.bench.problemsets import HELDOUT_SEED, evaluate, generated_trials
 from satplanner.planners import make_planner
 from satplanner.planners.rl import load_policy
-from satplanner.problemsets import HELDOUT_SEED, evaluate, generated_trials
 
 
 def main() -> None:

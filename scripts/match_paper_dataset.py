@@ -16,8 +16,8 @@ import itertools
 
 import numpy as np
 
-from satplanner.dataset import GeneratorConfig, generate_map, sample_pairs
-from satplanner.graphsearch import best_first
+from satplanner.world.dataset import GeneratorConfig, generate_map, sample_pairs
+from satplanner.world.graphsearch import best_first
 
 PAPER = np.array([25.97, 101.33, 251.04])  # Table I: A* length, A* search space, Dijkstra search space
 

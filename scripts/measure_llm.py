@@ -34,15 +34,14 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "llm"))
-from fakeserver import FakeLLMServer, queued, rule_oracle
-
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import Decision, Reasoner, TurnInput, make_reasoner
 from satplanner.agent.selfcheck import verify
 from satplanner.agent.window import DISC, WindowRequest
-from satplanner.dataset import ensure_default_dataset
 from satplanner.llm.prompt_manager import PROMPT_VERSION, decision_prompt
-from satplanner.scenario import Trial, load_trials
+from satplanner.llm.scripted_server import FakeLLMServer, queued, rule_oracle
+from satplanner.world.dataset import ensure_default_dataset
+from satplanner.world.scenario import Trial, load_trials
 
 
 def trials_of(scen: list[str] | None, limit: int) -> list[Trial]:

@@ -20,10 +20,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from satplanner.hexgrid import neighbor
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.controller import Controller, polyline_distance, roll_path
 from satplanner.robot.physics import MujocoActuators
+from satplanner.world.hexgrid import neighbor
 
 
 def random_path(moves: int, seed: int) -> list[tuple[int, int]]:

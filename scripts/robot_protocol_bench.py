@@ -22,7 +22,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from satplanner.hexgrid import neighbor
 from satplanner.robot.actuators import KinematicActuators
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.client import RobotClient
@@ -30,6 +29,7 @@ from satplanner.robot.commands import CableCommand
 from satplanner.robot.controller import Controller, roll_path
 from satplanner.robot.faultlink import Faults, FaultyLink
 from satplanner.robot.server import RobotServer
+from satplanner.world.hexgrid import neighbor
 
 KEY = b"protocol-benchmark-key-0123"
 PATH = [(0, 0)]

@@ -20,11 +20,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from satplanner.hexgrid import neighbor
 from satplanner.robot.actuators import KinematicActuators
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.controller import Controller, ControllerOptions, roll_path
 from satplanner.robot.groundmap import HexGroundMap, MappingSpec
+from satplanner.world.hexgrid import neighbor
 
 
 def random_path(moves: int, rng: random.Random) -> list[tuple[int, int]]:

@@ -1,6 +1,6 @@
 """Write a ``.scen`` of random start–goal pairs for any ``.map`` (e.g. a MovingAI game or city map).
 
-Pairs are drawn like the dataset's (:func:`satplanner.dataset.sample_pairs`): from the
+Pairs are drawn like the dataset's (:func:`satplanner.world.dataset.sample_pairs`): from the
 largest free component, at least ``min_distance`` apart, seeded. With ``--octile`` a
 MovingAI ``type octile`` map is read as hex-odd-r and written beside it as a hex map, so
 ``scripts/eval_agent.py --scen`` and ``satplanner bench`` can load the pair.
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from satplanner.dataset import DEFAULT_CONFIG, sample_pairs
-from satplanner.mapio import read_map, write_map
-from satplanner.scenario import ScenarioEntry, write_scen
+from satplanner.world.dataset import DEFAULT_CONFIG, sample_pairs
+from satplanner.world.mapio import read_map, write_map
+from satplanner.world.scenario import ScenarioEntry, write_scen
 
 
 def main() -> None:

@@ -1,9 +1,9 @@
 """Train the ``rl`` planner's policy with PPO and write it as a numpy ``.npz`` file.
 
-Reproduces the shipped policy (``src/satplanner/data/rl_policy.npz``) with the defaults of
+Reproduces the shipped policy (``src/satplanner/learning/data/rl_policy.npz``) with the defaults of
 :class:`satplanner.learning.train.TrainConfig`:
 
-    PYTHONPATH=src /work/venv/bin/python scripts/train_rl.py --out src/satplanner/data/rl_policy.npz
+    PYTHONPATH=src python scripts/train_rl.py --out src/satplanner/learning/data/rl_policy.npz
 
 Training maps: generator seed 1000 (the benchmark is seed 0; held-out evaluation uses seed 2000).
 Any ``TrainConfig`` field can be overridden, e.g. ``--set total_timesteps=20000``.
@@ -35,7 +35,7 @@ def config_from_overrides(pairs: list[str]) -> TrainConfig:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="src/satplanner/data/rl_policy.npz", help="policy file to write")
+    parser.add_argument("--out", default="src/satplanner/learning/data/rl_policy.npz", help="policy file to write")
     parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="TrainConfig overrides")
     args = parser.parse_args()
     cfg = config_from_overrides(args.set)

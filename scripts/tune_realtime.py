@@ -1,7 +1,7 @@
 """Parameter sweep of the real-time planners (DWA, APF) on generated maps disjoint from the benchmark.
 
-    PYTHONPATH=src /work/venv/bin/python scripts/tune_realtime.py            # both planners
-    PYTHONPATH=src /work/venv/bin/python scripts/tune_realtime.py --planner apf --maps 10
+    python scripts/tune_realtime.py            # both planners
+    python scripts/tune_realtime.py --planner apf --maps 10
 
 Tuning maps: generator seed ``problemsets.TUNE_SEED`` (3000) — never the benchmark's seed 0. Each
 planner is swept in stages (:data:`STAGES`): a grid over its objective (DWA's weights, APF's gains
@@ -18,9 +18,9 @@ import itertools
 import time
 from typing import Any
 
+from satplanner.bench.problemsets import TUNE_SEED, evaluate, generated_trials
 from satplanner.planners import make_planner
-from satplanner.problemsets import TUNE_SEED, evaluate, generated_trials
-from satplanner.scenario import Trial
+from satplanner.world.scenario import Trial
 
 STAGES: dict[str, list[dict[str, list[Any]]]] = {
     "dwa": [

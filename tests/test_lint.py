@@ -17,9 +17,9 @@ def test_ruff_check_is_clean() -> None:
 
 
 CORE = [
-    "hexgrid.py", "hexmap.py", "mapio.py", "scenario.py", "graphsearch.py", "metrics.py", "pathcheck.py",
-    "sensors.py", "dataset.py", "errors.py", "executor.py", "planners/base.py", "planners/astar.py",
-    "planners/dijkstra.py", "planners/registry.py", "registry.py",
+    "world/hexgrid.py", "world/hexmap.py", "world/mapio.py", "world/scenario.py", "world/graphsearch.py",
+    "bench/metrics.py", "world/pathcheck.py", "sim/sensors.py", "world/dataset.py", "errors.py", "sim/executor.py",
+    "planners/base.py", "planners/astar.py", "planners/dijkstra.py", "planners/registry.py", "registry.py",
 ]  # fmt: skip
 
 

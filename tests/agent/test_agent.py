@@ -12,12 +12,12 @@ from satplanner.agent.rule import RuleReasoner
 from satplanner.agent.selfcheck import CLAIM, DECLARATION, OBSTACLE, STALL, TOPOLOGY, verify
 from satplanner.agent.trace import TraceWriter, read_trace
 from satplanner.agent.window import FRONTIER, WindowRequest
-from satplanner.dataset import DEFAULT_CONFIG, generate_map
-from satplanner.graphsearch import bfs_distances
-from satplanner.hardmaps import HARD_MAPS, REACHABLE_HARD_MAPS
-from satplanner.hexmap import HexMap
-from satplanner.pathcheck import path_problem
 from satplanner.planners import Problem, make_planner
+from satplanner.world.dataset import DEFAULT_CONFIG, generate_map
+from satplanner.world.graphsearch import bfs_distances
+from satplanner.world.hardmaps import HARD_MAPS, REACHABLE_HARD_MAPS
+from satplanner.world.hexmap import HexMap
+from satplanner.world.pathcheck import path_problem
 
 
 def run(hexmap: HexMap, start, goal, reasoner: Reasoner | None = None, trace=None, **config):

@@ -7,8 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from satplanner.hardmaps import HARD_MAPS
-from satplanner.mapio import write_map
+from satplanner.world.hardmaps import HARD_MAPS
+from satplanner.world.mapio import write_map
 
 ROOT = Path(__file__).resolve().parents[2]
 

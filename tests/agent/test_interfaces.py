@@ -19,8 +19,8 @@ from satplanner.agent.window import (
     frontier_window,
 )
 from satplanner.errors import InputError
-from satplanner.hexmap import HexMap
-from satplanner.sensors import BLOCKED, FREE, BeliefMap, Lidar
+from satplanner.sim.sensors import BLOCKED, FREE, BeliefMap, Lidar
+from satplanner.world.hexmap import HexMap
 
 
 def wall_world(width: int = 21, height: int = 15, row: int = 7, x0: int = 5, x1: int = 15) -> HexMap:

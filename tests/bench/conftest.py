@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from satplanner.dataset import write_dataset
+from satplanner.world.dataset import write_dataset
 
 
 @pytest.fixture(scope="session")

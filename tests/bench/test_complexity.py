@@ -18,7 +18,7 @@ from satplanner.bench.complexity import (
     wall_environment,
 )
 from satplanner.bench.specs import PlannerSpec
-from satplanner.hexgrid import distance
+from satplanner.world.hexgrid import distance
 
 
 @pytest.mark.parametrize("heading", ["axis", "30deg"])

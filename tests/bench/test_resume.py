@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from satplanner.dataset import write_dataset
+from satplanner.world.dataset import write_dataset
 
 HERE = Path(__file__).parent
 SRC = HERE.parents[1] / "src"

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from satplanner.bench.trial import run_trial
-from satplanner.hexmap import HexMap
 from satplanner.planners.base import Planner, PlanResult, Problem
-from satplanner.scenario import Trial
+from satplanner.world.hexmap import HexMap
+from satplanner.world.scenario import Trial
 
 
 class DownPlanner(Planner):

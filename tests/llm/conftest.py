@@ -5,7 +5,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
-from fakeserver import SECRET, FakeLLMServer, Responder
+
+from satplanner.llm.scripted_server import SECRET, FakeLLMServer, Responder
 
 
 @pytest.fixture(autouse=True)

@@ -13,19 +13,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fakeserver import SECRET, Reply, Request, Responder, greedy
 
 from satplanner.bench.specs import PlannerSpec, resolve
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.trial import run_trial
 from satplanner.errors import InputError
-from satplanner.hexmap import HexMap
 from satplanner.llm.options import llm_cli_options
 from satplanner.llm.prompt_manager import PROMPT_VERSION
-from satplanner.mapio import write_map
-from satplanner.pathcheck import path_problem
+from satplanner.llm.scripted_server import SECRET, Reply, Request, Responder, greedy
 from satplanner.planners import Problem, make_planner
-from satplanner.scenario import Trial
+from satplanner.world.hexmap import HexMap
+from satplanner.world.mapio import write_map
+from satplanner.world.pathcheck import path_problem
+from satplanner.world.scenario import Trial
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -6,12 +6,12 @@ import time
 from pathlib import Path
 
 import pytest
-from fakeserver import Reply, decision_json, fast_options, scripted
 
 from satplanner.errors import InputError
 from satplanner.llm.cache import ReplayMissError, ResponseCache
 from satplanner.llm.client import PLACEHOLDER_KEY, LLMClient, LLMRequestError, LLMUnavailableError
 from satplanner.llm.parsing import DECISION_SCHEMA
+from satplanner.llm.scripted_server import Reply, decision_json, fast_options, scripted
 
 MESSAGES = [{"role": "system", "content": "You plan."}, {"role": "user", "content": "Your cell: (1, 1)"}]
 

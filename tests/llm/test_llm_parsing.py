@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 import pytest
-from fakeserver import decision_json
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -18,6 +17,7 @@ from satplanner.llm.parsing import (
     parse_decision,
     parse_summary,
 )
+from satplanner.llm.scripted_server import decision_json
 
 
 def test_a_well_formed_answer() -> None:

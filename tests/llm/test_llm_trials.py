@@ -15,7 +15,12 @@ from typing import Any
 
 import numpy as np
 import pytest
-from fakeserver import (
+
+from satplanner.agent.agent import Agent, AgentConfig
+from satplanner.agent.reasoner import make_reasoner
+from satplanner.agent.trace import TraceWriter, read_trace
+from satplanner.errors import InputError
+from satplanner.llm.scripted_server import (
     Reply,
     Request,
     decision_json,
@@ -27,16 +32,11 @@ from fakeserver import (
     rule_oracle,
     scripted,
 )
-
-from satplanner.agent.agent import Agent, AgentConfig
-from satplanner.agent.reasoner import make_reasoner
-from satplanner.agent.trace import TraceWriter, read_trace
-from satplanner.errors import InputError
-from satplanner.hexgrid import direction_between
-from satplanner.hexmap import HexMap
 from satplanner.llm.turn_view import render_llm_turn, turn_text
-from satplanner.pathcheck import path_problem
 from satplanner.planners import PlanResult, Problem, make_planner
+from satplanner.world.hexgrid import direction_between
+from satplanner.world.hexmap import HexMap
+from satplanner.world.pathcheck import path_problem
 
 START, GOAL = (1, 3), (10, 3)
 
@@ -177,11 +177,22 @@ def hallucinated_claim(request: Request) -> Reply:
         (hallucinated_claim, START, "claim", "claimed obstacle"),
         (lambda r: Reply("{'moves': [[2, 3]"), START, "reasoner-error", "could not be read"),
         (lambda r: Reply(""), START, "reasoner-error", "empty answer"),
-        (lambda r: Reply('{"moves": [[2, 2]], "window": {', finish_reason="length"), START, "reasoner-error",
-         "cut off at the token limit"),
+        (
+            lambda r: Reply('{"moves": [[2, 2]], "window": {', finish_reason="length"),
+            START,
+            "reasoner-error",
+            "cut off at the token limit",
+        ),
     ],
-    ids=["into-obstacle", "off-the-map", "not-a-neighbour", "hallucinated-obstacle", "malformed-json", "empty",
-         "cut-off"],
+    ids=[
+        "into-obstacle",
+        "off-the-map",
+        "not-a-neighbour",
+        "hallucinated-obstacle",
+        "malformed-json",
+        "empty",
+        "cut-off",
+    ],
 )
 def test_bad_answers_are_rejected_fed_back_and_retried(serve, tmp_path: Path, bad, start, check, words) -> None:
     server = serve(scripted(bad))
@@ -259,9 +270,7 @@ def test_a_server_without_structured_output_still_works(serve) -> None:
 
 def test_the_model_writes_the_state_summary(serve, tmp_path: Path) -> None:
     server = serve(greedy())
-    planner = make_planner(
-        "satplanner", reasoner="llm", summary_interval=3, reasoner_options=options(server.url)
-    )
+    planner = make_planner("satplanner", reasoner="llm", summary_interval=3, reasoner_options=options(server.url))
     planner.trace_to(tmp_path / "t.jsonl")  # type: ignore[attr-defined]
     result = planner.plan(Problem(small_map(), START, GOAL))
     planner.close()  # type: ignore[attr-defined]

@@ -7,15 +7,15 @@ import shutil
 from pathlib import Path
 
 import pytest
-from fakeserver import read_prompt
 
 from satplanner.agent.memory import Memory, TurnRecord
 from satplanner.agent.reasoner import SummaryRequest, TurnInput
 from satplanner.agent.window import disc_window, frontier_window
-from satplanner.hexgrid import DIRECTION_NAMES, neighbor
 from satplanner.llm import prompt_manager
 from satplanner.llm.prompt_manager import decision_prompt, draw, summary_prompt, system_text
-from satplanner.sensors import BLOCKED, FREE, BeliefMap
+from satplanner.llm.scripted_server import read_prompt
+from satplanner.sim.sensors import BLOCKED, FREE, BeliefMap
+from satplanner.world.hexgrid import DIRECTION_NAMES, neighbor
 
 GOAL = (10, 5)
 
@@ -128,7 +128,7 @@ def test_summary_prompt_asks_for_the_seven_fields() -> None:
 
 def test_the_prompt_version_changes_with_any_template(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     copy = tmp_path / "prompts"
-    shutil.copytree(Path(prompt_manager.__file__).parents[1] / "prompts", copy)
+    shutil.copytree(Path(prompt_manager.__file__).parent / "prompts", copy)
     monkeypatch.setattr(prompt_manager, "_prompt_dir", lambda: copy)
     assert prompt_manager._prompt_version() == prompt_manager.PROMPT_VERSION
     (copy / "sensor.txt").write_text((copy / "sensor.txt").read_text() + "\nBe careful.\n")

@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 
 from satplanner.agent.trace import read_trace
-from satplanner.hexmap import HexMap
-from satplanner.mapio import write_map
-from satplanner.pathcheck import path_problem
+from satplanner.world.hexmap import HexMap
+from satplanner.world.mapio import write_map
+from satplanner.world.pathcheck import path_problem
 
 ROOT = Path(__file__).resolve().parents[2]
 MODEL = ROOT / ".cache" / "models" / "SmolLM2-135M-Instruct.Q4_1.gguf"

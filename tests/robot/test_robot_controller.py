@@ -11,12 +11,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import neighbor, neighbors
 from satplanner.robot.actuators import KinematicActuators
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.commands import CableCommand, StepOutcome
 from satplanner.robot.controller import Controller, ControllerOptions, polyline_distance, roll_path
 from satplanner.robot.groundmap import HexGroundMap
+from satplanner.world.hexgrid import neighbor, neighbors
 
 RIGID = gait_model(rigid=True)
 CALIBRATED = gait_model()

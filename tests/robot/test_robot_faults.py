@@ -15,7 +15,6 @@ import time
 
 import pytest
 
-from satplanner.hexgrid import neighbor
 from satplanner.robot.actuators import KinematicActuators
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.client import RobotClient
@@ -24,6 +23,7 @@ from satplanner.robot.controller import Controller, roll_path
 from satplanner.robot.faultlink import Faults, FaultyLink
 from satplanner.robot.protocol import LinkError, Timings, encode
 from satplanner.robot.server import RobotServer
+from satplanner.world.hexgrid import neighbor
 
 KEY = b"fault-test-key-0123456789"
 FAST = Timings(retransmit=0.02, retransmit_max=0.08, heartbeat=0.08, link_timeout=1.0, connect_timeout=1.5)

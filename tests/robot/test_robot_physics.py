@@ -16,11 +16,11 @@ if not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for the video test; set before mujoco loads
 pytest.importorskip("mujoco")
 
-from satplanner.hexgrid import neighbor
 from satplanner.robot.calibration import PHYSICS_SLIP, gait_model, measure_slip
 from satplanner.robot.commands import CableCommand
 from satplanner.robot.controller import Controller, roll_path
 from satplanner.robot.physics import MujocoActuators
+from satplanner.world.hexgrid import neighbor
 
 TOLERANCE = 0.01
 """Strut lengths: how far the simulated centre may be from the prediction after a tip."""

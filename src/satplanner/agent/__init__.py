@@ -9,6 +9,6 @@
 * :mod:`~satplanner.agent.agent` — the loop Sensors → Memory → window → Reasoning → Self-Check → Controller;
 * :mod:`~satplanner.agent.trace` — the per-turn JSONL trace.
 
-The Sensors are :mod:`satplanner.sensors`, the POMDP is :mod:`satplanner.env` and the
-Controller hand-off is :mod:`satplanner.executor`.
+The Sensors are :mod:`satplanner.sim.sensors`, the POMDP is :mod:`satplanner.sim.env` and the
+Controller hand-off is :mod:`satplanner.sim.executor`.
 """

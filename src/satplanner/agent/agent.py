@@ -23,7 +23,6 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from satplanner.agent.controller import SimulatedController
 from satplanner.agent.memory import (
     DEFAULT_RELEVANCE_THRESHOLD,
     DEFAULT_SUMMARY_INTERVAL,
@@ -37,10 +36,11 @@ from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, S
 from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
 from satplanner.agent.trace import TraceWriter
 from satplanner.agent.window import BOUNDARY, AdaptiveObservationWindow, Frontier, ObservationWindow, WindowRequest
-from satplanner.hexgrid import Offset
-from satplanner.hexmap import HexMap
-from satplanner.mapio import format_map
-from satplanner.sensors import BeliefMap
+from satplanner.sim.grid import GridExecutor
+from satplanner.sim.sensors import BeliefMap
+from satplanner.world.hexgrid import Offset
+from satplanner.world.hexmap import HexMap
+from satplanner.world.mapio import format_map
 
 
 @dataclass(frozen=True)
@@ -124,7 +124,7 @@ class _Trial:
         self.agent, self.cfg, self.trace = agent, cfg, trace
         self.start, self.goal = start, goal
         self.map_size = (hexmap.width, hexmap.height)
-        self.controller = SimulatedController(hexmap, goal, cfg.lidar_range, seed)
+        self.controller = GridExecutor(hexmap, goal, cfg.lidar_range, seed)
         self.belief = BeliefMap(hexmap.width, hexmap.height)
         self.aow = AdaptiveObservationWindow(cfg.window_bound())
         self.memory = Memory(goal, cfg.summary_interval, cfg.relevance_threshold)

@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from satplanner.agent.window import ObservationWindow
-from satplanner.hexgrid import Offset, distance
-from satplanner.sensors import BLOCKED, FREE
+from satplanner.sim.sensors import BLOCKED, FREE
+from satplanner.world.hexgrid import Offset, distance
 
 DEFAULT_SUMMARY_INTERVAL = 10
 """Turns between two state summaries."""

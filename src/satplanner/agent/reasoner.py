@@ -21,8 +21,8 @@ from typing import Any, ClassVar
 from satplanner.agent.memory import MemoryView, StateSummary
 from satplanner.agent.window import ObservationWindow, WindowRequest
 from satplanner.errors import InputError, SatplannerError
-from satplanner.hexgrid import Offset
 from satplanner.registry import LazyRegistry
+from satplanner.world.hexgrid import Offset
 
 REASONERS: dict[str, str] = {
     "rule": "satplanner.agent.rule:RuleReasoner",

@@ -23,7 +23,7 @@ It makes the decisions the paper asks the LLM to make, from the :class:`TurnInpu
   are finitely many), and when no path exists even with every unseen cell free, the goal
   is provably unreachable and is declared so, with the reason.
 
-The optimistic path is computed here rather than with :func:`satplanner.graphsearch.best_first`
+The optimistic path is computed here rather than with :func:`satplanner.world.graphsearch.best_first`
 because it runs on the reasoner's knowledge (a set of shown obstacles, everything else
 assumed free) and breaks ties between equally short paths toward the straight line to the
 goal, which keeps the most alternatives open in an unknown map.
@@ -45,8 +45,8 @@ from satplanner.agent.window import (
     ObservationWindow,
     WindowRequest,
 )
-from satplanner.hexgrid import DIRECTION_NAMES, SQRT3, Offset, direction_between, distance, neighbors
-from satplanner.sensors import BLOCKED
+from satplanner.sim.sensors import BLOCKED
+from satplanner.world.hexgrid import DIRECTION_NAMES, SQRT3, Offset, direction_between, distance, neighbors
 
 
 class RuleReasoner(Reasoner):

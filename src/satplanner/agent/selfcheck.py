@@ -31,8 +31,8 @@ from typing import Any
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerError, ReasonerUnavailable, TurnInput
 from satplanner.agent.rule import known_obstacles, optimistic_astar
 from satplanner.agent.window import ObservationWindow
-from satplanner.hexgrid import Offset, direction_between
-from satplanner.sensors import BLOCKED, FREE
+from satplanner.sim.sensors import BLOCKED, FREE
+from satplanner.world.hexgrid import Offset, direction_between
 
 TOPOLOGY = "topology"
 OBSTACLE = "obstacle"

@@ -5,7 +5,7 @@ reasoner so far (pale), the obstacles it has been shown (black), the current obs
 window (blue; frontier traces in orange), the path so far (red), the robot, start and goal.
 Panels are chosen evenly over the trial, always including the turns where the window
 changed size; ``.gif`` output animates every turn (subsampled to at most ``max_frames``).
-Uses the hexagon helpers of :mod:`satplanner.render`.
+Uses the hexagon helpers of :mod:`satplanner.world.render`.
 """
 
 from __future__ import annotations
@@ -20,11 +20,11 @@ import numpy as np
 from PIL import Image
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import SQRT3, Offset
-from satplanner.hexmap import HexMap
-from satplanner.mapio import parse_map
-from satplanner.render import centers, draw_cells, draw_endpoints, draw_path
-from satplanner.sensors import BLOCKED
+from satplanner.sim.sensors import BLOCKED
+from satplanner.world.hexgrid import SQRT3, Offset
+from satplanner.world.hexmap import HexMap
+from satplanner.world.mapio import parse_map
+from satplanner.world.render import centers, draw_cells, draw_endpoints, draw_path
 
 from .trace import read_trace
 

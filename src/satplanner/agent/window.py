@@ -29,8 +29,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from satplanner.hexgrid import Offset, direction_between, disc, distance, line, neighbor
-from satplanner.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
+from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
+from satplanner.world.hexgrid import Offset, direction_between, disc, distance, line, neighbor
 
 DISC = "disc"
 FRONTIER = "frontier"
@@ -118,7 +118,7 @@ class Frontier:
 class ObservationWindow:
     """What the reasoner is shown in one turn: cells and their sensed states.
 
-    ``states[i]`` is the :mod:`satplanner.sensors` code (UNKNOWN/FREE/BLOCKED) of ``cells[i]``;
+    ``states[i]`` is the :mod:`satplanner.sim.sensors` code (UNKNOWN/FREE/BLOCKED) of ``cells[i]``;
     cells are on the map, robot first, then in order of distance (disc) or of the traces.
     """
 

@@ -28,10 +28,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from satplanner.bench.specs import PlannerSpec
-from satplanner.graphsearch import bfs_distances
-from satplanner.hexgrid import Offset
-from satplanner.hexmap import HexMap
 from satplanner.planners.base import Problem
+from satplanner.world.graphsearch import bfs_distances
+from satplanner.world.hexgrid import Offset
+from satplanner.world.hexmap import HexMap
 
 SPARSE_LENGTHS: tuple[int, ...] = (10, 16, 25, 40, 64, 100, 160, 250, 420)
 WALL_WIDTHS: tuple[int, ...] = (2, 3, 4, 6, 8, 11, 16, 22)

@@ -10,7 +10,7 @@ the search-space scatter.
 * :func:`search_space_scatter` — search space against path length, one point per
   successful trial and one colour per planner, over a stored benchmark run (log–log).
 
-Both draw with the hex helpers of :mod:`satplanner.render` and write PNG and SVG.
+Both draw with the hex helpers of :mod:`satplanner.world.render` and write PNG and SVG.
 """
 
 from __future__ import annotations
@@ -33,8 +33,8 @@ from satplanner.bench.tables import table1_position
 from satplanner.bench.trial import trial_seed
 from satplanner.planners.base import PlanResult, Problem
 from satplanner.planners.registry import planner_class, planner_names
-from satplanner.render import centers, draw_cells, draw_endpoints, draw_map, draw_path
-from satplanner.scenario import Trial
+from satplanner.world.render import centers, draw_cells, draw_endpoints, draw_map, draw_path
+from satplanner.world.scenario import Trial
 
 
 def planner_colour(name: str) -> str:
@@ -60,7 +60,7 @@ def pick_trial(trials: list[Trial]) -> Trial:
     """A representative trial with a detour: the longest optimal path among trials whose optimal
     length exceeds the obstacle-free hex distance by at least 4 moves, within the 90th percentile
     of lengths (so the picture is not an outlier)."""
-    from satplanner.hexgrid import distance
+    from satplanner.world.hexgrid import distance
 
     lengths = sorted(t.optimal_length for t in trials)
     cap = lengths[int(0.9 * (len(lengths) - 1))]

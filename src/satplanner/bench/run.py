@@ -17,7 +17,7 @@ from satplanner.bench.runner import Runner, WorkUnit
 from satplanner.bench.specs import SpecKey
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.trial import TrialOutcome
-from satplanner.scenario import Trial
+from satplanner.world.scenario import Trial
 
 ProgressHook = Callable[[SpecKey, list[TrialOutcome]], None]
 

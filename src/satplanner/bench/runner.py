@@ -27,7 +27,7 @@ from satplanner.bench.specs import PlannerSpec
 from satplanner.bench.trial import TrialOutcome, run_trial
 from satplanner.errors import SatplannerError
 from satplanner.planners.base import Planner
-from satplanner.scenario import Trial
+from satplanner.world.scenario import Trial
 
 
 @dataclass(frozen=True)

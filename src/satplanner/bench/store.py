@@ -21,10 +21,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from satplanner.bench.metrics import TrialRecord
 from satplanner.bench.specs import PlannerSpec, SpecKey
 from satplanner.bench.trial import TrialOutcome
 from satplanner.errors import InputError
-from satplanner.metrics import TrialRecord
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS trials (

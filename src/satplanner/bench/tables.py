@@ -17,10 +17,10 @@ from typing import Any
 from rich.table import Table
 
 from satplanner.bench.ablation import ablation_of
+from satplanner.bench.metrics import MeanCI, PlannerMetrics, summarize
 from satplanner.bench.paper import PAPER_ORDER, TABLE_I, TABLE_II, PaperRow
 from satplanner.bench.specs import SpecKey
 from satplanner.bench.store import ResultsDB, RunInfo
-from satplanner.metrics import MeanCI, PlannerMetrics, summarize
 from satplanner.planners.base import FAMILIES
 from satplanner.planners.registry import planner_names
 

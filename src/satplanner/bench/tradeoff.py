@@ -29,8 +29,8 @@ from typing import Any
 
 from satplanner.bench.paper import TABLE_I, TABLE_II
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, SpecKey
-from satplanner.hexgrid import disc
-from satplanner.scenario import Trial
+from satplanner.world.hexgrid import disc
+from satplanner.world.scenario import Trial
 
 REFERENCE = PlannerSpec.of("astar")
 """The paper's A* (Euclidean heuristic, Eq. 2) on the full map: the denominator of both ratios."""

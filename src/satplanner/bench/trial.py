@@ -1,6 +1,6 @@
 """Running one benchmark trial: plan, check the path independently, record the outcome.
 
-Every returned path goes through :func:`satplanner.pathcheck.path_problem`; a path that
+Every returned path goes through :func:`satplanner.world.pathcheck.path_problem`; a path that
 fails it counts as a failure (reason ``"invalid path: ..."``) and carries a warning. An
 exception inside a planner is caught and reported as the trial's ``error``: such a trial
 is *not* stored, so a rerun retries it (an LLM outage must not turn into failures).
@@ -15,10 +15,10 @@ import zlib
 from dataclasses import dataclass, field
 from typing import Any
 
-from satplanner.metrics import failure_kind
-from satplanner.pathcheck import path_problem
+from satplanner.bench.metrics import failure_kind
 from satplanner.planners.base import Planner, Problem
-from satplanner.scenario import Trial
+from satplanner.world.pathcheck import path_problem
+from satplanner.world.scenario import Trial
 
 
 @dataclass(frozen=True)

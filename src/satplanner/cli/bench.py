@@ -16,16 +16,16 @@ import typer
 from rich.console import Console
 
 from satplanner.bench.ablation import ablation_specs
-from satplanner.bench.progress import BenchProgress
+from satplanner.bench.display import BenchProgress
 from satplanner.bench.run import RunReport, close_run_log, open_run_log, run_benchmark
 from satplanner.bench.runner import Runner
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, SpecKey, default_specs, parse_spec_list, resolve
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.tables import BenchTable, compute_table, csv_table, markdown_table, rich_table
 from satplanner.cli.experiment import experiment_app
-from satplanner.dataset import dataset_hash, ensure_default_dataset
 from satplanner.errors import InputError
-from satplanner.scenario import Trial, load_trials
+from satplanner.world.dataset import dataset_hash, ensure_default_dataset
+from satplanner.world.scenario import Trial, load_trials
 
 
 def default_db() -> Path:

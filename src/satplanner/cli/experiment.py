@@ -93,7 +93,7 @@ def tradeoff(
     from satplanner.bench.store import ResultsDB
     from satplanner.bench.tradeoff import REFERENCE, default_specs, paper_points, tradeoff_point, window1_floor
     from satplanner.cli.bench import default_db, exit_on_errors, run_specs, scenario_files
-    from satplanner.scenario import load_trials
+    from satplanner.world.scenario import load_trials
 
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
     keys = [resolve(s) for s in specs]

@@ -15,7 +15,7 @@ from satplanner.cli.bench import default_db, scenario_files
 from satplanner.errors import InputError
 from satplanner.planners.base import Problem
 from satplanner.planners.registry import planner_class
-from satplanner.scenario import load_trials
+from satplanner.world.scenario import load_trials
 
 
 def figures(

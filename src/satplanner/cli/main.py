@@ -19,10 +19,10 @@ from satplanner.cli.bench import register as register_bench
 from satplanner.cli.robot import app as robot_app
 from satplanner.cli.robot import execution_summary
 from satplanner.errors import InputError, SatplannerError
-from satplanner.hexgrid import Offset, parse_cell
-from satplanner.hexmap import HexMap
-from satplanner.mapio import read_map
 from satplanner.planners import Problem, make_planner, planner_class
+from satplanner.world.hexgrid import Offset, parse_cell
+from satplanner.world.hexmap import HexMap
+from satplanner.world.mapio import read_map
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False)
 err_console = Console(stderr=True)
@@ -119,7 +119,7 @@ def dataset(
     ] = None,
 ) -> None:
     """Write the paper's evaluation set: MAPS random maps x PAIRS start-goal pairs (.map + .scen)."""
-    from satplanner.dataset import dataset_hash, generator_config, write_dataset
+    from satplanner.world.dataset import dataset_hash, generator_config, write_dataset
 
     scens = write_dataset(out, maps, pairs, seed, generator_config(generator or []))
     typer.echo(f"wrote {maps} maps and {maps * pairs} trials to {out} (dataset sha256 {dataset_hash(scens)[:16]})")
@@ -142,7 +142,7 @@ def render(
     turn: Annotated[int | None, typer.Option(help="With --trace: this turn beside its prompt and answer.")] = None,
 ) -> None:
     """Draw MAP as hexagons with start, goal, planners' paths and one planner's explored cells (or a --trace)."""
-    from satplanner.render import render_problem
+    from satplanner.world.render import render_problem
 
     if trace is not None and turn is not None:
         from satplanner.llm.turn_view import render_llm_turn
@@ -177,7 +177,7 @@ def _render_problem(
     hexmap: HexMap, map_file: Path, scen: Path | None, index: int, start: str | None, goal: str | None
 ) -> Problem | None:
     """The problem to draw: from --scen/--index, from --start/--goal, or none (map only)."""
-    from satplanner.scenario import load_trials
+    from satplanner.world.scenario import load_trials
 
     if scen is not None:
         trials = [t for t in load_trials(scen) if t.hexmap == hexmap]

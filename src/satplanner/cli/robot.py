@@ -13,7 +13,7 @@ from typing import Annotated, Any
 import typer
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import Offset, parse_path
+from satplanner.world.hexgrid import Offset, parse_path
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="The tensegrity robot: simulate, serve, drive.")
 

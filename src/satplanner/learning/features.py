@@ -12,7 +12,7 @@ read it:
 * ``goal`` — unit vector to the goal and its Euclidean distance clipped at ``GOAL_CLIP`` / ``GOAL_CLIP``;
 * ``last move`` — one-hot of the previous action and a flag for "that move was refused".
 
-Disc cells are in :attr:`satplanner.sensors.RayTable.deltas` order (the environment's scan order),
+Disc cells are in :attr:`satplanner.sim.sensors.RayTable.deltas` order (the environment's scan order),
 in axial deltas from the robot, so the features are translation-invariant and world-aligned.
 """
 
@@ -23,8 +23,8 @@ from collections import deque
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.hexgrid import offset_to_axial
-from satplanner.sensors import BLOCKED, UNKNOWN, ray_table
+from satplanner.sim.sensors import BLOCKED, UNKNOWN, ray_table
+from satplanner.world.hexgrid import offset_to_axial
 
 GOAL_CLIP = 40.0
 """Distances to the goal beyond this many cell widths read as 1."""

@@ -2,7 +2,7 @@
 
 Training and inference run through this one class, so the agent is evaluated under exactly the
 observation, budget and stuck rule it was trained with. Without a fixed problem, each episode draws
-a trial from a pool of generated trials (:func:`satplanner.problemsets.generated_trials`, seeds
+a trial from a pool of generated trials (:func:`satplanner.bench.problemsets.generated_trials`, seeds
 disjoint from the benchmark's).
 """
 
@@ -14,11 +14,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from satplanner.env import DEFAULT_LIDAR_RANGE, HexNavEnv, RewardConfig
-from satplanner.hexgrid import distance
 from satplanner.learning.features import ContextEncoder
-from satplanner.planners.progress import ProgressWatchdog
-from satplanner.scenario import Trial
+from satplanner.sim.env import DEFAULT_LIDAR_RANGE, HexNavEnv, RewardConfig
+from satplanner.sim.watchdog import ProgressWatchdog
+from satplanner.world.hexgrid import distance
+from satplanner.world.scenario import Trial
 
 
 class ContextNavEnv(gym.Env[np.ndarray, np.int64]):

@@ -37,7 +37,7 @@ class NumpyPolicy:
     def load(cls, path: str | Path | None = None) -> NumpyPolicy:
         """Load a policy file; ``None`` or ``""`` loads the shipped policy."""
         if not path:
-            with resources.as_file(resources.files("satplanner").joinpath("data", SHIPPED_POLICY)) as p:
+            with resources.as_file(resources.files("satplanner.learning").joinpath("data", SHIPPED_POLICY)) as p:
                 return cls.load(p)
         try:
             with np.load(path, allow_pickle=False) as data:

@@ -25,7 +25,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from satplanner.hexgrid import DIRECTION_NAMES, Offset
+from satplanner.world.hexgrid import DIRECTION_NAMES, Offset
 
 MAX_MOVES = 4
 """At most this many moves per answer (small models fill every array to its maximum)."""

@@ -3,7 +3,7 @@
 It compiles the three outputs of Fig. 3 into the structured natural-language prompt:
 
 * **o_system** — the task, the start and the goal, the odd-r coordinate convention, the
-  six actions by name (E, NE, NW, W, SW, SE, generated from :mod:`satplanner.hexgrid` so
+  six actions by name (E, NE, NW, W, SW, SE, generated from :mod:`satplanner.world.hexgrid` so
   the table cannot drift), the window mechanism and the answer format;
 * **o_memory** — the seven-field state summary, the recent turns it has not yet absorbed,
   and the local memories retrieved for the current cell (:mod:`satplanner.agent.memory`);
@@ -11,7 +11,7 @@ It compiles the three outputs of Fig. 3 into the structured natural-language pro
   distances to the goal, every cell of the window grouped by state, the frontier traces of
   a frontier window, and a small ASCII drawing of the hexagons.
 
-The templates are files in ``satplanner/prompts/`` (``string.Template`` syntax, ``$name``).
+The templates are files in ``satplanner/llm/prompts/`` (``string.Template`` syntax, ``$name``).
 :data:`PROMPT_VERSION` is the version string in ``prompts/VERSION`` plus a hash of every
 template, of this module (which fills them) and of the answers' JSON schemas, so any
 edit of a prompt changes the version recorded with every result. The
@@ -33,9 +33,9 @@ from string import Template
 from satplanner.agent.memory import MemoryView, StateSummary, TurnRecord
 from satplanner.agent.reasoner import SummaryRequest, TurnInput
 from satplanner.agent.window import ObservationWindow
-from satplanner.hexgrid import DIRECTION_NAMES, OFFSET_STEPS, Offset, distance, neighbors
 from satplanner.llm.parsing import DECISION_SCHEMA, SUMMARY_SCHEMA
-from satplanner.sensors import BLOCKED, FREE, UNKNOWN
+from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN
+from satplanner.world.hexgrid import DIRECTION_NAMES, OFFSET_STEPS, Offset, distance, neighbors
 
 TEMPLATES = ("system", "memory", "sensor", "feedback", "decide", "summary")
 STATE_WORDS = {FREE: "free", BLOCKED: "blocked", UNKNOWN: "unknown"}
@@ -47,7 +47,7 @@ MAX_RECENT = 10
 
 
 def _prompt_dir() -> resources.abc.Traversable:
-    return resources.files("satplanner").joinpath("prompts")
+    return resources.files("satplanner.llm").joinpath("prompts")
 
 
 @cache

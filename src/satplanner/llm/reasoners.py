@@ -46,7 +46,6 @@ from satplanner.agent.reasoner import (
 )
 from satplanner.agent.window import DISC, WindowRequest
 from satplanner.errors import InputError
-from satplanner.hexgrid import Offset, distance, neighbor
 from satplanner.llm.cache import ReplayMissError, ResponseCache
 from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError
 from satplanner.llm.local_server import LocalModelServer
@@ -61,6 +60,7 @@ from satplanner.llm.parsing import (
     parse_summary,
 )
 from satplanner.llm.prompt_manager import PROMPT_VERSION, Prompt, decision_prompt, summary_prompt
+from satplanner.world.hexgrid import Offset, distance, neighbor
 
 log = logging.getLogger("satplanner.llm")
 

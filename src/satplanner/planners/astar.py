@@ -10,8 +10,8 @@ Search space = number of expanded nodes (the closed set), as in the paper.
 
 from __future__ import annotations
 
-from satplanner.graphsearch import SearchOutcome, best_first
 from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.world.graphsearch import SearchOutcome, best_first
 
 
 class AStar(Planner):

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, get_type_hints
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import Offset
-from satplanner.hexmap import HexMap
+from satplanner.world.hexgrid import Offset
+from satplanner.world.hexmap import HexMap
 
 FAMILIES: tuple[str, ...] = ("search-based", "sample-based", "real-time", "learning-based", "proposed")
 """Table I's planner families, in the paper's row order."""

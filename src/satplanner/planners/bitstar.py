@@ -20,8 +20,8 @@ from typing import Any
 from ompl import geometric as og
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import Offset
 from satplanner.planners.ompl_common import HexPlane, OmplOptions, OmplPlanner
+from satplanner.world.hexgrid import Offset
 
 
 @dataclass(frozen=True)

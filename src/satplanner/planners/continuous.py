@@ -27,13 +27,13 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.env import DEFAULT_LIDAR_RANGE
 from satplanner.errors import InputError
-from satplanner.hexgrid import SQRT3, Offset, center, direction_between, line, points_to_cells
-from satplanner.hexmap import HexMap
 from satplanner.planners.base import PlanResult, Problem
-from satplanner.planners.progress import ProgressWatchdog
-from satplanner.sensors import BLOCKED, Lidar
+from satplanner.sim.env import DEFAULT_LIDAR_RANGE
+from satplanner.sim.sensors import BLOCKED, Lidar
+from satplanner.sim.watchdog import ProgressWatchdog
+from satplanner.world.hexgrid import SQRT3, Offset, center, direction_between, line, points_to_cells
+from satplanner.world.hexmap import HexMap
 
 SUBSTEP = 0.02
 """Longest straight piece (cell widths) when following a trajectory through the cells."""

@@ -5,9 +5,9 @@ Search space = number of expanded nodes (the closed set), as in the paper.
 
 from __future__ import annotations
 
-from satplanner.graphsearch import best_first
 from satplanner.planners.astar import search_result
 from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.world.graphsearch import best_first
 
 
 class Dijkstra(Planner):

@@ -3,7 +3,7 @@
 The classical answer to navigation in unknown terrain, which the paper leaves out. The
 robot knows only the map's size. Under the *free-space assumption* every cell it has not
 seen blocked is taken as free; it senses with the same LiDAR as SATPlanner
-(:class:`satplanner.sensors.Lidar`, range :data:`satplanner.env.DEFAULT_LIDAR_RANGE` by
+(:class:`satplanner.sim.sensors.Lidar`, range :data:`satplanner.sim.env.DEFAULT_LIDAR_RANGE` by
 default), moves one cell along its current shortest path, and when a scan reveals new
 obstacles it raises the costs of their edges and repairs the search incrementally
 instead of planning from scratch.
@@ -30,12 +30,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from satplanner.env import DEFAULT_LIDAR_RANGE
 from satplanner.errors import InputError
-from satplanner.hexgrid import Offset
-from satplanner.hexmap import HexMap, neighbor_table
 from satplanner.planners.base import Planner, PlanResult, Problem
-from satplanner.sensors import BLOCKED, UNKNOWN, BeliefMap, Lidar
+from satplanner.sim.env import DEFAULT_LIDAR_RANGE
+from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap, Lidar
+from satplanner.world.hexgrid import Offset
+from satplanner.world.hexmap import HexMap, neighbor_table
 
 INF = math.inf
 Key = tuple[float, float]

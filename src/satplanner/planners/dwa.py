@@ -33,9 +33,9 @@ import numpy as np
 import numpy.typing as npt
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import center
 from satplanner.planners.base import Planner, PlanResult, Problem
 from satplanner.planners.continuous import HEX_CIRCUMRADIUS, LocalPlannerOptions, PlaneRobot, run_local_planner
+from satplanner.world.hexgrid import center
 
 ARC_RESOLUTION = 0.05
 """Spacing (cell widths) of the points of the executed arc handed to the robot."""

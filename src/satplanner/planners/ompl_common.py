@@ -1,7 +1,7 @@
 """Shared plumbing of the OMPL planners (``rrtstar``, ``bitstar``): the hex map as a continuous plane.
 
 The robot plans in the Euclidean plane of the map (cell centres at unit spacing, see
-:func:`satplanner.hexgrid.center`):
+:func:`satplanner.world.hexgrid.center`):
 
 * a **state** ``(px, py)`` is valid when the cell containing it is on the map and free;
 * a **motion** between two states is valid when every cell of the hex line between the
@@ -38,9 +38,9 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import SQRT3, Offset, center, line, point_to_cell
-from satplanner.hexmap import HexMap
 from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.world.hexgrid import SQRT3, Offset, center, line, point_to_cell
+from satplanner.world.hexmap import HexMap
 
 LOG_LEVELS: dict[str, Any] = {
     "none": ou.LOG_NONE,
@@ -169,7 +169,7 @@ def segment_cells(a: Offset, b: Offset) -> list[Offset]:
 
 @lru_cache(maxsize=1 << 16)
 def _line_steps(dx: int, dy: int, parity: int) -> tuple[Offset, ...]:
-    """Offset steps of :func:`satplanner.hexgrid.line` from a cell of row parity ``parity`` to ``(+dx, +dy)``.
+    """Offset steps of :func:`satplanner.world.hexgrid.line` from a cell of row parity ``parity`` to ``(+dx, +dy)``.
 
     A hex line only depends on the displacement and on the start row's parity (shifting
     both ends by an even number of rows and any number of columns shifts every cell

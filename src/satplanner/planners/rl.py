@@ -19,10 +19,10 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import Offset
 from satplanner.learning.navenv import ContextNavEnv
 from satplanner.learning.policy import NumpyPolicy
 from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.world.hexgrid import Offset
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,7 @@ class RLOptions:
     """Options of the RL navigator."""
 
     policy: str = ""
-    """Path of a policy ``.npz``; empty = the shipped ``satplanner/data/rl_policy.npz``."""
+    """Path of a policy ``.npz``; empty = the shipped ``satplanner/learning/data/rl_policy.npz``."""
     max_steps: int = 400
     """Move budget (refused moves count) before failing with "budget"."""
     patience: int = 50

@@ -27,9 +27,9 @@ from satplanner.agent.agent import Agent, AgentConfig, TrialOutcome
 from satplanner.agent.memory import DEFAULT_RELEVANCE_THRESHOLD, DEFAULT_SUMMARY_INTERVAL
 from satplanner.agent.reasoner import Reasoner, make_reasoner, reasoner_class
 from satplanner.agent.trace import TraceWriter
-from satplanner.env import DEFAULT_LIDAR_RANGE
 from satplanner.errors import InputError
 from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ then the smallest mean deviation from the straight line between the two cells. E
 becomes one :class:`~satplanner.robot.commands.CableCommand`; the actuators report the face
 on the ground after it, and a tip that lands elsewhere stops the run.
 
-It implements :class:`satplanner.executor.Executor`, so any planner's path can be rolled.
+It implements :class:`satplanner.sim.executor.Executor`, so any planner's path can be rolled.
 Metrics (:meth:`Controller.finish`): rolls per hex move, the mean / maximum deviation of the
 predicted centre track from the hex path and, when the robot reports where it is, the mean /
 maximum distance between its centre and the prediction after each tip; all in strut lengths.
@@ -22,12 +22,12 @@ from typing import Any
 import numpy as np
 
 from satplanner.errors import InputError
-from satplanner.executor import Executor, MoveReport
-from satplanner.hexgrid import Offset, direction_between
 from satplanner.robot.actuators import Actuators
 from satplanner.robot.commands import CableCommand
 from satplanner.robot.groundmap import HexGroundMap, MappingSpec
 from satplanner.robot.kinematics import RobotState, Roll, RollingModel
+from satplanner.sim.executor import Executor, MoveReport
+from satplanner.world.hexgrid import Offset, direction_between
 
 
 @dataclass(frozen=True)

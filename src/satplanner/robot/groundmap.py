@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import Offset, center, point_to_cell
 from satplanner.robot.kinematics import RobotState, RollingModel
+from satplanner.world.hexgrid import Offset, center, point_to_cell
 
 
 @dataclass(frozen=True)

@@ -17,12 +17,12 @@ from typing import Any
 import numpy as np
 
 from satplanner.errors import InputError
-from satplanner.hexgrid import Offset
 from satplanner.robot.actuators import Actuators, KinematicActuators
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.controller import Controller, ControllerOptions, polyline_distance, roll_path
 from satplanner.robot.groundmap import HexGroundMap, MappingSpec
 from satplanner.robot.kinematics import RollingModel
+from satplanner.world.hexgrid import Offset
 
 BACKENDS = ("kinematic", "mujoco")
 

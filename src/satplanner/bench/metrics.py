@@ -1,0 +1,167 @@
+"""The paper's evaluation metrics (Section V-A), computed the same way for every planner.
+
+* **Success rate** — fraction of trials in which a valid path was found (a returned path
+  that fails :func:`satplanner.world.pathcheck.path_problem` counts as a failure).
+* **Path length** — mean number of moves over the successful trials.
+* **Search space** — mean over the successful trials of what the planner explored:
+  - graph search (A*, Dijkstra): expanded nodes, i.e. the closed set;
+  - D* Lite: vertex expansions summed over the initial search and every repair;
+  - RRT*: vertices in OMPL's planner data; BIT*: the samples it drew plus start and goal
+    (its graph before pruning; see :mod:`satplanner.planners.bitstar` for why);
+  - SATPlanner: distinct cells put in front of the reasoner (the union of all
+    observation windows); the RL agent: distinct cells its LiDAR observed;
+  - DWA, APF: not applicable (None), as in the paper.
+* **Weighted search space** — mean search space × mean path length. This reproduces
+  Table I's arithmetic (e.g. A*: 101.33 × 25.97 ≈ 2631), not a per-trial product.
+
+For an honest comparison we also report each planner's mean path length on the trials
+that *all* compared planners solved (``common_path_length``), a 95% confidence interval
+for every mean (Student's t) and for the success rate (Wilson score), and the mean wall
+time per trial.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One planner's outcome on one trial: what the metrics need."""
+
+    planner: str
+    trial_id: str
+    success: bool
+    path_length: int | None
+    search_space: int | None
+    wall_time_s: float
+    failure_reason: str | None = None
+
+
+@dataclass(frozen=True)
+class MeanCI:
+    """A sample mean with its 95% confidence interval (Student's t)."""
+
+    mean: float
+    low: float
+    high: float
+    n: int
+
+    @classmethod
+    def of(cls, values: Sequence[float]) -> MeanCI | None:
+        """Mean and 95% CI of ``values``; None when there are none."""
+        n = len(values)
+        if n == 0:
+            return None
+        mean = math.fsum(values) / n
+        if n == 1:
+            return cls(mean, mean, mean, 1)
+        from scipy import stats  # deferred: scipy.stats costs ~1 s of import time for every CLI call
+
+        var = math.fsum((v - mean) ** 2 for v in values) / (n - 1)
+        half = float(stats.t.ppf(0.975, n - 1)) * math.sqrt(var / n)
+        return cls(mean, mean - half, mean + half, n)
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """95% Wilson score interval of a success proportion."""
+    if n == 0:
+        return 0.0, 0.0
+    p = successes / n
+    denom = 1 + z * z / n
+    mid = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, mid - half), min(1.0, mid + half)
+
+
+@dataclass
+class PlannerMetrics:
+    """Table I's row for one planner, with confidence intervals and extras."""
+
+    planner: str
+    trials: int
+    successes: int
+    success_rate: float
+    success_ci: tuple[float, float]
+    path_length: MeanCI | None
+    search_space: MeanCI | None
+    weighted_search_space: float | None
+    common_path_length: MeanCI | None
+    wall_time_s: MeanCI | None
+    failure_reasons: dict[str, int] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready row: headline numbers as plain floats, intervals alongside."""
+
+        def mean(m: MeanCI | None) -> float | None:
+            return None if m is None else m.mean
+
+        def ci(m: MeanCI | None) -> list[float] | None:
+            return None if m is None else [m.low, m.high]
+
+        return {
+            "planner": self.planner,
+            "trials": self.trials,
+            "successes": self.successes,
+            "success_rate": self.success_rate,
+            "success_rate_ci95": list(self.success_ci),
+            "path_length": mean(self.path_length),
+            "path_length_ci95": ci(self.path_length),
+            "search_space": mean(self.search_space),
+            "search_space_ci95": ci(self.search_space),
+            "weighted_search_space": self.weighted_search_space,
+            "common_path_length": mean(self.common_path_length),
+            "common_trials": None if self.common_path_length is None else self.common_path_length.n,
+            "wall_time_s": mean(self.wall_time_s),
+            "failure_reasons": dict(self.failure_reasons),
+        }
+
+
+def failure_kind(reason: str | None) -> str:
+    """The category of a failure reason: the text before the first ':' ("unreachable: ..." -> "unreachable")."""
+    return (reason or "unknown").split(":", 1)[0].strip()
+
+
+def summarize(records: Iterable[TrialRecord]) -> list[PlannerMetrics]:
+    """Per-planner metrics, planners in first-seen order; common-success over all planners given."""
+    by_planner: dict[str, list[TrialRecord]] = {}
+    for r in records:
+        by_planner.setdefault(r.planner, []).append(r)
+    solved = [{r.trial_id for r in rs if r.success} for rs in by_planner.values()]
+    common = set.intersection(*solved) if solved else set()
+    return [_row(name, rs, common) for name, rs in by_planner.items()]
+
+
+def _row(name: str, rs: list[TrialRecord], common: set[str]) -> PlannerMetrics:
+    ok = [r for r in rs if r.success]
+    lengths = [float(r.path_length) for r in ok if r.path_length is not None]
+    spaces = [float(r.search_space) for r in ok if r.search_space is not None]
+    path_ci, space_ci = MeanCI.of(lengths), MeanCI.of(spaces)
+    weighted = path_ci.mean * space_ci.mean if path_ci and space_ci else None
+    common_ci = MeanCI.of([float(r.path_length) for r in ok if r.trial_id in common and r.path_length is not None])
+    reasons = Counter(failure_kind(r.failure_reason) for r in rs if not r.success)
+    return PlannerMetrics(
+        planner=name,
+        trials=len(rs),
+        successes=len(ok),
+        success_rate=len(ok) / len(rs) if rs else 0.0,
+        success_ci=wilson_interval(len(ok), len(rs)),
+        path_length=path_ci,
+        search_space=space_ci,
+        weighted_search_space=weighted,
+        common_path_length=common_ci,
+        wall_time_s=MeanCI.of([r.wall_time_s for r in rs]),
+        failure_reasons=dict(sorted(reasons.items())),
+    )
+
+
+def as_dicts(rows: list[PlannerMetrics]) -> list[dict[str, Any]]:
+    """JSON-ready list (the output of ``satplanner bench --json``)."""
+    return [row.to_dict() for row in rows]
+
+
+__all__ = ["MeanCI", "PlannerMetrics", "TrialRecord", "as_dicts", "failure_kind", "summarize", "wilson_interval"]

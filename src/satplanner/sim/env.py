@@ -1,0 +1,168 @@
+"""The unknown-environment POMDP of the paper (Section IV-A) as a Gymnasium environment.
+
+``satplanner/HexNav-v0``: the true map is hidden from the agent. Each step the robot
+tries one of the six neighbour moves (action ``d`` = direction ``hexgrid.DIRECTION_NAMES[d]``);
+a move into an obstacle or off the map is refused and counted as a collision. After every
+step the LiDAR scans from the robot's cell and the scan is the observation:
+
+* ``scan``: int8 per cell of the LiDAR disc around the robot (``sensors.ray_table(range).deltas``
+  order): 0 unseen, 1 seen free, 2 seen blocked or off the map edge;
+* ``goal``: the goal's Euclidean offset from the robot (cell-centre units), float32;
+* ``position``: the robot's odd-r offset cell.
+
+The episode terminates at the goal or when the agent calls :meth:`HexNavEnv.declare_unreachable`,
+and is truncated at the step budget. No planning happens here: the environment only moves,
+refuses and senses. ``info["scan"]`` carries the scan as absolute cells for agents that keep
+a belief map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from satplanner.sim.sensors import Lidar, Scan, scan_from_codes
+from satplanner.world.dataset import GeneratorConfig, generate_problems
+from satplanner.world.hexgrid import Offset, center, distance, neighbor
+from satplanner.world.hexmap import HexMap
+
+ENV_ID = "satplanner/HexNav-v0"
+DEFAULT_LIDAR_RANGE = 6
+"""LiDAR range in cells shared by every unknown-map planner (SATPlanner, D* Lite, DWA, APF, RL)."""
+MAX_EXTENT = 100_000
+"""Bound of the observation boxes: maps up to this many cells across."""
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """The implicit reward of the paper made explicit (used only by learning agents)."""
+
+    step: float = -0.01
+    collision: float = -0.2
+    progress: float = 0.1
+    """Per move of hex distance gained toward the goal (negative when moving away)."""
+    goal: float = 1.0
+
+
+class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
+    """Hex-grid navigation in an unknown map (see the module docstring)."""
+
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 - gymnasium's convention
+
+    def __init__(
+        self,
+        hexmap: HexMap | None = None,
+        start: Offset | None = None,
+        goal: Offset | None = None,
+        lidar_range: int = DEFAULT_LIDAR_RANGE,
+        max_steps: int | None = None,
+        generator: GeneratorConfig | None = None,
+        reward: RewardConfig | None = None,
+    ) -> None:
+        self.lidar = Lidar(lidar_range)
+        self._fixed = (hexmap, start, goal)
+        self.generator = generator or GeneratorConfig(width=24, height=24, walls=3, l_shapes=2, u_shapes=1, clusters=2)
+        self.reward_cfg = reward or RewardConfig()
+        self.max_steps = max_steps
+        n = len(self.lidar.table.deltas)
+        self.observation_space = spaces.Dict(
+            {
+                "scan": spaces.Box(0, 2, shape=(n,), dtype=np.int8),
+                "goal": spaces.Box(-MAX_EXTENT, MAX_EXTENT, shape=(2,), dtype=np.float32),
+                "position": spaces.Box(0, MAX_EXTENT, shape=(2,), dtype=np.int64),
+            }
+        )
+        self.action_space = spaces.Discrete(6)
+        self.hexmap: HexMap | None = None
+        self.position: Offset = (0, 0)
+        self.goal: Offset = (0, 0)
+        self.steps = 0
+        self.collisions = 0
+        self.last_scan: Scan | None = None
+        self.last_codes: np.ndarray | None = None
+
+    # --- Gymnasium API ---------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Start an episode on the fixed problem, ``options`` (hexmap/start/goal), or a random map."""
+        super().reset(seed=seed)
+        opts = options or {}
+        hexmap = opts.get("hexmap", self._fixed[0])
+        start = opts.get("start", self._fixed[1])
+        goal = opts.get("goal", self._fixed[2])
+        if hexmap is None:
+            hexmap, problems = generate_problems(self.np_random, self.generator, 1)
+            start, goal, _ = problems[0]
+        if start is None or goal is None:
+            raise ValueError("a fixed map needs a start and a goal")
+        hexmap.check_cell(start, "start")
+        hexmap.check_cell(goal, "goal")
+        self.hexmap, self.position, self.goal = hexmap, tuple(start), tuple(goal)  # type: ignore[assignment]
+        self.steps = self.collisions = 0
+        self.last_codes = None
+        return self._observe(), self._info(collision=False)
+
+    def step(self, action: Any) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+        """Try the move ``action`` (0..5); refused moves into obstacles count as collisions."""
+        assert self.hexmap is not None, "call reset() first"
+        if not self.action_space.contains(action):
+            raise ValueError(f"invalid action {action!r}: expected an integer 0..5")
+        before = distance(self.position, self.goal)
+        target = neighbor(self.position, int(action))
+        collision = not self.hexmap.is_free(target)
+        if collision:
+            self.collisions += 1
+        else:
+            self.position = target
+        self.steps += 1
+        cfg = self.reward_cfg
+        reward = (
+            cfg.step
+            + (cfg.collision if collision else 0.0)
+            + cfg.progress * (before - distance(self.position, self.goal))
+        )
+        terminated = self.position == self.goal
+        if terminated:
+            reward += cfg.goal
+        truncated = not terminated and self.max_steps is not None and self.steps >= self.max_steps
+        return self._observe(), float(reward), terminated, bool(truncated), self._info(collision)
+
+    def declare_unreachable(self, reason: str) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+        """The agent ends the episode by declaring the goal unreachable (terminated, no reward)."""
+        info = self._info(collision=False)
+        info["declared_unreachable"] = reason
+        return self._observe(scan=False), 0.0, True, False, info
+
+    # --- helpers ---------------------------------------------------------------------------
+
+    def _observe(self, scan: bool = True) -> dict[str, np.ndarray]:
+        assert self.hexmap is not None
+        if scan or self.last_codes is None:
+            xs, ys, self.last_codes = self.lidar.cast(self.hexmap, self.position)
+            self.last_scan = scan_from_codes(self.position, xs, ys, self.last_codes)
+        px, py = center(self.position)
+        gx, gy = center(self.goal)
+        return {
+            "scan": self.last_codes.copy(),
+            "goal": np.array([gx - px, gy - py], dtype=np.float32),
+            "position": np.array(self.position, dtype=np.int64),
+        }
+
+    def _info(self, collision: bool) -> dict[str, Any]:
+        return {
+            "position": self.position,
+            "goal": self.goal,
+            "scan": self.last_scan,
+            "collision": collision,
+            "steps": self.steps,
+            "collisions": self.collisions,
+        }
+
+
+gym.register(id=ENV_ID, entry_point="satplanner.sim.env:HexNavEnv")

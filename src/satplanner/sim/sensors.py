@@ -1,0 +1,157 @@
+"""Sensors: the LiDAR model and the agent's belief map (paper, Section IV-B, "Sensors").
+
+The LiDAR sees every cell within hex distance ``range`` of the robot whose line of sight
+is clear: a cell is visible when all cells strictly between the robot and it, on a hex
+line, are on the map and free. A blocked cell is seen but hides what lies behind it.
+Because a hex line is ambiguous where it runs exactly along cell edges, a cell counts as
+visible when *either* of the two oppositely nudged lines (``hexgrid.LINE_NUDGE`` and its
+negation, Red Blob Games' epsilon trick) is clear; this makes visibility symmetric
+between two free cells.
+
+Ray casting is vectorised: the lines from the origin to every cell of the disc are
+precomputed once per range as index tables into the disc, so a scan is one gather of the
+disc's occupancy and one ``any`` over the table (``scripts/bench_lidar.py`` times it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import numpy.typing as npt
+
+from satplanner.world.hexgrid import LINE_NUDGE, Offset, axial_distance, axial_line, iter_disc_axial
+from satplanner.world.hexmap import HexMap
+
+UNKNOWN, FREE, BLOCKED = 0, 1, 2
+"""Belief-map cell states (also the codes of the environment's scan observation)."""
+
+
+@dataclass(frozen=True)
+class RayTable:
+    """Precomputed lines of sight for one range, in axial deltas from the robot."""
+
+    deltas: npt.NDArray[np.int64]
+    """``(n, 2)`` axial ``(dq, dr)`` of every disc cell, ordered by distance then angle; row 0 is the origin."""
+    between: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]
+    """Per nudge, ``(n, range)`` disc indices of the cells strictly between origin and target (padding: ``n``)."""
+
+
+@lru_cache(maxsize=16)
+def ray_table(rng: int) -> RayTable:
+    """The :class:`RayTable` for LiDAR range ``rng`` (cached: computed once per range)."""
+    cells = sorted(iter_disc_axial(rng), key=lambda a: (axial_distance((0, 0), a), np.arctan2(a[1], a[0] + a[1] / 2)))
+    index = {a: i for i, a in enumerate(cells)}
+    n = len(cells)
+    tables = []
+    for nudge in (LINE_NUDGE, (-LINE_NUDGE[0], -LINE_NUDGE[1])):
+        table = np.full((n, max(rng, 1)), n, dtype=np.int64)
+        for i, a in enumerate(cells):
+            for j, b in enumerate(axial_line((0, 0), a, nudge)[1:-1]):
+                table[i, j] = index[b]
+        tables.append(table)
+    return RayTable(np.array(cells, dtype=np.int64).reshape(-1, 2), (tables[0], tables[1]))
+
+
+@dataclass(frozen=True)
+class Scan:
+    """One LiDAR scan: which cells (odd-r offset) were seen free and seen blocked."""
+
+    origin: Offset
+    free: tuple[Offset, ...]
+    blocked: tuple[Offset, ...]
+
+
+class Lidar:
+    """A hex-grid LiDAR with range ``range`` (in cells) and occlusion."""
+
+    def __init__(self, range: int = 6) -> None:
+        if range < 1:
+            raise ValueError("LiDAR range must be at least 1")
+        self.range = range
+        self.table = ray_table(range)
+
+    def cast(
+        self, hexmap: HexMap, origin: Offset
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int8]]:
+        """Vectorised core, per disc slot: offset ``xs``, ``ys`` and the code UNKNOWN/FREE/BLOCKED.
+
+        Slots are in :attr:`RayTable.deltas` order around ``origin`` (odd-r offset); off-map
+        slots read UNKNOWN (the map edge is known to the agent anyway).
+        """
+        x0, y0 = origin
+        q0 = x0 - (y0 - (y0 & 1)) // 2
+        q = q0 + self.table.deltas[:, 0]
+        r = y0 + self.table.deltas[:, 1]
+        xs = q + (r - (r & 1)) // 2
+        inside = (xs >= 0) & (xs < hexmap.width) & (r >= 0) & (r < hexmap.height)
+        # Opaque = blocked or off the map; the extra last slot is the table's "no cell" padding.
+        opaque = np.ones(len(xs) + 1, dtype=bool)
+        opaque[:-1][inside] = hexmap.blocked[r[inside], xs[inside]]
+        opaque[-1] = False
+        clear_a = ~opaque[self.table.between[0]].any(axis=1)
+        clear_b = ~opaque[self.table.between[1]].any(axis=1)
+        seen = inside & (clear_a | clear_b)
+        codes = np.where(seen, np.where(opaque[:-1], BLOCKED, FREE), UNKNOWN).astype(np.int8)
+        return xs, r, codes
+
+    def scan(self, hexmap: HexMap, origin: Offset) -> Scan:
+        """Scan the true map from ``origin``: the cells seen free and seen blocked."""
+        return scan_from_codes(origin, *self.cast(hexmap, origin))
+
+
+def scan_from_codes(
+    origin: Offset, xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], codes: npt.NDArray[np.int8]
+) -> Scan:
+    """Build a :class:`Scan` (absolute odd-r offset cells) from the per-slot output of :meth:`Lidar.cast`."""
+    free = np.flatnonzero(codes == FREE)
+    blocked = np.flatnonzero(codes == BLOCKED)
+    return Scan(
+        origin,
+        tuple(zip(xs[free].tolist(), ys[free].tolist(), strict=True)),
+        tuple(zip(xs[blocked].tolist(), ys[blocked].tolist(), strict=True)),
+    )
+
+
+class BeliefMap:
+    """What the agent knows: every cell free, blocked or unknown (``state[y, x]``).
+
+    The map's size is known in advance (its bounds), its contents are not.
+    """
+
+    def __init__(self, width: int, height: int) -> None:
+        self.state: npt.NDArray[np.int8] = np.zeros((height, width), dtype=np.int8)
+
+    @property
+    def width(self) -> int:
+        return int(self.state.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.state.shape[0])
+
+    def update(self, scan: Scan) -> int:
+        """Record a scan; returns how many cells were newly learnt."""
+        before = int(np.count_nonzero(self.state))
+        for x, y in scan.free:
+            self.state[y, x] = FREE
+        for x, y in scan.blocked:
+            self.state[y, x] = BLOCKED
+        return int(np.count_nonzero(self.state)) - before
+
+    def get(self, cell: Offset) -> int:
+        """State of odd-r offset ``cell``; off-map cells read as BLOCKED."""
+        x, y = cell
+        if 0 <= x < self.width and 0 <= y < self.height:
+            return int(self.state[y, x])
+        return BLOCKED
+
+    def known_blocked(self) -> npt.NDArray[np.bool_]:
+        """Grid of cells known to be blocked."""
+        blocked: npt.NDArray[np.bool_] = self.state == BLOCKED
+        return blocked
+
+    def optimistic_map(self) -> HexMap:
+        """The free-space assumption: unknown cells treated as free (for D* Lite-style planning)."""
+        return HexMap(self.state == BLOCKED)

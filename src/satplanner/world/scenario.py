@@ -1,0 +1,123 @@
+"""MovingAI ``.scen`` scenario files: start–goal problems on ``.map`` files.
+
+Format: a first line ``version 1``, then one tab-separated line per problem::
+
+    bucket  map-file  width  height  start-x  start-y  goal-x  goal-y  optimal-length
+
+Coordinates are odd-r offset ``(x, y)``; the optimal length is in moves (-1 when the
+goal is unreachable). The map file name is resolved relative to the ``.scen`` file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from satplanner.errors import InputError, read_text_file
+from satplanner.world.hexgrid import Offset
+from satplanner.world.hexmap import HexMap
+from satplanner.world.mapio import read_map
+
+
+@dataclass(frozen=True)
+class ScenarioEntry:
+    """One problem line of a ``.scen`` file."""
+
+    bucket: int
+    map_file: str
+    width: int
+    height: int
+    start: Offset
+    goal: Offset
+    optimal_length: int
+
+
+@dataclass(frozen=True)
+class Trial:
+    """A loaded problem: the map itself, start, goal, and where it came from."""
+
+    hexmap: HexMap
+    start: Offset
+    goal: Offset
+    optimal_length: int
+    scen_file: str
+    index: int
+    """0-based line index of the problem within its ``.scen`` file."""
+
+    @property
+    def trial_id(self) -> str:
+        """Stable identifier: scenario file name and problem index."""
+        return f"{Path(self.scen_file).name}#{self.index}"
+
+
+def format_scen(entries: list[ScenarioEntry]) -> str:
+    """The text of a ``.scen`` file."""
+    lines = ["version 1"]
+    for e in entries:
+        fields = (e.bucket, e.map_file, e.width, e.height, *e.start, *e.goal, e.optimal_length)
+        lines.append("\t".join(str(f) for f in fields))
+    return "\n".join(lines) + "\n"
+
+
+def parse_scen(text: str, path: str | Path = "<string>") -> list[ScenarioEntry]:
+    """Parse ``.scen`` text; errors name the file, line and cause."""
+    lines = text.splitlines()
+    if not lines or lines[0].split() != ["version", "1"]:
+        raise InputError("bad header: expected 'version 1'", path, 1)
+    entries = []
+    for lineno, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        fields = line.split("\t")
+        if len(fields) != 9:
+            raise InputError(f"expected 9 tab-separated fields, found {len(fields)}", path, lineno)
+        try:
+            nums = [int(f) for f in fields[2:8]]
+            bucket, optimal = int(fields[0]), int(float(fields[8]))
+        except ValueError:
+            raise InputError("bucket, sizes, coordinates and optimal length must be numbers", path, lineno) from None
+        entries.append(
+            ScenarioEntry(bucket, fields[1], nums[0], nums[1], (nums[2], nums[3]), (nums[4], nums[5]), optimal)
+        )
+    return entries
+
+
+def write_scen(entries: list[ScenarioEntry], path: str | Path) -> None:
+    """Write a ``.scen`` file."""
+    Path(path).write_text(format_scen(entries), encoding="utf-8")
+
+
+def load_trials(path: str | Path, reinterpret_octile: bool = False) -> list[Trial]:
+    """Read a ``.scen`` file and its maps, checking every start and goal.
+
+    Raises :class:`InputError` naming the ``.scen`` file and line when a map is missing
+    or malformed, its size disagrees, or a start or goal is off the map or blocked.
+    """
+    p = Path(path)
+    text = read_text_file(p, "scenario file")
+    maps: dict[str, HexMap] = {}
+    trials = []
+    lines = text.splitlines()
+    line_of = [i + 1 for i, line in enumerate(lines) if i > 0 and line.strip()]
+    for index, entry in enumerate(parse_scen(text, p)):
+        lineno = line_of[index]
+        if entry.map_file not in maps:
+            map_path = p.parent / entry.map_file
+            if not map_path.exists():
+                raise InputError(f"map file {entry.map_file!r} not found (looked in {p.parent})", p, lineno)
+            maps[entry.map_file] = read_map(map_path, reinterpret_octile)
+        hexmap = maps[entry.map_file]
+        if (hexmap.width, hexmap.height) != (entry.width, entry.height):
+            raise InputError(
+                f"map {entry.map_file!r} is {hexmap.width}x{hexmap.height}, "
+                f"the scenario says {entry.width}x{entry.height}",
+                p,
+                lineno,
+            )
+        for role, cell in (("start", entry.start), ("goal", entry.goal)):
+            try:
+                hexmap.check_cell(cell, role)
+            except InputError as exc:
+                raise InputError(exc.cause, p, lineno) from None
+        trials.append(Trial(hexmap, entry.start, entry.goal, entry.optimal_length, str(p), index))
+    return trials

@@ -1,0 +1,49 @@
+"""Metrics as the paper defines them (Section V-A)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from satplanner.bench.metrics import MeanCI, TrialRecord, summarize, wilson_interval
+
+
+def rec(planner: str, trial: str, ok: bool, length: int | None = None, space: int | None = None) -> TrialRecord:
+    return TrialRecord(
+        planner, trial, ok, length if ok else None, space if ok else None, 0.01, None if ok else "stuck: x"
+    )
+
+
+def test_weighted_search_space_is_the_product_of_means() -> None:
+    rows = summarize([rec("a", "1", True, 10, 100), rec("a", "2", True, 30, 50), rec("a", "3", False)])
+    (a,) = rows
+    assert a.success_rate == pytest.approx(2 / 3)
+    assert a.path_length is not None and a.path_length.mean == 20
+    assert a.search_space is not None and a.search_space.mean == 75
+    assert a.weighted_search_space == pytest.approx(20 * 75)  # not mean(10*100, 30*50) = 1250
+    assert a.failure_reasons == {"stuck": 1}
+
+
+def test_reproduces_table_one_arithmetic() -> None:
+    assert pytest.approx(2631.19, abs=0.5) == 101.33 * 25.97
+
+
+def test_common_success_uses_trials_all_planners_solved() -> None:
+    rows = summarize(
+        [rec("a", "1", True, 10, 1), rec("a", "2", True, 20, 1), rec("b", "1", True, 12, None), rec("b", "2", False)]
+    )
+    a, b = rows
+    assert a.common_path_length is not None and a.common_path_length.mean == 10 and a.common_path_length.n == 1
+    assert b.common_path_length is not None and b.common_path_length.mean == 12
+    assert b.search_space is None and b.weighted_search_space is None  # not applicable stays None
+    assert a.to_dict()["common_trials"] == 1
+
+
+def test_confidence_intervals() -> None:
+    ci = MeanCI.of([1.0, 2.0, 3.0, 4.0])
+    assert ci is not None and ci.low < 2.5 < ci.high
+    assert ci.high - 2.5 == pytest.approx(3.182446 * math.sqrt(1.6666667 / 4), rel=1e-5)
+    lo, hi = wilson_interval(1000, 1000)
+    assert hi == 1.0 and 0.99 < lo < 1.0
+    assert MeanCI.of([]) is None

@@ -1,0 +1,138 @@
+"""The conformance suite: every registered planner, on the same problems, obeys the same contract.
+
+A planner joins the suite by being registered (:func:`satplanner.planners.registry.planner_names`).
+On 100 small random maps of the dataset's kind (scattered obstacles, walls, L and U shapes,
+clusters) and on the hand-made hard maps (:mod:`satplanner.world.hardmaps`):
+
+* a returned path is contiguous, collision-free and goes from start to goal, and the
+  reported length is its move count (checked on ``to_dict()``, the CLI's JSON);
+* a failure says why, and search-based planners (complete on a known or free-space-assumed
+  graph) never fail on a reachable goal;
+* the same problem and seed give the same result (fresh planner instance);
+* an unreachable goal ends with ``success = False`` and a reason, within the planner's budget;
+* bad input (a start or goal off the map or blocked, an unknown option, an option value of
+  the wrong type) raises :class:`~satplanner.errors.InputError`.
+
+Each planner's results are computed once per worker and shared by the checks.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import cache
+from typing import get_type_hints
+
+import numpy as np
+import pytest
+
+from satplanner.errors import InputError
+from satplanner.planners import PlanResult, Problem, make_planner, planner_class, planner_names
+from satplanner.world.dataset import GeneratorConfig, generate_map, sample_pairs
+from satplanner.world.hardmaps import HARD_MAPS, REACHABLE_HARD_MAPS, far_gap_wall
+from satplanner.world.pathcheck import path_problem
+
+RANDOM_PROBLEMS = 100
+DETERMINISM_PROBLEMS = 20
+"""Random problems solved a second time (plus every hard map) for the determinism check."""
+SMALL = GeneratorConfig(width=20, height=20, walls=3, l_shapes=2, u_shapes=1, clusters=2, min_distance=5)
+PLANNERS = planner_names()
+
+
+@cache
+def random_problems() -> tuple[tuple[str, Problem], ...]:
+    out = []
+    for i in range(RANDOM_PROBLEMS):
+        rng = np.random.default_rng((2026, i))
+        m = generate_map(rng, SMALL, f"conformance-{i}")
+        ((s, t, _),) = sample_pairs(rng, m, 1, SMALL)
+        out.append((f"random-{i}", Problem(m, s, t, seed=i)))
+    return tuple(out)
+
+
+@cache
+def hard_problems() -> tuple[tuple[str, Problem], ...]:
+    return tuple((name, Problem(*HARD_MAPS[name](), seed=7)) for name in REACHABLE_HARD_MAPS)
+
+
+@cache
+def unreachable_problems() -> tuple[tuple[str, Problem], ...]:
+    sealed = far_gap_wall()
+    wall = sealed.hexmap.with_blocked([(x, sealed.hexmap.height // 2) for x in range(sealed.hexmap.width)])
+    return (
+        ("unreachable", Problem(*HARD_MAPS["unreachable"](), seed=3)),
+        ("sealed-wall", Problem(wall, sealed.start, sealed.goal, seed=3)),
+    )
+
+
+@cache
+def solved(name: str) -> dict[str, PlanResult]:
+    """One planner's results on every problem of the suite, by problem id."""
+    planner = make_planner(name)
+    problems = random_problems() + hard_problems() + unreachable_problems()
+    return {pid: planner.plan(problem) for pid, problem in problems}
+
+
+def problem_of(pid: str) -> Problem:
+    return dict(random_problems() + hard_problems() + unreachable_problems())[pid]
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_returned_paths_are_valid_and_their_length_is_the_move_count(name: str) -> None:
+    for pid, result in solved(name).items():
+        p = problem_of(pid)
+        record = json.loads(json.dumps(result.to_dict()))
+        assert record["planner"] == name and record["success"] == result.success, pid
+        if result.success:
+            assert path_problem(p.hexmap, result.path, p.start, p.goal) is None, (pid, result.path)
+            assert record["path_length"] == len(record["path"]) - 1, pid
+        else:
+            assert record["path_length"] is None and result.failure_reason, pid
+        assert result.search_space is None or result.search_space >= 0, pid
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_solves_problems_and_search_based_planners_solve_every_reachable_one(name: str) -> None:
+    reachable = [pid for pid, _ in random_problems() + hard_problems()]
+    failed = [pid for pid in reachable if not solved(name)[pid].success]
+    assert len(failed) < len(reachable), "never succeeds"
+    if planner_class(name).family == "search-based":
+        assert not failed, {pid: solved(name)[pid].failure_reason for pid in failed}
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_same_problem_and_seed_give_the_same_result(name: str) -> None:
+    fresh = make_planner(name)
+    for pid, problem in random_problems()[:DETERMINISM_PROBLEMS] + hard_problems():
+        a, b = solved(name)[pid], fresh.plan(problem)
+        assert (a.success, a.path, a.search_space, a.nodes_generated, a.failure_reason) == (
+            b.success,
+            b.path,
+            b.search_space,
+            b.nodes_generated,
+            b.failure_reason,
+        ), pid
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_unreachable_goals_end_in_failure_with_a_reason(name: str) -> None:
+    for pid, _ in unreachable_problems():
+        result = solved(name)[pid]
+        assert not result.success and result.path == [] and result.failure_reason, pid
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_bad_input_raises_input_error(name: str) -> None:
+    m = HARD_MAPS["u_trap"]().hexmap
+    blocked = tuple(int(v) for v in np.argwhere(m.blocked)[0][::-1])
+    for start, goal in [((-1, 0), (1, 1)), ((1, 1), (m.width, 0)), (blocked, (1, 1)), ((1, 1), blocked)]:
+        with pytest.raises(InputError):
+            make_planner(name).plan(Problem(m, start, goal))
+    with pytest.raises(InputError):
+        make_planner(name, no_such_option=1)
+    with pytest.raises(InputError):
+        planner_class(name).parse_options(["no-such-option=1"])
+    cls = planner_class(name)
+    for option, kind in get_type_hints(cls.Options).items():
+        if kind in (int, float, bool):
+            with pytest.raises(InputError):
+                cls.parse_options([f"{option}=not-a-{kind.__name__}"])

@@ -1,0 +1,174 @@
+"""Sensors (LiDAR, belief map) and the HexNav-v0 POMDP: properties, the env checker, determinism, pickling."""
+
+from __future__ import annotations
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import satplanner.sim.env  # noqa: F401 - registers satplanner/HexNav-v0
+from satplanner.sim.env import ENV_ID, HexNavEnv
+from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap, Lidar
+from satplanner.world.hexgrid import distance, line, neighbor
+from satplanner.world.hexmap import HexMap
+
+W, H = 17, 15
+
+
+@st.composite
+def worlds(draw: st.DrawFn) -> tuple[HexMap, tuple[int, int]]:
+    """A random 17x15 map (density up to 35%) and a free robot cell."""
+    seed = draw(st.integers(0, 2**32 - 1))
+    density = draw(st.floats(0.0, 0.35))
+    rng = np.random.default_rng(seed)
+    grid = rng.random((H, W)) < density
+    x, y = draw(st.integers(0, W - 1)), draw(st.integers(0, H - 1))
+    grid[y, x] = False
+    return HexMap(grid), (x, y)
+
+
+@settings(max_examples=60, deadline=None)
+@given(worlds(), st.integers(1, 7))
+def test_lidar_sees_nothing_beyond_its_range_and_reports_true_states(world, rng: int) -> None:
+    hexmap, origin = world
+    scan = Lidar(rng).scan(hexmap, origin)
+    for cell in scan.free + scan.blocked:
+        assert distance(origin, cell) <= rng and hexmap.in_bounds(cell)
+    assert all(hexmap.is_free(c) for c in scan.free)
+    assert all(not hexmap.is_free(c) for c in scan.blocked)
+    assert set(scan.free).isdisjoint(scan.blocked)
+
+
+@settings(max_examples=60, deadline=None)
+@given(worlds(), st.integers(1, 7))
+def test_lidar_always_sees_its_neighbours_and_a_clear_line(world, rng: int) -> None:
+    hexmap, origin = world
+    scan = Lidar(rng).scan(hexmap, origin)
+    seen = set(scan.free) | set(scan.blocked)
+    for d in range(6):
+        n = neighbor(origin, d)
+        assert (n in seen) == hexmap.in_bounds(n)
+    for cell in seen:
+        assert cell == origin or distance(origin, cell) >= 1
+
+
+@settings(max_examples=60, deadline=None)
+@given(worlds(), st.integers(2, 7), st.data())
+def test_lidar_occlusion_a_blocked_cell_hides_the_cells_behind_it_on_an_axis(world, rng: int, data) -> None:
+    hexmap, origin = world
+    d = data.draw(st.integers(0, 5))
+    wall = neighbor(origin, d)
+    if not hexmap.in_bounds(wall):
+        return
+    hexmap = hexmap.with_blocked([wall])
+    behind = neighbor(wall, d)  # straight behind the wall along axis d: both nudged lines cross the wall
+    scan = Lidar(rng).scan(hexmap, origin)
+    assert wall in scan.blocked
+    assert behind not in scan.free and behind not in scan.blocked
+
+
+def test_lidar_on_an_empty_map_sees_the_whole_disc() -> None:
+    hexmap = HexMap(np.zeros((H, W), dtype=bool))
+    scan = Lidar(4).scan(hexmap, (8, 7))
+    assert len(scan.free) == 3 * 4 * 5 + 1 and not scan.blocked
+
+
+@settings(max_examples=60, deadline=None)
+@given(worlds(), st.integers(1, 6), st.data())
+def test_lidar_visibility_is_symmetric_between_free_cells(world, rng: int, data) -> None:
+    hexmap, a = world
+    scan_a = Lidar(rng).scan(hexmap, a)
+    if not scan_a.free:
+        return
+    b = data.draw(st.sampled_from(sorted(scan_a.free)))
+    assert a in Lidar(rng).scan(hexmap, b).free
+
+
+def test_lidar_visibility_matches_a_direct_line_check() -> None:
+    """Oracle: a cell is seen iff one of the two nudged lines from the robot is clear strictly between."""
+    rng = np.random.default_rng(3)
+    hexmap = HexMap(rng.random((H, W)) < 0.25)
+    origin = (8, 7)
+    hexmap = hexmap.with_blocked([origin], value=False)
+    scan = Lidar(5).scan(hexmap, origin)
+    seen = set(scan.free) | set(scan.blocked)
+    for y in range(H):
+        for x in range(W):
+            cell = (x, y)
+            if distance(origin, cell) > 5:
+                continue
+            between = line(origin, cell)[1:-1]
+            if all(hexmap.is_free(c) for c in between):
+                assert cell in seen, cell  # the plain line is one of the two nudged ones on most cells
+
+
+def test_belief_map_records_scans_and_reads_off_map_as_blocked() -> None:
+    hexmap = HexMap(np.zeros((H, W), dtype=bool)).with_blocked([(5, 5)])
+    belief = BeliefMap(W, H)
+    assert belief.update(Lidar(2).scan(hexmap, (4, 5))) == 18  # the disc of 19 less (6, 5), hidden behind (5, 5)
+    assert belief.get((6, 5)) == UNKNOWN
+    assert belief.get((5, 5)) == BLOCKED and belief.get((4, 5)) == FREE and belief.get((12, 12)) == UNKNOWN
+    assert belief.get((-1, 0)) == BLOCKED
+    assert belief.update(Lidar(2).scan(hexmap, (4, 5))) == 0
+
+
+# --- the environment -----------------------------------------------------------------------
+
+
+def test_env_passes_the_gymnasium_checker() -> None:
+    env = gym.make(ENV_ID)
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_seeded_reset_is_deterministic() -> None:
+    def rollout(seed: int) -> list[tuple]:
+        env = gym.make(ENV_ID)
+        obs, info = env.reset(seed=seed)
+        out = [(tuple(obs["position"]), info["goal"], obs["scan"].tobytes())]
+        for a in [0, 1, 2, 3, 4, 5, 0, 0]:
+            obs, reward, term, trunc, info = env.step(a)
+            out.append((tuple(obs["position"]), reward, term, trunc, obs["scan"].tobytes()))
+        return out
+
+    assert rollout(7) == rollout(7)
+    assert rollout(7) != rollout(8)
+
+
+def test_env_refuses_moves_into_obstacles_and_off_the_map() -> None:
+    hexmap = HexMap(np.zeros((5, 5), dtype=bool)).with_blocked([(1, 0)])
+    env = HexNavEnv(hexmap, start=(0, 0), goal=(4, 4))
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(0)  # E into the obstacle
+    assert info["collision"] and env.position == (0, 0)
+    _, _, _, _, info = env.step(3)  # W off the map
+    assert info["collision"] and env.collisions == 2
+    with pytest.raises(ValueError, match="invalid action"):
+        env.step(6)
+
+
+def test_env_ends_at_goal_on_budget_and_on_declaration() -> None:
+    hexmap = HexMap(np.zeros((5, 5), dtype=bool))
+    env = HexNavEnv(hexmap, start=(0, 0), goal=(1, 0), max_steps=1)
+    env.reset(seed=0)
+    assert env.step(0)[2] is True  # reached the goal: terminated
+    env.reset(seed=0)
+    _, _, term, trunc, _ = env.step(5)
+    assert (term, trunc) == (False, True)
+    env.reset(seed=0)
+    _, _, term, _, info = env.declare_unreachable("walled in")
+    assert term and info["declared_unreachable"] == "walled in"
+
+
+def test_env_pickles_mid_episode() -> None:
+    env = gym.make(ENV_ID)
+    env.reset(seed=3)
+    env.step(1)
+    clone = pickle.loads(pickle.dumps(env))
+    a = env.step(2)
+    b = clone.step(2)
+    assert np.array_equal(a[0]["scan"], b[0]["scan"]) and a[1:4] == b[1:4]

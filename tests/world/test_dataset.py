@@ -1,0 +1,71 @@
+"""The seeded dataset: determinism, both obstacle kinds, connected pairs, calibrated length."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from satplanner.world.dataset import dataset_hash, write_dataset
+from satplanner.world.graphsearch import bfs_distances
+from satplanner.world.hexgrid import neighbors
+from satplanner.world.scenario import load_trials
+
+
+def _bytes(root: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(root.iterdir())}
+
+
+def test_same_seed_same_bytes_different_seed_different_maps(tmp_path: Path) -> None:
+    a, b, c = (write_dataset(tmp_path / n, maps=5, pairs=4, seed=s) for n, s in (("a", 3), ("b", 3), ("c", 4)))
+    assert _bytes(tmp_path / "a") == _bytes(tmp_path / "b")
+    assert dataset_hash(a) == dataset_hash(b) != dataset_hash(c)
+    maps_a = [p.read_bytes() for p in sorted((tmp_path / "a").glob("*.map"))]
+    maps_c = [p.read_bytes() for p in sorted((tmp_path / "c").glob("*.map"))]
+    assert all(x != y for x, y in zip(maps_a, maps_c, strict=True))
+
+
+def test_pairs_are_free_connected_and_lengths_are_optimal(tmp_path: Path) -> None:
+    trials = [t for s in write_dataset(tmp_path, maps=10, pairs=10, seed=0) for t in load_trials(s)]
+    assert len(trials) == 100
+    for t in trials:
+        d = bfs_distances(t.hexmap, t.start)
+        assert d[t.goal[1], t.goal[0]] == t.optimal_length > 0
+
+
+def test_maps_mix_discrete_and_continuous_obstacles(tmp_path: Path) -> None:
+    trials = load_trials(write_dataset(tmp_path, maps=1, pairs=1, seed=0)[0])
+    m = trials[0].hexmap
+    isolated = continuous = 0
+    for y, x in np.argwhere(m.blocked):
+        on_map = [n for n in neighbors((int(x), int(y))) if m.in_bounds(n)]
+        blocked_nbrs = sum(not m.is_free(n) for n in on_map)
+        isolated += blocked_nbrs == 0
+        continuous += blocked_nbrs >= 2
+    assert isolated >= 20 and continuous >= 40
+
+
+def test_default_calibration_is_close_to_the_paper(tmp_path: Path) -> None:
+    # The full default set's mean is 26.13 (scripts/calibrate_dataset.py); a 30-map sample stays near it.
+    lengths = [t.optimal_length for s in write_dataset(tmp_path, maps=30, pairs=10, seed=0) for t in load_trials(s)]
+    assert 23.0 < float(np.mean(lengths)) < 29.0
+
+
+def test_generator_settings_override_the_defaults() -> None:
+    from satplanner.world.dataset import DEFAULT_CONFIG, generator_config
+
+    cfg = generator_config(["width=22", "wall_length=4-9", "scatter-density=0.2"])
+    assert (cfg.width, cfg.wall_length, cfg.scatter_density) == (22, (4, 9), 0.2)
+    assert cfg.height == DEFAULT_CONFIG.height
+
+
+def test_impossible_settings_are_a_clear_error(tmp_path: Path) -> None:
+    import pytest
+
+    from satplanner.errors import InputError
+    from satplanner.world.dataset import generator_config
+
+    with pytest.raises(InputError, match="no map in 20 draws holds 10 connected start-goal pairs at least 30 moves"):
+        write_dataset(tmp_path, maps=1, cfg=generator_config(["width=5", "min_distance=30"]))
+    with pytest.raises(InputError, match="expects int"):
+        generator_config(["walls=many"])

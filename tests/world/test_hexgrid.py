@@ -1,0 +1,112 @@
+"""Hex geometry: fixed vectors from the issue and Red Blob Games' conventions, plus properties."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+from hypothesis import given
+from hypothesis import strategies as st
+
+from satplanner.world import hexgrid as hg
+
+coord = st.integers(-200, 200)
+cells = st.tuples(coord, coord)
+
+
+def test_neighbours_match_the_odd_r_tables() -> None:
+    # Issue #2's tables, in its order: E, W, NE, NW, SE, SW.
+    x, y = 5, 4
+    even = {(x + 1, y), (x - 1, y), (x, y - 1), (x - 1, y - 1), (x, y + 1), (x - 1, y + 1)}
+    assert set(hg.neighbors((x, y))) == even
+    y = 5
+    odd = {(x + 1, y), (x - 1, y), (x + 1, y - 1), (x, y - 1), (x + 1, y + 1), (x, y + 1)}
+    assert set(hg.neighbors((x, y))) == odd
+
+
+def test_direction_names_are_stable() -> None:
+    assert hg.DIRECTION_NAMES == ("E", "NE", "NW", "W", "SW", "SE")
+    assert hg.neighbor((2, 2), 0) == (3, 2)
+    assert hg.neighbor((2, 2), 1) == (2, 1)  # NE from an even row
+    assert hg.neighbor((2, 3), 1) == (3, 2)  # NE from an odd row
+    assert hg.neighbor((2, 3), 4) == (2, 4)  # SW from an odd row
+
+
+def test_offset_axial_vectors() -> None:
+    # Red Blob Games: odd-r (col, row) -> axial (q, r) = (col - (row - (row&1)) / 2, row)
+    assert hg.offset_to_axial((0, 0)) == (0, 0)
+    assert hg.offset_to_axial((3, 1)) == (3, 1)
+    assert hg.offset_to_axial((3, 2)) == (2, 2)
+    assert hg.offset_to_axial((0, 5)) == (-2, 5)
+
+
+@given(cells)
+def test_round_trips(c: hg.Offset) -> None:
+    assert hg.axial_to_offset(hg.offset_to_axial(c)) == c
+    a = hg.offset_to_axial(c)
+    assert hg.cube_to_axial(hg.axial_to_cube(a)) == a
+    assert sum(hg.axial_to_cube(a)) == 0
+    assert hg.point_to_cell(*hg.center(c)) == c
+
+
+@given(cells, cells, cells)
+def test_distance_is_a_metric(a: hg.Offset, b: hg.Offset, c: hg.Offset) -> None:
+    assert hg.distance(a, a) == 0
+    assert hg.distance(a, b) == hg.distance(b, a)
+    assert (hg.distance(a, b) == 0) == (a == b)
+    assert hg.distance(a, c) <= hg.distance(a, b) + hg.distance(b, c)
+
+
+@given(cells)
+def test_neighbours_are_at_distance_one_and_unit_euclidean(c: hg.Offset) -> None:
+    ns = hg.neighbors(c)
+    assert len(set(ns)) == 6
+    for d, n in enumerate(ns):
+        assert hg.distance(c, n) == 1
+        assert math.isclose(hg.euclidean(c, n), 1.0)
+        assert hg.direction_between(c, n) == d
+        assert hg.neighbor(n, (d + 3) % 6) == c  # opposite direction leads back
+
+
+@given(cells, cells)
+def test_line_is_contiguous_and_as_long_as_the_distance(a: hg.Offset, b: hg.Offset) -> None:
+    ln = hg.line(a, b)
+    assert ln[0] == a and ln[-1] == b
+    assert len(ln) == hg.distance(a, b) + 1
+    assert all(hg.distance(p, q) == 1 for p, q in itertools.pairwise(ln))
+
+
+@given(cells, st.integers(0, 6))
+def test_rings_and_discs(c: hg.Offset, k: int) -> None:
+    ring = hg.ring(c, k)
+    assert len(ring) == max(1, 6 * k) and len(set(ring)) == len(ring)
+    assert all(hg.distance(c, r) == k for r in ring)
+    disc = hg.disc(c, k)
+    assert len(disc) == 3 * k * (k + 1) + 1 and len(set(disc)) == len(disc)
+    assert disc[0] == c
+
+
+@given(cells)
+def test_euclidean_never_exceeds_hex_distance(c: hg.Offset) -> None:
+    # Why the paper's Euclidean heuristic is admissible: each move is exactly one unit long.
+    for d in hg.disc((0, 0), 5):
+        assert hg.euclidean(c, (c[0] + d[0], c[1] + d[1])) <= hg.distance(c, (c[0] + d[0], c[1] + d[1])) + 1e-9
+
+
+def test_parse_cell_and_path() -> None:
+    assert hg.parse_cell(" 3,4 ") == (3, 4)
+    assert hg.parse_path("0,0;1,0; 2,0") == [(0, 0), (1, 0), (2, 0)]
+    for bad in ("3", "a,b", "1,2,3"):
+        try:
+            hg.parse_cell(bad)
+        except ValueError as exc:
+            assert repr(bad) in str(exc)
+        else:
+            raise AssertionError(bad)
+
+
+@given(cells, cells, cells)
+def test_line_is_translation_invariant(a: hg.Offset, b: hg.Offset, shift: hg.Offset) -> None:
+    qa, qb, qs = hg.offset_to_axial(a), hg.offset_to_axial(b), hg.offset_to_axial(shift)
+    moved = hg.axial_line((qa[0] + qs[0], qa[1] + qs[1]), (qb[0] + qs[0], qb[1] + qs[1]))
+    assert moved == [(q + qs[0], r + qs[1]) for q, r in hg.axial_line(qa, qb)]
