@@ -16,8 +16,8 @@ from __future__ import annotations
 import argparse
 import time
 
+from satplanner.bench.evaluate import evaluate
 from satplanner.bench.paper import TABLE_I
-from satplanner.bench.problemsets import evaluate
 from satplanner.planners import make_planner
 from satplanner.world.dataset import ensure_default_dataset
 from satplanner.world.scenario import load_trials

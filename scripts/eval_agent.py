@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from satplanner.agent.rule import optimistic_astar
+from satplanner.agent.knowledge import optimistic_astar
 from satplanner.bench.metrics import PlannerMetrics, TrialRecord, summarize
 from satplanner.planners import Problem, make_planner
 from satplanner.planners.satplanner import SATPlanner

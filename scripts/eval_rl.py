@@ -12,9 +12,10 @@ from __future__ import annotations
 import argparse
 import json
 
-from satplanner.bench.problemsets import HELDOUT_SEED, evaluate, generated_trials
+from satplanner.bench.evaluate import evaluate
 from satplanner.planners import make_planner
 from satplanner.planners.rl import load_policy
+from satplanner.world.problemsets import HELDOUT_SEED, generated_trials
 
 
 def main() -> None:

@@ -27,13 +27,11 @@ import json
 import os
 import queue
 import statistics
-import sys
 import time
 import urllib.request
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "llm"))
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import Decision, Reasoner, TurnInput, make_reasoner
 from satplanner.agent.selfcheck import verify

@@ -18,8 +18,9 @@ import itertools
 import time
 from typing import Any
 
-from satplanner.bench.problemsets import TUNE_SEED, evaluate, generated_trials
+from satplanner.bench.evaluate import evaluate
 from satplanner.planners import make_planner
+from satplanner.world.problemsets import TUNE_SEED, generated_trials
 from satplanner.world.scenario import Trial
 
 STAGES: dict[str, list[dict[str, list[Any]]]] = {

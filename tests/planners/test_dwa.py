@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from satplanner.bench.problemsets import generated_trials
 from satplanner.errors import InputError
 from satplanner.planners import make_planner
 from satplanner.planners.base import Problem
+from satplanner.world.problemsets import generated_trials
 
 
 def test_deterministic() -> None:

@@ -11,11 +11,11 @@ import pytest
 from local_planner_checks import assert_honest
 from realtime_maps import open_problem, u_trap_problem, walled_goal_problem
 
-from satplanner.bench.problemsets import generated_trials
 from satplanner.planners import make_planner
 from satplanner.planners.base import Problem
 from satplanner.world.hardmaps import u_trap
 from satplanner.world.hexgrid import distance
+from satplanner.world.problemsets import generated_trials
 
 LOCAL_PLANNERS = ("dwa", "apf")
 

@@ -10,11 +10,11 @@ import pytest
 from local_planner_checks import assert_honest
 from realtime_maps import open_problem, walled_goal_problem
 
-from satplanner.bench.problemsets import generated_trials
 from satplanner.learning.features import ContextEncoder
 from satplanner.learning.policy import NumpyPolicy
 from satplanner.planners import make_planner
 from satplanner.planners.base import Problem
+from satplanner.world.problemsets import generated_trials
 
 TINY = {"maps": 2, "pairs": 5, "total_timesteps": 256, "n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1}
 

@@ -23,20 +23,16 @@ It makes the decisions the paper asks the LLM to make, from the :class:`TurnInpu
   are finitely many), and when no path exists even with every unseen cell free, the goal
   is provably unreachable and is declared so, with the reason.
 
-The optimistic path is computed here rather than with :func:`satplanner.world.graphsearch.best_first`
-because it runs on the reasoner's knowledge (a set of shown obstacles, everything else
-assumed free) and breaks ties between equally short paths toward the straight line to the
-goal, which keeps the most alternatives open in an unknown map.
+The known obstacles and the optimistic path are :mod:`satplanner.agent.knowledge`'s (Self-Check uses them too).
 """
 
 from __future__ import annotations
 
-import heapq
-import math
 import threading
 from dataclasses import dataclass, field
 from typing import Any
 
+from satplanner.agent.knowledge import euclid, explored_obstacles, known_obstacles, optimistic_astar
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
 from satplanner.agent.window import (
     DISC,
@@ -46,7 +42,7 @@ from satplanner.agent.window import (
     WindowRequest,
 )
 from satplanner.sim.sensors import BLOCKED
-from satplanner.world.hexgrid import DIRECTION_NAMES, SQRT3, Offset, direction_between, distance, neighbors
+from satplanner.world.hexgrid import DIRECTION_NAMES, Offset, direction_between, distance, neighbors
 
 
 class RuleReasoner(Reasoner):
@@ -134,28 +130,6 @@ class _PlanCache:
     replans: int = 0
 
 
-def known_obstacles(turn: TurnInput) -> set[Offset]:
-    """Every obstacle cell the reasoner has been shown: memory plus the current window."""
-    blocked = turn.memory.known_blocked() if turn.memory is not None else set()
-    blocked.update(turn.window.cells_in(BLOCKED))
-    return blocked
-
-
-def explored_obstacles(turn: TurnInput) -> set[Offset]:
-    """Obstacle cells already explored by a frontier window (summary patterns and recent frontier windows)."""
-    out: set[Offset] = set()
-    memory = turn.memory
-    if memory is None:
-        return out
-    if memory.summary is not None:
-        for pattern in memory.summary.verified_patterns:
-            out.update(pattern.cells)
-    for rec in memory.recent:
-        if rec.window.frontier is not None:
-            out.update(rec.window.frontier.obstacle)
-    return out
-
-
 def blocking_contact(turn: TurnInput, blocked: set[Offset]) -> Offset | None:
     """The blocked neighbour to explore, when every move closer to the goal is blocked by a continuous obstacle.
 
@@ -169,7 +143,7 @@ def blocking_contact(turn: TurnInput, blocked: set[Offset]) -> Offset | None:
     if not toward or any(turn.window.state(n) != BLOCKED for n in toward):
         return None
     explored = explored_obstacles(turn)
-    toward.sort(key=lambda n: _euclid(n, goal))
+    toward.sort(key=lambda n: euclid(n, goal))
     for n in toward:
         if n not in explored and any(m in blocked for m in neighbors(n)):
             return n
@@ -210,54 +184,3 @@ def chosen_side(frontier: Frontier, path: list[Offset]) -> str:
     on_path = set(path)
     shared, side = max((len(on_path.intersection(t.cells)), t.direction) for t in reversed(frontier.traces))
     return side if shared > 0 else "neither"
-
-
-def _euclid(a: Offset, b: Offset) -> float:
-    ax, ay = a[0] + 0.5 * (a[1] & 1), a[1] * (SQRT3 / 2.0)
-    bx, by = b[0] + 0.5 * (b[1] & 1), b[1] * (SQRT3 / 2.0)
-    return math.hypot(ax - bx, ay - by)
-
-
-def optimistic_astar(
-    start: Offset, goal: Offset, blocked: set[Offset], map_size: tuple[int, int]
-) -> list[Offset] | None:
-    """A* from ``start`` to ``goal`` (odd-r offset) on the map's bounds with ``blocked`` cells removed.
-
-    Heap key ``(g + h, h, e)``: hex distance ``h`` is exact in open space, and among equally
-    short paths the node whose centre is closest to the goal in straight line (``e``) goes first.
-    """
-    w, hgt = map_size
-    if start in blocked or goal in blocked:
-        return None
-    gx, gy = goal
-    g: dict[Offset, int] = {start: 0}
-    parent: dict[Offset, Offset] = {}
-    closed: set[Offset] = set()
-    h0 = distance(start, goal)
-    heap: list[tuple[int, int, float, Offset]] = [(h0, h0, 0.0, start)]
-    while heap:
-        _, _, _, u = heapq.heappop(heap)
-        if u in closed:
-            continue
-        if u == goal:
-            return _walk_back(parent, goal)
-        closed.add(u)
-        gu = g[u] + 1
-        for v in neighbors(u):
-            x, y = v
-            if not (0 <= x < w and 0 <= y < hgt) or v in blocked or v in closed:
-                continue
-            if gu < g.get(v, 1 << 60):
-                g[v] = gu
-                parent[v] = u
-                hv = distance(v, goal)
-                heapq.heappush(heap, (gu + hv, hv, _euclid(v, (gx, gy)), v))
-    return None
-
-
-def _walk_back(parent: dict[Offset, Offset], goal: Offset) -> list[Offset]:
-    out = [goal]
-    while out[-1] in parent:
-        out.append(parent[out[-1]])
-    out.reverse()
-    return out

@@ -28,8 +28,8 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from satplanner.agent.knowledge import known_obstacles, optimistic_astar
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerError, ReasonerUnavailable, TurnInput
-from satplanner.agent.rule import known_obstacles, optimistic_astar
 from satplanner.agent.window import ObservationWindow
 from satplanner.sim.sensors import BLOCKED, FREE
 from satplanner.world.hexgrid import Offset, direction_between

@@ -2,7 +2,7 @@
 
 Training and inference run through this one class, so the agent is evaluated under exactly the
 observation, budget and stuck rule it was trained with. Without a fixed problem, each episode draws
-a trial from a pool of generated trials (:func:`satplanner.bench.problemsets.generated_trials`, seeds
+a trial from a pool of generated trials (:func:`satplanner.world.problemsets.generated_trials`, seeds
 disjoint from the benchmark's).
 """
 

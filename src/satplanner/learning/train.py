@@ -2,7 +2,7 @@
 
 Needs the ``rl`` extra (torch, stable-baselines3). Torch runs on one thread: on this kind of
 2-core machine PPO was about 10x faster with one thread than with two. Training problems come from
-:func:`~satplanner.bench.problemsets.generated_trials` with a seed disjoint from the benchmark's.
+:func:`~satplanner.world.problemsets.generated_trials` with a seed disjoint from the benchmark's.
 """
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from satplanner.bench.problemsets import TRAIN_SEED, generated_trials
 from satplanner.learning.navenv import ContextNavEnv
 from satplanner.learning.policy import NumpyPolicy
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
+from satplanner.world.problemsets import TRAIN_SEED, generated_trials
 
 
 @dataclass(frozen=True)

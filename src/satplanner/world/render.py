@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import matplotlib
 
@@ -25,7 +25,18 @@ from satplanner.world.hexmap import HexMap
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from satplanner.planners.base import PlanResult
+
+class DrawnPath(Protocol):
+    """What :func:`render_problem` draws of a planner's result (a ``PlanResult`` has these fields)."""
+
+    planner: str
+    success: bool
+    path: list[Offset]
+    explored: Sequence[Offset]
+
+    @property
+    def path_length(self) -> int | None: ...
+
 
 PALETTE = ("#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
 """Colours for planners' paths, in order (colour-blind-friendly tab10 subset)."""
@@ -88,7 +99,7 @@ def render_problem(
     hexmap: HexMap,
     start: Offset | None,
     goal: Offset | None,
-    results: Sequence[PlanResult],
+    results: Sequence[DrawnPath],
     out: str | Path,
     shade: str | None = None,
     title: str | None = None,
