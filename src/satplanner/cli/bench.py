@@ -22,7 +22,6 @@ from satplanner.bench.runner import Runner
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, SpecKey, default_specs, parse_spec_list, resolve
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.tables import BenchTable, compute_table, csv_table, markdown_table, rich_table
-from satplanner.cli.experiment import experiment_app
 from satplanner.errors import InputError
 from satplanner.world.dataset import dataset_hash, ensure_default_dataset
 from satplanner.world.scenario import Trial, load_trials
@@ -180,9 +179,5 @@ def table(
 
 def register(app: typer.Typer) -> None:
     """Mount the benchmark commands on the main app."""
-    from satplanner.cli.figures import figures  # imports this module's helpers
-
     app.command()(bench)
     app.command()(table)
-    app.add_typer(experiment_app, name="experiment")
-    app.command()(figures)

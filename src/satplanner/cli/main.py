@@ -16,6 +16,8 @@ from rich.console import Console
 from rich.markup import escape
 
 from satplanner.cli.bench import register as register_bench
+from satplanner.cli.experiment import experiment_app
+from satplanner.cli.figures import figures
 from satplanner.cli.robot import app as robot_app
 from satplanner.cli.robot import execution_summary
 from satplanner.errors import InputError, SatplannerError
@@ -195,6 +197,8 @@ def _render_problem(
 
 
 register_bench(app)
+app.add_typer(experiment_app, name="experiment")
+app.command()(figures)
 app.add_typer(robot_app, name="robot")
 
 

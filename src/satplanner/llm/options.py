@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, get_type_hints
 
 from satplanner.errors import InputError
-from satplanner.planners.base import _coerce
+from satplanner.spec import coerce
 
 LLM_REASONERS = ("llm", "hybrid", "replay")
 _FLAGS = {
@@ -57,7 +57,7 @@ class LLMReasonerOptions:
         unknown = sorted(set(values) - set(hints))
         if unknown:
             raise InputError(f"LLM reasoners have no option(s) {unknown}; known: {sorted(hints)}")
-        typed = {k: _coerce(v, hints[k], k) if isinstance(v, str) else v for k, v in values.items()}
+        typed = {k: coerce(v, hints[k], k) if isinstance(v, str) else v for k, v in values.items()}
         return cls(**typed)
 
 

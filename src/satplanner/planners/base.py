@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, get_type_hints
 
 from satplanner.errors import InputError
+from satplanner.spec import coerce
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
 
@@ -122,19 +123,5 @@ class Planner(ABC):
             key = key.strip().replace("-", "_")
             if not sep or key not in hints:
                 raise InputError(f"bad option {pair!r} for planner {cls.name!r}; known: {sorted(hints)}")
-            out[key] = _coerce(raw.strip(), hints[key], key)
+            out[key] = coerce(raw.strip(), hints[key], key)
         return out
-
-
-def _coerce(raw: str, kind: Any, key: str) -> Any:
-    """Convert a CLI string to an option's declared type (bool, int, float or str)."""
-    try:
-        if kind is bool:
-            if raw.lower() not in ("1", "0", "true", "false", "yes", "no"):
-                raise ValueError(raw)
-            return raw.lower() in ("1", "true", "yes")
-        if kind in (int, float):
-            return kind(raw)
-    except ValueError:
-        raise InputError(f"option {key!r} expects {getattr(kind, '__name__', kind)}, got {raw!r}") from None
-    return raw
