@@ -2,7 +2,7 @@
 
 IMPORTANT: no language model is involved. The ``llm`` and ``hybrid`` reasoners talk over
 real HTTP, through the official SDK, to the scripted OpenAI-compatible server of
-``tests/llm/fakeserver.py`` whose answers are the embedded ``rule`` reasoner's decisions
+``src/satplanner/llm/scripted_server.py`` whose answers are the embedded ``rule`` reasoner's decisions
 (the "rule oracle"). Every prompt is compiled, sent, answered, parsed and Self-Checked
 exactly as with a real model, so the LLM path's plumbing, prompt sizes and call counts are
 measured end to end — but the decisions, and therefore the paths, are ``rule``'s.

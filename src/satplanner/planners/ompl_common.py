@@ -18,7 +18,7 @@ process-wide seed generator; reseeding it after the first use makes OMPL print
 "Random number generation already started" — harmless here because every OMPL object of
 a problem is created after the reseed, so the warning is muted for that one call. The
 same problem and seed then give the same result within and across processes
-(``tests/test_ompl_planners.py`` checks both).
+(``tests/planners/test_ompl_planners.py`` checks both).
 
 OMPL's logging is silenced by default (option ``log_level``).
 """
