@@ -175,12 +175,12 @@ def hallucinated_claim(request: Request) -> Reply:
         (move_to(off_map_neighbour), (0, 3), "topology", "leaves the map"),
         (move_to(two_away), START, "topology", "is not a neighbour"),
         (hallucinated_claim, START, "claim", "claimed obstacle"),
-        (lambda r: Reply("{'moves': [[2, 3]"), START, "reasoner-error", "could not be read"),
-        (lambda r: Reply(""), START, "reasoner-error", "empty answer"),
+        (lambda r: Reply("{'moves': [[2, 3]"), START, "parse", "could not be read"),
+        (lambda r: Reply(""), START, "parse", "empty answer"),
         (
             lambda r: Reply('{"moves": [[2, 2]], "window": {', finish_reason="length"),
             START,
-            "reasoner-error",
+            "parse",
             "cut off at the token limit",
         ),
     ],
@@ -357,7 +357,7 @@ def test_a_traced_turn_is_drawn_beside_its_prompt_and_answer(serve, tmp_path: Pa
     plan(server.url, trace=tmp_path / "t.jsonl")
     lines = turn_text(turns(tmp_path / "t.jsonl")[0])
     text = "\n".join(lines)
-    assert "proposal 1 by llm: reasoner-error" in text and "empty answer" in text
+    assert "proposal 1 by llm: parse" in text and "empty answer" in text
     assert "Your cell: (1, 3)" in text and '"moves": [[' in text and "proposal 2 by llm: accepted" in text
     out = render_llm_turn(tmp_path / "t.jsonl", 0, tmp_path / "turn.png")
     assert out.stat().st_size > 10_000

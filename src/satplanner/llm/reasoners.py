@@ -3,10 +3,10 @@
 * ``llm`` — every turn's decision comes from the model (paper, Section IV): the Prompt
   Manager compiles the turn into o = o_system + o_memory + o_sensor, the model answers in
   JSON, the answer is parsed into a :class:`~satplanner.agent.reasoner.Decision`. An answer
-  that cannot be read raises :class:`UnreadableAnswer`, which Self-Check records as a
-  rejected proposal and feeds back to the model with the reason, like any other failed
-  check. After the configured number of turns the model writes the seven-field state
-  summary itself (:meth:`LLMReasoner.summarize`).
+  that cannot be read raises :class:`~satplanner.agent.reasoner.ReasonerError` with
+  ``check="parse"``, which Self-Check records as a rejected proposal and feeds back to
+  the model with the reason, like any other failed check. After the configured number of
+  turns the model writes the seven-field state summary itself (:meth:`LLMReasoner.summarize`).
 * ``hybrid`` — the paper's "fast and slow thinking" taken literally, against the real-time
   limitation its conclusion names: the embedded ``rule`` reasoner decides window-1 moves in
   open space that bring the robot closer to the goal ("fast"); the model is asked only when
@@ -39,11 +39,13 @@ from satplanner.agent.reasoner import (
     Decision,
     ObstacleClaim,
     Reasoner,
+    ReasonerError,
     ReasonerUnavailable,
     SummaryRequest,
     TurnInput,
     make_reasoner,
 )
+from satplanner.agent.selfcheck import PARSE
 from satplanner.agent.window import DISC, WindowRequest
 from satplanner.errors import InputError
 from satplanner.llm.cache import ReplayMissError, ResponseCache
@@ -63,17 +65,6 @@ from satplanner.llm.prompt_manager import PROMPT_VERSION, Prompt, decision_promp
 from satplanner.world.hexgrid import Offset, distance, neighbor
 
 log = logging.getLogger("satplanner.llm")
-
-
-class UnreadableAnswer(Exception):
-    """The model's answer could not be parsed; Self-Check turns this into a rejection with the reason.
-
-    ``extra`` carries the call's trace fields (prompt, raw answer, ...), which Self-Check keeps.
-    """
-
-    def __init__(self, message: str, extra: dict[str, Any]) -> None:
-        super().__init__(message)
-        self.extra = extra
 
 
 @dataclass
@@ -250,9 +241,10 @@ class LLMReasoner(Reasoner):
             self.stats.parse_failures += 1
             start = reply.content.strip()[:160]
             cut = " (cut off at the token limit: answer shorter)" if reply.finish_reason == "length" else ""
-            raise UnreadableAnswer(
+            raise ReasonerError(
                 f"the answer could not be read: {answer.reason}{cut}; it began {start!r}",
-                {"llm": {**record, "parse_failure": answer.reason}},
+                check=PARSE,
+                extra={"llm": {**record, "parse_failure": answer.reason}},
             )
         return to_decision(answer, turn, extra={"llm": {**record, "parsed": _answer_dict(answer)}})
 
