@@ -11,8 +11,8 @@ from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import satplanner.sim.env  # noqa: F401 - registers satplanner/HexNav-v0
-from satplanner.sim.env import ENV_ID, HexNavEnv
+from satplanner import ENV_ID
+from satplanner.sim.env import HexNavEnv
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap, Lidar
 from satplanner.world.hexgrid import distance, line, neighbor
 from satplanner.world.hexmap import HexMap
@@ -121,8 +121,8 @@ def test_belief_map_records_scans_and_reads_off_map_as_blocked() -> None:
 
 
 def test_env_passes_the_gymnasium_checker() -> None:
-    env = gym.make(ENV_ID)
-    check_env(env.unwrapped, skip_render_check=True)
+    check_env(gym.make(ENV_ID).unwrapped)
+    check_env(gym.make(ENV_ID, render_mode="rgb_array").unwrapped)
 
 
 def test_seeded_reset_is_deterministic() -> None:

@@ -11,9 +11,20 @@ step the LiDAR scans from the robot's cell and the scan is the observation:
 * ``position``: the robot's odd-r offset cell.
 
 The episode terminates at the goal or when the agent calls :meth:`HexNavEnv.declare_unreachable`,
-and is truncated at the step budget. No planning happens here: the environment only moves,
-refuses and senses. ``info["scan"]`` carries the scan as absolute cells for agents that keep
-a belief map.
+and is truncated at the step budget (``gymnasium.make`` wraps it in a ``TimeLimit`` of
+:data:`satplanner.MAX_EPISODE_STEPS` moves; pass ``max_episode_steps=`` to change it).
+
+``render_mode="rgb_array"`` returns the belief map as an RGB image (numpy, no plotting library):
+seen free cells white, seen obstacles black, unseen cells grey (hidden obstacles a darker grey),
+the cells driven so far blue, the robot red and the goal green.
+
+Registration: ``import satplanner`` registers ``satplanner/HexNav-v0`` with Gymnasium (lazily, when
+Gymnasium is imported; see :mod:`satplanner`); ``gymnasium.make("satplanner:satplanner/HexNav-v0")``
+works without that import. Vectorised: ``gymnasium.make_vec("satplanner/HexNav-v0", num_envs=8,
+vectorization_mode="sync")`` (or ``"async"``, one process per copy); every copy draws its own maps.
+
+No planning happens here: the environment only moves, refuses and senses. ``info["scan"]``
+carries the scan as absolute cells for agents that keep a belief map.
 """
 
 from __future__ import annotations
@@ -25,16 +36,19 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from satplanner.sim.sensors import Lidar, Scan, scan_from_codes
+from satplanner.sim.sensors import BLOCKED, FREE, BeliefMap, Lidar, Scan, scan_from_codes
 from satplanner.world.dataset import GeneratorConfig, generate_problems
 from satplanner.world.hexgrid import Offset, center, distance, neighbor
 from satplanner.world.hexmap import HexMap
+from satplanner.world.raster import HexRaster
 
-ENV_ID = "satplanner/HexNav-v0"
 DEFAULT_LIDAR_RANGE = 6
 """LiDAR range in cells shared by every unknown-map planner (SATPlanner, D* Lite, DWA, APF, RL)."""
 MAX_EXTENT = 100_000
 """Bound of the observation boxes: maps up to this many cells across."""
+_UNSEEN_FREE, _UNSEEN_BLOCKED = (205, 205, 205), (150, 150, 150)
+_SEEN_FREE, _SEEN_BLOCKED = (255, 255, 255), (30, 30, 30)
+_TRAIL, _ROBOT, _GOAL = (140, 180, 235), (215, 40, 40), (40, 160, 70)
 
 
 @dataclass(frozen=True)
@@ -51,7 +65,7 @@ class RewardConfig:
 class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
     """Hex-grid navigation in an unknown map (see the module docstring)."""
 
-    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 - gymnasium's convention
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}  # noqa: RUF012 - gymnasium's convention
 
     def __init__(
         self,
@@ -62,7 +76,16 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         max_steps: int | None = None,
         generator: GeneratorConfig | None = None,
         reward: RewardConfig | None = None,
+        render_mode: str | None = None,
+        render_scale: int = 12,
     ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"unknown render_mode {render_mode!r} (choose 'rgb_array' or None)")
+        self.render_mode = render_mode
+        self.render_scale = render_scale
+        self._raster: HexRaster | None = None
+        self.belief: BeliefMap | None = None
+        self.trail: list[Offset] = []
         self.lidar = Lidar(lidar_range)
         self._fixed = (hexmap, start, goal)
         self.generator = generator or GeneratorConfig(width=24, height=24, walls=3, l_shapes=2, u_shapes=1, clusters=2)
@@ -106,6 +129,11 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         self.hexmap, self.position, self.goal = hexmap, tuple(start), tuple(goal)  # type: ignore[assignment]
         self.steps = self.collisions = 0
         self.last_codes = None
+        self.trail = [self.position]
+        if self.render_mode is not None:
+            self.belief = BeliefMap(hexmap.width, hexmap.height)
+            if self._raster is None or (self._raster.width, self._raster.height) != (hexmap.width, hexmap.height):
+                self._raster = HexRaster(hexmap.width, hexmap.height, self.render_scale)
         return self._observe(), self._info(collision=False)
 
     def step(self, action: Any) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
@@ -120,6 +148,7 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
             self.collisions += 1
         else:
             self.position = target
+            self.trail.append(target)
         self.steps += 1
         cfg = self.reward_cfg
         reward = (
@@ -139,6 +168,22 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         info["declared_unreachable"] = reason
         return self._observe(scan=False), 0.0, True, False, info
 
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        """With ``render_mode="rgb_array"``: the belief, the trail, the robot and the goal as an RGB image."""
+        if self.render_mode is None:
+            return None
+        assert self.hexmap is not None and self.belief is not None and self._raster is not None, "call reset() first"
+        colors = np.empty((self.hexmap.height, self.hexmap.width, 3), dtype=np.uint8)
+        colors[...] = _UNSEEN_FREE
+        colors[self.hexmap.blocked] = _UNSEEN_BLOCKED
+        colors[self.belief.state == FREE] = _SEEN_FREE
+        colors[self.belief.state == BLOCKED] = _SEEN_BLOCKED
+        for x, y in self.trail:
+            colors[y, x] = _TRAIL
+        colors[self.goal[1], self.goal[0]] = _GOAL
+        colors[self.position[1], self.position[0]] = _ROBOT
+        return self._raster.draw(colors)
+
     # --- helpers ---------------------------------------------------------------------------
 
     def _observe(self, scan: bool = True) -> dict[str, np.ndarray]:
@@ -146,6 +191,8 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         if scan or self.last_codes is None:
             xs, ys, self.last_codes = self.lidar.cast(self.hexmap, self.position)
             self.last_scan = scan_from_codes(self.position, xs, ys, self.last_codes)
+            if self.belief is not None:
+                self.belief.update(self.last_scan)
         px, py = center(self.position)
         gx, gy = center(self.goal)
         return {
@@ -163,6 +210,3 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
             "steps": self.steps,
             "collisions": self.collisions,
         }
-
-
-gym.register(id=ENV_ID, entry_point="satplanner.sim.env:HexNavEnv")
