@@ -34,8 +34,8 @@ from satplanner.errors import InputError
 from satplanner.planners.base import Planner, PlanResult, Problem
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap, Lidar
-from satplanner.world.hexgrid import Offset
-from satplanner.world.hexmap import HexMap, neighbor_table
+from satplanner.world.hexgrid import OFFSET_STEPS, Offset
+from satplanner.world.hexmap import HexMap
 
 INF = math.inf
 Key = tuple[float, float]
@@ -49,17 +49,12 @@ class DStarLite:
     """
 
     def __init__(self, width: int, height: int, start: Offset, goal: Offset) -> None:
-        self.width = width
-        n = width * height
-        self.nbrs: list[list[int]] = [
-            [int(j) for j in row if j >= 0] for row in neighbor_table(np.zeros((height, width), dtype=bool))
-        ]
-        ys, xs = np.divmod(np.arange(n), width)
-        self._q: list[int] = (xs - (ys - (ys & 1)) // 2).tolist()
-        self._r: list[int] = ys.tolist()
-        self.blocked = bytearray(n)
-        self.g: list[float] = [INF] * n
-        self.rhs: list[float] = [INF] * n
+        self.width, self.height = width, height
+        self.blocked: set[int] = set()
+        # g and rhs are dicts defaulting to infinity, and neighbours are computed from coordinates:
+        # the state grows with the cells the search touches, not with the map's area.
+        self.g: _Infinite = _Infinite()
+        self.rhs: _Infinite = _Infinite()
         self.start = start[1] * width + start[0]
         self.goal = goal[1] * width + goal[0]
         self.last = self.start
@@ -96,12 +91,26 @@ class DStarLite:
 
     def h(self, a: int, b: int) -> int:
         """Hex distance between flat cells ``a`` and ``b`` (the consistent heuristic)."""
-        dq, dr = self._q[a] - self._q[b], self._r[a] - self._r[b]
+        ra, xa = divmod(a, self.width)
+        rb, xb = divmod(b, self.width)
+        dq, dr = (xa - (ra - (ra & 1)) // 2) - (xb - (rb - (rb & 1)) // 2), ra - rb
         return (abs(dq) + abs(dr) + abs(dq + dr)) // 2
+
+    def nbrs(self, u: int) -> list[int]:
+        """The on-map neighbours of flat cell ``u`` in direction order (E, NE, NW, W, SW, SE)."""
+        w, hgt = self.width, self.height
+        y, x = divmod(u, w)
+        out = []
+        for dx, dy in OFFSET_STEPS[y & 1]:
+            nx, ny = x + dx, y + dy
+            if 0 <= nx < w and 0 <= ny < hgt:
+                out.append(ny * w + nx)
+        return out
 
     def cost(self, u: int, v: int) -> float:
         """Edge cost between neighbours: 1 when both are believed free, else infinite."""
-        return INF if self.blocked[u] or self.blocked[v] else 1
+        blocked = self.blocked
+        return INF if u in blocked or v in blocked else 1
 
     def key(self, u: int) -> Key:
         m = min(self.g[u], self.rhs[u])
@@ -117,7 +126,7 @@ class DStarLite:
         """``min over s' of c(u, s') + g(s')`` and the first ``s'`` attaining it (direction order)."""
         best, arg = INF, -1
         g = self.g
-        for s in self.nbrs[u]:
+        for s in self.nbrs(u):
             c = self.cost(u, s) + g[s]
             if c < best:
                 best, arg = c, s
@@ -141,14 +150,14 @@ class DStarLite:
             if g[u] > rhs[u]:
                 g[u] = rhs[u]
                 del self.key_of[u]
-                for s in self.nbrs[u]:
+                for s in self.nbrs(u):
                     if s != goal:
                         rhs[s] = min(rhs[s], self.cost(s, u) + g[u])
                         self.update_vertex(s)
             else:
                 g_old = g[u]
                 g[u] = INF
-                for s in self.nbrs[u]:
+                for s in self.nbrs(u):
                     if s != goal and rhs[s] == self.cost(s, u) + g_old:
                         rhs[s] = self.best_successor(s)[0]
                     self.update_vertex(s)
@@ -159,18 +168,17 @@ class DStarLite:
 
         Edges that were already infinite (towards cells known blocked before) are unchanged.
         """
-        new = [c for c in cells if not self.blocked[c]]
+        new = [c for c in cells if c not in self.blocked]
         if not new:
             return
         self.km += self.h(self.last, self.start)
         self.last = self.start
         fresh = set(new)
-        for b in new:
-            self.blocked[b] = 1
+        self.blocked.update(new)
         rhs, g = self.rhs, self.g
         for b in new:
-            for u in self.nbrs[b]:
-                if self.blocked[u] and u not in fresh:
+            for u in self.nbrs(b):
+                if u in self.blocked and u not in fresh:
                     continue
                 # Edge u -> b rose from 1 to infinity.
                 if u != self.goal and rhs[u] == 1 + g[b]:
@@ -195,10 +203,17 @@ class DStarLite:
         if self.rhs[self.start] == INF:
             return None
         path, u = [self.start], self.start
-        while u != self.goal and len(path) <= len(self.g):
+        while u != self.goal and len(path) <= self.width * self.height:
             u = self.best_successor(u)[1]
             path.append(u)
         return path
+
+
+class _Infinite(dict[int, float]):
+    """A goal-distance table: cells never assigned read as infinity (only touched cells are stored)."""
+
+    def __missing__(self, key: int) -> float:
+        return INF
 
 
 @dataclass

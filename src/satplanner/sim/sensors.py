@@ -132,13 +132,18 @@ class BeliefMap:
         return int(self.state.shape[0])
 
     def update(self, scan: Scan) -> int:
-        """Record a scan; returns how many cells were newly learnt."""
-        before = int(np.count_nonzero(self.state))
-        for x, y in scan.free:
-            self.state[y, x] = FREE
-        for x, y in scan.blocked:
-            self.state[y, x] = BLOCKED
-        return int(np.count_nonzero(self.state)) - before
+        """Record a scan; returns how many cells were newly learnt.
+
+        Touches only the scanned cells (no whole-map count), so a move costs the same on any map size.
+        """
+        learnt = 0
+        for cells, code in ((scan.free, FREE), (scan.blocked, BLOCKED)):
+            if cells:
+                xs, ys = zip(*cells, strict=True)
+                where = (np.array(ys), np.array(xs))
+                learnt += int(np.count_nonzero(self.state[where] == UNKNOWN))
+                self.state[where] = code
+        return learnt
 
     def get(self, cell: Offset) -> int:
         """State of odd-r offset ``cell``; off-map cells read as BLOCKED."""
