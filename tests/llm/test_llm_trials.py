@@ -19,6 +19,8 @@ import pytest
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import make_reasoner
 from satplanner.agent.trace import TraceWriter, read_trace
+from satplanner.agent.trace_render import TraceView, _title
+from satplanner.bench.metrics import failure_kind
 from satplanner.errors import InputError
 from satplanner.llm.scripted_server import (
     Reply,
@@ -210,15 +212,96 @@ def test_bad_answers_are_rejected_fed_back_and_retried(serve, tmp_path: Path, ba
     assert "SELF-CHECK rejected" in retry_prompt and words in retry_prompt
 
 
-def test_a_model_that_is_always_wrong_falls_back_to_rule_every_turn(serve) -> None:
-    server = serve(lambda request: Reply("I am not sure where to go."))
-    result = plan(server.url)
-    assert result.success  # rule finishes the trial
+# --- attribution: who decided -------------------------------------------------------------------
+
+
+def rejected_then_accepted() -> object:
+    """Every turn: first a move two cells away (a broken path), then, after the feedback, a good one."""
+    good = greedy()
+
+    def respond(request: Request) -> Reply:
+        if request.kind == "decision" and "SELF-CHECK rejected" not in request.user:
+            x, y = read_prompt(request.user).position
+            return Reply(f'{{"moves": [[{x}, {y + 2}]], "rationale": "jump"}}')
+        return good(request)
+
+    return respond
+
+
+def always_wrong(request: Request) -> Reply:
+    return Reply("I am not sure where to go.")
+
+
+def attribution(result) -> dict:
+    return result.details["attribution"]
+
+
+def test_accepted_answers_are_the_model_s_decisions(serve) -> None:
+    result = plan(serve(greedy()).url)
+    a = attribution(result)
+    turns = result.details["turns"]
+    assert result.success and a["decided_by"] == "model" and result.details["reasoner_is_llm"] is True
+    assert a["decisions"]["model_first"] == turns and a["decisions"]["model_feedback"] == 0
+    assert a["moves"]["model_first"] == len(result.path) - 1
+    assert a["model_decision_share"] == 1.0 and a["model_move_share"] == 1.0
+
+
+def test_answers_accepted_after_feedback_are_counted_by_attempt(serve, tmp_path: Path) -> None:
+    result = plan(serve(rejected_then_accepted()).url, trace=tmp_path / "t.jsonl")
+    a = attribution(result)
+    turns = result.details["turns"]
+    assert result.success and a["decided_by"] == "model"
+    assert a["decisions"]["model_feedback"] == turns and a["decisions"]["model_first"] == 0
+    assert a["feedback_attempts"] == {"2": turns}
+    traced = [r for r in read_trace(tmp_path / "t.jsonl") if r["kind"] == "turn"]
+    assert {(t["decided_by"], t["accepted_attempt"]) for t in traced} == {("model_feedback", 2)}
+
+
+def test_always_rejected_answers_with_fallback_rule_are_reported_as_rule(serve, tmp_path: Path) -> None:
+    result = plan(serve(always_wrong).url, trace=tmp_path / "t.jsonl", fallback="rule")
+    assert result.success  # rule finishes the trial ...
     assert_valid_execution(result, small_map(), START)
+    a = attribution(result)
+    turns = result.details["turns"]
+    assert a["decisions"]["rule_fallback"] == turns and a["model_decision_share"] == 0.0  # ... and says so
+    assert a["decided_by"] == "rule" and result.details["reasoner_is_llm"] is False
+    assert result.details["fallback"] == "rule"
     sc = result.details["self_check"]
-    turns_n = result.details["turns"]
-    assert sc["fallbacks"] == turns_n and sc["rejections"] == 3 * turns_n  # 1 try + 2 retries per turn
-    assert result.details["reasoner_stats"]["parse_failures"] == 3 * turns_n
+    assert sc["fallbacks"] == turns and sc["rejections"] == 3 * turns  # 1 try + 2 retries per turn
+    assert result.details["reasoner_stats"]["parse_failures"] == 3 * turns
+    title = _title(TraceView(tmp_path / "t.jsonl"))
+    assert "rule fallback 100% of decisions" in title and "(LLM)" not in title
+
+
+def test_fallback_none_ends_the_trial_as_self_check_exhausted(serve, tmp_path: Path) -> None:
+    server = serve(always_wrong)
+    result = plan(server.url, trace=tmp_path / "t.jsonl")  # the default: no hidden rule
+    assert not result.success and result.details["fallback"] is None
+    assert failure_kind(result.failure_reason) == "self-check-exhausted"
+    assert "all 3 answers of turn 0 rejected" in result.failure_reason
+    assert len(server.requests) == 3 and attribution(result)["decided_by"] == "none"
+    assert read_trace(tmp_path / "t.jsonl")[-1]["failure_reason"] == result.failure_reason
+
+
+def test_repeated_reasons_are_fed_back_once(serve) -> None:
+    server = serve(always_wrong)
+    plan(server.url)
+    last = server.requests[-1].user
+    assert last.count("no JSON object in the answer") == 1
+
+
+def test_hybrid_fast_turns_are_rule_s_and_a_replan_asks_the_model(serve, tmp_path: Path) -> None:
+    """Turn 0 is a (first) plan whose move does not get closer to the goal — the obstacle east of the
+    start forces a sideways step — so hybrid must ask the model, not take rule's move silently."""
+    server = serve(greedy())
+    result = plan(server.url, reasoner="hybrid", trace=tmp_path / "t.jsonl")
+    traced = [r for r in read_trace(tmp_path / "t.jsonl") if r["kind"] == "turn"]
+    assert traced[0]["decided_by"] == "model_first" and server.requests[0].kind == "decision"
+    a = attribution(result)
+    assert a["decisions"]["rule_fast"] == result.details["reasoner_stats"]["rule_turns"] > 0
+    assert a["decisions"]["model_first"] > 0 and a["decided_by"] == "model+rule"
+    assert result.details["reasoner_is_llm"] is False
+    assert result.success and result.path[-1] == GOAL
 
 
 # --- the endpoint misbehaves ---------------------------------------------------------------------------

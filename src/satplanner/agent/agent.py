@@ -8,7 +8,9 @@ Each turn:
 3. **Memory**: the summary, the recent turns and the local memories relevant here.
 4. **Reasoning**: the reasoner gets the window, the memory and the goal, and decides.
 5. **Self-Check**: the decision is verified; rejected ones are retried with the reason,
-   then the fallback ``rule`` reasoner decides. An invalid move is never executed.
+   then the fallback ``rule`` reasoner decides (or, without a fallback, the trial ends as
+   ``self-check-exhausted``). An invalid move is never executed. Every executed decision is
+   attributed to the model or to ``rule`` (:mod:`satplanner.agent.attribution`).
 6. **Controller**: the moves go to the executor one at a time; each new scan updates the belief.
 
 The trial ends at the goal, when the goal is declared unreachable (with the reason), or on
@@ -23,6 +25,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from satplanner.agent.attribution import Attribution
 from satplanner.agent.memory import (
     DEFAULT_RELEVANCE_THRESHOLD,
     DEFAULT_SUMMARY_INTERVAL,
@@ -83,6 +86,8 @@ class TrialOutcome:
     self_check: dict[str, Any]
     memory: dict[str, Any]
     reasoner: dict[str, Any] = field(default_factory=dict)
+    attribution: Attribution = field(default_factory=Attribution)
+    """Who decided each executed decision (the model, ``hybrid``'s fast ``rule``, the ``rule`` fallback)."""
 
     def details(self) -> dict[str, Any]:
         """JSON-safe statistics for ``PlanResult.details``."""
@@ -95,14 +100,15 @@ class TrialOutcome:
             "window": self.window,
             "self_check": self.self_check,
             "memory": self.memory,
+            "attribution": self.attribution.to_dict(),
             "reasoner_stats": self.reasoner,
         }
 
 
 class Agent:
-    """One SATPlanner agent: a reasoner, its fallback and the configuration; runs trials."""
+    """One SATPlanner agent: a reasoner, its fallback (None: none) and the configuration; runs trials."""
 
-    def __init__(self, reasoner: Reasoner, fallback: Reasoner, config: AgentConfig | None = None) -> None:
+    def __init__(self, reasoner: Reasoner, fallback: Reasoner | None, config: AgentConfig | None = None) -> None:
         self.reasoner = reasoner
         self.fallback = fallback
         self.config = config or AgentConfig()
@@ -132,6 +138,8 @@ class _Trial:
         self.budget = cfg.move_budget(hexmap)
         self.path = [start]
         self.decision_times: list[float] = []
+        self.attribution = Attribution()
+        self.fallback = agent.fallback if agent.fallback is not agent.reasoner else None
         if trace is not None:
             trace.write(
                 "trial",
@@ -147,7 +155,7 @@ class _Trial:
                     "goal": list(goal),
                     "reasoner": agent.reasoner.name,
                     "is_llm": agent.reasoner.is_llm,
-                    "fallback": agent.fallback.name,
+                    "fallback": None if agent.fallback is None else agent.fallback.name,
                     "config": asdict(cfg),
                 },
             )
@@ -155,15 +163,15 @@ class _Trial:
     def run(self) -> TrialOutcome:
         reasoner = self.agent.reasoner
         reasoner.begin_trial(self.start, self.goal, self.map_size)
-        if self.agent.fallback is not reasoner:
-            self.agent.fallback.begin_trial(self.start, self.goal, self.map_size)
+        if self.fallback is not None:
+            self.fallback.begin_trial(self.start, self.goal, self.map_size)
         self.controller.start(self.start)
         self.belief.update(self.controller.scan())
         self.memory.record_position(self.start)
         failure = self._loop()
         stats = reasoner.end_trial()
-        if self.agent.fallback is not reasoner:
-            self.agent.fallback.end_trial()
+        if self.fallback is not None:
+            self.fallback.end_trial()
         outcome = TrialOutcome(
             success=failure is None,
             path=self.path,
@@ -180,6 +188,7 @@ class _Trial:
             },
             memory={"enabled": self.cfg.memory, "summaries": self.memory.context.summaries},
             reasoner=stats,
+            attribution=self.attribution,
         )
         if self.trace is not None:
             self.trace.write(
@@ -226,17 +235,18 @@ class _Trial:
         )
         t1 = time.perf_counter()
         try:
-            checked = self.check.decide(self.agent.reasoner, turn_input, self.agent.fallback)
+            checked = self.check.decide(self.agent.reasoner, turn_input, self.fallback)
         except ReasonerUnavailable as exc:
             self._trace_turn(turn, turn_input, None, [], t0, None)
             return exc.reason
         t2 = time.perf_counter()
         self.decision_times.append(t2 - t1)
         decision = checked.decision
-        if decision is None:
+        if decision is None or checked.source is None:
             self._trace_turn(turn, turn_input, checked, [], t0, t2 - t1)
-            return "self-check: no valid decision (reasoner and fallback rejected)"
+            return _no_decision(turn, checked)
         reports, failure = self._execute(decision)
+        self.attribution.add(checked.source, checked.attempt, sum(r["ok"] for r in reports))
         self._remember(turn, position, window, decision, checked, reports)
         if self.cfg.aow:
             self.aow.apply(turn, decision.window)
@@ -340,11 +350,22 @@ class _Trial:
                 },
                 "attempts": [] if checked is None else [a.to_dict() for a in checked.attempts],
                 "fell_back": None if checked is None else checked.fell_back,
+                "decided_by": None if checked is None else checked.source,
+                "accepted_attempt": None if checked is None else checked.attempt,
                 "moves": reports,
                 "next_window": {"size": self.aow.request.size, "mode": self.aow.request.mode},
                 "timing": {"decide_s": decide_s, "turn_s": time.perf_counter() - t0},
             },
         )
+
+
+def _no_decision(turn: int, checked: CheckedDecision) -> str:
+    """The failure reason of a turn without an executable decision."""
+    if checked.fell_back:
+        return "self-check: no valid decision (reasoner and fallback rejected)"
+    reasons = list(dict.fromkeys(v.reason for a in checked.attempts for v in a.verdicts))
+    shown = "; ".join(r[:120] for r in reasons[:2]) + (f" (+{len(reasons) - 2} more)" if len(reasons) > 2 else "")
+    return f"self-check-exhausted: all {len(checked.attempts)} answers of turn {turn} rejected, no fallback: {shown}"
 
 
 def _changes_window(current: WindowRequest, requested: WindowRequest) -> bool:

@@ -110,6 +110,8 @@ class Decision:
     """The side chosen at a frontier decision (``positive``/``negative``), if any."""
     extra: dict[str, Any] = field(default_factory=dict)
     """Reasoner-specific, JSON-safe trace fields (an LLM's prompt, answer, latency, tokens)."""
+    delegated: bool = False
+    """True when an LLM reasoner let its embedded ``rule`` decide (``hybrid``'s fast turns): not the model's."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -125,6 +127,7 @@ class Decision:
             "claims": [c.to_dict() for c in self.claims],
             "unreachable": self.unreachable,
             "side": self.side,
+            **({"delegated": True} if self.delegated else {}),
             **({"extra": self.extra} if self.extra else {}),
         }
 
@@ -150,6 +153,11 @@ class Reasoner(ABC):
     def __init__(self, **options: Any) -> None:
         if options:
             raise InputError(f"reasoner {self.name!r} takes no options, got {sorted(options)}")
+
+    @property
+    def fallback_reasoner(self) -> str | None:
+        """The reasoner that decides after Self-Check rejected every retry (None: the trial fails instead)."""
+        return "rule"
 
     def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:  # noqa: B027
         """Called before the first turn of a trial (reset per-trial state here)."""

@@ -67,7 +67,12 @@ class RuleReasoner(Reasoner):
         self._local.cache = _PlanCache()
 
     def end_trial(self) -> dict[str, Any]:
-        return {"replans": self._cache.replans}
+        return {"replans": self.replans}
+
+    @property
+    def replans(self) -> int:
+        """Optimistic plans computed in this thread's current trial (``hybrid`` reads it to see a re-plan)."""
+        return self._cache.replans
 
     # --- the decision --------------------------------------------------------------------
 

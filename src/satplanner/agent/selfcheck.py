@@ -18,8 +18,12 @@ A reasoner that raises is a rejected proposal too, except :class:`ReasonerUnavai
 (e.g. an LLM endpoint that stays down), which ends the trial with its reason.
 
 A rejected decision's reasons are fed back to the reasoner (``TurnInput.feedback``) for a
-bounded number of retries; then the fallback reasoner (``rule``) decides. Every rejection
-is counted and kept; an invalid move is never executed.
+bounded number of retries; then the fallback reasoner (``rule``) decides, or, without a
+fallback (an LLM reasoner's ``fallback=none``), the turn has no decision and the trial
+ends as ``self-check-exhausted``. Every rejection is counted and kept; an invalid move is
+never executed. Every accepted decision is attributed to its source
+(:mod:`satplanner.agent.attribution`): the model's first answer, its answer after
+feedback, ``hybrid``'s fast ``rule`` turn, or the ``rule`` fallback.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from satplanner.agent.attribution import source_of
 from satplanner.agent.knowledge import known_obstacles, optimistic_astar
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerError, ReasonerUnavailable, TurnInput
 from satplanner.agent.window import ObservationWindow
@@ -80,11 +85,15 @@ class Attempt:
 
 @dataclass(frozen=True)
 class CheckedDecision:
-    """The decision to execute (None if even the fallback failed) and every attempt that led to it."""
+    """The decision to execute (None if even the fallback failed, or there is none) and every attempt."""
 
     decision: Decision | None
     attempts: tuple[Attempt, ...]
     fell_back: bool
+    source: str | None = None
+    """Who decided (:mod:`satplanner.agent.attribution`); None without a decision."""
+    attempt: int = 0
+    """1-based number of the accepted attempt of the reasoner (0: the fallback's or none)."""
 
     @property
     def rejections(self) -> int:
@@ -149,6 +158,11 @@ def _check_claims(decision: Decision, turn: TurnInput) -> list[Verdict]:
     return out
 
 
+def _unique(reasons: list[str]) -> tuple[str, ...]:
+    """The reasons once each, in first-seen order (a model repeating one mistake is told once)."""
+    return tuple(dict.fromkeys(reasons))
+
+
 def _same_window(decision: Decision, window: ObservationWindow) -> bool:
     req = decision.window
     contact = window.frontier.contact if window.frontier is not None else None
@@ -165,29 +179,39 @@ class SelfCheck:
     by_check: dict[str, int] = field(default_factory=dict)
     fallbacks: int = 0
 
-    def decide(self, reasoner: Reasoner, turn: TurnInput, fallback: Reasoner) -> CheckedDecision:
+    def decide(self, reasoner: Reasoner, turn: TurnInput, fallback: Reasoner | None) -> CheckedDecision:
         """Ask ``reasoner`` (retrying with feedback), then ``fallback``; only a verified decision is returned.
 
         With the check switched off (ablation) the first proposal is returned unverified.
+        Without a fallback (None, or the reasoner itself) a turn whose every attempt was
+        rejected has no decision.
         """
         if not self.enabled:
             attempt = self._attempt(reasoner, turn)
-            return CheckedDecision(attempt.decision, (attempt,), False)
+            return self._accepted(reasoner, attempt, (attempt,), 1)
         attempts: list[Attempt] = []
         feedback: list[str] = []
-        for _ in range(self.max_retries + 1):
-            attempt = self._attempt(reasoner, dataclasses.replace(turn, feedback=tuple(feedback)))
+        for n in range(1, self.max_retries + 2):
+            attempt = self._attempt(reasoner, dataclasses.replace(turn, feedback=_unique(feedback)))
             attempts.append(attempt)
             if attempt.accepted:
-                return CheckedDecision(attempt.decision, tuple(attempts), False)
+                return self._accepted(reasoner, attempt, tuple(attempts), n)
             feedback += [v.reason for v in attempt.verdicts]
-        if fallback is not reasoner:
+        if fallback is not None and fallback is not reasoner:
             self.fallbacks += 1
-            attempt = self._attempt(fallback, dataclasses.replace(turn, feedback=tuple(feedback)))
+            attempt = self._attempt(fallback, dataclasses.replace(turn, feedback=_unique(feedback)))
             attempts.append(attempt)
             if attempt.accepted:
-                return CheckedDecision(attempt.decision, tuple(attempts), True)
-        return CheckedDecision(None, tuple(attempts), True)
+                return CheckedDecision(attempt.decision, tuple(attempts), True, source_of(False, False, 0, True))
+            return CheckedDecision(None, tuple(attempts), True)
+        return CheckedDecision(None, tuple(attempts), False)
+
+    @staticmethod
+    def _accepted(reasoner: Reasoner, attempt: Attempt, attempts: tuple[Attempt, ...], n: int) -> CheckedDecision:
+        decision = attempt.decision
+        if decision is None:  # unchecked ablation: a proposal that raised
+            return CheckedDecision(None, attempts, False)
+        return CheckedDecision(decision, attempts, False, source_of(reasoner.is_llm, decision.delegated, n, False), n)
 
     def _attempt(self, reasoner: Reasoner, turn: TurnInput) -> Attempt:
         try:

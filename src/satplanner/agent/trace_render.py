@@ -154,8 +154,8 @@ def _legend_handles() -> list[Any]:
 
 
 def _title(view: TraceView) -> str:
-    reasoner = view.header["reasoner"] + (" (LLM)" if view.header.get("is_llm") else " (deterministic, not an LLM)")
     res = view.result
+    reasoner = view.header["reasoner"] + " " + _decided_by(view.header, res)
     if res is None:
         outcome = "unfinished"
     elif res["success"]:
@@ -163,6 +163,25 @@ def _title(view: TraceView) -> str:
     else:
         outcome = f"failed: {res['failure_reason']}"
     return f"{view.hexmap.name or 'map'}: {view.start} -> {view.goal}, reasoner {reasoner}; {outcome}"
+
+
+def _decided_by(header: dict[str, Any], result: dict[str, Any] | None) -> str:
+    """What decided the trial, from the result's attribution: "(model 40%, rule fallback 60% of decisions)"."""
+    if not header.get("is_llm"):
+        return "(deterministic, not an LLM)"
+    attribution = (result or {}).get("attribution")
+    if not attribution:
+        return "(LLM; unfinished)"
+    counts = attribution["decisions"]
+    total = sum(counts.values()) or 1
+    words = {
+        "model_first": "model",
+        "model_feedback": "model after feedback",
+        "rule_fast": "rule fast turns",
+        "rule_fallback": "rule fallback",
+    }
+    parts = [f"{word} {100 * counts[key] / total:.0f}%" for key, word in words.items() if counts.get(key)]
+    return "(" + (", ".join(parts) or "no decision") + " of decisions)"
 
 
 def _gif(view: TraceView, out: Path, max_frames: int) -> Path:

@@ -15,6 +15,8 @@ from satplanner.errors import InputError
 from satplanner.spec import coerce
 
 LLM_REASONERS = ("llm", "hybrid", "replay")
+FALLBACKS = ("none", "rule")
+"""``fallback`` values: what decides when Self-Check rejected every retry of the model."""
 _FLAGS = {
     "model": "--model",
     "base_url": "--base-url",
@@ -49,6 +51,8 @@ class LLMReasonerOptions:
     """``replay`` only: the reasoner that recorded the cache (``llm`` or ``hybrid``)."""
     local_threads: int = 0
     """``--local-model`` only: CPU threads of the llama.cpp server; 0 = half the cores."""
+    fallback: str = "none"
+    """After Self-Check rejected every retry: ``none`` ends the trial (``self-check-exhausted``), ``rule`` decides."""
 
     @classmethod
     def parse(cls, values: dict[str, Any]) -> LLMReasonerOptions:

@@ -43,15 +43,15 @@ from satplanner.agent.reasoner import (
     ReasonerUnavailable,
     SummaryRequest,
     TurnInput,
-    make_reasoner,
 )
+from satplanner.agent.rule import RuleReasoner
 from satplanner.agent.selfcheck import PARSE
 from satplanner.agent.window import DISC, WindowRequest
 from satplanner.errors import InputError
 from satplanner.llm.cache import ReplayMissError, ResponseCache
 from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError
 from satplanner.llm.local_server import LocalModelServer
-from satplanner.llm.options import LLMReasonerOptions
+from satplanner.llm.options import FALLBACKS, LLMReasonerOptions
 from satplanner.llm.parsing import (
     DECISION_SCHEMA,
     SUMMARY_SCHEMA,
@@ -111,7 +111,7 @@ class _Trial:
     """Names the trial in errors (``trial (3, 4)->(20, 17) on 32x32``)."""
     start: Offset
     map_size: tuple[int, int]
-    rule: Reasoner | None
+    rule: RuleReasoner | None
     """``hybrid`` (and its replay): the private ``rule`` reasoner that takes the fast steps."""
     stats: _Stats = field(default_factory=_Stats)
     turns_summarized: int = 0
@@ -130,6 +130,8 @@ class LLMReasoner(Reasoner):
     def __init__(self, **options: Any) -> None:
         self.options = LLMReasonerOptions.parse(options)
         o = self.options
+        if o.fallback not in FALLBACKS:
+            raise InputError(f"option fallback={o.fallback!r}: expected one of {', '.join(FALLBACKS)}")
         if o.of not in ("llm", "hybrid"):
             raise InputError(f"option of={o.of!r}: expected 'llm' or 'hybrid'")
         if self.replay and not o.llm_cache:
@@ -143,13 +145,18 @@ class LLMReasoner(Reasoner):
         self._lock = threading.Lock()
         self._local = threading.local()
 
+    @property
+    def fallback_reasoner(self) -> str | None:
+        """``fallback=rule``: ``rule`` decides after rejected retries; ``fallback=none`` (default): the trial fails."""
+        return None if self.options.fallback == "none" else self.options.fallback
+
     def _uses_rule(self) -> bool:
         return self.hybrid or (self.replay and self.options.of == "hybrid")
 
     # --- lifecycle -------------------------------------------------------------------------------
 
     def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:
-        rule = make_reasoner("rule") if self._uses_rule() else None
+        rule = RuleReasoner() if self._uses_rule() else None
         if rule is not None:
             rule.begin_trial(start, goal, map_size)
         self._local.trial = _Trial(f"trial {start}->{goal} on {map_size[0]}x{map_size[1]}", start, map_size, rule)
@@ -221,11 +228,11 @@ class LLMReasoner(Reasoner):
     def decide(self, turn: TurnInput) -> Decision:
         rule = self._t.rule
         if rule is not None and not turn.feedback:
-            replans = getattr(rule, "replans", 0)
+            replans = rule.replans
             fast = rule.decide(turn)
-            if is_fast(turn, fast, replanned=getattr(rule, "replans", 0) != replans):
+            if is_fast(turn, fast, replanned=rule.replans != replans):
                 self.stats.rule_turns += 1
-                return dataclasses.replace(fast, rationale=f"fast thinking (rule): {fast.rationale}")
+                return dataclasses.replace(fast, rationale=f"fast thinking (rule): {fast.rationale}", delegated=True)
         return self._ask_model(turn)
 
     def _ask_model(self, turn: TurnInput) -> Decision:

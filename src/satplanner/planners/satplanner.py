@@ -94,7 +94,10 @@ class SATPlanner(Planner):
         if self._agent is None:
             opts: SATPlannerOptions = self.options
             reasoner = make_reasoner(opts.reasoner, **reasoner_kwargs(opts.reasoner_options))
-            fallback: Reasoner = reasoner if opts.reasoner == "rule" else make_reasoner("rule")
+            name = reasoner.fallback_reasoner
+            fallback: Reasoner | None = None
+            if name is not None:
+                fallback = reasoner if name == opts.reasoner else make_reasoner(name)
             self._agent = Agent(reasoner, fallback, self.agent_config)
         return self._agent
 
@@ -116,7 +119,9 @@ class SATPlanner(Planner):
             failure_reason=out.failure_reason,
             details={
                 "reasoner": agent.reasoner.name,
-                "reasoner_is_llm": agent.reasoner.is_llm,
+                "reasoner_is_llm": out.attribution.decided_by() == "model",
+                "decided_by": out.attribution.decided_by(),
+                "fallback": None if agent.fallback in (None, agent.reasoner) else agent.fallback.name,
                 **({} if out.success else {"executed_path": [[x, y] for x, y in out.path]}),
                 **out.details(),
             },
