@@ -44,7 +44,7 @@ def test_agent_flags_map_onto_the_options_and_are_refused_for_other_planners(tmp
     where = ["--start", "{},{}".format(*mp.start), "--goal", "{},{}".format(*mp.goal)]
     out = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "satplanner", "--no-aow", "--json")
     res = json.loads(out.stdout)
-    assert out.returncode == 0 and not res["success"] and res["failure_reason"].startswith("unreachable")
+    assert out.returncode == 1 and not res["success"] and res["failure_reason"].startswith("unreachable")
     assert res["window"]["max_size"] == 1
     bad = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "astar", "--no-memory")
     assert bad.returncode == 2 and "only apply to --planner satplanner" in bad.stderr

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 MAP = "type hex-odd-r\nheight 3\nwidth 4\nmap\n....\n.@@.\n....\n"
 
 
@@ -30,18 +30,32 @@ def test_plan_json_fields(small_map: Path) -> None:
     out = run("plan", str(small_map), "--start", "0,0", "--goal", "3,2", "--planner", "astar-hex", "--json")
     assert out.returncode == 0, out.stderr
     obj = json.loads(out.stdout)
-    assert {"planner", "success", "path", "path_length", "search_space", "wall_time_s"} <= set(obj)
+    assert {"planner", "success", "path", "path_length", "search_space", "wall_time_s", "load_time_s"} <= set(obj)
     assert obj["planner"] == "astar-hex" and obj["success"] and obj["path_length"] == 4
     assert obj["path"][0] == [0, 0] and obj["path"][-1] == [3, 2]
 
 
-def test_plan_without_a_path_exits_zero(tmp_path: Path) -> None:
+def test_plan_without_a_path_exits_one_and_says_why(tmp_path: Path) -> None:
     p = tmp_path / "w.map"
     p.write_text("type hex-odd-r\nheight 3\nwidth 3\nmap\n.@.\n.@.\n.@.\n")
     out = run("plan", str(p), "--start", "0,0", "--goal", "2,2", "--json")
-    assert out.returncode == 0
+    assert out.returncode == 1
     obj = json.loads(out.stdout)
     assert obj["success"] is False and obj["path"] == [] and obj["path_length"] is None
+    text = run("plan", str(p), "--start", "0,0", "--goal", "2,2")
+    assert text.returncode == 1 and "no path" in text.stdout and "unreachable" in text.stdout
+
+
+def test_plan_reports_the_warm_search_time_and_the_one_off_load_apart(small_map: Path) -> None:
+    obj = json.loads(run("plan", str(small_map), "--start", "0,0", "--goal", "3,2", "--json").stdout)
+    assert obj["load_time_s"] > 0 and obj["wall_time_s"] > 0
+    from satplanner.planners import Problem, make_planner
+    from satplanner.world.mapio import read_map
+
+    planner = make_planner("dijkstra")
+    problem = Problem(read_map(small_map), (0, 0), (3, 2))
+    first, second = planner.plan(problem), planner.plan(problem)
+    assert second.load_time_s == 0.0 and first.load_time_s >= 0.0 and second.success
 
 
 @pytest.mark.parametrize(

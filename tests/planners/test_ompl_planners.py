@@ -26,7 +26,7 @@ from satplanner.world.hexmap import HexMap
 from satplanner.world.pathcheck import path_problem
 
 OMPL_PLANNERS = ("rrtstar", "bitstar")
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 cells = st.tuples(st.integers(-30, 30), st.integers(-30, 30))
 
 

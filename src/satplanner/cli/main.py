@@ -44,6 +44,9 @@ def planner_from_cli(name: str, options: list[str], **typed: object) -> object:
     return make_planner(name, **cls.parse_options(options), **typed)
 
 
+NO_PATH_EXIT = 1
+"""``plan``'s exit code when the planner finds no path (bad input is 2)."""
+
 OptionList = Annotated[list[str] | None, typer.Option("--option", "-o", help="Planner option KEY=VALUE (repeatable).")]
 
 
@@ -70,7 +73,10 @@ def plan(
     llm_timeout: Annotated[float | None, typer.Option(help="LLM reasoners: seconds per attempt.")] = None,
     llm_option: Annotated[list[str] | None, typer.Option(help="LLM reasoners: option KEY=VALUE (repeatable).")] = None,
 ) -> None:
-    """Plan one path on MAP from --start to --goal with --planner."""
+    """Plan one path on MAP from --start to --goal with --planner.
+
+    Exit code 0 when a path was found, 1 when the planner found none, 2 on bad input.
+    """
     from satplanner.llm.options import llm_cli_options
     from satplanner.planners.satplanner import agent_cli_options
 
@@ -99,14 +105,17 @@ def plan(
         execution = simulate(result.path).metrics
     if as_json:
         typer.echo(json.dumps({**result.to_dict(), **({"execution": execution} if execute == "sim" else {})}))
-        return
-    status = "[green]success[/]" if result.success else f"[red]no path[/] ({result.failure_reason})"
-    Console().print(
-        f"{result.planner}: {status}  length={result.path_length}  search_space={result.search_space}  "
-        f"time={result.wall_time_s * 1000:.2f} ms"
-    )
-    if execution is not None:
-        typer.echo(execution_summary(execution))
+    else:
+        status = "[green]success[/]" if result.success else f"[red]no path[/] ({result.failure_reason})"
+        Console().print(
+            f"{result.planner}: {status}  length={result.path_length}  search_space={result.search_space}  "
+            f"time={result.wall_time_s * 1000:.2f} ms (one-off load {result.load_time_s * 1000:.0f} ms)",
+            soft_wrap=True,
+        )
+        if execution is not None:
+            typer.echo(execution_summary(execution))
+    if not result.success:
+        raise typer.Exit(NO_PATH_EXIT)
 
 
 @app.command()

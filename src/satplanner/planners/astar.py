@@ -11,10 +11,17 @@ Search space = number of expanded nodes (the closed set), as in the paper.
 from __future__ import annotations
 
 from satplanner.planners.base import Planner, PlanResult, Problem
-from satplanner.world.graphsearch import SearchOutcome, best_first
+from satplanner.world.graphsearch import SearchOutcome, best_first, load_kernels
 
 
-class AStar(Planner):
+class GraphSearchPlanner(Planner):
+    """A planner on the compiled best-first search: loading the compiled kernels is its one-off set-up."""
+
+    def load(self) -> None:
+        load_kernels()
+
+
+class AStar(GraphSearchPlanner):
     """A* with the Euclidean heuristic of the paper's Eq. 2."""
 
     name = "astar"

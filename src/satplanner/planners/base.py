@@ -52,6 +52,10 @@ class PlanResult:
     search_space: int | None
     nodes_generated: int | None = None
     wall_time_s: float = 0.0
+    """Seconds of the search itself (warm: one-off loading is in ``load_time_s``)."""
+    load_time_s: float = 0.0
+    """Seconds of the planner's one-off set-up before its first search in this process (compiled
+    search code, models); 0 on every later search."""
     failure_reason: str | None = None
     details: dict[str, Any] = field(default_factory=dict)
     explored: Sequence[Offset] = field(default_factory=list)
@@ -72,6 +76,7 @@ class PlanResult:
             "search_space": self.search_space,
             "nodes_generated": self.nodes_generated,
             "wall_time_s": self.wall_time_s,
+            "load_time_s": self.load_time_s,
             "failure_reason": self.failure_reason,
             **self.details,
         }
@@ -103,11 +108,25 @@ class Planner(ABC):
         return {"planner": self.name, **dataclasses.asdict(self.options)}
 
     def plan(self, problem: Problem) -> PlanResult:
-        """Solve ``problem``; the wall time is measured here, the same way for every planner."""
+        """Solve ``problem``; the wall time is measured here, the same way for every planner.
+
+        The first call runs :meth:`load` first and reports its time apart (``load_time_s``), so
+        ``wall_time_s`` is the warm time of the search itself.
+        """
+        load_s = 0.0
+        if not getattr(self, "_loaded", False):
+            t0 = time.perf_counter()
+            self.load()
+            self._loaded = True
+            load_s = time.perf_counter() - t0
         t0 = time.perf_counter()
         result = self._plan(problem)
         result.wall_time_s = time.perf_counter() - t0
+        result.load_time_s = load_s
         return result
+
+    def load(self) -> None:  # noqa: B027 - an optional hook: most planners need no set-up
+        """One-off set-up before the first search (none by default); timed apart from the searches."""
 
     @abstractmethod
     def _plan(self, problem: Problem) -> PlanResult:

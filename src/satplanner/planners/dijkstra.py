@@ -5,12 +5,12 @@ Search space = number of expanded nodes (the closed set), as in the paper.
 
 from __future__ import annotations
 
-from satplanner.planners.astar import search_result
-from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.planners.astar import GraphSearchPlanner, search_result
+from satplanner.planners.base import PlanResult, Problem
 from satplanner.world.graphsearch import best_first
 
 
-class Dijkstra(Planner):
+class Dijkstra(GraphSearchPlanner):
     """Uniform-cost search from the start until the goal is expanded."""
 
     name = "dijkstra"

@@ -42,6 +42,21 @@ class SearchOutcome:
     """Flat indices of the expanded cells, in expansion order (for drawing)."""
 
 
+_KERNELS_LOADED = False
+
+
+def load_kernels() -> None:
+    """Load the compiled search kernels (numba's on-disk cache, or a compile on its first run) by
+    searching a 2×1 map once: a one-off cost of a few hundred milliseconds per process that a
+    planner pays before its first timed search (see :meth:`~satplanner.planners.base.Planner.load`)."""
+    global _KERNELS_LOADED
+    if not _KERNELS_LOADED:
+        tiny = HexMap(np.zeros((1, 2), dtype=bool))
+        for heuristic in (None, *HEURISTICS):
+            best_first(tiny, (0, 0), (1, 0), heuristic)
+        _KERNELS_LOADED = True
+
+
 def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | None) -> SearchOutcome:
     """A* with ``heuristic`` ("euclidean" or "hex"), or Dijkstra when it is None; unit move costs.
 
