@@ -23,7 +23,8 @@ import dataclasses
 import time
 from typing import Any
 
-from satplanner.bench.metrics import TrialRecord, failure_kind, summarize
+from satplanner.bench.metrics import TrialRecord, summarize
+from satplanner.failure import FailureKind
 from satplanner.planners import Planner, Problem, make_planner, planner_class
 from satplanner.planners.bitstar import BITstar
 from satplanner.planners.ompl_common import HexPlane, planner_data_vertices
@@ -76,9 +77,9 @@ def run(planner: Planner, label: str, trials: list[Any]) -> tuple[list[TrialReco
     details: dict[str, list[float]] = {key: [] for key in DETAILS}
     for i, t in enumerate(trials):
         result = planner.plan(Problem(t.hexmap, t.start, t.goal, seed=i))
-        ok, reason = result.success, result.failure_reason
-        if ok and (bad := path_problem(t.hexmap, result.path, t.start, t.goal)):
-            ok, reason = False, f"invalid path: {bad}"
+        ok, kind = result.success, result.failure_kind
+        if ok and path_problem(t.hexmap, result.path, t.start, t.goal):
+            ok, kind = False, FailureKind.INVALID_PATH
         records.append(
             TrialRecord(
                 label,
@@ -87,7 +88,7 @@ def run(planner: Planner, label: str, trials: list[Any]) -> tuple[list[TrialReco
                 result.path_length if ok else None,
                 result.search_space,
                 result.wall_time_s,
-                reason,
+                kind,
             )
         )
         for key, values in details.items():
@@ -107,7 +108,8 @@ def hard_map_table(specs: list[str]) -> None:
         for planner in planners:
             r = planner.plan(Problem(mp.hexmap, mp.start, mp.goal, seed=1))
             valid = r.success and path_problem(mp.hexmap, r.path, mp.start, mp.goal) is None
-            cells.append(str(r.path_length) if valid else failure_kind(r.failure_reason if not r.success else "bad"))
+            kind = FailureKind.INVALID_PATH if r.success else (r.failure_kind or FailureKind.UNKNOWN)
+            cells.append(str(r.path_length) if valid else kind.value)
         print(f"{name:14} {'-' if best is None else len(best) - 1:>8} " + " ".join(f"{c:>14}" for c in cells))
 
 
@@ -144,7 +146,7 @@ def main() -> None:
         wall = row.wall_time_s.mean if row.wall_time_s else 0.0
         print(
             f"{spec:{width}} {row.success_rate:8.1%} {length} {space} {weighted} {wall:8.4f} {total:8.1f}"
-            f"   {PAPER.get(planner.name, '-'):34}  {row.failure_reasons or ''}"
+            f"   {PAPER.get(planner.name, '-'):34}  {row.failure_kinds or ''}"
         )
         for key, values in details.items():
             if values:

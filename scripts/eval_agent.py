@@ -181,8 +181,8 @@ def main() -> None:
         ok = [r for r in records if r.success and r.path_length is not None]
         long = sum(r.path_length > 1.1 * optimal[r.trial_id] for r in ok)  # type: ignore[operator]
         print(f"{'':<30} {long} of {len(ok)} solved trials more than 10% longer than optimal")
-        if row.failure_reasons:
-            print(f"{'':<30} failures: {row.failure_reasons}")
+        if row.failure_kinds:
+            print(f"{'':<30} failures: {row.failure_kinds}")
 
 
 if __name__ == "__main__":

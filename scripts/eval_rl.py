@@ -40,7 +40,7 @@ def main() -> None:
     print(f"success rate {d['success_rate']:.3f} (95% CI {low:.3f}-{high:.3f})")
     print(f"path length {d['path_length']:.2f}  search space {d['search_space']:.1f}")
     print(f"mean wall time {d['wall_time_s'] * 1000:.1f} ms per trial")
-    print(f"failures {json.dumps(d['failure_reasons'])}")
+    print(f"failures {json.dumps(d['failure_kinds'])}")
 
 
 if __name__ == "__main__":

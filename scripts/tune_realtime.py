@@ -52,7 +52,7 @@ def score(planner: str, options: dict[str, Any], trials: list[Trial]) -> tuple[f
     row, _ = evaluate(make_planner(planner, **options), trials)
     length = row.path_length.mean if row.path_length else float("inf")
     wall = row.wall_time_s.mean if row.wall_time_s else 0.0
-    return row.success_rate, length, {"reasons": row.failure_reasons, "wall_s": wall}
+    return row.success_rate, length, {"reasons": row.failure_kinds, "wall_s": wall}
 
 
 def tune(planner: str, trials: list[Trial]) -> dict[str, Any]:

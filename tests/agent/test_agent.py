@@ -12,6 +12,7 @@ from satplanner.agent.rule import RuleReasoner
 from satplanner.agent.selfcheck import CLAIM, DECLARATION, OBSTACLE, STALL, TOPOLOGY, verify
 from satplanner.agent.trace import TraceWriter, read_trace
 from satplanner.agent.window import FRONTIER, WindowRequest
+from satplanner.failure import FailureKind
 from satplanner.planners import Problem, make_planner
 from satplanner.world.dataset import DEFAULT_CONFIG, generate_map
 from satplanner.world.graphsearch import bfs_distances
@@ -214,6 +215,7 @@ def test_a_reasoner_that_raises_is_rejected_not_fatal() -> None:
 def test_no_self_check_executes_a_bad_move_and_the_trial_fails() -> None:
     out = run(wall_map(), (13, 16), (13, 2), reasoner=Scripted(far_move), self_check=False)
     assert not out.success and out.failure_reason.startswith("collision")
+    assert out.failure_kind is FailureKind.COLLISION
     assert out.self_check["rejections"] == 0
 
 
@@ -228,6 +230,7 @@ def test_no_memory_gives_the_reasoner_no_memory_and_it_loops_in_a_trap() -> None
     out = run(u.hexmap, u.start, u.goal, reasoner=fake, memory=False, step_budget=300)
     assert all(t.memory is None for t in fake.inputs)
     assert not out.success and out.failure_reason.startswith("budget")
+    assert out.failure_kind is FailureKind.BUDGET
     assert run(u.hexmap, u.start, u.goal).success
 
 
@@ -247,6 +250,7 @@ def test_unreachable_goal_is_declared_with_a_reason_without_looping() -> None:
     mp = HARD_MAPS["unreachable"]()
     result = make_planner("satplanner").plan(Problem(mp.hexmap, mp.start, mp.goal))
     assert not result.success and result.failure_reason.startswith("unreachable:")
+    assert result.failure_kind is FailureKind.UNREACHABLE
     assert result.details["turns"] < 200
 
 

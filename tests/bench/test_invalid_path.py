@@ -55,7 +55,7 @@ def test_invalid_path_is_a_failure_with_a_warning(broken_registered: None, small
     broken, astar = rows["broken-test"], rows["astar"]
     assert astar["success_rate"] == 1.0
     assert broken["success_rate"] == 0.5  # every second path is broken
-    assert broken["failure_reasons"] == {"invalid path": 10}
+    assert broken["failure_kinds"] == {"invalid-path": 10}
     assert result.stderr.count("warning:") == 10
     assert "returned an invalid path" in result.stderr
 

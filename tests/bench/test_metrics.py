@@ -7,11 +7,12 @@ import math
 import pytest
 
 from satplanner.bench.metrics import MeanCI, TrialRecord, summarize, wilson_interval
+from satplanner.failure import FailureKind
 
 
 def rec(planner: str, trial: str, ok: bool, length: int | None = None, space: int | None = None) -> TrialRecord:
     return TrialRecord(
-        planner, trial, ok, length if ok else None, space if ok else None, 0.01, None if ok else "stuck: x"
+        planner, trial, ok, length if ok else None, space if ok else None, 0.01, None if ok else FailureKind.STUCK
     )
 
 
@@ -22,7 +23,7 @@ def test_weighted_search_space_is_the_product_of_means() -> None:
     assert a.path_length is not None and a.path_length.mean == 20
     assert a.search_space is not None and a.search_space.mean == 75
     assert a.weighted_search_space == pytest.approx(20 * 75)  # not mean(10*100, 30*50) = 1250
-    assert a.failure_reasons == {"stuck": 1}
+    assert a.failure_kinds == {"stuck": 1}
 
 
 def test_reproduces_table_one_arithmetic() -> None:

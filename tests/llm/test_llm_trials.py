@@ -22,6 +22,7 @@ from satplanner.agent.trace import TraceWriter, read_trace
 from satplanner.agent.trace_render import TraceView, _title
 from satplanner.bench.metrics import failure_kind
 from satplanner.errors import InputError
+from satplanner.failure import FailureKind
 from satplanner.llm.scripted_server import (
     Reply,
     Request,
@@ -326,8 +327,9 @@ def test_an_endpoint_that_stays_down_ends_the_trial_as_llm_unavailable(serve, tm
     server = serve(responder)
     result = plan(server.url, trace=tmp_path / "t.jsonl", **kwargs)
     assert not result.success and result.failure_reason == "llm-unavailable"
+    assert result.failure_kind is FailureKind.LLM_UNAVAILABLE
     assert_valid_execution(result, small_map(), START)
-    assert read_trace(tmp_path / "t.jsonl")[-1]["failure_reason"] == "llm-unavailable"
+    assert read_trace(tmp_path / "t.jsonl")[-1]["failure_kind"] == "llm-unavailable"
     no_leftover_threads()
 
 
@@ -395,7 +397,7 @@ def test_replay_miss_names_the_turn(serve, tmp_path: Path) -> None:
     planner = make_planner("satplanner", reasoner="replay", reasoner_options=(("llm_cache", cache),))
     result = planner.plan(Problem(small_map(), START, (10, 5)))  # another goal: the first prompt differs
     planner.close()  # type: ignore[attr-defined]
-    assert not result.success
+    assert not result.success and result.failure_kind is FailureKind.REPLAY_MISS
     assert result.failure_reason.startswith("replay-miss") and "turn 0 attempt 1" in result.failure_reason
 
 

@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 from satplanner.errors import InputError
-from satplanner.planners import PlanResult, Problem, make_planner, planner_class, planner_names
+from satplanner.planners import FailureKind, PlanResult, Problem, make_planner, planner_class, planner_names
 from satplanner.world.dataset import GeneratorConfig, generate_map, sample_pairs
 from satplanner.world.hardmaps import HARD_MAPS, REACHABLE_HARD_MAPS, far_gap_wall
 from satplanner.world.pathcheck import path_problem
@@ -87,6 +87,8 @@ def test_returned_paths_are_valid_and_their_length_is_the_move_count(name: str) 
             assert record["path_length"] == len(record["path"]) - 1, pid
         else:
             assert record["path_length"] is None and result.failure_reason, pid
+            # a built-in planner always says which kind of failure, never "unknown"
+            assert record["failure_kind"] in {k.value for k in FailureKind} - {"unknown"}, (pid, result.failure_reason)
         assert result.search_space is None or result.search_space >= 0, pid
 
 
@@ -118,6 +120,7 @@ def test_unreachable_goals_end_in_failure_with_a_reason(name: str) -> None:
     for pid, _ in unreachable_problems():
         result = solved(name)[pid]
         assert not result.success and result.path == [] and result.failure_reason, pid
+        assert result.failure_kind is not None and result.failure_kind is not FailureKind.UNKNOWN, pid
 
 
 @pytest.mark.parametrize("name", PLANNERS)

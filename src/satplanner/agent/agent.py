@@ -39,6 +39,7 @@ from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, S
 from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
 from satplanner.agent.trace import TraceWriter
 from satplanner.agent.window import BOUNDARY, AdaptiveObservationWindow, Frontier, ObservationWindow, WindowRequest
+from satplanner.failure import Failure, FailureKind
 from satplanner.sim.grid import GridExecutor
 from satplanner.sim.sensors import BeliefMap
 from satplanner.world.hexgrid import Offset
@@ -88,6 +89,7 @@ class TrialOutcome:
     reasoner: dict[str, Any] = field(default_factory=dict)
     attribution: Attribution = field(default_factory=Attribution)
     """Who decided each executed decision (the model, ``hybrid``'s fast ``rule``, the ``rule`` fallback)."""
+    failure_kind: FailureKind | None = None
 
     def details(self) -> dict[str, Any]:
         """JSON-safe statistics for ``PlanResult.details``."""
@@ -175,7 +177,8 @@ class _Trial:
         outcome = TrialOutcome(
             success=failure is None,
             path=self.path,
-            failure_reason=failure,
+            failure_reason=None if failure is None else failure.reason,
+            failure_kind=None if failure is None else failure.kind,
             shown=self.aow.shown,
             turns=len(self.decision_times),
             decision_times=self.decision_times,
@@ -196,28 +199,31 @@ class _Trial:
                 {
                     "success": outcome.success,
                     "path": [list(c) for c in outcome.path],
-                    "failure_reason": failure,
+                    "failure_kind": None if failure is None else failure.kind.value,
+                    "failure_reason": outcome.failure_reason,
                     "search_space": len(outcome.shown),
                     **outcome.details(),
                 },
             )
         return outcome
 
-    def _loop(self) -> str | None:
-        """Turns until the goal (None) or a failure (its reason)."""
+    def _loop(self) -> Failure | None:
+        """Turns until the goal (None) or a failure (its kind and reason)."""
         turn_budget = self.budget + 16 * self.aow.max_size
         for turn in range(turn_budget):
             position = self.controller.position
             if position == self.goal:
                 return None
             if len(self.path) - 1 >= self.budget:
-                return f"budget: {self.budget} moves without reaching the goal"
+                return Failure(FailureKind.BUDGET, f"budget: {self.budget} moves without reaching the goal")
             failure = self._turn(turn, position)
             if failure is not None:
                 return failure
-        return None if self.controller.position == self.goal else f"budget: {turn_budget} turns"
+        if self.controller.position == self.goal:
+            return None
+        return Failure(FailureKind.BUDGET, f"budget: {turn_budget} turns")
 
-    def _turn(self, turn: int, position: Offset) -> str | None:
+    def _turn(self, turn: int, position: Offset) -> Failure | None:
         t0 = time.perf_counter()
         window = self.aow.build(self.belief, position, self.goal)
         view = self.memory.view(position) if self.cfg.memory else None
@@ -238,13 +244,13 @@ class _Trial:
             checked = self.check.decide(self.agent.reasoner, turn_input, self.fallback)
         except ReasonerUnavailable as exc:
             self._trace_turn(turn, turn_input, None, [], t0, None)
-            return exc.reason
+            return Failure(exc.kind, exc.reason)
         t2 = time.perf_counter()
         self.decision_times.append(t2 - t1)
         decision = checked.decision
         if decision is None or checked.source is None:
             self._trace_turn(turn, turn_input, checked, [], t0, t2 - t1)
-            return _no_decision(turn, checked)
+            return Failure(FailureKind.SELF_CHECK_EXHAUSTED, _no_decision(turn, checked))
         reports, failure = self._execute(decision)
         self.attribution.add(checked.source, checked.attempt, sum(r["ok"] for r in reports))
         self._remember(turn, position, window, decision, checked, reports)
@@ -254,18 +260,18 @@ class _Trial:
         self._maybe_summarize(turn)
         return failure
 
-    def _execute(self, decision: Decision) -> tuple[list[dict[str, Any]], str | None]:
+    def _execute(self, decision: Decision) -> tuple[list[dict[str, Any]], Failure | None]:
         """Send the moves to the controller; a refused move ends the trial (the path would break)."""
         if decision.unreachable is not None:
             self.controller.declare_unreachable(decision.unreachable)
-            return [], f"unreachable: {decision.unreachable}"
+            return [], Failure(FailureKind.UNREACHABLE, f"unreachable: {decision.unreachable}")
         reports = []
         for target in decision.moves:
             report = self.controller.execute(target)
             reports.append({"target": list(target), "ok": report.ok, "position": list(report.position)})
             if not report.ok:
                 why = report.info.get("error", "collision with an obstacle")
-                return reports, f"collision: move to {target} refused ({why})"
+                return reports, Failure(FailureKind.COLLISION, f"collision: move to {target} refused ({why})")
             self.path.append(report.position)
             self.memory.record_position(report.position)
             self.belief.update(report.info["scan"])

@@ -21,6 +21,7 @@ from typing import Any, ClassVar
 from satplanner.agent.memory import MemoryView, StateSummary
 from satplanner.agent.window import ObservationWindow, WindowRequest
 from satplanner.errors import InputError, SatplannerError
+from satplanner.failure import FailureKind
 from satplanner.registry import LazyRegistry
 from satplanner.world.hexgrid import Offset
 
@@ -36,12 +37,14 @@ REASONERS: dict[str, str] = {
 class ReasonerUnavailable(SatplannerError):
     """Raised by a reasoner that cannot answer at all (an endpoint that stays down).
 
-    Self-Check does not retry it: the trial ends as a failure with ``reason`` (e.g. ``llm-unavailable``).
+    Self-Check does not retry it: the trial ends as a failure of ``kind`` (e.g. ``llm-unavailable``)
+    with ``reason`` (default: the kind's name); ``detail`` only goes into the message.
     """
 
-    def __init__(self, reason: str, detail: str = "") -> None:
-        self.reason = reason
-        super().__init__(f"{reason}: {detail}" if detail else reason)
+    def __init__(self, kind: FailureKind, detail: str = "", reason: str | None = None) -> None:
+        self.kind = kind
+        self.reason = reason or kind.value
+        super().__init__(f"{self.reason}: {detail}" if detail else self.reason)
 
 
 class ReasonerError(Exception):

@@ -16,7 +16,7 @@ def evaluate(planner: Planner, trials: list[Trial], label: str = "") -> tuple[Pl
         raise RuntimeError(f"{planner.name} raised on {len(errors)} trial(s); first: {errors[0]}")
     records = [
         TrialRecord(
-            label or planner.name, o.trial_id, o.success, o.path_length, o.search_space, o.wall_time_s, o.failure_reason
+            label or planner.name, o.trial_id, o.success, o.path_length, o.search_space, o.wall_time_s, o.failure_kind
         )
         for o in outcomes
     ]

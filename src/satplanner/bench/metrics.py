@@ -28,6 +28,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from satplanner.failure import FailureKind
+
 
 @dataclass(frozen=True)
 class TrialRecord:
@@ -39,7 +41,8 @@ class TrialRecord:
     path_length: int | None
     search_space: int | None
     wall_time_s: float
-    failure_reason: str | None = None
+    failure_kind: FailureKind | None = None
+    """Why a failed trial failed (None for a success; a failure without one counts as ``unknown``)."""
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,8 @@ class PlannerMetrics:
     weighted_search_space: float | None
     common_path_length: MeanCI | None
     wall_time_s: MeanCI | None
-    failure_reasons: dict[str, int] = field(default_factory=dict)
+    failure_kinds: dict[str, int] = field(default_factory=dict)
+    """Failed trials counted by :class:`~satplanner.failure.FailureKind` value, sorted by kind."""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready row: headline numbers as plain floats, intervals alongside."""
@@ -117,13 +121,8 @@ class PlannerMetrics:
             "common_path_length": mean(self.common_path_length),
             "common_trials": None if self.common_path_length is None else self.common_path_length.n,
             "wall_time_s": mean(self.wall_time_s),
-            "failure_reasons": dict(self.failure_reasons),
+            "failure_kinds": dict(self.failure_kinds),
         }
-
-
-def failure_kind(reason: str | None) -> str:
-    """The category of a failure reason: the text before the first ':' ("unreachable: ..." -> "unreachable")."""
-    return (reason or "unknown").split(":", 1)[0].strip()
 
 
 def summarize(records: Iterable[TrialRecord]) -> list[PlannerMetrics]:
@@ -143,7 +142,7 @@ def _row(name: str, rs: list[TrialRecord], common: set[str]) -> PlannerMetrics:
     path_ci, space_ci = MeanCI.of(lengths), MeanCI.of(spaces)
     weighted = path_ci.mean * space_ci.mean if path_ci and space_ci else None
     common_ci = MeanCI.of([float(r.path_length) for r in ok if r.trial_id in common and r.path_length is not None])
-    reasons = Counter(failure_kind(r.failure_reason) for r in rs if not r.success)
+    kinds = Counter((r.failure_kind or FailureKind.UNKNOWN).value for r in rs if not r.success)
     return PlannerMetrics(
         planner=name,
         trials=len(rs),
@@ -155,7 +154,7 @@ def _row(name: str, rs: list[TrialRecord], common: set[str]) -> PlannerMetrics:
         weighted_search_space=weighted,
         common_path_length=common_ci,
         wall_time_s=MeanCI.of([r.wall_time_s for r in rs]),
-        failure_reasons=dict(sorted(reasons.items())),
+        failure_kinds=dict(sorted(kinds.items())),
     )
 
 
@@ -164,4 +163,4 @@ def as_dicts(rows: list[PlannerMetrics]) -> list[dict[str, Any]]:
     return [row.to_dict() for row in rows]
 
 
-__all__ = ["MeanCI", "PlannerMetrics", "TrialRecord", "as_dicts", "failure_kind", "summarize", "wilson_interval"]
+__all__ = ["MeanCI", "PlannerMetrics", "TrialRecord", "as_dicts", "summarize", "wilson_interval"]

@@ -9,6 +9,10 @@ crashed worker) loses at most the units still in flight, which the next run redo
 Besides trials the database keeps each configuration's JSON (``configs``), each dataset's
 size (``datasets``) and each bench invocation (``runs``: which specs, which dataset), so
 ``satplanner table DB`` rebuilds exactly the table a run printed, without rerunning.
+
+A failed trial's :class:`~satplanner.failure.FailureKind` has its own column, ``failure_kind``
+(last, so databases written before it existed are upgraded in place by one ``ALTER TABLE``
+plus one ``UPDATE`` that reads the kind their reasons then began with).
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from satplanner.bench.metrics import TrialRecord
 from satplanner.bench.specs import PlannerSpec, SpecKey
 from satplanner.bench.trial import TrialOutcome
 from satplanner.errors import InputError
+from satplanner.failure import FailureKind
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS trials (
@@ -42,6 +47,7 @@ CREATE TABLE IF NOT EXISTS trials (
     path TEXT NOT NULL,
     details TEXT NOT NULL,
     finished_at REAL NOT NULL,
+    failure_kind TEXT,
     PRIMARY KEY (planner, config_hash, prompt_version, dataset_hash, trial_id)
 );
 CREATE TABLE IF NOT EXISTS configs (
@@ -94,8 +100,21 @@ class ResultsDB:
             self.conn.execute("PRAGMA journal_mode=WAL")
             self.conn.execute("PRAGMA synchronous=NORMAL")
             self.conn.executescript(SCHEMA)
+            self._upgrade()
         except sqlite3.DatabaseError as exc:
             raise InputError(f"not a satplanner results database: {exc}", self.path) from None
+
+    def _upgrade(self) -> None:
+        """Give a database from before typed failure kinds its ``failure_kind`` column, filled in."""
+        columns = {row[1] for row in self.conn.execute("PRAGMA table_info(trials)")}
+        if "failure_kind" in columns:
+            return
+        with self.conn:
+            self.conn.execute("ALTER TABLE trials ADD COLUMN failure_kind TEXT")
+            cases = " ".join(f"WHEN failure_reason LIKE '{prefix}%' THEN '{kind}'" for prefix, kind in _LEGACY_PREFIXES)
+            self.conn.execute(
+                f"UPDATE trials SET failure_kind = CASE {cases} ELSE '{FailureKind.UNKNOWN}' END WHERE success = 0"
+            )
 
     def close(self) -> None:
         """Close the connection (everything is already committed)."""
@@ -164,13 +183,14 @@ class ResultsDB:
                 json.dumps(o.path),
                 _dump(o.details),
                 time.time(),
+                None if o.failure_kind is None else o.failure_kind.value,
             )
             for o in outcomes
             if o.error is None
         ]
         with self.conn:
             before = self.conn.total_changes
-            self.conn.executemany("INSERT OR IGNORE INTO trials VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)", rows)
+            self.conn.executemany("INSERT OR IGNORE INTO trials VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", rows)
             return self.conn.total_changes - before
 
     # --- reading ------------------------------------------------------------------------------
@@ -195,22 +215,23 @@ class ResultsDB:
     def records(self, key: SpecKey, dataset_hash: str) -> list[TrialRecord]:
         """The stored trials of one configuration as metric records (labelled by the spec), in trial order."""
         cur = self.conn.execute(
-            "SELECT trial_id, success, path_length, search_space, wall_time_s, failure_reason FROM trials "
+            "SELECT trial_id, success, path_length, search_space, wall_time_s, failure_kind FROM trials "
             "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id",
             (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
         )
-        return [TrialRecord(key.label, tid, bool(ok), pl, ss, wt, fr) for tid, ok, pl, ss, wt, fr in cur]
+        return [TrialRecord(key.label, tid, bool(ok), pl, ss, wt, _kind(fk)) for tid, ok, pl, ss, wt, fk in cur]
 
     def outcomes(self, key: SpecKey, dataset_hash: str) -> list[dict[str, Any]]:
         """Full stored rows (path and details included) of one configuration, for figures."""
         cur = self.conn.execute(
-            "SELECT trial_id, success, path_length, search_space, wall_time_s, failure_reason, path, details "
-            "FROM trials WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id",
+            "SELECT trial_id, success, path_length, search_space, wall_time_s, failure_kind, failure_reason, path, "
+            "details FROM trials WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? "
+            "ORDER BY trial_id",
             (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
         )
-        names = ("trial_id", "success", "path_length", "search_space", "wall_time_s", "failure_reason")
+        names = ("trial_id", "success", "path_length", "search_space", "wall_time_s", "failure_kind", "failure_reason")
         return [
-            {**dict(zip(names, row[:6], strict=True)), "path": json.loads(row[6]), "details": json.loads(row[7])}
+            {**dict(zip(names, row[:7], strict=True)), "path": json.loads(row[7]), "details": json.loads(row[8])}
             for row in cur
         ]
 
@@ -243,6 +264,29 @@ class ResultsDB:
         return SpecKey(
             spec, entry["family"], config, entry["config_hash"], entry["prompt_version"], entry["network_bound"]
         )
+
+
+_LEGACY_PREFIXES: tuple[tuple[str, FailureKind], ...] = (
+    ("budget", FailureKind.BUDGET),
+    ("stuck", FailureKind.STUCK),
+    ("collision", FailureKind.COLLISION),
+    ("unreachable", FailureKind.UNREACHABLE),
+    ("invalid path", FailureKind.INVALID_PATH),
+    ("self-check", FailureKind.SELF_CHECK_EXHAUSTED),
+    ("llm-refused", FailureKind.LLM_REFUSED),
+    ("replay-miss", FailureKind.REPLAY_MISS),
+)
+"""How the reasons of a database written before failure kinds began, once, for :meth:`ResultsDB._upgrade`."""
+
+
+def _kind(value: str | None) -> FailureKind | None:
+    """A stored ``failure_kind``; a value this version does not know reads as ``unknown``."""
+    if value is None:
+        return None
+    try:
+        return FailureKind(value)
+    except ValueError:
+        return FailureKind.UNKNOWN
 
 
 def _dump(value: Any) -> str:

@@ -144,7 +144,7 @@ def _common(m: PlannerMetrics) -> str:
 
 
 def _failures(m: PlannerMetrics) -> str:
-    return ", ".join(f"{k} {v}" for k, v in m.failure_reasons.items()) or "-"
+    return ", ".join(f"{k} {v}" for k, v in m.failure_kinds.items()) or "-"
 
 
 def _cells(t: BenchTable, row: TableRow) -> tuple[list[str], list[str]]:
@@ -219,9 +219,9 @@ def _caption(t: BenchTable) -> str:
             "Common path = mean length on the trials every listed planner solved; '/' = not applicable"
         )
     lines = [first + ".", "Columns 'paper:' are the paper's published numbers (its own dataset and LLM), not ours."]
-    failures = [f"{r.key.label}: {_failures(r.metrics)}" for r in t.rows if r.metrics.failure_reasons]
+    failures = [f"{r.key.label}: {_failures(r.metrics)}" for r in t.rows if r.metrics.failure_kinds]
     if failures:
-        lines.append("Failures by reason — " + "; ".join(failures))
+        lines.append("Failures by kind — " + "; ".join(failures))
     return "\n".join(lines)
 
 

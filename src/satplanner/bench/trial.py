@@ -1,9 +1,9 @@
 """Running one benchmark trial: plan, check the path independently, record the outcome.
 
 Every returned path goes through :func:`satplanner.world.pathcheck.path_problem`; a path that
-fails it counts as a failure (reason ``"invalid path: ..."``) and carries a warning. An
-exception inside a planner is caught and reported as the trial's ``error``: such a trial
-is *not* stored, so a rerun retries it (an LLM outage must not turn into failures).
+fails it counts as a failure of kind ``invalid-path`` and carries a warning. An exception
+inside a planner is caught and reported as the trial's ``error``, and so is a transient failure
+(an LLM endpoint that stayed down): such a trial is *not* stored, so a rerun retries it.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import zlib
 from dataclasses import dataclass, field
 from typing import Any
 
-from satplanner.bench.metrics import failure_kind
+from satplanner.failure import FailureKind
 from satplanner.planners.base import Planner, Problem
 from satplanner.world.pathcheck import path_problem
 from satplanner.world.scenario import Trial
@@ -31,15 +31,12 @@ class TrialOutcome:
     search_space: int | None
     wall_time_s: float
     failure_reason: str | None = None
+    failure_kind: FailureKind | None = None
     warning: str | None = None
     path: list[list[int]] = field(default_factory=list)
     details: dict[str, Any] = field(default_factory=dict)
     error: str | None = None
     """Set when the planner raised: the trial is not stored and is retried on the next run."""
-
-
-TRANSIENT_FAILURES = frozenset({"llm-unavailable"})
-"""Failure kinds caused by the world, not the planner (an LLM endpoint that stayed down)."""
 
 
 def trial_seed(trial_id: str) -> int:
@@ -62,17 +59,17 @@ def run_trial(planner: Planner, trial: Trial) -> TrialOutcome:
             time.perf_counter() - t0,
             error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}",
         )
-    if not result.success and failure_kind(result.failure_reason) in TRANSIENT_FAILURES:
+    if not result.success and result.failure_kind is not None and result.failure_kind.transient:
         # The endpoint was down: not an outcome of the planner, so not stored; the next run retries it.
         return TrialOutcome(
             trial.trial_id, False, None, None, result.wall_time_s, error=f"transient: {result.failure_reason}"
         )
     path = [[int(x), int(y)] for x, y in result.path]
-    success, reason, warning = result.success, result.failure_reason, None
+    success, reason, kind, warning = result.success, result.failure_reason, result.failure_kind, None
     if success:
         problem_text = path_problem(trial.hexmap, result.path, trial.start, trial.goal)
         if problem_text is not None:
-            success, reason = False, f"invalid path: {problem_text}"
+            success, reason, kind = False, f"invalid path: {problem_text}", FailureKind.INVALID_PATH
             warning = f"{planner.name} returned an invalid path on {trial.trial_id}: {problem_text}"
     return TrialOutcome(
         trial_id=trial.trial_id,
@@ -81,6 +78,7 @@ def run_trial(planner: Planner, trial: Trial) -> TrialOutcome:
         search_space=result.search_space,
         wall_time_s=result.wall_time_s,
         failure_reason=None if success else (reason or "unknown"),
+        failure_kind=None if success else (kind or FailureKind.UNKNOWN),
         warning=warning,
         path=path,
         details=_json_safe(result.details),

@@ -48,6 +48,7 @@ from satplanner.agent.rule import RuleReasoner
 from satplanner.agent.selfcheck import PARSE
 from satplanner.agent.window import DISC, WindowRequest
 from satplanner.errors import InputError
+from satplanner.failure import FailureKind
 from satplanner.llm.cache import ReplayMissError, ResponseCache
 from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError
 from satplanner.llm.local_server import LocalModelServer
@@ -261,11 +262,11 @@ class LLMReasoner(Reasoner):
             reply = self.client().chat(prompt.messages(), schema, label)
         except LLMUnavailableError as exc:
             log.warning("%s: %s", label, exc)  # the failure reason stays the bare 'llm-unavailable'
-            raise ReasonerUnavailable("llm-unavailable", str(exc)) from None
+            raise ReasonerUnavailable(FailureKind.LLM_UNAVAILABLE, str(exc)) from None
         except LLMRequestError as exc:
-            raise ReasonerUnavailable(f"llm-refused: {exc}") from None
+            raise ReasonerUnavailable(FailureKind.LLM_REFUSED, reason=f"llm-refused: {exc}") from None
         except ReplayMissError as exc:
-            raise ReasonerUnavailable(f"replay-miss: {exc}") from None
+            raise ReasonerUnavailable(FailureKind.REPLAY_MISS, reason=f"replay-miss: {exc}") from None
         self.stats.add(prompt, reply)
         return reply
 

@@ -53,7 +53,7 @@ class APFOptions(LocalPlannerOptions):
             raise InputError(f"option 'repulsive_gain' must be >= 0, got {self.repulsive_gain}")
 
 
-class APFController:
+class APFPolicy:
     """Gradient descent on the potential of the goal and the sensed obstacles."""
 
     def __init__(self, opts: APFOptions) -> None:
@@ -94,4 +94,4 @@ class APF(Planner):
 
     def _plan(self, problem: Problem) -> PlanResult:
         opts: APFOptions = self.options
-        return run_local_planner(self.name, problem, opts, APFController(opts))
+        return run_local_planner(self.name, problem, opts, APFPolicy(opts))

@@ -10,6 +10,7 @@ Search space = number of expanded nodes (the closed set), as in the paper.
 
 from __future__ import annotations
 
+from satplanner.failure import FailureKind
 from satplanner.planners.base import Planner, PlanResult, Problem
 from satplanner.world.graphsearch import SearchOutcome, best_first, load_kernels
 
@@ -50,5 +51,6 @@ def search_result(name: str, problem: Problem, out: SearchOutcome) -> PlanResult
         search_space=out.expanded,
         nodes_generated=out.generated,
         failure_reason=None if out.path is not None else "unreachable: the search exhausted the start's component",
+        failure_kind=None if out.path is not None else FailureKind.UNREACHABLE,
         explored=hexmap.cells(out.closed),
     )

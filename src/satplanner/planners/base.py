@@ -3,7 +3,9 @@
 A :class:`Problem` (map, start, goal, seed) is separate from the :class:`Planner` that
 solves it. A planner is configured once with typed options (a frozen dataclass, so the
 configuration can be hashed into the results database) and then solves any number of
-problems. Every planner returns the same :class:`PlanResult`.
+problems. Every planner returns the same :class:`PlanResult`; a failed one says why twice,
+as a typed :class:`~satplanner.failure.FailureKind` (OMPL's ``PlannerStatus`` is the model)
+and as a reason in words.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, get_type_hints
 
 from satplanner.errors import InputError
+from satplanner.failure import FailureKind
 from satplanner.spec import coerce
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
@@ -43,6 +46,8 @@ class PlanResult:
     """What every planner reports.
 
     ``search_space`` is None where the metric does not apply (DWA, APF), as in the paper.
+    A failed result carries ``failure_kind`` (what programs count) and ``failure_reason``
+    (what people read); :meth:`Planner.plan` sets the kind to ``unknown`` if a planner left it out.
     ``details`` holds planner-specific figures (reasoner, window statistics, ...).
     """
 
@@ -60,6 +65,7 @@ class PlanResult:
     details: dict[str, Any] = field(default_factory=dict)
     explored: Sequence[Offset] = field(default_factory=list)
     """Cells that counted toward the search space (expanded or observed), for drawing; not in JSON."""
+    failure_kind: FailureKind | None = None
 
     @property
     def path_length(self) -> int | None:
@@ -77,6 +83,7 @@ class PlanResult:
             "nodes_generated": self.nodes_generated,
             "wall_time_s": self.wall_time_s,
             "load_time_s": self.load_time_s,
+            "failure_kind": None if self.failure_kind is None else self.failure_kind.value,
             "failure_reason": self.failure_reason,
             **self.details,
         }
@@ -123,6 +130,8 @@ class Planner(ABC):
         result = self._plan(problem)
         result.wall_time_s = time.perf_counter() - t0
         result.load_time_s = load_s
+        if not result.success and result.failure_kind is None:
+            result.failure_kind = FailureKind.UNKNOWN
         return result
 
     def load(self) -> None:  # noqa: B027 - an optional hook: most planners need no set-up

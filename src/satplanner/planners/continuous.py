@@ -4,7 +4,7 @@ The robot is a point moving in the Euclidean plane of cell centres (``hexgrid.ce
 centres one unit apart). It knows the map's bounds but not its contents: it senses with the same
 LiDAR as every unknown-map planner, from the cell that contains it, each time it enters a new cell,
 and remembers the centres of the obstacle cells it has sensed (plus the cells just beyond the map
-edge within range, since the bounds are known). A controller sees only those remembered obstacles.
+edge within range, since the bounds are known). A local policy sees only those remembered obstacles.
 
 Motion is checked against the *true* map: the trajectory is followed in sub-steps of at most
 ``SUBSTEP`` cell widths, mapped to the cells it passes through (``hexgrid.point_to_cell``), and
@@ -28,6 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from satplanner.errors import InputError
+from satplanner.failure import FailureKind
 from satplanner.planners.base import PlanResult, Problem
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.sensors import BLOCKED, Lidar
@@ -197,31 +198,35 @@ def substeps(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     return out
 
 
-class Controller(Protocol):
-    """One real-time planner's decision rule: the motion of the next control step."""
+class LocalPolicy(Protocol):
+    """One real-time planner's local decision rule: the motion of the next control step.
+
+    Not the paper's Controller (:mod:`satplanner.robot.controller`, which turns a hex path into
+    the robot's gait): DWA's and APF's policies decide where to go next from local sensing.
+    """
 
     def command(self, robot: PlaneRobot) -> npt.NDArray[np.float64]:
         """``(n, 2)`` plane points the robot moves through during the next control step."""
         ...
 
 
-def run_local_planner(name: str, problem: Problem, opts: LocalPlannerOptions, controller: Controller) -> PlanResult:
-    """Drive ``controller`` on ``problem`` until the goal, a collision, the stuck rule or the step budget."""
+def run_local_planner(name: str, problem: Problem, opts: LocalPlannerOptions, policy: LocalPolicy) -> PlanResult:
+    """Drive ``policy`` on ``problem`` until the goal, a collision, the stuck rule or the step budget."""
     robot = PlaneRobot(problem, opts.lidar_range)
     watchdog = ProgressWatchdog(opts.patience, opts.min_gain)
     watchdog.update(robot.distance_to_goal())
-    reason: str | None = "budget"
+    kind: FailureKind | None = FailureKind.BUDGET
     steps = 0
     while steps < opts.max_steps and not robot.at_goal:
         steps += 1
-        if not robot.follow(controller.command(robot)):
-            reason = "collision"
+        if not robot.follow(policy.command(robot)):
+            kind = FailureKind.COLLISION
             break
         if not robot.at_goal and watchdog.update(robot.distance_to_goal()):
-            reason = "stuck"
+            kind = FailureKind.STUCK
             break
     if robot.at_goal:
-        reason = None
+        kind = None
     details: dict[str, object] = {
         "moves": len(robot.cells) - 1,
         "control_steps": steps,
@@ -232,9 +237,10 @@ def run_local_planner(name: str, problem: Problem, opts: LocalPlannerOptions, co
         details["collision_cell"] = list(robot.collision_cell)
     return PlanResult(
         planner=name,
-        success=reason is None,
-        path=robot.cells if reason is None else [],
+        success=kind is None,
+        path=robot.cells if kind is None else [],
         search_space=None,
-        failure_reason=reason,
+        failure_reason=None if kind is None else kind.value,
+        failure_kind=kind,
         details=details,
     )

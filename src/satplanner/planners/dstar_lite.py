@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from satplanner.errors import InputError
+from satplanner.failure import Failure, FailureKind
 from satplanner.planners.base import Planner, PlanResult, Problem
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap, Lidar
@@ -222,7 +223,7 @@ class Navigation:
 
     path: list[Offset]
     reached: bool
-    failure_reason: str | None
+    failure: Failure | None
     search: DStarLite
     belief: BeliefMap
     replans: int
@@ -261,10 +262,10 @@ def navigate(
     while pos != goal:
         nxt = search.next_cell()
         if nxt is None:
-            failure = "unreachable: the goal is cut off on the known map"
+            failure = Failure(FailureKind.UNREACHABLE, "unreachable: the goal is cut off on the known map")
             break
         if len(path) - 1 >= max_steps:
-            failure = f"budget: {max_steps} moves without reaching the goal"
+            failure = Failure(FailureKind.BUDGET, f"budget: {max_steps} moves without reaching the goal")
             break
         pos = (nxt % w, nxt // w)
         search.move_to(nxt)
@@ -310,7 +311,8 @@ class DStarLitePlanner(Planner):
             path=nav.path if nav.reached else [],
             search_space=search.expansions,
             nodes_generated=search.pushes,
-            failure_reason=nav.failure_reason,
+            failure_reason=None if nav.failure is None else nav.failure.reason,
+            failure_kind=None if nav.failure is None else nav.failure.kind,
             details={
                 "setting": "unknown map",
                 "observed_cells": int(np.count_nonzero(nav.belief.state != UNKNOWN)),

@@ -81,7 +81,7 @@ class DWAOptions(LocalPlannerOptions):
             raise InputError(f"option 'robot_radius' must be >= 0, got {self.robot_radius}")
 
 
-class DWAController:
+class DWAPolicy:
     """The dynamic window and its objective; keeps the robot's yaw and current velocities."""
 
     def __init__(self, opts: DWAOptions, problem: Problem) -> None:
@@ -178,4 +178,4 @@ class DWA(Planner):
 
     def _plan(self, problem: Problem) -> PlanResult:
         opts: DWAOptions = self.options
-        return run_local_planner(self.name, problem, opts, DWAController(opts, problem))
+        return run_local_planner(self.name, problem, opts, DWAPolicy(opts, problem))

@@ -38,6 +38,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from satplanner.errors import InputError
+from satplanner.failure import FailureKind
 from satplanner.planners.base import Planner, PlanResult, Problem
 from satplanner.world.hexgrid import SQRT3, Offset, center, line, point_to_cell
 from satplanner.world.hexmap import HexMap
@@ -261,6 +262,7 @@ class OmplPlanner(Planner):
                 path=[],
                 search_space=search_space,
                 failure_reason=f"budget: no path after {details['iterations']} iterations ({budget.stopped_by})",
+                failure_kind=FailureKind.BUDGET,
                 details=details,
                 explored=explored,
             )

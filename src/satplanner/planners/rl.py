@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from satplanner.errors import InputError
+from satplanner.failure import FailureKind
 from satplanner.learning.navenv import ContextNavEnv
 from satplanner.learning.policy import NumpyPolicy
 from satplanner.planners.base import Planner, PlanResult, Problem
@@ -69,7 +70,7 @@ class RL(Planner):
         )
         path: list[Offset] = [problem.start]
         observed: set[Offset] = set()
-        reason: str | None = None
+        kind: FailureKind | None = None
         collisions = 0
         while True:
             observed.update(info["scan"].free, info["scan"].blocked)
@@ -81,15 +82,16 @@ class RL(Planner):
                 path.append(info["position"])
             if terminated or truncated:
                 observed.update(info["scan"].free, info["scan"].blocked)
-                reason = None if terminated else info["truncation"]
+                kind = None if terminated else FailureKind(info["truncation"])
                 break
         cells = sorted(observed)
         return PlanResult(
             planner=self.name,
-            success=reason is None,
-            path=path if reason is None else [],
+            success=kind is None,
+            path=path if kind is None else [],
             search_space=len(cells),
-            failure_reason=reason,
+            failure_reason=None if kind is None else kind.value,
+            failure_kind=kind,
             details={"moves": len(path) - 1, "moves_tried": info["steps"], "collisions": collisions},
             explored=cells,
         )

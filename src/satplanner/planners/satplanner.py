@@ -117,6 +117,7 @@ class SATPlanner(Planner):
             search_space=len(out.shown),
             nodes_generated=None,
             failure_reason=out.failure_reason,
+            failure_kind=out.failure_kind,
             details={
                 "reasoner": agent.reasoner.name,
                 "reasoner_is_llm": out.attribution.decided_by() == "model",
