@@ -20,7 +20,6 @@ from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import make_reasoner
 from satplanner.agent.trace import TraceWriter, read_trace
 from satplanner.agent.trace_render import TraceView, _title
-from satplanner.bench.metrics import failure_kind
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.llm.scripted_server import (
@@ -278,7 +277,7 @@ def test_fallback_none_ends_the_trial_as_self_check_exhausted(serve, tmp_path: P
     server = serve(always_wrong)
     result = plan(server.url, trace=tmp_path / "t.jsonl")  # the default: no hidden rule
     assert not result.success and result.details["fallback"] is None
-    assert failure_kind(result.failure_reason) == "self-check-exhausted"
+    assert result.failure_kind is FailureKind.SELF_CHECK_EXHAUSTED
     assert "all 3 answers of turn 0 rejected" in result.failure_reason
     assert len(server.requests) == 3 and attribution(result)["decided_by"] == "none"
     assert read_trace(tmp_path / "t.jsonl")[-1]["failure_reason"] == result.failure_reason
