@@ -96,3 +96,27 @@ def test_unknown_planner_and_bad_options() -> None:
         make_planner("nope")
     with pytest.raises(InputError, match="no option"):
         make_planner("astar", bogus=1)
+
+
+@pytest.mark.parametrize("heuristic", ["euclidean", "hex", None])
+def test_interpreted_and_compiled_kernels_agree_and_buffers_are_reused(
+    heuristic: str | None, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The small-map Python path and the numba path expand the same cells in the same order; a map's
+    work arrays are reused across queries (no stale state leaks from one query into the next)."""
+    from satplanner.world import graphsearch
+
+    problems = random_problems(12, seed=7)
+    monkeypatch.setattr(graphsearch, "INTERPRETED_BUDGET_S", 10.0**9)
+    monkeypatch.setattr(graphsearch, "_compiled", {})  # as in a process that has not loaded the kernels
+    interpreted = [graphsearch.best_first(m, s, t, heuristic) for m, s, t in problems]
+    assert graphsearch._interpreted_s > 0 and not graphsearch._compiled  # the uncompiled path was taken
+    monkeypatch.undo()
+    graphsearch.load_kernels(force=True)
+    compiled = [graphsearch.best_first(m, s, t, heuristic) for m, s, t in problems]
+    for a, b in zip(interpreted, compiled, strict=True):
+        assert a.path == b.path and a.generated == b.generated
+        assert a.closed.tolist() == b.closed.tolist()
+    m, s, t = problems[0]
+    again = graphsearch.best_first(m, s, t, heuristic)
+    assert again.path == compiled[0].path and again.closed.tolist() == compiled[0].closed.tolist()

@@ -15,20 +15,33 @@ Dijkstra expands in order of g, then of insertion (first generated, first expand
 
 from __future__ import annotations
 
-import heapq
-import math
+import sys
+import threading
+import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from numba import njit
+import numpy.typing as npt
 
-from satplanner.world.hexgrid import Offset
+from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
 from satplanner.world.hexmap import HexMap
 
 HEURISTICS = ("euclidean", "hex")
 """A*'s heuristics: the paper's Euclidean distance between cell centres (Eq. 2), or the exact
 obstacle-free hex distance. Both are admissible and consistent: a move is one unit long."""
+
+SMALL_MAP_CELLS = 2500
+"""Maps up to this many cells may be searched by the uncompiled kernels (see :func:`load_kernels`):
+a one-off query on a small map (``satplanner plan``) takes milliseconds in Python, importing numba
+and loading its compiled code ~0.3-0.4 s."""
+INTERPRETED_BUDGET_S = 0.25
+"""Seconds of uncompiled small-map searching after which a process loads the compiled kernels."""
+
+_STEPS = np.array(OFFSET_STEPS, dtype=np.int64)
+"""``_STEPS[y & 1, d]`` = odd-r offset step ``(dx, dy)`` of direction ``d`` (neighbours from coordinates)."""
 
 
 @dataclass
@@ -42,19 +55,71 @@ class SearchOutcome:
     """Flat indices of the expanded cells, in expansion order (for drawing)."""
 
 
-_KERNELS_LOADED = False
+class _Buffers:
+    """Whole-map work arrays of one map, reused by every query on it (one set per thread).
+
+    A query does not refill them: ``seen[v] == stamp`` says ``g[v]``/``parent[v]``/``pos[v]`` belong
+    to the current query, ``seen[v] == -stamp`` that ``v`` is closed; the stamp grows by one per query.
+    """
+
+    def __init__(self, n: int) -> None:
+        self.seen = np.zeros(n, np.int64)
+        self.g = np.zeros(n, np.int64)
+        self.parent = np.zeros(n, np.int64)
+        self.pos = np.zeros(n, np.int64)
+        self.order = np.zeros(n, np.int64)
+        self.heap_key = np.zeros(n, np.float64)
+        self.heap_node = np.zeros(n, np.int64)
+        self.stamp = 0
+
+    def next_stamp(self) -> int:
+        self.stamp += 1
+        return self.stamp
 
 
-def load_kernels() -> None:
-    """Load the compiled search kernels (numba's on-disk cache, or a compile on its first run) by
-    searching a 2×1 map once: a one-off cost of a few hundred milliseconds per process that a
-    planner pays before its first timed search (see :meth:`~satplanner.planners.base.Planner.load`)."""
-    global _KERNELS_LOADED
-    if not _KERNELS_LOADED:
-        tiny = HexMap(np.zeros((1, 2), dtype=bool))
-        for heuristic in (None, *HEURISTICS):
-            best_first(tiny, (0, 0), (1, 0), heuristic)
-        _KERNELS_LOADED = True
+def _buffers(hexmap: HexMap) -> _Buffers:
+    """This thread's :class:`_Buffers` for ``hexmap`` (kept on the map, freed with it)."""
+    local = hexmap.__dict__.get("_search_buffers")
+    if local is None:
+        local = hexmap.__dict__.setdefault("_search_buffers", threading.local())
+    buf: _Buffers | None = getattr(local, "buffers", None)
+    if buf is None:
+        buf = local.buffers = _Buffers(hexmap.width * hexmap.height)
+    return buf
+
+
+_compiled: dict[str, Callable[..., Any]] = {}
+_interpreted_s = 0.0
+"""Seconds this process has spent in uncompiled kernels (the rent paid instead of loading numba)."""
+
+
+def load_kernels(force: bool = False) -> None:
+    """Load the compiled search kernels (numba's on-disk cache, or a compile on its first run).
+
+    A planner's one-off set-up (see :meth:`~satplanner.planners.base.Planner.load`): it loads them
+    when numba is already in the process (cheap) or with ``force``. Otherwise the choice waits for
+    the queries: a map above :data:`SMALL_MAP_CELLS` loads them at once, small maps are searched
+    uncompiled until that has cost :data:`INTERPRETED_BUDGET_S` (then the loading, a few hundred
+    milliseconds, is charged to the query that crosses the budget: at most twice the cheaper choice).
+    """
+    if (force or "numba" in sys.modules) and not _compiled:
+        from numba import njit  # deferred: importing numba costs ~0.3 s, paid only by processes that need it
+
+        for fn in (_astar, _dijkstra):
+            _compiled[fn.__name__] = njit(cache=True)(fn)
+
+
+def _run(fn: Callable[..., Any], cells: int, *args: Any) -> tuple[int, int]:
+    """Run kernel ``fn`` compiled, or uncompiled for a small map while that stays cheaper (see :func:`load_kernels`)."""
+    global _interpreted_s
+    if not _compiled and cells <= SMALL_MAP_CELLS and _interpreted_s < INTERPRETED_BUDGET_S:
+        t0 = time.perf_counter()
+        out: tuple[int, int] = fn(*args)
+        _interpreted_s += time.perf_counter() - t0
+        return out
+    load_kernels(force=True)
+    compiled: tuple[int, int] = _compiled[fn.__name__](*args)
+    return compiled
 
 
 def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | None) -> SearchOutcome:
@@ -62,94 +127,154 @@ def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | Non
 
     ``start`` and ``goal`` are odd-r offset cells; search space = ``expanded`` (the closed set).
     """
-    s, t = hexmap.index(start), hexmap.index(goal)
-    if heuristic is None:
-        parent, order, generated = _dijkstra_kernel(hexmap.neighbor_table, s, t)
-    elif heuristic in HEURISTICS:
-        cx, cy = hexmap.center_arrays
-        parent, order, generated = _astar_kernel(
-            hexmap.neighbor_table, cx, cy, hexmap.axial_q, hexmap.width, s, t, heuristic == "hex"
-        )
-    else:
+    if heuristic is not None and heuristic not in HEURISTICS:
         raise ValueError(f"unknown heuristic {heuristic!r}; known: {HEURISTICS}")
-    found = len(order) > 0 and order[-1] == t
-    return SearchOutcome(_walk_back(hexmap, parent, t) if found else None, len(order), int(generated), order)
+    s, t = hexmap.index(start), hexmap.index(goal)
+    w, h = hexmap.width, hexmap.height
+    blocked = hexmap.blocked.reshape(-1)
+    buf = _buffers(hexmap)
+    stamp = buf.next_stamp()
+    if heuristic is None:
+        nclosed, generated = _run(_dijkstra, w * h, blocked, w, h, _STEPS, s, t, stamp, buf.seen, buf.parent, buf.order)
+    else:
+        nclosed, generated = _run(
+            _astar, w * h, blocked, w, h, _STEPS, s, t, heuristic == "hex", stamp,
+            buf.seen, buf.g, buf.parent, buf.pos, buf.order, buf.heap_key, buf.heap_node,
+        )  # fmt: skip
+    order = buf.order[:nclosed].copy()
+    found = nclosed > 0 and order[-1] == t
+    return SearchOutcome(_walk_back(hexmap, buf.parent, s, t) if found else None, int(nclosed), int(generated), order)
 
 
-@njit(cache=True)
-def _astar_kernel(table, cx, cy, q, width, s, t, use_hex):  # type: ignore[no-untyped-def]
-    """A* over flat indices (heap of ``(g + (1+1e-9) h, index)``); returns (parent, closed order, generated)."""
-    n = table.shape[0]
-    g = np.full(n, n, np.int64)
-    parent = np.full(n, -1, np.int64)
-    closed = np.zeros(n, np.bool_)
-    order = np.empty(n, np.int64)
-    nclosed = 0
-    gx, gy, gq, gr = cx[t], cy[t], q[t], t // width
+def _astar(blocked, w, h, steps, s, t, use_hex, stamp, seen, g, parent, pos, order, hkey, hnode):  # type: ignore[no-untyped-def]
+    """A* over flat indices; returns (closed count, generated). Closed cells land in ``order``.
+
+    The open list is an indexed binary heap on ``(g + (1+1e-9) h, index)`` with decrease-key: it
+    pops cells in the order a heap of tuples with lazy deletion pops their live entries, so the
+    expansion order (and the generated count, one per improvement of ``g``) is unchanged.
+    """
+    c = SQRT3 / 2.0
+    ty = t // w
+    tx = t - ty * w
+    gx, gy, gq = tx + 0.5 * (ty & 1), ty * c, tx - (ty - (ty & 1)) // 2
     weight = 1.0 + 1e-9
+    seen[s] = stamp
     g[s] = 0
-    heap = [(0.0, s)]
+    parent[s] = -1
+    hkey[0] = 0.0
+    hnode[0] = s
+    pos[s] = 0
+    size = 1
+    nclosed = 0
     generated = 1
-    while len(heap) > 0:
-        u = heapq.heappop(heap)[1]
-        if closed[u]:
-            continue
-        closed[u] = True
+    while size > 0:
+        u = hnode[0]
+        size -= 1
+        if size > 0:  # sift the last entry down from the root (inlined: numba compiles one function)
+            key, v, i = hkey[size], hnode[size], 0
+            while True:
+                j = 2 * i + 1
+                if j >= size:
+                    break
+                if j + 1 < size and (hkey[j + 1] < hkey[j] or (hkey[j + 1] == hkey[j] and hnode[j + 1] < hnode[j])):
+                    j += 1
+                if key < hkey[j] or (key == hkey[j] and v < hnode[j]):
+                    break
+                hkey[i] = hkey[j]
+                hnode[i] = hnode[j]
+                pos[hnode[i]] = i
+                i = j
+            hkey[i] = key
+            hnode[i] = v
+            pos[v] = i
+        seen[u] = -stamp
         order[nclosed] = u
         nclosed += 1
         if u == t:
             break
         gu = g[u] + 1
+        uy = u // w
+        ux = u - uy * w
+        par = uy & 1
         for k in range(6):
-            v = table[u, k]
-            if v >= 0 and gu < g[v]:
-                g[v] = gu
-                parent[v] = u
-                if use_hex:
-                    dq, dr = q[v] - gq, v // width - gr
-                    h = ((abs(dq) + abs(dr) + abs(dq + dr)) // 2) * 1.0
-                else:
-                    h = math.hypot(cx[v] - gx, cy[v] - gy)
-                heapq.heappush(heap, (gu + h * weight, v))
-                generated += 1
-    return parent, order[:nclosed], generated
+            vx = ux + steps[par, k, 0]
+            vy = uy + steps[par, k, 1]
+            if vx < 0 or vx >= w or vy < 0 or vy >= h:
+                continue
+            v = vy * w + vx
+            if blocked[v]:
+                continue
+            sv = seen[v]
+            if sv == -stamp or (sv == stamp and gu >= g[v]):
+                continue
+            g[v] = gu
+            parent[v] = u
+            if use_hex:
+                dq, dr = vx - (vy - (vy & 1)) // 2 - gq, vy - ty
+                hv = ((abs(dq) + abs(dr) + abs(dq + dr)) // 2) * 1.0
+            else:
+                hv = np.hypot(vx + 0.5 * (vy & 1) - gx, vy * c - gy)
+            key = gu + hv * weight
+            generated += 1
+            if sv == stamp:
+                i = pos[v]
+            else:
+                seen[v] = stamp
+                i = size
+                size += 1
+            while i > 0:  # sift up (the key of v never increases)
+                p = (i - 1) >> 1
+                if hkey[p] < key or (hkey[p] == key and hnode[p] < v):
+                    break
+                hkey[i] = hkey[p]
+                hnode[i] = hnode[p]
+                pos[hnode[i]] = i
+                i = p
+            hkey[i] = key
+            hnode[i] = v
+            pos[v] = i
+    return nclosed, generated
 
 
-@njit(cache=True)
-def _dijkstra_kernel(table, s, t):  # type: ignore[no-untyped-def]
+def _dijkstra(blocked, w, h, steps, s, t, stamp, seen, parent, queue):  # type: ignore[no-untyped-def]
     """Dijkstra for unit costs with a FIFO bucket queue (Dial's algorithm); stops when the goal is expanded.
 
     A FIFO queue pops nodes in non-decreasing g and, within equal g, in insertion order:
     the expansion order of a heap Dijkstra keyed by (g, insertion), without the log factor.
+    Returns (expanded count, generated); the expanded cells are ``queue[:expanded]``.
     """
-    n = table.shape[0]
-    parent = np.full(n, -1, np.int64)
-    seen = np.zeros(n, np.bool_)
-    queue = np.empty(n, np.int64)
     head, tail = 0, 1
     queue[0] = s
-    seen[s] = True
+    seen[s] = stamp
+    parent[s] = -1
     while head < tail:
         u = queue[head]
         head += 1
         if u == t:
             break
+        uy = u // w
+        ux = u - uy * w
+        par = uy & 1
         for k in range(6):
-            v = table[u, k]
-            if v >= 0 and not seen[v]:
-                seen[v] = True
+            vx = ux + steps[par, k, 0]
+            vy = uy + steps[par, k, 1]
+            if vx < 0 or vx >= w or vy < 0 or vy >= h:
+                continue
+            v = vy * w + vx
+            if not blocked[v] and seen[v] != stamp:
+                seen[v] = stamp
                 parent[v] = u
                 queue[tail] = v
                 tail += 1
-    return parent, queue[:head], tail
+    return head, tail
 
 
-def _walk_back(hexmap: HexMap, parent: np.ndarray, t: int) -> list[Offset]:
-    chain = []
+def _walk_back(hexmap: HexMap, parent: npt.NDArray[np.int64], s: int, t: int) -> list[Offset]:
+    chain = [t]
     u = t
-    while u != -1:
-        chain.append(u)
+    while u != s:
         u = int(parent[u])
+        chain.append(u)
     return list(reversed(hexmap.cells(chain)))
 
 
