@@ -40,8 +40,9 @@ and loading its compiled code ~0.3-0.4 s."""
 INTERPRETED_BUDGET_S = 0.25
 """Seconds of uncompiled small-map searching after which a process loads the compiled kernels."""
 
-_STEPS = np.array(OFFSET_STEPS, dtype=np.int64)
-"""``_STEPS[y & 1, d]`` = odd-r offset step ``(dx, dy)`` of direction ``d`` (neighbours from coordinates)."""
+_STEPS = np.array(OFFSET_STEPS, dtype=np.int64).reshape(-1)
+"""``_STEPS[12 * (y & 1) + 2 * d + i]`` = coordinate ``i`` of the odd-r offset step of direction ``d``
+(neighbours computed from coordinates; flat, so the uncompiled kernels can take it as a list)."""
 
 
 @dataclass
@@ -62,14 +63,12 @@ class _Buffers:
     to the current query, ``seen[v] == -stamp`` that ``v`` is closed; the stamp grows by one per query.
     """
 
-    def __init__(self, n: int) -> None:
-        self.seen = np.zeros(n, np.int64)
-        self.g = np.zeros(n, np.int64)
-        self.parent = np.zeros(n, np.int64)
-        self.pos = np.zeros(n, np.int64)
-        self.order = np.zeros(n, np.int64)
-        self.heap_key = np.zeros(n, np.float64)
-        self.heap_node = np.zeros(n, np.int64)
+    def __init__(self, n: int, as_lists: bool = False) -> None:
+        def new(dtype: type) -> Any:
+            return [0] * n if as_lists else np.zeros(n, dtype)  # lists: the uncompiled kernels index them faster
+
+        self.seen, self.g, self.parent, self.pos, self.order = (new(np.int64) for _ in range(5))
+        self.heap_key, self.heap_node = new(np.float64), new(np.int64)
         self.stamp = 0
 
     def next_stamp(self) -> int:
@@ -109,17 +108,12 @@ def load_kernels(force: bool = False) -> None:
             _compiled[fn.__name__] = njit(cache=True)(fn)
 
 
-def _run(fn: Callable[..., Any], cells: int, *args: Any) -> tuple[int, int]:
-    """Run kernel ``fn`` compiled, or uncompiled for a small map while that stays cheaper (see :func:`load_kernels`)."""
-    global _interpreted_s
+def _compiled_wanted(cells: int) -> bool:
+    """True when this query should run compiled (see :func:`load_kernels`); loads the kernels if so."""
     if not _compiled and cells <= SMALL_MAP_CELLS and _interpreted_s < INTERPRETED_BUDGET_S:
-        t0 = time.perf_counter()
-        out: tuple[int, int] = fn(*args)
-        _interpreted_s += time.perf_counter() - t0
-        return out
+        return False
     load_kernels(force=True)
-    compiled: tuple[int, int] = _compiled[fn.__name__](*args)
-    return compiled
+    return True
 
 
 def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | None) -> SearchOutcome:
@@ -131,17 +125,27 @@ def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | Non
         raise ValueError(f"unknown heuristic {heuristic!r}; known: {HEURISTICS}")
     s, t = hexmap.index(start), hexmap.index(goal)
     w, h = hexmap.width, hexmap.height
-    blocked = hexmap.blocked.reshape(-1)
-    buf = _buffers(hexmap)
-    stamp = buf.next_stamp()
-    if heuristic is None:
-        nclosed, generated = _run(_dijkstra, w * h, blocked, w, h, _STEPS, s, t, stamp, buf.seen, buf.parent, buf.order)
+    global _interpreted_s
+    compiled = _compiled_wanted(w * h)
+    fn = _dijkstra if heuristic is None else _astar
+    blocked: Any
+    steps: Any
+    if compiled:
+        kernel, blocked, steps, buf = _compiled[fn.__name__], hexmap.blocked.reshape(-1), _STEPS, _buffers(hexmap)
     else:
-        nclosed, generated = _run(
-            _astar, w * h, blocked, w, h, _STEPS, s, t, heuristic == "hex", stamp,
+        kernel, blocked, steps, buf = fn, hexmap.blocked.reshape(-1).tolist(), _STEPS.tolist(), _Buffers(w * h, True)
+    stamp = buf.next_stamp()
+    t0 = time.perf_counter()
+    if heuristic is None:
+        nclosed, generated = kernel(blocked, w, h, steps, s, t, stamp, buf.seen, buf.parent, buf.order)
+    else:
+        nclosed, generated = kernel(
+            blocked, w, h, steps, s, t, heuristic == "hex", stamp,
             buf.seen, buf.g, buf.parent, buf.pos, buf.order, buf.heap_key, buf.heap_node,
         )  # fmt: skip
-    order = buf.order[:nclosed].copy()
+    if not compiled:
+        _interpreted_s += time.perf_counter() - t0
+    order = np.array(buf.order[:nclosed], dtype=np.int64)
     found = nclosed > 0 and order[-1] == t
     return SearchOutcome(_walk_back(hexmap, buf.parent, s, t) if found else None, int(nclosed), int(generated), order)
 
@@ -197,8 +201,8 @@ def _astar(blocked, w, h, steps, s, t, use_hex, stamp, seen, g, parent, pos, ord
         ux = u - uy * w
         par = uy & 1
         for k in range(6):
-            vx = ux + steps[par, k, 0]
-            vy = uy + steps[par, k, 1]
+            vx = ux + steps[12 * par + 2 * k]
+            vy = uy + steps[12 * par + 2 * k + 1]
             if vx < 0 or vx >= w or vy < 0 or vy >= h:
                 continue
             v = vy * w + vx
@@ -256,8 +260,8 @@ def _dijkstra(blocked, w, h, steps, s, t, stamp, seen, parent, queue):  # type: 
         ux = u - uy * w
         par = uy & 1
         for k in range(6):
-            vx = ux + steps[par, k, 0]
-            vy = uy + steps[par, k, 1]
+            vx = ux + steps[12 * par + 2 * k]
+            vy = uy + steps[12 * par + 2 * k + 1]
             if vx < 0 or vx >= w or vy < 0 or vy >= h:
                 continue
             v = vy * w + vx
