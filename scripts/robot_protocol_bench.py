@@ -31,7 +31,7 @@ from satplanner.robot.faultlink import Faults, FaultyLink
 from satplanner.robot.server import RobotServer
 from satplanner.world.hexgrid import neighbor
 
-KEY = b"protocol-benchmark-key-0123"
+KEY = bytes.fromhex("70726f746f636f6c2d62656e63682d6b")
 PATH = [(0, 0)]
 for _d in (0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 0, 0, 1, 2, 3, 4, 5, 0):
     PATH.append(neighbor(PATH[-1], _d))

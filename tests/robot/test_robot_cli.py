@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -20,7 +21,7 @@ from satplanner.robot.protocol import KEY_ENV
 
 ROOT = Path(__file__).resolve().parents[2]
 PATH = "0,0;1,0;2,0;2,1;2,2"
-KEY = "cli-test-key-0123456789"
+KEY = "636c692d746573742d6b65792d303132"
 
 
 def satplanner(*args: str, **kw) -> subprocess.Popen:
@@ -85,6 +86,7 @@ def test_serve_refuses_to_start_without_a_key() -> None:
 def test_serve_and_drive_over_loopback(tmp_path: Path) -> None:
     key_file = tmp_path / "key"
     key_file.write_text(KEY + "\n")
+    key_file.chmod(0o600)
     port = free_port()
     server = satplanner("robot", "serve", "--bind", f"127.0.0.1:{port}", "--key-file", str(key_file),
                         stderr=subprocess.PIPE)  # fmt: skip
@@ -104,12 +106,13 @@ def test_serve_and_drive_over_loopback(tmp_path: Path) -> None:
             app, ["robot", "drive", "--robot", f"127.0.0.1:{port}", "--path", "0,0;1,0"], env={KEY_ENV: KEY}
         )
         assert env.exit_code == 0, env.output
-        wrong = satplanner("robot", "drive", "--robot", f"127.0.0.1:{port}", "--path", PATH, "--key",
-                           "a-wrong-key-of-length", stderr=subprocess.PIPE, stdout=subprocess.PIPE)  # fmt: skip
+        wrong = satplanner("robot", "drive", "--robot", f"127.0.0.1:{port}", "--path", PATH, "--key", "00112233" * 4,
+                           stderr=subprocess.PIPE, stdout=subprocess.PIPE)  # fmt: skip
         _, err = wrong.communicate(timeout=60)
         assert wrong.returncode != 0 and "wrong key" in err
     finally:
         server.terminate()
         _, log = server.communicate(timeout=30)
     assert server.returncode == 0
-    assert "refused datagram" in log and "bad-signature" in log and "cables at rest" in log
+    assert re.search(r"refused \d+ datagrams from 127\.0\.0\.1:\d+ in .*bad-signature \d+", log)
+    assert "cables at rest" in log

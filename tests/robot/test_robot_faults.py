@@ -21,11 +21,11 @@ from satplanner.robot.client import RobotClient
 from satplanner.robot.commands import CableCommand
 from satplanner.robot.controller import Controller, roll_path
 from satplanner.robot.faultlink import Faults, FaultyLink
-from satplanner.robot.protocol import LinkError, Timings, encode
+from satplanner.robot.protocol import TO_ROBOT, LinkError, SessionKeys, Timings, seal_session
 from satplanner.robot.server import RobotServer
 from satplanner.world.hexgrid import neighbor
 
-KEY = b"fault-test-key-0123456789"
+KEY = bytes.fromhex("6661756c742d746573742d6b65792d30")
 FAST = Timings(retransmit=0.02, retransmit_max=0.08, heartbeat=0.08, link_timeout=1.0, connect_timeout=1.5)
 MODEL = gait_model()
 START = MODEL.robot.equilateral_faces[0]
@@ -129,7 +129,7 @@ def test_corruption_and_loss_together(servers, links) -> None:
 
 def test_a_wrong_key_is_refused_clearly_and_nothing_runs(servers) -> None:
     server = servers()
-    client = RobotClient(server.address, b"not-the-robot-key-at-all", FAST)
+    client = RobotClient(server.address, bytes.fromhex("00112233445566778899aabbccddeeff"), FAST)
     with pytest.raises(LinkError, match="wrong key") as info:
         client.connect()
     assert info.value.reason == "bad-key"
@@ -144,21 +144,22 @@ def test_garbage_and_replays_are_refused_and_never_executed(servers) -> None:
     attacks = [
         os.urandom(3),
         os.urandom(200),
-        b"SATR\x01" + os.urandom(80),
-        encode(b"an attacker's own long key", {"t": "cmd", "sid": "x" * 32, "seq": 1, "id": 1, "cmd": stale}),
+        b"SATR\x02\x03" + os.urandom(80),
     ]
     recorded: list[bytes] = []
 
     class Recording(RobotClient):
-        def _send_raw(self, message):
-            super()._send_raw(message)
-            recorded.append(encode(self.key, {**message}))
+        def _sendto(self, data):
+            super()._sendto(data)
+            recorded.append(data)
 
     client = Recording(server.address, KEY, FAST)
     controller = Controller(client, MODEL)
     controller.start(PATH[0])
     assert controller.execute(PATH[1]).ok
     replays = list(recorded)
+    forger = SessionKeys.derive(os.urandom(16), "ab" * 16, client.sid).to_robot  # the live session, another key
+    attacks += [seal_session(forger, TO_ROBOT, client.sid, n, {"t": "cmd", "id": 2, "cmd": stale}) for n in (90, 91)]
     for data in attacks + replays:  # garbage, forged, and exact replays of our own datagrams
         noise.sendto(data, server.address)
     time.sleep(0.1)
@@ -215,8 +216,8 @@ class Crash(BaseException):
 @pytest.mark.parametrize(
     ("step_time", "crash", "moves", "done", "aborted"),
     [
-        (0.2, (2, 1), [0, 1], 10, None),  # dies after sending a command the robot then finishes
-        (3.0, (0, 0), [], 0, 1),  # dies during a command far longer than the link timeout: aborted
+        (0.2, (2, 1), 2, 10, None),  # dies after sending a command the robot then finishes
+        (3.0, (0, 0), 0, 0, 1),  # dies during a command far longer than the link timeout: aborted
     ],
 )
 def test_controller_dying_mid_path_stops_the_robot_and_the_next_controller_learns_what_was_done(
@@ -282,7 +283,7 @@ def test_robot_restarting_mid_path_stops_the_controller_with_the_moves_done(serv
     metrics = controller.finish()
     assert metrics["stopped"] and "LinkError" in metrics["stopped"]
     done = [i for i, r in enumerate(controller.moves) if r.ok]
-    assert done == first.previous.moves_done  # the Controller's account matches the robot's
+    assert len(done) == first.previous.moves_done  # the Controller's account matches the robot's
     assert first.previous.ended == "server-stop"
     assert not second.executed
     assert_executed_once(first, len(first.executed))

@@ -1,6 +1,9 @@
-"""The LAN protocol: framing, authentication, replay protection (unit level)."""
+"""The LAN protocol: framing, per-direction keys, replay protection, keys, refusal logs (unit level)."""
 
 from __future__ import annotations
+
+import logging
+import os
 
 import pytest
 
@@ -8,56 +11,108 @@ from satplanner.errors import InputError
 from satplanner.robot.commands import CableCommand
 from satplanner.robot.protocol import (
     CLIENT_TYPES,
+    HELLO,
     KEY_ENV,
+    NOTE,
+    ROBOT_TYPES,
+    TO_CONTROLLER,
+    TO_ROBOT,
+    HandshakeKeys,
     ProtocolError,
+    RateLimit,
+    RefusalLog,
     ReplayWindow,
+    SessionKeys,
     Timings,
-    decode,
-    encode,
+    decode_key,
     load_key,
     notice,
+    open_frame,
+    read_frame,
     read_notice,
+    seal_handshake,
+    seal_session,
 )
 
-KEY = b"0123456789abcdef0123"
-HELLO = {"t": "hello", "seq": 0, "nonce": "ab" * 16}
-CMD = {"t": "cmd", "sid": "s" * 32, "seq": 3, "id": 1, "cmd": {"cable": [4, 10]}}
+KEY = bytes(range(16, 32))
+NONCE, SID = "ab" * 16, "cd" * 16
+KEYS = SessionKeys.derive(KEY, NONCE, SID)
+HS = HandshakeKeys.derive(KEY)
+CMD = {"t": "cmd", "id": 1, "cmd": {"cable": [4, 10]}}
 
 
-def test_round_trip() -> None:
-    for message in (HELLO, CMD):
-        assert decode(KEY, encode(KEY, message), CLIENT_TYPES) == message
+def opened(aead, data: bytes, types=CLIENT_TYPES) -> dict:
+    return open_frame(aead, read_frame(data), types)
+
+
+def test_round_trip_fills_sid_and_seq_from_the_authenticated_header() -> None:
+    data = seal_session(KEYS.to_robot, TO_ROBOT, SID, 7, CMD)
+    assert opened(KEYS.to_robot, data) == {**CMD, "sid": SID, "seq": 7}
+    hello = seal_handshake(HS.hello, HELLO, None, {"t": "hello", "nonce": NONCE})
+    assert opened(HS.hello, hello)["nonce"] == NONCE
+    assert CMD["cmd"] != data  # payloads are encrypted: the command is not in the clear
+    assert b"cable" not in data
+
+
+def test_each_direction_and_each_session_has_its_own_key() -> None:
+    """A datagram reflected to its sender, or replayed into another session, fails its tag."""
+    data = seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, {"t": "hb"})
+    with pytest.raises(ProtocolError, match="bad-signature"):
+        opened(KEYS.to_controller, data, ROBOT_TYPES)  # reflected back to the Controller
+    other = SessionKeys.derive(KEY, "ef" * 16, SID)  # same sid, another client nonce
+    with pytest.raises(ProtocolError, match="bad-signature"):
+        opened(other.to_robot, data)
+    as_robot = bytearray(data)
+    as_robot[5] = TO_CONTROLLER  # the direction is in the header, under the tag
+    with pytest.raises(ProtocolError, match="bad-signature"):
+        opened(KEYS.to_robot, bytes(as_robot))
+    note = seal_handshake(HS.note, NOTE, SID, {"t": "error", "reason": "busy"})
+    with pytest.raises(ProtocolError, match="bad-signature"):
+        opened(HS.hello, note, frozenset({"error"}))
+    assert HS.hello is not HS.note and KEYS.to_robot is not KEYS.to_controller
+
+
+def test_types_are_distinct_per_direction() -> None:
+    assert not CLIENT_TYPES & ROBOT_TYPES
+    data = seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, {"t": "status"})
+    with pytest.raises(ProtocolError, match="malformed"):
+        opened(KEYS.to_robot, data)
 
 
 @pytest.mark.parametrize(
     ("data", "reason"),
     [
-        (encode(b"another key of 16+ bytes", HELLO), "bad-signature"),
-        (encode(KEY, HELLO)[:-1], "bad-signature"),
-        (b"SATR\x01" + b"\0" * 40, "bad-signature"),
+        (seal_session(SessionKeys.derive(os.urandom(16), NONCE, SID).to_robot, TO_ROBOT, SID, 1, CMD), "bad-signature"),
+        (seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)[:-1], "bad-signature"),
+        (b"SATR\x02\x03" + b"\0" * 60, "bad-signature"),
         (b"garbage", "malformed"),
         (b"", "malformed"),
-        (b"SATR\x02" + encode(KEY, HELLO)[5:], "malformed"),
-        (encode(KEY, {"t": "welcome", "seq": 1, "sid": "x"}), "malformed"),  # a robot message sent to the robot
-        (encode(KEY, {"t": "cmd", "seq": 1}), "malformed"),  # no session
-        (encode(KEY, {"t": "hb", "sid": "x", "seq": -1}), "malformed"),
-        (encode(KEY, {"t": "hb", "sid": "x", "seq": True}), "malformed"),
+        (b"SATR\x01" + seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)[5:], "malformed"),
+        (b"SATR\x02\x09" + seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)[6:], "malformed"),
+        (seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, {"t": "welcome"}), "malformed"),
+        (seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, {"no": "type"}), "malformed"),
     ],
+    ids=["other-key", "truncated", "zero-tag", "garbage", "empty", "old-version", "bad-kind", "robot-type", "no-type"],
 )
 def test_bad_datagrams_are_refused(data: bytes, reason: str) -> None:
     with pytest.raises(ProtocolError) as info:
-        decode(KEY, data, CLIENT_TYPES)
+        opened(KEYS.to_robot, data)
     assert info.value.reason == reason
 
 
-def test_every_flipped_bit_breaks_the_signature() -> None:
-    data = bytearray(encode(KEY, CMD))
-    for i in range(5, len(data)):
+def test_every_flipped_bit_breaks_the_tag() -> None:
+    data = bytearray(seal_session(KEYS.to_robot, TO_ROBOT, SID, 3, CMD))
+    for i in range(len(data)):
         for bit in (0, 7):
             bad = bytearray(data)
             bad[i] ^= 1 << bit
             with pytest.raises(ProtocolError):
-                decode(KEY, bytes(bad), CLIENT_TYPES)
+                opened(KEYS.to_robot, bytes(bad))
+
+
+def test_an_oversized_message_is_refused_before_sending() -> None:
+    with pytest.raises(ProtocolError, match="too-large"):
+        seal_session(KEYS.to_controller, TO_CONTROLLER, SID, 1, {"t": "status", "pad": "x" * 2000})
 
 
 def test_replay_window_accepts_each_number_once_and_tolerates_reordering() -> None:
@@ -70,25 +125,93 @@ def test_replay_window_accepts_each_number_once_and_tolerates_reordering() -> No
 def test_notices() -> None:
     assert read_notice(notice("bad-signature")) == "bad-signature"
     assert read_notice(b"SATNnot json") is None
-    assert read_notice(encode(KEY, HELLO)) is None
+    assert read_notice(b"SATN" + b"x" * 500) is None
+    assert read_notice(seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)) is None
 
 
-def test_keys(tmp_path, monkeypatch) -> None:
+HEX = "00112233445566778899aabbccddeeff"
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        (HEX, bytes.fromhex(HEX)),
+        ("  " + HEX.upper() + "\r\n", bytes.fromhex(HEX)),
+        ("ABEiM0RVZneImaq7zN3u_w", bytes.fromhex(HEX)),  # urlsafe base64, unpadded
+        ("ABEiM0RVZneImaq7zN3u/w==", bytes.fromhex(HEX)),  # standard base64
+    ],
+)
+def test_keys_are_hex_or_base64_of_128_bits(text: str, key: bytes) -> None:
+    assert decode_key(text) == key
+
+
+@pytest.mark.parametrize(
+    ("text", "cause"),
+    [
+        ("a-long-enough-looking-passphrase", "hex or base64"),  # 32 characters, but a password
+        ("0123456789abcdef0123456789abcd", "too short: 120 bits"),
+        ("ABEiM0RVZneImaq7zN3u", "too short"),
+        ("00" * 16, "repeated"),
+        ("", "hex or base64"),
+    ],
+)
+def test_weak_keys_are_refused(text: str, cause: str) -> None:
+    with pytest.raises(InputError, match=cause):
+        decode_key(text)
+
+
+def test_keys_from_every_source_are_stripped_alike(tmp_path, monkeypatch) -> None:
     monkeypatch.delenv(KEY_ENV, raising=False)
     with pytest.raises(InputError, match="no robot key"):
         load_key()
     f = tmp_path / "k"
-    f.write_text("a-long-enough-secret\n")
-    assert load_key(key_file=f) == b"a-long-enough-secret"
-    monkeypatch.setenv(KEY_ENV, "from-the-environment")
-    assert load_key() == b"from-the-environment"
-    assert load_key("given-on-the-line!") == b"given-on-the-line!"
-    with pytest.raises(InputError, match="too short"):
-        load_key("short")
+    f.write_text(f"\n {HEX} \n")
+    f.chmod(0o600)
+    warnings: list[str] = []
+    assert load_key(key_file=f, warn=warnings.append) == bytes.fromhex(HEX) and not warnings
+    monkeypatch.setenv(KEY_ENV, f"\t{HEX}\n")
+    assert load_key() == bytes.fromhex(HEX)
+    assert load_key(f" {HEX}\n") == bytes.fromhex(HEX)
+    monkeypatch.setenv(KEY_ENV, "  ")
+    with pytest.raises(InputError, match="no robot key"):
+        load_key()
     with pytest.raises(InputError, match="either"):
-        load_key("given-on-the-line!", f)
+        load_key(HEX, f)
     with pytest.raises(InputError, match="cannot read"):
         load_key(key_file=tmp_path / "missing")
+    with pytest.raises(InputError, match="not a regular file"):
+        load_key(key_file=tmp_path)
+
+
+def test_a_key_file_readable_by_others_is_warned_about(tmp_path) -> None:
+    f = tmp_path / "k"
+    f.write_text(HEX)
+    f.chmod(0o644)
+    warnings: list[str] = []
+    assert load_key(key_file=f, warn=warnings.append) == bytes.fromhex(HEX)
+    assert len(warnings) == 1 and "readable by group or others" in warnings[0] and "644" in warnings[0]
+
+
+def test_refusals_are_logged_per_peer_per_interval(caplog) -> None:
+    logger = logging.getLogger("test.refusals")
+    refusals = RefusalLog(logger, interval=3600.0, max_peers=2)
+    with caplog.at_level(logging.WARNING, logger="test.refusals"):
+        for i in range(5000):
+            refusals.record("10.0.0.1:5", "bad-signature" if i % 2 else "malformed")
+        for peer in ("10.0.0.2:5", "10.0.0.3:5", "10.0.0.4:5"):
+            refusals.record(peer, "replay")
+        assert not caplog.records  # nothing logged within the interval
+        refusals.flush()
+    lines = [r.getMessage() for r in caplog.records]
+    assert len(lines) == 3  # one per peer, the peers past max_peers counted together
+    assert lines[0].startswith("refused 5000 datagrams from 10.0.0.1:5") and "bad-signature 2500" in lines[0]
+    assert lines[2].startswith("refused 2 datagrams from others")
+
+
+def test_rate_limit() -> None:
+    limit = RateLimit(3)
+    assert [limit.allow(0.0) for _ in range(5)] == [True, True, True, False, False]
+    assert limit.allow(1.5)
 
 
 def test_timings_and_commands_are_validated() -> None:

@@ -98,6 +98,13 @@ def simulate(
     typer.echo("wrote " + ", ".join(str(p) for p in (out, plot, video) if p is not None))
 
 
+def read_key(key: str | None, key_file: Path | None) -> bytes:
+    """The robot key from --key, --key-file or the environment; a readable-by-others key file is warned about."""
+    from satplanner.robot.protocol import load_key
+
+    return load_key(key, key_file, warn=lambda text: typer.echo(f"warning: {text}", err=True))
+
+
 @app.command()
 def serve(
     bind: Annotated[str, typer.Option(help="HOST:PORT to listen on (UDP), e.g. 127.0.0.1:9750.")],
@@ -112,23 +119,23 @@ def serve(
 
     from satplanner.robot.actuators import Actuators, KinematicActuators
     from satplanner.robot.calibration import gait_model
-    from satplanner.robot.protocol import Timings, load_key
+    from satplanner.robot.protocol import Timings
     from satplanner.robot.server import RobotServer
     from satplanner.robot.simulation import BACKENDS, make_robot
 
-    key = load_key(key_file=key_file)
+    key = read_key(None, key_file)
     if backend not in BACKENDS:
         raise InputError(f"unknown --backend {backend!r} (choose from {', '.join(BACKENDS)})")
     if step_time < 0:
         raise InputError("--step-time must be >= 0")
+    if not link_timeout > Timings.heartbeat or not math.isfinite(link_timeout):
+        raise InputError(f"--link-timeout must be above the heartbeat interval ({Timings.heartbeat} s)")
     model = gait_model()
     robot: Actuators
     if backend == "kinematic":
         robot = KinematicActuators(model, model.rest(model.robot.equilateral_faces[0]), step_time=step_time)
     else:
         robot = make_robot(backend, model)
-    if link_timeout <= Timings.heartbeat:
-        raise InputError(f"--link-timeout must be above the heartbeat interval ({Timings.heartbeat} s)")
     timings = Timings(link_timeout=link_timeout)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     server = RobotServer(robot, key, address_arg(bind, "--bind"), timings)
@@ -139,30 +146,68 @@ def serve(
     server.serve_forever()
 
 
+RobotOption = Annotated[str, typer.Option(help="HOST:PORT of the robot.")]
+
+
+@app.command()
+def recover(
+    robot: RobotOption,
+    key: KeyOption = None,
+    key_file: KeyFileOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the report as one JSON object.")] = False,
+) -> None:
+    """Bring a robot an interrupted drive left between cells (on an isosceles face) back onto an equilateral face."""
+    from satplanner.robot.calibration import gait_model
+    from satplanner.robot.client import RobotClient
+    from satplanner.robot.recovery import recover as recover_robot
+
+    client = RobotClient(address_arg(robot, "--robot"), read_key(key, key_file))
+    try:
+        welcome = client.connect()
+        before = client.face()
+        outcome = recover_robot(client, gait_model())
+    finally:
+        client.close()
+    report = {"face_before": list(before), "face": list(outcome.face if outcome else before),
+              "recovered": outcome is not None, "previous_session": welcome.get("previous")}  # fmt: skip
+    if as_json:
+        typer.echo(json.dumps(report))
+    elif outcome is None:
+        typer.echo(f"the robot rests on equilateral face {before}: nothing to recover")
+    else:
+        typer.echo(f"recovered: tipped from face {before} onto equilateral face {outcome.face}")
+
+
 @app.command()
 def drive(
-    robot: Annotated[str, typer.Option(help="HOST:PORT of the robot.")],
+    robot: RobotOption,
     path: PathOption,
     key: KeyOption = None,
     key_file: KeyFileOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the drive report as one JSON object.")] = False,
 ) -> None:
-    """Drive the robot at --robot along --path over the LAN (exit 1 if it stopped before the end)."""
+    """Drive the robot at --robot along --path over the LAN (exit 1 if it stopped before the end).
+
+    A robot an interrupted drive left between cells is first tipped back onto an equilateral
+    face (as ``robot recover`` does); the path starts where it then rests.
+    """
     from satplanner.robot.calibration import gait_model
     from satplanner.robot.client import RobotClient
     from satplanner.robot.controller import Controller, check_path, roll_path
-    from satplanner.robot.protocol import load_key
+    from satplanner.robot.recovery import recover as recover_robot
 
     cells = path_arg(path)
     check_path(cells)
-    client = RobotClient(address_arg(robot, "--robot"), load_key(key, key_file))
+    client = RobotClient(address_arg(robot, "--robot"), read_key(key, key_file))
+    model = gait_model()
     try:
         welcome = client.connect()
         rtt = client.ping()
-        controller = Controller(client, gait_model())
+        recovered = recover_robot(client, model)
+        controller = Controller(client, model)
         roll_path(controller, cells)
         report = {**controller.finish(), "rtt_ms": rtt * 1000, "previous_session": welcome.get("previous"),
-                  "retransmissions": client.retransmissions}  # fmt: skip
+                  "recovered": recovered is not None, "retransmissions": client.retransmissions}  # fmt: skip
     finally:
         client.close()
     done = [list(c) for c in controller.path[1:]]
@@ -170,6 +215,8 @@ def drive(
     if as_json:
         typer.echo(json.dumps(report))
     else:
+        if recovered is not None:
+            typer.echo(f"recovered first: the robot was between cells, now on face {recovered.face}")
         typer.echo(f"drove {report['moves_done']}/{len(cells) - 1} moves ({report['rolls']} rolls, "
                    f"{report['commands']} cable commands, {report['retransmissions']} retransmissions, "
                    f"round trip {rtt * 1000:.2f} ms)")  # fmt: skip

@@ -47,6 +47,14 @@ class Actuators(ABC):
         """Where the robot really is, when it can be measured (simulation, tracking); else None."""
         return None
 
+    def moves_completed(self) -> int | None:
+        """The robot's own count of the moves it completed since this Controller took over, if it keeps one.
+
+        Asked after a failure, when the Controller's own account may be short (the answer to
+        a move's last command lost): a robot on the LAN says what it did.
+        """
+        return None
+
     @abstractmethod
     def safe_stop(self) -> None:
         """Bring every cable back to its rest length and let the robot settle."""

@@ -1,11 +1,15 @@
 """The Controller's side of the LAN protocol: a robot on the network as :class:`Actuators`.
 
-:class:`RobotClient` opens a session (``hello`` → ``welcome``), then carries out one command
-at a time, stop-and-wait: it sends the command, retransmits it (with a fresh sequence number,
-the same command id) until the robot acknowledges it, then polls with heartbeats until the
-robot reports it done. Silence for the link timeout, a robot that no longer knows the session
-(it restarted) or a refused key end in a :class:`~satplanner.robot.protocol.LinkError`, which
-the Controller turns into a stop with the list of moves done.
+:class:`RobotClient` opens a session (``hello`` → ``welcome``, which fixes the session's keys),
+then carries out one command at a time, stop-and-wait: it sends the command, retransmits it
+(with a fresh sequence number, the same command id) until the robot acknowledges it, then polls
+with heartbeats until the robot reports it done. Everything it sends is retransmitted until
+answered, within the link timeout: the ``hello`` (with a fresh nonce after a ``busy``), every
+request (:meth:`RobotClient.request`: heartbeats, and any request type a robot adds), the
+commands and the ``bye``. Silence for the link timeout, a robot that no longer knows the
+session (it restarted) or a refused key end in a :class:`~satplanner.robot.protocol.LinkError`,
+which the Controller turns into a stop with the list of moves done — after asking the robot
+for its own count (:meth:`RobotClient.moves_completed`).
 """
 
 from __future__ import annotations
@@ -24,19 +28,30 @@ from satplanner.robot.commands import CableCommand, StepOutcome
 from satplanner.robot.kinematics import Pose, RobotState
 from satplanner.robot.model import Face
 from satplanner.robot.protocol import (
+    HELLO,
     MAX_DATAGRAM,
+    NOTE,
     ROBOT_TYPES,
+    TO_CONTROLLER,
+    TO_ROBOT,
+    HandshakeKeys,
     LinkError,
     ProtocolError,
     ReplayWindow,
+    SessionKeys,
     Timings,
-    decode,
-    encode,
     new_nonce,
+    open_frame,
+    read_frame,
     read_notice,
+    seal_handshake,
+    seal_session,
 )
 
 log = logging.getLogger("satplanner.robot.client")
+
+_ERRORS = frozenset({"error"})
+_WELCOME = frozenset({"welcome"})
 
 
 class RobotClient(Actuators):
@@ -48,9 +63,13 @@ class RobotClient(Actuators):
         except OSError:
             raise InputError(f"unknown robot host {address[0]!r}") from None
         self.key = key
+        self.handshake = HandshakeKeys.derive(key)
         self.timings = timings or Timings()
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sid: str | None = None
+        self.keys: SessionKeys | None = None
+        self.last_sid: str | None = None
+        """The session of the latest welcome (kept after the session ends, to match its summary)."""
         self.seq = 0
         self.sent: set[int] = set()
         self.window = ReplayWindow()
@@ -75,50 +94,89 @@ class RobotClient(Actuators):
     # --- session --------------------------------------------------------------------------------
 
     def connect(self) -> dict[str, Any]:
-        """Open a session; returns the robot's welcome (face, timings, what the previous session did)."""
+        """Open a session; returns the robot's welcome (face, timings, what the previous session did).
+
+        The ``hello`` is retransmitted (same nonce, so the robot can answer a lost welcome again)
+        until the connect timeout; after a ``busy`` the next ``hello`` has a fresh nonce, so a
+        Controller that waited for the robot to be free gets in. A refusal notice is only a
+        hint (anyone can send one): the handshake goes on, and the notice is reported only if
+        no authenticated answer came.
+        """
+        t = self.timings
         nonce = new_nonce()
-        deadline = time.monotonic() + self.timings.connect_timeout
-        wait, busy = self.timings.retransmit, False
+        deadline = time.monotonic() + t.connect_timeout
+        wait, busy, refused = t.retransmit, False, False
         while time.monotonic() < deadline:
-            self._send_raw({"t": "hello", "seq": 0, "nonce": nonce})
+            self._sendto(seal_handshake(self.handshake.hello, HELLO, None, {"t": "hello", "nonce": nonce}))
             end = min(deadline, time.monotonic() + wait)
             while (left := end - time.monotonic()) > 0:
                 data = self._recv(left)
                 if data is None:
                     break
-                reason = read_notice(data)
-                if reason == "bad-signature":
-                    raise LinkError("bad-key", f"the robot at {self.where} refused our signature: wrong key")
-                message = self._verify(data, handshake=True)
-                if message is None or message.get("nonce") != nonce:
+                if read_notice(data) == "bad-signature":
+                    refused = True
                     continue
-                if message["t"] == "error":
-                    busy = message.get("reason") == "busy"
+                message = self._handshake_answer(data, nonce)
+                if message is None:
                     continue
-                if message["t"] == "welcome":
-                    if not self.timings.heartbeat < float(message["link_timeout"]):
-                        raise LinkError("timings", f"the robot's link timeout ({message['link_timeout']} s) is not "
-                                        f"above our heartbeat interval ({self.timings.heartbeat} s)")  # fmt: skip
-                    self.sid = message["sid"]
-                    self.window.accept(message["seq"])
-                    self.welcome = message
-                    self._face = tuple(message["face"])  # type: ignore[assignment]
-                    log.info("session %s with %s", self.sid, self.where)
-                    self._start_keepalive()
-                    return message
-            wait = min(2 * wait, self.timings.retransmit_max)
+                if message["t"] == "error":  # busy: wait, then try again as a new Controller
+                    busy, nonce = message.get("reason") == "busy", new_nonce()
+                    continue
+                return self._open(message, nonce)
+            wait = min(2 * wait, t.retransmit_max)
         if busy:
             raise LinkError("busy", f"the robot at {self.where} is busy with another controller")
+        if refused:
+            raise LinkError(
+                "bad-key",
+                f"no authenticated answer from the robot at {self.where}, and the robot (or someone on the "
+                "network) refused our signature: is it the robot's key (wrong key)?",
+            )
         raise LinkError(
             "no-answer",
-            f"no authenticated answer from the robot at {self.where} within {self.timings.connect_timeout:g} s "
+            f"no authenticated answer from the robot at {self.where} within {t.connect_timeout:g} s "
             "(is it serving, and is the key right?)",
         )
 
+    def _handshake_answer(self, data: bytes, nonce: str) -> dict[str, Any] | None:
+        """A welcome for ``nonce`` (sealed under the keys it implies) or a ``busy`` for it; else None."""
+        try:
+            frame = read_frame(data)
+            if frame.kind == TO_CONTROLLER:
+                keys = SessionKeys.derive(self.key, nonce, frame.sid)
+                message = open_frame(keys.to_controller, frame, _WELCOME)
+                message["keys"] = keys
+            elif frame.kind == NOTE:
+                message = open_frame(self.handshake.note, frame, _ERRORS)
+            else:
+                raise ProtocolError("wrong-direction", f"frame kind {frame.kind}")
+        except ProtocolError as exc:
+            self.rejected += 1
+            log.debug("dropped datagram during the handshake: %s", exc)
+            return None
+        return message if message.get("nonce") == nonce else None
+
+    def _open(self, message: dict[str, Any], nonce: str) -> dict[str, Any]:
+        if not self.timings.heartbeat < float(message["link_timeout"]):
+            raise LinkError("timings", f"the robot's link timeout ({message['link_timeout']} s) is not "
+                            f"above our heartbeat interval ({self.timings.heartbeat} s)")  # fmt: skip
+        self.keys = message.pop("keys")
+        self.sid = self.last_sid = message["sid"]
+        self.seq, self.sent, self.window, self.next_id = 0, set(), ReplayWindow(), 1
+        self.window.accept(message["seq"])
+        self.welcome = message
+        self._face = tuple(message["face"])  # type: ignore[assignment]
+        log.info("session %s with %s", self.sid, self.where)
+        self._start_keepalive()
+        return message
+
     def observe(self) -> RobotState | None:
-        """The pose the robot reported in its welcome, if it can measure itself (a simulation can)."""
+        """The pose the robot reported in its welcome, if it can measure itself (a simulation can).
+
+        Only until the first command of the session: after it the welcome's pose is stale.
+        """
         pose = self.welcome.get("pose")
-        if self._face is None or not isinstance(pose, dict):
+        if self._face is None or not isinstance(pose, dict) or self.next_id > 1:
             return None
         try:
             rotation = np.array(pose["rotation"], dtype=float).reshape(3, 3)
@@ -132,6 +190,70 @@ class RobotClient(Actuators):
             self.connect()
         assert self._face is not None
         return self._face
+
+    def request(self, kind: str, fields: dict[str, Any] | None = None, reply: str = "status") -> dict[str, Any]:
+        """Send request ``kind`` and return the robot's ``reply`` to it, retransmitting within the link timeout.
+
+        Each retransmission has a fresh sequence number; an answer to any of them counts. A
+        refusal (``error``) of it raises LinkError, as does silence for the link timeout.
+        """
+        if self.sid is None:
+            self.connect()
+        t = self.timings
+        deadline = time.monotonic() + t.link_timeout
+        wait, mine, types = t.retransmit, set(), ROBOT_TYPES | {reply}
+        while (now := time.monotonic()) < deadline:
+            self._send({"t": kind, **(fields or {})})
+            mine.add(self.seq)
+            end = min(deadline, now + wait)
+            while (left := end - time.monotonic()) > 0:
+                data = self._recv(left)
+                message = None if data is None else self._verify(data, types)
+                if message is None or message.get("re") not in mine:
+                    continue
+                if message["t"] == "error":
+                    self._refused(message, f"request {kind}")
+                if message["t"] == reply:
+                    return message
+            wait = min(2 * wait, t.retransmit_max)
+            self.retransmissions += 1
+        raise LinkError("link-lost", f"no answer to {kind} from the robot at {self.where} within {t.link_timeout:g} s")
+
+    def ping(self) -> float:
+        """Round-trip time (seconds) of a heartbeat, retransmitted until answered; LinkError after the link timeout."""
+        if self.sid is None:
+            self.connect()
+        start = time.monotonic()
+        self.request("hb")
+        return time.monotonic() - start
+
+    def status(self) -> dict[str, Any]:
+        """The robot's heartbeat answer: running, done, next id, face, its own ``moves_done`` count."""
+        return self.request("hb")
+
+    def moves_completed(self) -> int | None:
+        """The robot's own count of the moves completed in our latest session; None if it cannot say.
+
+        Asked in the session if it still works; else from a new session's welcome, whose
+        ``previous`` summary is ours if the robot did not restart meanwhile.
+        """
+        if self.last_sid is None:
+            return None
+        ours = self.last_sid
+        if self.sid == ours:
+            try:
+                return int(self.status()["moves_done"])
+            except (LinkError, KeyError, TypeError, ValueError):
+                pass
+        self._stop_keepalive()
+        self.sid = None
+        try:
+            previous = self.connect().get("previous")
+        except LinkError:
+            return None
+        if isinstance(previous, dict) and previous.get("sid") == ours and isinstance(previous.get("moves_done"), int):
+            return int(previous["moves_done"])
+        return None
 
     def execute(self, command: CableCommand, abort: threading.Event | None = None) -> StepOutcome:
         """Have the robot carry out ``command`` exactly once; LinkError if the link fails.
@@ -167,7 +289,7 @@ class RobotClient(Actuators):
             if message["t"] == "ack" and message.get("id") == cid:
                 running, wait = True, t.retransmit
                 due = time.monotonic() + wait
-            elif message["t"] == "hb" and message.get("running") != cid and message.get("next") == cid:
+            elif message["t"] == "status" and message.get("running") != cid and message.get("next") == cid:
                 running = False  # the robot never got the command: send it again now
                 due = time.monotonic()
 
@@ -179,32 +301,19 @@ class RobotClient(Actuators):
             self._send({"t": "cmd", "id": cid, "cmd": body})
             self.retransmissions += 1
 
-    def ping(self) -> float:
-        """Round-trip time (seconds) of one heartbeat; LinkError after the link timeout."""
-        if self.sid is None:
-            self.connect()
-        start = time.monotonic()
-        self._send({"t": "hb"})
-        sent = self.seq
-        while (left := start + self.timings.link_timeout - time.monotonic()) > 0:
-            data = self._recv(left)
-            message = None if data is None else self._verify(data)
-            if message is not None and message["t"] == "hb" and message.get("re") == sent:
-                return time.monotonic() - start
-        raise LinkError("link-lost", f"no heartbeat answer from the robot at {self.where}")
+    def _refused(self, message: dict[str, Any], what: str) -> None:
+        reason = message.get("reason")
+        if reason == "unknown-session":
+            raise LinkError("robot-restarted", f"the robot at {self.where} no longer knows our session (restarted?)")
+        raise LinkError(str(reason), f"the robot at {self.where} refused {what}: {reason}")
 
     def _result_for(self, message: dict[str, Any], cid: int) -> dict[str, Any] | None:
         """The result of command ``cid`` if ``message`` reports it done; LinkError on a refusal."""
         if message["t"] == "error":
-            reason = message.get("reason")
-            if reason == "unknown-session":
-                raise LinkError(
-                    "robot-restarted", f"the robot at {self.where} no longer knows our session (restarted?)"
-                )
-            raise LinkError(str(reason), f"the robot at {self.where} refused command {cid}: {reason}")
+            self._refused(message, f"command {cid}")
         if message["t"] == "ack" and message.get("id") == cid and message.get("state") in ("done", "failed"):
             result = message.get("result")
-        elif message["t"] == "hb" and isinstance(message.get("done"), dict) and message["done"].get("id") == cid:
+        elif message["t"] == "status" and isinstance(message.get("done"), dict) and message["done"].get("id") == cid:
             result = message["done"].get("result")
         else:
             return None
@@ -249,17 +358,17 @@ class RobotClient(Actuators):
             self._keepalive = None
 
     def safe_stop(self) -> None:
-        """Ask the robot to stop safely and end the session (best effort: the robot stops anyway on silence)."""
+        """Ask the robot to stop safely and end the session (``bye``, retransmitted within the link timeout).
+
+        Best effort: the robot stops anyway when the link goes silent.
+        """
         self._stop_keepalive()
         if self.sid is None:
             return
-        self._send({"t": "bye"})
-        end = time.monotonic() + 4 * self.timings.retransmit
-        while (left := end - time.monotonic()) > 0:
-            data = self._recv(left)
-            message = None if data is None else self._verify(data, handshake=True)
-            if message is not None and message["t"] == "bye":
-                break
+        try:
+            self.request("bye", reply="closed")
+        except LinkError as exc:
+            log.info("bye not answered: %s", exc)
         self.sid = None
 
     def close(self) -> None:
@@ -279,16 +388,18 @@ class RobotClient(Actuators):
 
     def _send(self, message: dict[str, Any]) -> None:
         with self._send_lock:
+            if self.sid is None or self.keys is None:
+                raise LinkError("no-session", f"no session with the robot at {self.where}")
             self.seq += 1
             self.sent.add(self.seq)
             if len(self.sent) > 4096:  # only recent numbers can still be answered
                 self.sent = {n for n in self.sent if n > self.seq - 1024}
             self._last_send = time.monotonic()
-            self._send_raw({**message, "sid": self.sid, "seq": self.seq})
+            self._sendto(seal_session(self.keys.to_robot, TO_ROBOT, self.sid, self.seq, message))
 
-    def _send_raw(self, message: dict[str, Any]) -> None:
+    def _sendto(self, data: bytes) -> None:
         try:
-            self.sock.sendto(encode(self.key, message), self.address)
+            self.sock.sendto(data, self.address)
         except OSError as exc:
             raise LinkError("send-failed", f"cannot send to the robot at {self.where}: {exc.strerror}") from None
 
@@ -302,28 +413,29 @@ class RobotClient(Actuators):
             return None
         return data if source[:2] == self.address else None
 
-    def _verify(self, data: bytes, handshake: bool = False) -> dict[str, Any] | None:
-        """The message if it is authentic, of this session and fresh; None (counted) otherwise.
+    def _verify(self, data: bytes, types: frozenset[str] = ROBOT_TYPES) -> dict[str, Any] | None:
+        """The message if it is authentic, of this session, from the robot and fresh; None (counted) otherwise.
 
-        Outside a session (``handshake``) only messages tied to our nonce are expected; the
-        robot's session-less errors carry seq 0 and must answer one of our sequence numbers.
+        Session messages must pass the session's robot-to-controller key and the replay window;
+        the robot's session-less answers (``unknown-session``) its handshake key, our session id
+        and one of our recent sequence numbers in ``re``.
         """
         try:
-            message = decode(self.key, data, ROBOT_TYPES)
+            frame = read_frame(data)
+            if frame.sid != self.sid or self.keys is None:
+                raise ProtocolError("unknown-session", "not our session")
+            if frame.kind == TO_CONTROLLER:
+                message = open_frame(self.keys.to_controller, frame, types)
+                if not self.window.accept(message["seq"]):
+                    raise ProtocolError("replay", f"seq {message['seq']} seen or too old")
+            elif frame.kind == NOTE:
+                message = open_frame(self.handshake.note, frame, _ERRORS)
+                if message.get("re") not in self.sent:
+                    raise ProtocolError("replay", "answers none of our datagrams")
+            else:
+                raise ProtocolError("wrong-direction", f"frame kind {frame.kind}")
         except ProtocolError as exc:
             self.rejected += 1
-            log.warning("dropped datagram from the robot: %s", exc)
-            return None
-        if handshake:
-            return message
-        if message.get("sid") != self.sid:
-            self.rejected += 1
-            return None
-        re = message.get("re")
-        if message["seq"] == 0 and re not in self.sent:
-            self.rejected += 1
-            return None
-        if message["seq"] != 0 and not self.window.accept(message["seq"]):
-            self.rejected += 1
+            log.debug("dropped datagram from the robot: %s", exc)
             return None
         return message

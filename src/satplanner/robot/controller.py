@@ -155,6 +155,11 @@ class Controller(Executor):
                 outcome = self.actuators.execute(command)
             except Exception as exc:  # the link to the robot broke: nothing more can be done
                 self.stopped = f"{type(exc).__name__}: {exc}"
+                if command.last and self._robot_finished(move):  # only the answer was lost: believe the robot
+                    self.sent.append(command)
+                    self._arrive(self.model.tip(state, tip.hinge), target, plan)
+                    return self._report(target, True, {"rolls": len(plan.rolls), "confirmed_by_robot": True,
+                                                       "arrival_error": plan.arrival_error / self.length})  # fmt: skip
                 return self._report(target, False, {"error": self.stopped, "tips_done": step})
             self.sent.append(command)
             if outcome.face != tip.onto:
@@ -163,13 +168,25 @@ class Controller(Executor):
             state = self.model.tip(state, tip.hinge)
             if outcome.centre is not None:
                 self.reported.append((np.array(outcome.centre[:2]), state.footprint))
+        self._arrive(state, target, plan)
+        info = {"rolls": len(plan.rolls), "arrival_error": plan.arrival_error / self.length}
+        return self._report(target, True, info)
+
+    def _robot_finished(self, move: int) -> bool:
+        """Whether the robot says it completed ``move`` (its own count, asked after a failure)."""
+        try:
+            count = self.actuators.moves_completed()
+        except Exception:  # the robot cannot be asked either: keep our own account
+            return False
+        return count is not None and count > move
+
+    def _arrive(self, state: RobotState, target: Offset, plan: MovePlan) -> None:
+        move = len(self.moves)
         self.state = state
         self.cell = target
         self.path.append(target)
         self.track.extend(plan.track[1:])
         self.track_moves.extend([move + 1] * (len(plan.track) - 1))
-        info = {"rolls": len(plan.rolls), "arrival_error": plan.arrival_error / self.length}
-        return self._report(target, True, info)
 
     def finish(self) -> dict[str, Any]:
         """Execution metrics (strut lengths): rolls per move, deviation of the predicted track."""

@@ -2,7 +2,11 @@
 
 :class:`FaultyLink` is a UDP relay on loopback: the Controller talks to the relay, the relay
 talks to the robot, and every datagram in either direction may be dropped, duplicated,
-delayed behind the next one (reordered) or corrupted, with seeded probabilities.
+delayed behind the next one (reordered) or corrupted, with seeded probabilities. An attacker
+on the path is a ``tamper`` function: it sees every datagram that survived the faults and says
+what to deliver instead, in either direction (reflections, replays, forged notices); ``drop``
+blacks a direction out entirely; :attr:`FaultyLink.recorded` keeps the latest datagrams of each
+direction for replays.
 """
 
 from __future__ import annotations
@@ -11,10 +15,13 @@ import random
 import socket
 import threading
 import time
-from collections import Counter
+from collections import Counter, deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 Address = tuple[str, int]
+Tamper = Callable[[str, bytes], list[tuple[str, bytes]]]
+"""``tamper(direction, data)`` → the datagrams to deliver instead, as (direction, data); "up" is to the robot."""
 
 
 @dataclass(frozen=True)
@@ -32,9 +39,13 @@ class Faults:
 class FaultyLink:
     """Relay from :attr:`address` to ``target`` with :class:`Faults`; the first sender is the client."""
 
-    def __init__(self, target: Address, faults: Faults, seed: int = 0) -> None:
+    def __init__(self, target: Address, faults: Faults, seed: int = 0, tamper: Tamper | None = None) -> None:
         self.target = target
         self.faults = faults
+        self.tamper = tamper
+        self.drop: set[str] = set()
+        """Directions ("up", "down") whose every datagram is lost, while listed (a blackout)."""
+        self.recorded: dict[str, deque[bytes]] = {"up": deque(maxlen=4096), "down": deque(maxlen=4096)}
         self.rng = random.Random(seed)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
@@ -76,9 +87,18 @@ class FaultyLink:
                     self._relay("up", data)
             self._flush(time.monotonic())
 
+    def inject(self, direction: str, data: bytes) -> None:
+        """Deliver ``data`` in ``direction`` now, as an attacker on the path would."""
+        self.counts[f"{direction}:injected"] += 1
+        self._send(direction, data)
+
     def _relay(self, direction: str, data: bytes) -> None:
         f, rng = self.faults, self.rng
         self.counts[f"{direction}:in"] += 1
+        self.recorded[direction].append(data)
+        if direction in self.drop:
+            self.counts[f"{direction}:blacked-out"] += 1
+            return
         if rng.random() < f.loss:
             self.counts[f"{direction}:lost"] += 1
             return
@@ -95,15 +115,22 @@ class FaultyLink:
             self.held[direction] = (time.monotonic() + f.hold, data)
             copies -= 1
         for _ in range(copies):
-            self._send(direction, data)
+            self._deliver(direction, data)
         if direction in self.held and self.held[direction][1] is not data:
-            self._send(direction, self.held.pop(direction)[1])
+            self._deliver(direction, self.held.pop(direction)[1])
 
     def _flush(self, now: float) -> None:
         for direction, (due, data) in list(self.held.items()):
             if now >= due:
                 del self.held[direction]
-                self._send(direction, data)
+                self._deliver(direction, data)
+
+    def _deliver(self, direction: str, data: bytes) -> None:
+        if self.tamper is None:
+            return self._send(direction, data)
+        for where, out in self.tamper(direction, data):
+            self._send(where, out)
+        return None
 
     def _send(self, direction: str, data: bytes) -> None:
         destination = self.target if direction == "up" else self.client

@@ -1,40 +1,73 @@
 """The LAN protocol between the Controller and the robot's actuator board (spec: docs/protocol.md).
 
-UDP datagrams. Every message is a JSON object authenticated with HMAC-SHA256 over a shared key::
+UDP datagrams, each one JSON message sealed with ChaCha20-Poly1305 (an AEAD, from the
+``cryptography`` package) under a key of its **direction**::
 
-    b"SATR" | version (1 byte) | tag (32 bytes) | payload (compact, key-sorted UTF-8 JSON)
+    b"SATR" | version (1) | kind (1) | sid (16) | seq (8) | [nonce (12)] | ciphertext + tag (16)
 
-with ``tag = HMAC(key, b"SATR" | version | payload)``. A session starts with a ``hello``
-carrying a fresh client nonce and the robot's ``welcome`` echoing it with a fresh session id;
-every later message names the session and carries a sequence number that is new for its
-sender, checked against a sliding :class:`ReplayWindow`. Commands have ids executed once, in
-order. The only unauthenticated datagram is the robot's short ``SATN`` notice telling a
-sender that its signature was refused (so a wrong key fails fast instead of timing out).
+The 30-byte header is the AEAD's associated data, so the direction (``kind``), the session
+(``sid``) and the sequence number are bound into every tag. Keys come from the pre-shared key
+with HKDF-SHA256 (RFC 5869): two long-lived *handshake* keys (one per direction) seal ``hello``
+and the robot's session-less answers (with a random nonce carried in the frame), and each
+session derives two fresh *session* keys from both sides' nonces (``salt = client nonce |
+robot nonce``), one per direction, used with the sequence number as the AEAD nonce. A datagram
+reflected back to its sender, replayed into another session or moved to the other direction
+fails the tag before any byte of it is parsed. The only unauthenticated datagram is the
+robot's short ``SATN`` notice telling a sender that its signature was refused (a hint only).
 """
 
 from __future__ import annotations
 
-import hashlib
-import hmac
+import base64
+import binascii
 import json
+import logging
 import os
+import re
 import secrets
+import stat
+import time
+from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from cryptography.exceptions import InvalidTag
+from cryptography.hazmat.primitives import hashes
+from cryptography.hazmat.primitives.ciphers.aead import ChaCha20Poly1305
+from cryptography.hazmat.primitives.kdf.hkdf import HKDF
 
 from satplanner.errors import InputError, SatplannerError
 
 MAGIC = b"SATR"
 NOTICE_MAGIC = b"SATN"
-VERSION = 1
-TAG_BYTES = 32
+VERSION = 2
+SID_BYTES = 16
+NONCE_BYTES = 12
+TAG_BYTES = 16
+HEADER_BYTES = len(MAGIC) + 1 + 1 + SID_BYTES + 8
 MAX_DATAGRAM = 1400
 KEY_ENV = "SATPLANNER_ROBOT_KEY"
 MIN_KEY_BYTES = 16
+"""128 bits: the least key material accepted (after decoding its hex or base64 text)."""
+
+# Frame kinds: who sends it and under which key. Each direction has its own kinds and keys.
+HELLO = 1
+"""Controller → robot, handshake key: ``hello``."""
+NOTE = 2
+"""Robot → Controller, handshake key: session-less answers (``busy``, ``unknown-session``)."""
+TO_ROBOT = 3
+"""Controller → robot, the session's controller-to-robot key."""
+TO_CONTROLLER = 4
+"""Robot → Controller, the session's robot-to-controller key."""
 
 CLIENT_TYPES = frozenset({"hello", "cmd", "hb", "bye"})
-ROBOT_TYPES = frozenset({"welcome", "ack", "hb", "error", "bye"})
+"""Message types the Controller sends (the robot may accept more: :meth:`RobotServer.add_request`)."""
+ROBOT_TYPES = frozenset({"welcome", "ack", "status", "error", "closed"})
+"""Message types the robot sends (disjoint from :data:`CLIENT_TYPES`)."""
+
+_LABEL = b"satplanner robot link v2 "
 
 
 class ProtocolError(SatplannerError):
@@ -73,57 +106,192 @@ class Timings:
             raise InputError("timings need 0 < heartbeat < link_timeout")
 
 
-def load_key(key: str | None = None, key_file: Path | None = None) -> bytes:
-    """The shared key from ``key``, else ``key_file``, else $SATPLANNER_ROBOT_KEY; InputError if none or short."""
+# --- keys ----------------------------------------------------------------------------------------
+
+_HEX = re.compile(r"[0-9a-fA-F]+")
+_B64 = re.compile(r"[A-Za-z0-9+/_-]+={0,2}")
+
+
+def decode_key(text: str) -> bytes:
+    """The key material of a key written as hex or base64; InputError if it holds under 128 bits.
+
+    Entropy is judged by the decoded length, not by the characters typed: 32 hex digits
+    (``secrets.token_hex(16)``) or 22+ base64 characters (``secrets.token_urlsafe(16)``) are
+    accepted, a password is refused. Hex is tried first, so a string means one key; a base64
+    key must mix upper and lower case, as random base64 does (a single-case string of words
+    would otherwise pass as base64).
+    """
+    text = text.strip()
+    raw: bytes | None = None
+    if _HEX.fullmatch(text) and len(text) % 2 == 0:
+        raw = bytes.fromhex(text)
+    elif _B64.fullmatch(text) and not (text.islower() or text.isupper()):  # random base64 mixes cases
+        padded = text.rstrip("=")
+        padded += "=" * (-len(padded) % 4)
+        try:
+            raw = base64.urlsafe_b64decode(padded.replace("+", "-").replace("/", "_"))
+        except (binascii.Error, ValueError):
+            raw = None
+    hint = "generate one with: python -c 'import secrets; print(secrets.token_hex(16))'"
+    if raw is None:
+        raise InputError(f"robot key must be written in hex or base64 (128 bits or more); {hint}")
+    if len(raw) < MIN_KEY_BYTES:
+        raise InputError(
+            f"robot key too short: {8 * len(raw)} bits, need at least {8 * MIN_KEY_BYTES} "
+            f"({2 * MIN_KEY_BYTES} hex digits); {hint}"
+        )
+    if len(set(raw)) == 1:
+        raise InputError(f"robot key is one byte repeated, not a secret; {hint}")
+    return raw
+
+
+def load_key(key: str | None = None, key_file: Path | None = None, warn: Callable[[str], None] | None = None) -> bytes:
+    """The shared key from ``key``, else ``key_file``, else $SATPLANNER_ROBOT_KEY (see :func:`decode_key`).
+
+    Whitespace around the key is stripped the same way for all three. A key file readable by
+    group or others is used but ``warn`` is told (as ssh does for private keys).
+    """
     if key is not None and key_file is not None:
         raise InputError("give either a key or a key file, not both")
     if key is not None:
-        raw = key.encode()
+        text = key
     elif key_file is not None:
+        path = Path(key_file)
         try:
-            raw = Path(key_file).read_bytes().strip()
+            mode = path.stat().st_mode
+            if not stat.S_ISREG(mode):
+                raise InputError("key file is not a regular file", path)
+            data = path.read_bytes()[:4096]
         except OSError as exc:
-            raise InputError(f"cannot read key file: {exc.strerror}", key_file) from None
-    elif os.environ.get(KEY_ENV):
-        raw = os.environ[KEY_ENV].encode()
+            raise InputError(f"cannot read key file: {exc.strerror}", path) from None
+        if mode & 0o077:
+            (warn or logging.getLogger("satplanner.robot").warning)(
+                f"key file {path} is readable by group or others (mode {stat.S_IMODE(mode):o}): chmod 600 it"
+            )
+        try:
+            text = data.decode()
+        except UnicodeDecodeError:
+            raise InputError("key file is not text (expected hex or base64)", path) from None
+    elif os.environ.get(KEY_ENV, "").strip():
+        text = os.environ[KEY_ENV]
     else:
         raise InputError(f"no robot key: give --key-file (or --key) or set {KEY_ENV}")
-    if len(raw) < MIN_KEY_BYTES:
-        raise InputError(f"robot key too short: {len(raw)} bytes, need at least {MIN_KEY_BYTES}")
-    return raw
+    return decode_key(text)
 
 
 def new_nonce() -> str:
     """A fresh random 128-bit value as hex (client nonces, session ids)."""
-    return secrets.token_hex(16)
+    return secrets.token_hex(SID_BYTES)
 
 
-def _tag(key: bytes, payload: bytes) -> bytes:
-    return hmac.new(key, MAGIC + bytes([VERSION]) + payload, hashlib.sha256).digest()
+def _hkdf(psk: bytes, salt: bytes | None, label: str) -> bytes:
+    return HKDF(algorithm=hashes.SHA256(), length=32, salt=salt, info=_LABEL + label.encode()).derive(psk)
 
 
-def encode(key: bytes, message: dict[str, Any]) -> bytes:
-    """The signed datagram carrying ``message``."""
-    payload = json.dumps(message, sort_keys=True, separators=(",", ":")).encode()
-    data = MAGIC + bytes([VERSION]) + _tag(key, payload) + payload
+@dataclass(frozen=True)
+class HandshakeKeys:
+    """The two long-lived keys derived from the pre-shared key: one per direction."""
+
+    hello: ChaCha20Poly1305
+    note: ChaCha20Poly1305
+
+    @classmethod
+    def derive(cls, psk: bytes) -> HandshakeKeys:
+        """HKDF(psk, no salt, info = label | direction)."""
+        return cls(
+            ChaCha20Poly1305(_hkdf(psk, None, "handshake controller->robot")),
+            ChaCha20Poly1305(_hkdf(psk, None, "handshake robot->controller")),
+        )
+
+
+@dataclass(frozen=True)
+class SessionKeys:
+    """One session's two keys, derived from the pre-shared key and both sides' nonces."""
+
+    to_robot: ChaCha20Poly1305
+    to_controller: ChaCha20Poly1305
+
+    @classmethod
+    def derive(cls, psk: bytes, client_nonce: str, sid: str) -> SessionKeys:
+        """HKDF(psk, salt = client nonce | robot nonce (the sid), info = label | direction)."""
+        salt = bytes.fromhex(client_nonce) + bytes.fromhex(sid)
+        return cls(
+            ChaCha20Poly1305(_hkdf(psk, salt, "session controller->robot")),
+            ChaCha20Poly1305(_hkdf(psk, salt, "session robot->controller")),
+        )
+
+
+def _header(kind: int, sid: str | None, seq: int) -> bytes:
+    sid_bytes = bytes.fromhex(sid) if sid else bytes(SID_BYTES)
+    return MAGIC + bytes([VERSION, kind]) + sid_bytes + seq.to_bytes(8, "big")
+
+
+def _payload(message: dict[str, Any]) -> bytes:
+    return json.dumps(message, sort_keys=True, separators=(",", ":")).encode()
+
+
+def _checked(data: bytes) -> bytes:
     if len(data) > MAX_DATAGRAM:
         raise ProtocolError("too-large", f"{len(data)} bytes")
     return data
 
 
-def decode(key: bytes, data: bytes, types: frozenset[str]) -> dict[str, Any]:
-    """Verify and parse a datagram whose type must be one of ``types``; ProtocolError otherwise.
+def seal_session(aead: ChaCha20Poly1305, kind: int, sid: str, seq: int, message: dict[str, Any]) -> bytes:
+    """A session datagram (kind TO_ROBOT / TO_CONTROLLER) sealed under that direction's session key.
 
-    The signature is checked (in constant time) before any byte of the payload is parsed.
+    The AEAD nonce is the sequence number, new for every datagram a sender sends under a key.
     """
-    head = len(MAGIC) + 1
-    if len(data) < head + TAG_BYTES + 2 or data[: len(MAGIC)] != MAGIC:
+    header = _header(kind, sid, seq)
+    return _checked(header + aead.encrypt(bytes(4) + header[-8:], _payload(message), header))
+
+
+def seal_handshake(aead: ChaCha20Poly1305, kind: int, sid: str | None, message: dict[str, Any]) -> bytes:
+    """A handshake datagram (kind HELLO / NOTE) under a long-lived key, so with a random nonce."""
+    header = _header(kind, sid, 0)
+    nonce = os.urandom(NONCE_BYTES)
+    return _checked(header + nonce + aead.encrypt(nonce, _payload(message), header))
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A datagram's clear header, read (not yet trusted) before its tag is checked."""
+
+    kind: int
+    sid: str
+    seq: int
+    data: bytes
+
+
+def read_frame(data: bytes) -> Frame:
+    """The header of a protocol datagram; ProtocolError ``malformed`` if it is not one."""
+    if len(data) < HEADER_BYTES + TAG_BYTES or data[: len(MAGIC)] != MAGIC:
         raise ProtocolError("malformed", "not a satplanner robot datagram")
     if data[len(MAGIC)] != VERSION:
         raise ProtocolError("malformed", f"protocol version {data[len(MAGIC)]}, expected {VERSION}")
-    tag, payload = data[head : head + TAG_BYTES], data[head + TAG_BYTES :]
-    if not hmac.compare_digest(tag, _tag(key, payload)):
-        raise ProtocolError("bad-signature", "HMAC does not match")
+    kind = data[len(MAGIC) + 1]
+    if kind not in (HELLO, NOTE, TO_ROBOT, TO_CONTROLLER):
+        raise ProtocolError("malformed", f"unknown frame kind {kind}")
+    sid = data[len(MAGIC) + 2 : len(MAGIC) + 2 + SID_BYTES].hex()
+    seq = int.from_bytes(data[HEADER_BYTES - 8 : HEADER_BYTES], "big")
+    return Frame(kind, sid, seq, data)
+
+
+def open_frame(aead: ChaCha20Poly1305, frame: Frame, types: frozenset[str]) -> dict[str, Any]:
+    """Verify and parse ``frame`` under ``aead``; the message with ``sid`` and ``seq`` from the header.
+
+    The tag is checked before any byte of the payload is parsed; ProtocolError otherwise.
+    """
+    header, body = frame.data[:HEADER_BYTES], frame.data[HEADER_BYTES:]
+    if frame.kind in (HELLO, NOTE):
+        if len(body) < NONCE_BYTES + TAG_BYTES:
+            raise ProtocolError("malformed", "handshake datagram too short")
+        nonce, body = body[:NONCE_BYTES], body[NONCE_BYTES:]
+    else:
+        nonce = bytes(4) + header[-8:]
+    try:
+        payload = aead.decrypt(nonce, body, header)
+    except InvalidTag:
+        raise ProtocolError("bad-signature", "authentication tag does not match") from None
     try:
         message = json.loads(payload)
     except (UnicodeDecodeError, json.JSONDecodeError):
@@ -131,11 +299,7 @@ def decode(key: bytes, data: bytes, types: frozenset[str]) -> dict[str, Any]:
     kind = message.get("t") if isinstance(message, dict) else None
     if kind not in types:
         raise ProtocolError("malformed", f"unexpected message type {kind!r}")
-    seq = message.get("seq")
-    if not isinstance(seq, int) or isinstance(seq, bool) or seq < 0:
-        raise ProtocolError("malformed", "seq must be a non-negative integer")
-    if message["t"] != "hello" and not isinstance(message.get("sid"), str):
-        raise ProtocolError("malformed", "missing session id")
+    message["sid"], message["seq"] = frame.sid, frame.seq
     return message
 
 
@@ -146,7 +310,7 @@ def notice(reason: str) -> bytes:
 
 def read_notice(data: bytes) -> str | None:
     """The reason of a refusal notice, or None if ``data`` is not one."""
-    if not data.startswith(NOTICE_MAGIC):
+    if not data.startswith(NOTICE_MAGIC) or len(data) > 128:
         return None
     try:
         message = json.loads(data[len(NOTICE_MAGIC) :])
@@ -177,3 +341,58 @@ class ReplayWindow:
             self.highest = seq
             self.seen = {s for s in self.seen if s > self.highest - self.size}
         return True
+
+
+class RateLimit:
+    """At most ``per_second`` events per second (a sliding one-second window)."""
+
+    def __init__(self, per_second: float) -> None:
+        self.limit = max(1, int(per_second))
+        self.times: list[float] = []
+
+    def allow(self, now: float | None = None) -> bool:
+        """Count one event now if the limit allows it."""
+        now = time.monotonic() if now is None else now
+        self.times = [t for t in self.times[-self.limit :] if now - t < 1.0]
+        if len(self.times) >= self.limit:
+            return False
+        self.times.append(now)
+        return True
+
+
+class RefusalLog:
+    """Refused datagrams logged as counts per peer and reason, one line per peer per ``interval``.
+
+    A flood of bad datagrams costs a few log lines a minute, not one line each; at most
+    ``max_peers`` peers are told apart in an interval (the rest are counted as ``others``).
+    """
+
+    def __init__(self, logger: logging.Logger, interval: float = 10.0, max_peers: int = 64) -> None:
+        self.logger = logger
+        self.interval = interval
+        self.max_peers = max_peers
+        self.counts: dict[str, Counter[str]] = {}
+        self.started = time.monotonic()
+
+    def record(self, peer: str, reason: str) -> None:
+        """Count one refusal from ``peer``; logs the interval's counts when it is over."""
+        if peer not in self.counts and len(self.counts) >= self.max_peers:
+            peer = "others"
+        self.counts.setdefault(peer, Counter())[reason] += 1
+        self.tick()
+
+    def tick(self) -> None:
+        """Flush if the interval is over."""
+        if time.monotonic() - self.started >= self.interval:
+            self.flush()
+
+    def flush(self) -> None:
+        """Log the counts so far (one line per peer) and start a new interval."""
+        elapsed = time.monotonic() - self.started
+        for peer, counts in self.counts.items():
+            reasons = ", ".join(f"{reason} {n}" for reason, n in counts.most_common())
+            self.logger.warning(
+                "refused %d datagrams from %s in %.1f s: %s", sum(counts.values()), peer, elapsed, reasons
+            )
+        self.counts = {}
+        self.started = time.monotonic()

@@ -2,10 +2,13 @@
 
 :class:`RobotServer` owns a UDP socket and an :class:`~satplanner.robot.actuators.Actuators`.
 It accepts one session at a time, executes each command id once and in order (a duplicate or
-retransmission is answered from the record, never executed again), answers heartbeats with
-its state, and stops safely (running command aborted, all cables to rest) when the session's
-link goes silent for ``link_timeout``, when the Controller says ``bye``, and when it shuts down.
-Every refused datagram is counted in :attr:`RobotServer.refusals` and logged, never executed.
+retransmission is answered from the record, never executed again), answers requests
+(heartbeats, and any request type added with :meth:`RobotServer.add_request`), and stops
+safely (running command aborted, all cables to rest) when the session's link goes silent for
+``link_timeout``, when the Controller says ``bye``, and when it shuts down. Every refused
+datagram is counted in :attr:`RobotServer.refusals` and logged in aggregate, never executed;
+every outgoing message is bounded by construction (counts, not lists), and one that would not
+fit a datagram is replaced by an error instead of stopping the server.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import socket
 import threading
 import time
 from collections import Counter, deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,15 +28,25 @@ from satplanner.robot.actuators import Actuators
 from satplanner.robot.commands import CableCommand
 from satplanner.robot.protocol import (
     CLIENT_TYPES,
+    HELLO,
     MAX_DATAGRAM,
+    NOTE,
     NOTICE_MAGIC,
+    TO_CONTROLLER,
+    TO_ROBOT,
+    HandshakeKeys,
     ProtocolError,
+    RateLimit,
+    RefusalLog,
     ReplayWindow,
+    SessionKeys,
     Timings,
-    decode,
-    encode,
     new_nonce,
     notice,
+    open_frame,
+    read_frame,
+    seal_handshake,
+    seal_session,
 )
 
 log = logging.getLogger("satplanner.robot.server")
@@ -42,32 +56,43 @@ Address = tuple[str, int]
 
 @dataclass
 class Session:
-    """One Controller's session: its replay window, its commands and their results."""
+    """One Controller's session: its keys, its replay window, its commands and their results."""
 
     sid: str
     nonce: str
     address: Address
     last_heard: float
+    keys: SessionKeys
     window: ReplayWindow = field(default_factory=ReplayWindow)
     seq: int = 0
     next_id: int = 1
     commands: dict[int, dict[str, Any]] = field(default_factory=dict)
     results: dict[int, dict[str, Any]] = field(default_factory=dict)
     running: int | None = None
-    moves_done: list[int] = field(default_factory=list)
+    commands_done: int = 0
+    aborted: int | None = None
+    moves_done: int = 0
+    last_move: int | None = None
+
+
+RequestHandler = Callable[[Session, dict[str, Any]], dict[str, Any]]
+"""Answers one request of a session: the reply's fields (they must fit one datagram)."""
 
 
 @dataclass(frozen=True)
 class SessionSummary:
-    """What a finished session did; told to the next Controller in its welcome.
+    """What a finished session did; told to the next Controller in its welcome (fixed size).
 
-    ``commands_done`` counts commands carried out to the end; ``aborted`` is the id of the one a
-    safe stop interrupted (its tip may or may not have happened: ``face`` says where the robot is).
+    ``commands_done`` counts commands carried out to the end, ``moves_done`` the moves whose
+    last command completed (``last_move`` the index of the latest); ``aborted`` is the id of
+    the command a safe stop interrupted (its tip may or may not have happened: ``face`` says
+    where the robot is).
     """
 
     sid: str
     commands_done: int
-    moves_done: list[int]
+    moves_done: int
+    last_move: int | None
     aborted: int | None
     ended: str
     face: list[int]
@@ -98,11 +123,13 @@ class RobotServer:
         bind: Address = ("127.0.0.1", 0),
         timings: Timings | None = None,
         notices_per_second: float = 20.0,
+        log_interval: float = 10.0,
     ) -> None:
         if not key:
             raise InputError("the robot server refuses to start without a key")
         self.actuators = actuators
         self.key = key
+        self.handshake = HandshakeKeys.derive(key)
         self.timings = timings or Timings()
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
@@ -114,20 +141,35 @@ class RobotServer:
         self.lock = threading.RLock()
         self.session: Session | None = None
         self.previous: SessionSummary | None = None
-        self.executed: list[Executed] = []
+        self.executed: deque[Executed] = deque(maxlen=65536)
+        """The latest commands the actuators carried out (bounded: a robot serves for months)."""
         self.refusals: Counter[str] = Counter()
+        self.refusal_log = RefusalLog(log, log_interval)
+        self.largest_sent = 0
+        """Size of the largest datagram sent so far (bytes), for tests of the bound."""
         self.recent_nonces: deque[str] = deque(maxlen=1024)
+        self._requests: dict[str, tuple[str, RequestHandler]] = {"hb": ("status", self._status)}
         self._abort = threading.Event()
         self._worker: threading.Thread | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self._notice_times: deque[float] = deque(maxlen=max(1, int(notices_per_second)))
+        self._notices = RateLimit(notices_per_second)
 
     @property
     def address(self) -> Address:
         """The bound (host, port)."""
         host, port = self.sock.getsockname()[:2]
         return host, port
+
+    def add_request(self, request: str, reply: str, handler: RequestHandler) -> None:
+        """Answer Controller messages of type ``request`` with a ``reply`` message built by ``handler``.
+
+        Requests must not change what the robot does (they may be retransmitted and are answered
+        every time); ``handler`` runs under the server's lock in the serving thread.
+        """
+        if request in CLIENT_TYPES - {"hb"} or request in self._requests:
+            raise ValueError(f"request type {request!r} is taken")
+        self._requests[request] = (reply, handler)
 
     # --- lifecycle ------------------------------------------------------------------------------
 
@@ -163,6 +205,7 @@ class RobotServer:
                 if data:
                     self._handle(data, address)
                 self._watchdog()
+                self.refusal_log.tick()
         finally:
             self._shutdown()
 
@@ -170,57 +213,72 @@ class RobotServer:
         self._end_session("server-stop")
         self.actuators.safe_stop()
         self.sock.close()
+        self.refusal_log.flush()
         log.info("robot stopped, cables at rest")
 
     # --- datagrams ------------------------------------------------------------------------------
 
     def _handle(self, data: bytes, address: Address) -> None:
         if data.startswith(NOTICE_MAGIC):
-            return self._refuse("notice", address, "notice from a peer")
+            return self._refuse("notice", address)
         try:
-            message = decode(self.key, data, CLIENT_TYPES)
+            frame = read_frame(data)
         except ProtocolError as exc:
-            self._refuse(exc.reason, address, str(exc))
-            if exc.reason == "bad-signature":
-                self._send_notice("bad-signature", address)
-            return None
-        if message["t"] == "hello":
+            return self._refuse(exc.reason, address)
+        if frame.kind == HELLO:
+            try:
+                message = open_frame(self.handshake.hello, frame, frozenset({"hello"}))
+            except ProtocolError as exc:
+                self._refuse(exc.reason, address)
+                if exc.reason == "bad-signature":
+                    self._send_notice("bad-signature", address)
+                return None
             return self._hello(message, address)
+        if frame.kind != TO_ROBOT:  # the robot's own kinds: reflected or misdirected
+            return self._refuse("wrong-direction", address)
         with self.lock:
             session = self.session
-            if session is None or message["sid"] != session.sid:
-                self._refuse("unknown-session", address, f"session {message['sid']!r}")
-                return self._reply_error(message, address, "unknown-session")
+            if session is None or frame.sid != session.sid:
+                self._refuse("unknown-session", address)
+                if self._notices.allow():  # unverifiable, so rate-limited like the notices
+                    self._send_note({"t": "error", "re": frame.seq, "reason": "unknown-session"}, frame.sid, address)
+                return None
+            try:
+                message = open_frame(session.keys.to_robot, frame, CLIENT_TYPES | set(self._requests))
+            except ProtocolError as exc:
+                return self._refuse(exc.reason, address)
             if not session.window.accept(message["seq"]):
-                return self._refuse("replay", address, f"seq {message['seq']} seen or too old")
+                return self._refuse("replay", address)
             session.last_heard = time.monotonic()
             session.address = address
             if message["t"] == "cmd":
                 return self._command(session, message)
-            if message["t"] == "hb":
-                return self._send(session, {"t": "hb", "re": message["seq"], **self._status(session)})
+            if message["t"] in self._requests:
+                reply, handler = self._requests[message["t"]]
+                return self._send(session, {"t": reply, "re": message["seq"], **handler(session, message)})
         # bye
         self._end_session("bye")
-        self._send_raw({"t": "bye", "sid": message["sid"], "seq": 0, "re": message["seq"]}, address)
+        self._send(session, {"t": "closed", "re": message["seq"]})
         return None
 
     def _hello(self, message: dict[str, Any], address: Address) -> None:
         nonce = message.get("nonce")
-        if not isinstance(nonce, str) or len(nonce) != 32:
-            return self._refuse("malformed", address, "hello without a 128-bit nonce")
+        if not isinstance(nonce, str) or len(nonce) != 32 or not _is_hex(nonce):
+            return self._refuse("malformed", address)
         with self.lock:
             session = self.session
             if session is not None and session.nonce == nonce and session.address == address:  # welcome lost
                 session.last_heard = time.monotonic()
                 return self._welcome(session)
             if nonce in self.recent_nonces:
-                return self._refuse("replay", address, "hello nonce used before")
+                return self._refuse("replay", address)
+            if session is not None:  # the nonce is not used up: its retransmission may get in later
+                self._refuse("busy", address)
+                return self._send_note({"t": "error", "nonce": nonce, "reason": "busy"}, None, address)
             self.recent_nonces.append(nonce)
-            if session is not None:
-                self._refuse("busy", address, f"session {session.sid} is active")
-                return self._send_raw({"t": "error", "sid": "-", "seq": 0, "nonce": nonce, "reason": "busy"}, address)
-            self.session = Session(new_nonce(), nonce, address, time.monotonic())
-            log.info("session %s opened by %s:%d", self.session.sid, *address)
+            sid = new_nonce()
+            self.session = Session(sid, nonce, address, time.monotonic(), SessionKeys.derive(self.key, nonce, sid))
+            log.info("session %s opened by %s:%d", sid, *address)
             return self._welcome(self.session)
 
     def _welcome(self, session: Session) -> None:
@@ -244,19 +302,18 @@ class RobotServer:
     def _command(self, session: Session, message: dict[str, Any]) -> None:
         cid, body = message.get("id"), message.get("cmd")
         if not isinstance(cid, int) or isinstance(cid, bool) or cid < 1 or not isinstance(body, dict):
-            return self._reply_error(message, session.address, "bad-command")
+            return self._reply_error(session, message, "bad-command")
         if cid in session.commands:
             if session.commands[cid] != body:
-                return self._reply_error(message, session.address, "id-reuse")
+                return self._reply_error(session, message, "id-reuse")
             return self._ack(session, cid, message["seq"])  # duplicate or retransmission: never run twice
         if cid != session.next_id or session.running is not None:
-            return self._reply_error(message, session.address, "out-of-order")
+            return self._reply_error(session, message, "out-of-order")
         try:
             command = CableCommand.from_dict(body)
         except InputError as exc:
             log.warning("refused command %d: %s", cid, exc)
-            self.refusals["bad-command"] += 1
-            return self._reply_error(message, session.address, "bad-command")
+            return self._reply_error(session, message, "bad-command")
         session.commands[cid] = body
         session.next_id += 1
         session.running = cid
@@ -273,15 +330,20 @@ class RobotServer:
         except Exception as exc:  # an actuator fault must not kill the server
             log.exception("command %d failed", cid)
             self.actuators.safe_stop()
-            result = {"error": f"{type(exc).__name__}: {exc}"}
+            result = {"error": f"{type(exc).__name__}: {exc}"[:200]}
             outcome = None
         with self.lock:
             aborted = outcome is None or outcome.aborted
             self.executed.append(Executed(session.sid, cid, command.move, command.step, aborted))
             session.results[cid] = result
             session.running = None
+            if aborted:
+                session.aborted = session.aborted or cid
+            else:
+                session.commands_done += 1
             if command.last and not aborted:
-                session.moves_done.append(command.move)
+                session.moves_done += 1
+                session.last_move = command.move
             if self.session is session:
                 self._ack(session, cid, None)
 
@@ -293,10 +355,18 @@ class RobotServer:
         else:
             self._send(session, {"t": "ack", "re": re, "id": cid, "state": "running", "result": None})
 
-    def _status(self, session: Session) -> dict[str, Any]:
+    def _status(self, session: Session, _message: dict[str, Any]) -> dict[str, Any]:
+        """The heartbeat answer: what runs, the last result, the next id, the face, the robot's counts."""
         last = session.next_id - 1
         done = {"id": last, "result": session.results[last]} if last in session.results else None
-        return {"running": session.running, "done": done, "next": session.next_id, "face": list(self.actuators.face())}
+        return {
+            "running": session.running,
+            "done": done,
+            "next": session.next_id,
+            "face": list(self.actuators.face()),
+            "moves_done": session.moves_done,
+            "last_move": session.last_move,
+        }
 
     # --- safety ---------------------------------------------------------------------------------
 
@@ -323,11 +393,9 @@ class RobotServer:
             self._worker.join(timeout=60)
         self.actuators.safe_stop()
         with self.lock:
-            done = [e for e in self.executed if e.sid == session.sid]
-            aborted = next((e.id for e in done if e.aborted), None)
             self.previous = SessionSummary(
-                session.sid, sum(not e.aborted for e in done), list(session.moves_done), aborted, reason,
-                list(self.actuators.face()),
+                session.sid, session.commands_done, session.moves_done, session.last_move, session.aborted,
+                reason, list(self.actuators.face()),
             )  # fmt: skip
             self.session = None
         log.info("session %s ended (%s): %s", session.sid, reason, self.previous.to_dict())
@@ -336,35 +404,43 @@ class RobotServer:
 
     def _send(self, session: Session, message: dict[str, Any]) -> None:
         session.seq += 1
-        self._send_raw({**message, "sid": session.sid, "seq": session.seq}, session.address)
-
-    def _send_raw(self, message: dict[str, Any], address: Address) -> None:
         try:
-            self.sock.sendto(encode(self.key, message), address)
+            data = seal_session(session.keys.to_controller, TO_CONTROLLER, session.sid, session.seq, message)
+        except ProtocolError as exc:  # a reply that cannot fit: say so, never die on it
+            log.error("reply %s not sent: %s", message.get("t"), exc)
+            fallback = {"t": "error", "re": message.get("re"), "id": message.get("id"), "reason": "too-large"}
+            data = seal_session(session.keys.to_controller, TO_CONTROLLER, session.sid, session.seq, fallback)
+        self._sendto(data, session.address)
+
+    def _send_note(self, message: dict[str, Any], sid: str | None, address: Address) -> None:
+        self._sendto(seal_handshake(self.handshake.note, NOTE, sid, message), address)
+
+    def _sendto(self, data: bytes, address: Address) -> None:
+        self.largest_sent = max(self.largest_sent, len(data))
+        try:
+            self.sock.sendto(data, address)
         except OSError as exc:
             log.warning("send to %s:%d failed: %s", *address, exc)
 
-    def _reply_error(self, message: dict[str, Any], address: Address, reason: str) -> None:
-        if reason != "unknown-session":
-            self.refusals[reason] += 1
-            log.warning("refused %s from %s:%d: %s", message["t"], *address, reason)
-        with self.lock:
-            session = self.session
-        reply = {"t": "error", "re": message["seq"], "id": message.get("id"), "reason": reason}
-        if session is not None and message["sid"] == session.sid:
-            self._send(session, reply)
-        else:
-            self._send_raw({**reply, "sid": message["sid"], "seq": 0}, address)
-
-    def _refuse(self, reason: str, address: Address, detail: str) -> None:
+    def _reply_error(self, session: Session, message: dict[str, Any], reason: str) -> None:
         self.refusals[reason] += 1
-        log.warning("refused datagram from %s:%d (%s): %s", *address, reason, detail)
+        log.warning("refused %s %s: %s", message["t"], message.get("id"), reason)
+        self._send(session, {"t": "error", "re": message["seq"], "id": message.get("id"), "reason": reason})
+
+    def _refuse(self, reason: str, address: Address) -> None:
+        self.refusals[reason] += 1
+        self.refusal_log.record(f"{address[0]}:{address[1]}", reason)
 
     def _send_notice(self, reason: str, address: Address) -> None:
         """Rate-limited: at most ``notices_per_second`` notices per second in total."""
-        now = time.monotonic()
-        if len(self._notice_times) == self._notice_times.maxlen and now - self._notice_times[0] < 1.0:
-            return
-        self._notice_times.append(now)
-        with contextlib.suppress(OSError):
-            self.sock.sendto(notice(reason), address)
+        if self._notices.allow():
+            with contextlib.suppress(OSError):
+                self.sock.sendto(notice(reason), address)
+
+
+def _is_hex(text: str) -> bool:
+    try:
+        bytes.fromhex(text)
+    except ValueError:
+        return False
+    return True

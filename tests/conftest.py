@@ -1,0 +1,33 @@
+"""Suite-wide hooks: the fault suite's rows are gathered across workers and written to docs/faults.md."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "faults"))
+from fault_table import ROWS_ENV, write_if_complete
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    if not hasattr(config, "workerinput") and ROWS_ENV not in os.environ:  # the controller (or a plain run)
+        os.environ[ROWS_ENV] = tempfile.mkdtemp(prefix="satplanner-faults-")
+        config.stash[_OWNED] = True
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    config = session.config
+    if hasattr(config, "workerinput") or not config.stash.get(_OWNED, False):
+        return
+    directory = Path(os.environ.pop(ROWS_ENV))
+    if exitstatus == 0:
+        write_if_complete(directory)
+    shutil.rmtree(directory, ignore_errors=True)
+
+
+_OWNED = pytest.StashKey[bool]()
