@@ -18,6 +18,7 @@ from rich.markup import escape
 from satplanner.cli.bench import register as register_bench
 from satplanner.cli.experiment import experiment_app
 from satplanner.cli.figures import figures
+from satplanner.cli.maps import export_plan, map_app, path_app
 from satplanner.cli.robot import app as robot_app
 from satplanner.cli.robot import execution_summary
 from satplanner.errors import InputError, SatplannerError
@@ -72,6 +73,9 @@ def plan(
     llm_retries: Annotated[int | None, typer.Option(help="LLM reasoners: SDK retries (429, 5xx, timeouts).")] = None,
     llm_timeout: Annotated[float | None, typer.Option(help="LLM reasoners: seconds per attempt.")] = None,
     llm_option: Annotated[list[str] | None, typer.Option(help="LLM reasoners: option KEY=VALUE (repeatable).")] = None,
+    export: Annotated[
+        Path | None, typer.Option(help="Also write the path in metres: .csv, .geojson, .path or a ROS 2 bag dir.")
+    ] = None,
 ) -> None:
     """Plan one path on MAP from --start to --goal with --planner.
 
@@ -116,6 +120,8 @@ def plan(
             typer.echo(execution_summary(execution))
     if not result.success:
         raise typer.Exit(NO_PATH_EXIT)
+    if export is not None:
+        export_plan(result.path, map_file, export)
 
 
 @app.command()
@@ -209,6 +215,8 @@ register_bench(app)
 app.add_typer(experiment_app, name="experiment")
 app.command()(figures)
 app.add_typer(robot_app, name="robot")
+app.add_typer(map_app, name="map")
+app.add_typer(path_app, name="path")
 
 
 @app.callback()
