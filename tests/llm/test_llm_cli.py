@@ -75,7 +75,7 @@ def test_plan_against_a_dead_endpoint_fails_the_trial_cleanly(serve, map_file: P
     server = serve(lambda request: Reply(status=503, error="overloaded"))
     t0 = time.perf_counter()
     out = cli(*plan_args(map_file, server.url, "--json"))
-    assert out.returncode == 0 and "Traceback" not in out.stderr
+    assert out.returncode == 1 and "Traceback" not in out.stderr  # 1: no path (the trial failed), not bad input
     result = json.loads(out.stdout)
     assert not result["success"] and result["failure_reason"] == "llm-unavailable"
     assert time.perf_counter() - t0 < 60
