@@ -162,6 +162,9 @@ class Reasoner(ABC):
         """The reasoner that decides after Self-Check rejected every retry (None: the trial fails instead)."""
         return "rule"
 
+    def check_ready(self) -> None:  # noqa: B027
+        """Raise :class:`InputError` when this reasoner cannot answer here at all (cheap, no request)."""
+
     def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:  # noqa: B027
         """Called before the first turn of a trial (reset per-trial state here)."""
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import io
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from rich.table import Table
@@ -21,6 +22,7 @@ from satplanner.bench.metrics import MeanCI, PlannerMetrics, summarize
 from satplanner.bench.paper import PAPER_ORDER, TABLE_I, TABLE_II, PaperRow
 from satplanner.bench.specs import SpecKey
 from satplanner.bench.store import ResultsDB, RunInfo
+from satplanner.errors import InputError
 from satplanner.planners.base import FAMILIES
 from satplanner.planners.registry import planner_names
 
@@ -251,6 +253,50 @@ def csv_table(t: BenchTable) -> str:
     writer.writeheader()
     writer.writerows(rows)
     return out.getvalue()
+
+
+TRIAL_COLUMNS = (
+    "planner", "name", "options", "family", "config_hash", "prompt_version", "dataset_hash", "trial_id",
+    "success", "path_length", "search_space", "wall_time_s", "failure_kind", "failure_reason",
+)  # fmt: skip
+"""The columns of a per-trial row (:func:`trial_rows`, ``table --csv`` / ``--parquet``)."""
+
+
+def trial_rows(db: ResultsDB, run: RunInfo) -> list[dict[str, Any]]:
+    """Every stored trial of a run's specs, one flat dict each (:data:`TRIAL_COLUMNS`, ``options`` as text)."""
+    rows = []
+    for key in run.keys:
+        spec = {
+            "planner": key.label,
+            "name": key.spec.name,
+            "options": ",".join(f"{k}={v}" for k, v in key.spec.options),
+            "family": key.family,
+            "config_hash": key.config_hash,
+            "prompt_version": key.prompt_version,
+            "dataset_hash": run.dataset_hash,
+        }
+        for o in db.outcomes(key, run.dataset_hash):
+            rows.append({**spec, **{c: o[c] for c in TRIAL_COLUMNS if c in o}, "success": bool(o["success"])})
+    return rows
+
+
+def write_trial_rows(rows: list[dict[str, Any]], path: Path) -> None:
+    """Write per-trial rows as CSV, or as Parquet when ``path`` ends in ``.parquet`` (needs pyarrow)."""
+    if path.suffix == ".parquet":
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise InputError("--parquet needs pyarrow: pip install 'satplanner[parquet]'") from None
+        types = {"success": pa.bool_(), "path_length": pa.int64(), "search_space": pa.int64(),
+                 "wall_time_s": pa.float64()}  # fmt: skip
+        schema = pa.schema([(c, types.get(c, pa.string())) for c in TRIAL_COLUMNS])
+        pq.write_table(pa.Table.from_pylist(rows, schema=schema), path)
+        return
+    with path.open("w", encoding="utf-8", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=TRIAL_COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:

@@ -88,22 +88,17 @@ def tradeoff(
     as_json: Annotated[bool, typer.Option("--json", help="Print {window1_floor, points: [...]} as JSON.")] = False,
 ) -> None:
     """Path length against cells used, relative to A*: every configuration, the paper's rows, issue #3's target."""
-    from satplanner.bench.runner import Runner
-    from satplanner.bench.specs import resolve
+    from satplanner.bench.benchmark import Benchmark
     from satplanner.bench.store import ResultsDB
     from satplanner.bench.tradeoff import REFERENCE, default_specs, paper_points, tradeoff_point, window1_floor
-    from satplanner.cli.bench import default_db, exit_on_errors, run_specs, scenario_files
-    from satplanner.world.scenario import load_trials
+    from satplanner.cli.bench import exit_on_errors, run_benchmark
 
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
-    keys = [resolve(s) for s in specs]
-    files = scenario_files(scen or [])
-    trials = [t for f in files for t in load_trials(f)]
+    bench = Benchmark(specs, scen or [], db, kind="tradeoff", workers=workers)
+    keys, trials, dhash = bench.keys, bench.trials, bench.dataset_hash
     err = Console(stderr=True, highlight=False)
-    path = db or default_db()
-    report, stored = run_specs(keys, files, trials, "tradeoff", path, Runner(workers), quiet, err)
-    dhash = stored.dataset_hash
-    with ResultsDB(path) as store:
+    report = run_benchmark(bench, quiet, err)
+    with ResultsDB(bench.db_path) as store:
         reference = store.outcomes(keys[0], dhash)
         sizes = {t.trial_id: (t.hexmap.width, t.hexmap.height) for t in trials}
         measured = [tradeoff_point(k, store.outcomes(k, dhash), reference, sizes) for k in keys[1:]]

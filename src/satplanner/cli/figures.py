@@ -7,11 +7,11 @@ from typing import Annotated
 
 import typer
 
-from satplanner.bench.specs import default_specs, parse_spec_list
-from satplanner.bench.store import ResultsDB
+from satplanner.bench.benchmark import default_db, scenario_files
+from satplanner.bench.specs import PlannerSpec, default_specs, parse_spec_list
+from satplanner.bench.store import ResultsDB, RunInfo
 from satplanner.bench.tables import table1_position
 from satplanner.bench.trial import trial_seed
-from satplanner.cli.bench import default_db, scenario_files
 from satplanner.errors import InputError
 from satplanner.planners.base import Problem
 from satplanner.planners.registry import planner_class
@@ -21,12 +21,20 @@ from satplanner.world.scenario import load_trials
 def figures(
     scen: Annotated[list[Path] | None, typer.Option(help="Scenario files or folders (default: 1,000 trials).")] = None,
     trial: Annotated[str | None, typer.Option(help="Trial id for the panel, e.g. 'hex-0-007.map.scen#3'.")] = None,
-    planner: Annotated[list[str] | None, typer.Option(help="Planner specs (default: all offline).")] = None,
+    planner: Annotated[
+        list[str] | None, typer.Option(help="Planner specs (default: the run's, else all offline).")
+    ] = None,
     db: Annotated[Path | None, typer.Option(help="Results database for the scatter (default: bench's).")] = None,
+    run: Annotated[
+        int | None, typer.Option(help="Run id to draw the scatter from (default: the latest Table I run).")
+    ] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("satplanner-figures"),
 ) -> None:
     """Draw fig4-panel (every planner on one map), fig5-steps (SATPlanner's turns, when it is among the
-    planners) and search-space-scatter (from the stored run)."""
+    planners) and search-space-scatter (from a stored run)."""
+    typer.echo(f"figures: writing to {out}", err=True)
+    db_path = db or default_db()
+    stored = _stored_run(db_path, run)
     trials = [t for f in scenario_files(scen or []) for t in load_trials(f)]
     from satplanner.bench.figures import comparison_panel, pick_trial, search_space_scatter, step_sequence  # matplotlib
 
@@ -34,18 +42,39 @@ def figures(
     if found is None:
         raise InputError(f"no trial {trial!r} in the scenario files")
     chosen = found
-    specs = parse_spec_list(planner) if planner else default_specs()[0]
-    specs.sort(key=lambda s: table1_position(s.name, planner_class(s.name).family))
+    specs = _specs(planner, stored if run is not None else None)
     problem = Problem(chosen.hexmap, chosen.start, chosen.goal, seed=trial_seed(chosen.trial_id))
     results = [(s.label, s.build().plan(problem)) for s in specs]
     written = comparison_panel(chosen, results, out / "fig4-panel")
     agent = next((s for s in specs if s.name == "satplanner"), None)
     if agent is not None:
         written += step_sequence(chosen, out / "fig5-steps", agent)
-    db_path = db or default_db()
-    if db_path.exists():
-        with ResultsDB(db_path, create=False) as store:
-            written += search_space_scatter(store, store.run(kind="table1"), out / "search-space-scatter")
-    else:
+    if stored is None:
         typer.echo(f"no results database at {db_path}: run satplanner bench first for the scatter", err=True)
+    else:
+        with ResultsDB(db_path, create=False) as store:
+            written += search_space_scatter(store, stored, out / "search-space-scatter")
+        what = (
+            f"run {stored.run_id} ({stored.kind}, {len(stored.keys)} planner specs, dataset {stored.dataset_hash[:12]})"
+        )
+        typer.echo(f"scatter drawn from {what} of {db_path}", err=True)
     typer.echo("wrote " + ", ".join(str(p) for p in written))
+
+
+def _stored_run(db_path: Path, run: int | None) -> RunInfo | None:
+    """The run to draw: ``run``, else the latest Table I run; None when there is no database (and no ``run``)."""
+    if not db_path.exists() and run is None:
+        return None
+    with ResultsDB(db_path, create=False) as store:
+        return store.run(run, None if run is not None else "table1")
+
+
+def _specs(planner: list[str] | None, run: RunInfo | None) -> list[PlannerSpec]:
+    """The panel's planners in Table I order: ``--planner``, else the chosen run's, else every offline one."""
+    if planner:
+        specs = parse_spec_list(planner)
+    elif run is not None:
+        specs = [k.spec for k in run.keys]
+    else:
+        specs = default_specs()[0]
+    return sorted(specs, key=lambda s: table1_position(s.name, planner_class(s.name).family))

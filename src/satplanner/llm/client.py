@@ -263,18 +263,24 @@ class LLMClient:
 def _make_sdk_client(options: ClientOptions) -> openai.OpenAI:
     """The SDK client: key from ``OPENAI_API_KEY`` (a placeholder for local URLs), retries and timeouts."""
     base_url = options.resolved_base_url()
-    key = os.environ.get("OPENAI_API_KEY") or None
-    if key is None:
-        if base_url is None or not _is_local(base_url):
-            raise InputError(
-                "OPENAI_API_KEY is not set (a remote endpoint needs it; a local --base-url or --local-model does not)"
-            )
-        key = PLACEHOLDER_KEY
+    key = api_key(base_url)
     register_secret(key)
     if options.max_retries < 0 or options.timeout_s <= 0:
         raise InputError("--max-retries must be >= 0 and --timeout must be > 0")
     timeout = openai.Timeout(options.timeout_s, connect=min(5.0, options.timeout_s))
     return openai.OpenAI(api_key=key, base_url=base_url, max_retries=options.max_retries, timeout=timeout)
+
+
+def api_key(base_url: str | None) -> str:
+    """``OPENAI_API_KEY``, or a placeholder for a local ``base_url``; :class:`InputError` when a remote one lacks it."""
+    key = os.environ.get("OPENAI_API_KEY") or None
+    if key is not None:
+        return key
+    if base_url is None or not _is_local(base_url):
+        raise InputError(
+            "OPENAI_API_KEY is not set (a remote endpoint needs it; a local --base-url or --local-model does not)"
+        )
+    return PLACEHOLDER_KEY
 
 
 def _is_local(url: str) -> bool:

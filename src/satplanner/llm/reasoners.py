@@ -50,7 +50,7 @@ from satplanner.agent.window import DISC, WindowRequest
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.llm.cache import ReplayMissError, ResponseCache
-from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError
+from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError, api_key
 from satplanner.llm.local_server import LocalModelServer
 from satplanner.llm.options import FALLBACKS, LLMReasonerOptions
 from satplanner.llm.parsing import (
@@ -175,6 +175,12 @@ class LLMReasoner(Reasoner):
     def stats(self) -> _Stats:
         """This thread's current trial's figures."""
         return self._t.stats
+
+    def check_ready(self) -> None:
+        """A remote endpoint needs ``OPENAI_API_KEY``; replay and a local model do not."""
+        o = self.options
+        if not (self.replay or o.local_model):
+            api_key(ClientOptions(model=o.model, base_url=o.base_url or None).resolved_base_url())
 
     def client(self) -> LLMClient:
         """The client, created on first use (starting the local model server if one is configured)."""

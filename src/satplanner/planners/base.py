@@ -137,6 +137,12 @@ class Planner(ABC):
     def load(self) -> None:  # noqa: B027 - an optional hook: most planners need no set-up
         """One-off set-up before the first search (none by default); timed apart from the searches."""
 
+    def check_ready(self) -> None:  # noqa: B027 - an optional hook: most planners need nothing outside
+        """Raise :class:`InputError` when the planner cannot run here at all (an LLM without its API key).
+
+        Cheap and side-effect free: the benchmark calls it once per spec before running anything.
+        """
+
     @abstractmethod
     def _plan(self, problem: Problem) -> PlanResult:
         """Planner-specific solve; ``wall_time_s`` is filled in by :meth:`plan`."""

@@ -134,6 +134,10 @@ class SATPlanner(Planner):
         version = getattr(reasoner_class(self.options.reasoner), "prompt_version", None)
         return None if version is None else str(version)
 
+    def check_ready(self) -> None:
+        """The reasoner's own check (an LLM reasoner needs its API key for a remote endpoint)."""
+        self.agent().reasoner.check_ready()
+
     def close(self) -> None:
         """Release the reasoner's resources."""
         if self._agent is not None:

@@ -1,0 +1,255 @@
+"""The benchmark as one object, after OMPL's ``Benchmark``: problems, planners, a results store, ``run()``, results.
+
+    from satplanner.bench import Benchmark
+
+    bench = Benchmark(["astar", "dstar-lite"], scen=["data"], db="results.sqlite", workers=2)
+    report = bench.run()                      # only what the database does not hold yet
+    rows = bench.rows()                       # one dict per trial: spec, keys, metrics, failure kind
+    table = bench.table()                     # Table I of the run, as ``satplanner bench`` prints it
+
+The command line (``bench``, ``table``, ``experiment``, ``figures``) is a thin layer over this
+class, so a Python user and the CLI run the same thing. Resume semantics: for every spec the
+trials already stored under its key (planner, config hash, prompt version, dataset hash) are
+skipped and only the rest are dispatched, so a run over a finished database dispatches
+nothing and starts no worker. Each run writes ``<db stem>-logs/run-<id>.log`` beside the database.
+"""
+
+from __future__ import annotations
+
+import glob
+import logging
+import os
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+
+from satplanner.bench.display import BenchProgress
+from satplanner.bench.runner import Runner, WorkUnit
+from satplanner.bench.specs import PlannerSpec, SpecKey, resolve
+from satplanner.bench.store import ResultsDB, RunInfo
+from satplanner.bench.tables import BenchTable, compute_table, trial_rows
+from satplanner.bench.trial import TrialOutcome
+from satplanner.errors import InputError
+from satplanner.world.dataset import dataset_hash, ensure_default_dataset
+from satplanner.world.scenario import Trial, load_trials
+
+DATA_ENV = "SATPLANNER_DATA"
+"""Environment variable naming the data folder (default dataset, results database)."""
+
+
+def data_dir() -> Path:
+    """``$SATPLANNER_DATA``, default ``./satplanner-data``: the default dataset and results database live here."""
+    return Path(os.environ.get(DATA_ENV, "satplanner-data"))
+
+
+def default_db() -> Path:
+    """``$SATPLANNER_DATA/results.sqlite`` (default ``./satplanner-data/results.sqlite``), beside the dataset."""
+    return data_dir() / "results.sqlite"
+
+
+def scenario_files(paths: Sequence[str | Path]) -> list[Path]:
+    """The ``.scen`` files named, or the default dataset's when none are.
+
+    A folder contributes every ``*.scen`` inside; a name with ``*``, ``?`` or ``[`` that is not
+    an existing file is expanded as a glob (a quoted ``'data/*.scen'``), so what a shell glob
+    gives and the glob itself name the same files.
+    """
+    if not paths:
+        return ensure_default_dataset()
+    files: list[Path] = []
+    for raw in paths:
+        p = Path(raw)
+        if p.is_dir():
+            found = sorted(p.glob("*.scen"))
+            if not found:
+                raise InputError("no .scen files in this folder", p)
+        elif not p.exists() and glob.has_magic(str(raw)):
+            found = sorted(Path(m) for m in glob.glob(str(raw)))
+            if not found:
+                raise InputError("no scenario file matches this pattern", p)
+        else:
+            found = [p]
+        files += found
+    names = [f.name for f in files]
+    clash = sorted({n for n in names if names.count(n) > 1})
+    if clash:
+        raise InputError(f"two scenario files share the name {clash[0]!r}: trial ids would collide")
+    return files
+
+
+@dataclass
+class RunReport:
+    """What a run did: trials dispatched and stored, trials that raised (not stored), warnings."""
+
+    run_id: int
+    dispatched: int = 0
+    stored: int = 0
+    errors: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    seconds: float = 0.0
+
+
+ProgressHook = Callable[[SpecKey, list[TrialOutcome]], None]
+
+
+class Benchmark:
+    """Planner specs on a set of trials, stored resumably in a results database.
+
+    ``planners``: specs (``PlannerSpec`` or text ``NAME[:KEY=VALUE,...]``). ``scen``: ``.scen``
+    files, folders or globs (default: the 1,000-trial dataset, generated once); or pass
+    ``trials`` directly (then ``scen`` names the files they came from, for the dataset hash).
+    ``db``: the SQLite results database (default :func:`default_db`). ``kind`` labels the run
+    (``table1``, ``table2``, or an experiment's name). ``workers`` local processes (default: all
+    cores), or ``dask_scheduler``; LLM-bound specs run in ``llm_concurrency`` threads.
+    """
+
+    def __init__(
+        self,
+        planners: Sequence[PlannerSpec | str],
+        scen: Sequence[str | Path] = (),
+        db: str | Path | None = None,
+        *,
+        trials: list[Trial] | None = None,
+        kind: str = "table1",
+        workers: int | None = None,
+        dask_scheduler: str | None = None,
+        llm_concurrency: int = 4,
+        octile: bool = False,
+    ) -> None:
+        specs = [s if isinstance(s, PlannerSpec) else PlannerSpec.parse(s) for s in planners]
+        if not specs:
+            raise InputError("a benchmark needs at least one planner")
+        self.specs = list(dict.fromkeys(specs))
+        self.files = scenario_files(scen)
+        self.trials = trials if trials is not None else [t for f in self.files for t in load_trials(f, octile)]
+        self.db_path = Path(db) if db is not None else default_db()
+        self.kind = kind
+        self.runner = Runner(workers, dask_scheduler, llm_concurrency)
+        self.keys = [resolve(s) for s in self.specs]
+        for key in self.keys:  # before any trial runs: one clear error, not one per trial
+            if key.network_bound:
+                key.spec.build().check_ready()
+        self.dataset_hash = dataset_hash(self.files)
+        self.run_id: int | None = None
+
+    def run(self, command: str = "", progress: bool = False, console: Console | None = None) -> RunReport:
+        """Run every trial the database does not hold yet; the run is recorded (its id in ``run_id``).
+
+        ``progress`` draws one bar per spec on ``console`` (stderr by default). Ctrl-C keeps
+        every finished trial (rerunning resumes) and re-raises ``KeyboardInterrupt``.
+        """
+        console = console or Console(stderr=True, highlight=False)
+        with ResultsDB(self.db_path) as store:
+            source = ", ".join(str(f) for f in self.files[:3]) + (" ..." if len(self.files) > 3 else "")
+            store.register(self.keys, self.dataset_hash, len(self.trials), source)
+            self.run_id = run_id = store.start_run(self.kind, self.dataset_hash, self.keys, command)
+            with _run_log(self.db_path, run_id) as log:
+                log.info("run %d: %d trials from %d scenario files, dataset %s", run_id, len(self.trials),
+                         len(self.files), self.dataset_hash)  # fmt: skip
+                tallies = [store.tally(k, self.dataset_hash) for k in self.keys]
+                try:
+                    with BenchProgress(self.keys, tallies, not progress, console) as bar:
+                        return self._dispatch(store, run_id, log, bar.unit, bar.start)
+                except KeyboardInterrupt:
+                    log.warning("interrupted; finished trials are stored")
+                    raise
+
+    def _dispatch(
+        self,
+        db: ResultsDB,
+        run_id: int,
+        log: logging.Logger,
+        on_unit: ProgressHook,
+        on_start: Callable[[list[int]], None],
+    ) -> RunReport:
+        """Dispatch the pending units, storing each one's results as it arrives."""
+        t0 = time.perf_counter()
+        report = RunReport(run_id)
+        done = [db.done_trials(k, self.dataset_hash) for k in self.keys]
+        units = pending_units(self.keys, self.trials, done)
+        pending = [0] * len(self.keys)
+        for u in units:
+            pending[u.key_index] += len(u.trials)
+        for key, n, d in zip(self.keys, pending, done, strict=True):
+            log.info("%s [%s, prompt %s]: %d stored, %d to run", key.label, key.config_hash, key.prompt_version,
+                     len(d), n)  # fmt: skip
+        on_start(pending)
+        for unit, outcomes in self.runner.run(units) if units else ():
+            key = self.keys[unit.key_index]
+            report.dispatched += len(outcomes)
+            report.stored += db.add(key, self.dataset_hash, outcomes)
+            for o in outcomes:
+                if o.warning:
+                    report.warnings.append(o.warning)
+                    log.warning("%s", o.warning)
+                if o.error:
+                    report.errors.append(f"{key.label} on {o.trial_id}: {o.error.splitlines()[0]}")
+                    log.error("%s on %s raised (not stored, rerun retries it): %s", key.label, o.trial_id, o.error)
+            on_unit(key, outcomes)
+        if not report.errors:
+            db.finish_run(run_id)
+        report.seconds = time.perf_counter() - t0
+        log.info("dispatched %d trials, stored %d, %d errors, in %.1f s", report.dispatched, report.stored,
+                 len(report.errors), report.seconds)  # fmt: skip
+        return report
+
+    def _info(self, store: ResultsDB) -> RunInfo:
+        """The recorded run: the last :meth:`run`, else these specs on this dataset as a virtual run."""
+        if self.run_id is not None:
+            return store.run(self.run_id)
+        return RunInfo(0, self.kind, self.dataset_hash, self.keys, "", False)
+
+    def table(self) -> BenchTable:
+        """Table I or II (by ``kind``) of the stored trials of these specs on this dataset."""
+        with ResultsDB(self.db_path) as store:
+            return compute_table(store, self._info(store))
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One dict per stored trial (``pandas.DataFrame(bench.rows())`` works): spec, keys, metrics, kind."""
+        with ResultsDB(self.db_path) as store:
+            return trial_rows(store, self._info(store))
+
+
+def pending_units(keys: list[SpecKey], trials: list[Trial], done: list[set[str]]) -> list[WorkUnit]:
+    """Work units for the trials not yet stored, map-major so every spec advances together.
+
+    CPU-bound specs get one unit per map (the trials of one map, in file order); network-bound
+    specs one unit per trial, so each LLM trial is stored the moment it finishes.
+    """
+    by_map: dict[tuple[str, str], list[Trial]] = {}
+    for t in trials:
+        by_map.setdefault((t.scen_file, t.hexmap.name), []).append(t)
+    units = []
+    for group in by_map.values():
+        for i, key in enumerate(keys):
+            todo = tuple(t for t in group if t.trial_id not in done[i])
+            if not todo:
+                continue
+            if key.network_bound:
+                units += [WorkUnit(i, key.spec, (t,), True) for t in todo]
+            else:
+                units.append(WorkUnit(i, key.spec, todo))
+    return units
+
+
+@contextmanager
+def _run_log(db_path: Path, run_id: int) -> Iterator[logging.Logger]:
+    """A logger writing to ``<db stem>-logs/run-<id>.log`` next to the database, closed afterwards."""
+    folder = db_path.parent / f"{db_path.stem}-logs"
+    folder.mkdir(parents=True, exist_ok=True)
+    logger = logging.getLogger(f"satplanner.bench.run.{db_path.resolve()}.{run_id}")
+    logger.setLevel(logging.INFO)
+    logger.propagate = False
+    handler = logging.FileHandler(folder / f"run-{run_id:04d}.log", encoding="utf-8")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+    logger.addHandler(handler)
+    try:
+        yield logger
+    finally:
+        handler.close()
+        logger.removeHandler(handler)
