@@ -18,8 +18,8 @@ import pytest
 
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import make_reasoner
-from satplanner.agent.trace import TraceWriter, read_trace
-from satplanner.agent.trace_render import TraceView, _title
+from satplanner.agent.trace import TraceView, TraceWriter, read_trace
+from satplanner.agent.trace_render import _title
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.llm.scripted_server import (

@@ -20,61 +20,10 @@ import numpy as np
 from PIL import Image
 
 from satplanner.errors import InputError
-from satplanner.sim.sensors import BLOCKED
-from satplanner.world.hexgrid import SQRT3, Offset
-from satplanner.world.hexmap import HexMap
-from satplanner.world.mapio import parse_map
+from satplanner.world.hexgrid import SQRT3
 from satplanner.world.render import centers, draw_cells, draw_endpoints, draw_path
 
-from .trace import read_trace
-
-
-class TraceView:
-    """A trace file read back: the hidden map, the trial header, the turns and the result."""
-
-    def __init__(self, path: str | Path) -> None:
-        records = read_trace(path)
-        if not records or records[0]["kind"] != "trial":
-            raise InputError("not a satplanner trace: the first record must be the trial header", path)
-        self.header = records[0]
-        self.turns = [r for r in records if r["kind"] == "turn"]
-        results = [r for r in records if r["kind"] == "result"]
-        self.result: dict[str, Any] | None = results[-1] if results else None
-        if not self.turns:
-            raise InputError("the trace has no turns", path)
-        self.hexmap: HexMap = parse_map(self.header["map_text"], path)
-        self.start: Offset = tuple(self.header["start"])  # type: ignore[assignment]
-        self.goal: Offset = tuple(self.header["goal"])  # type: ignore[assignment]
-
-    def key_turns(self, panels: int) -> list[int]:
-        """``panels`` turn indices: first and last, each frontier exploration's start and side choice, then evenly."""
-        n = len(self.turns)
-        if n <= panels:
-            return list(range(n))
-        modes = [rec["window"]["mode"] for rec in self.turns]
-        episodes = [i for i in range(1, n) if modes[i] != modes[i - 1]]
-        marks = [i if modes[i] == "frontier" else i - 1 for i in episodes]
-        picks = {0, n - 1}
-        for i in marks:
-            if len(picks) < panels:
-                picks.add(i)
-        for k in range(panels):
-            if len(picks) >= panels:
-                break
-            picks.add(round(k * (n - 1) / (panels - 1)))
-        return sorted(picks)
-
-    def state_at(self, turn: int) -> tuple[set[Offset], set[Offset], list[Offset]]:
-        """Cells shown and obstacles shown up to and including ``turn``, and the path executed before it."""
-        shown: set[Offset] = set()
-        blocked: set[Offset] = set()
-        for rec in self.turns[: turn + 1]:
-            for x, y, s in rec["window"]["cells"]:
-                shown.add((x, y))
-                if s == BLOCKED:
-                    blocked.add((x, y))
-        path = [self.start] + [tuple(m["position"]) for rec in self.turns[:turn] for m in rec["moves"] if m["ok"]]
-        return shown, blocked, path  # type: ignore[return-value]
+from .trace import TraceView
 
 
 def draw_turn(ax: Any, view: TraceView, turn: int) -> None:

@@ -21,6 +21,7 @@ from satplanner.cli.figures import figures
 from satplanner.cli.maps import export_plan, map_app, path_app
 from satplanner.cli.robot import app as robot_app
 from satplanner.cli.robot import execution_summary
+from satplanner.cli.view import view
 from satplanner.errors import InputError, SatplannerError
 from satplanner.planners import Problem, make_planner, planner_class
 from satplanner.world.hexgrid import Offset, parse_cell
@@ -217,6 +218,7 @@ app.command()(figures)
 app.add_typer(robot_app, name="robot")
 app.add_typer(map_app, name="map")
 app.add_typer(path_app, name="path")
+app.command()(view)
 
 
 @app.callback()

@@ -16,7 +16,8 @@ from typing import Any
 
 import matplotlib.pyplot as plt
 
-from satplanner.agent.trace_render import TraceView, draw_turn
+from satplanner.agent.trace import TraceView
+from satplanner.agent.trace_render import draw_turn
 from satplanner.errors import InputError
 
 WIDTH = 96
