@@ -26,6 +26,7 @@ Latency, token usage and retries are recorded for every call in :class:`ChatRepl
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import time
@@ -37,6 +38,7 @@ import openai
 
 from satplanner.errors import InputError, SatplannerError
 from satplanner.llm.cache import ReplayMissError, ResponseCache, request_key
+from satplanner.llm.parsing import cap_answer
 from satplanner.llm.secrets import redact, register_secret
 
 PLACEHOLDER_KEY = "sk-no-key-needed-for-local-servers"
@@ -57,6 +59,14 @@ class LLMUnavailableError(LLMError):
     """The endpoint could not be reached or kept failing after the SDK's retries."""
 
     failure_reason = "llm-unavailable"
+
+
+class LLMBadResponseError(LLMUnavailableError):
+    """The endpoint answered, but not with a chat completion (not JSON, no choices, content not text).
+
+    A broken server or proxy, not the model's answer: the trial ends ``llm-unavailable`` (and a
+    later run retries it), never with a traceback.
+    """
 
 
 class LLMRequestError(LLMError):
@@ -141,12 +151,17 @@ class LLMClient:
     """Answer only from ``cache``; never contact an endpoint."""
     _caps: _Capabilities = field(default_factory=_Capabilities, init=False, repr=False)
     _sdk: openai.OpenAI | None = field(default=None, init=False, repr=False)
+    _attempts: int = field(default=0, init=False, repr=False)
+    """HTTP requests sent so far (counted by the HTTP client), so a failure says how many were made."""
 
     def __post_init__(self) -> None:
         if self.replay and self.cache is None:
             raise InputError("replay needs a response cache (--llm-cache PATH)")
         if not self.replay:
-            self._sdk = _make_sdk_client(self.options)
+            self._sdk = _make_sdk_client(self.options, self._count_attempt)
+
+    def _count_attempt(self, _request: object) -> None:
+        self._attempts += 1
 
     # --- the one call --------------------------------------------------------------------------
 
@@ -222,6 +237,7 @@ class LLMClient:
         assert self._sdk is not None
         while True:
             kwargs = self._wire_params(schema)
+            first = self._attempts
             try:
                 raw = self._sdk.chat.completions.with_raw_response.create(
                     model=self.options.model,
@@ -237,17 +253,36 @@ class LLMClient:
                     continue
                 raise LLMRequestError(f"the endpoint refused the request: {_describe(exc)}") from None
             except (openai.APIConnectionError, openai.RateLimitError, openai.InternalServerError) as exc:
-                retries = self.options.max_retries
-                raise LLMUnavailableError(
-                    f"LLM endpoint {self._where()} unavailable after {retries} retries: {_describe(exc)}"
-                ) from None
+                raise self._unavailable(exc, self._attempts - first) from None
             except openai.APIStatusError as exc:
                 if exc.status_code in (408, 409):
-                    raise LLMUnavailableError(f"LLM endpoint {self._where()} unavailable: {_describe(exc)}") from None
+                    raise self._unavailable(exc, self._attempts - first) from None
                 raise LLMRequestError(f"the endpoint refused the request: {_describe(exc)}") from None
-            completion = raw.parse()
-            retries = int(getattr(raw, "retries_taken", 0))  # absent from older SDKs
-            return _reply_from(completion, retries=retries, structured="response_format" in kwargs)
+            retries = int(getattr(raw, "retries_taken", max(0, self._attempts - first - 1)))
+            try:
+                data = json.loads(raw.http_response.content)
+            except (ValueError, UnicodeDecodeError):
+                raise LLMBadResponseError(
+                    f"LLM endpoint {self._where()} returned a malformed response: the body is not JSON"
+                ) from None
+            try:
+                return _reply_from(data, retries=retries, structured="response_format" in kwargs)
+            except LLMBadResponseError as exc:
+                where = self._where()
+                raise LLMBadResponseError(f"LLM endpoint {where} returned a malformed response: {exc}") from None
+
+    def _unavailable(self, exc: openai.APIError, attempts: int) -> LLMUnavailableError:
+        """The error for an endpoint that stayed down, saying how many retries were really made, and why not more."""
+        retries = max(0, attempts - 1)
+        if retries == 0:
+            done = "with no retry"
+            response = getattr(exc, "response", None)
+            wait = response.headers.get("retry-after") if response is not None else None
+            if wait and self.options.max_retries > 0:
+                done += f" (the server asked to wait {redact(wait)[:20]} s, longer than the client waits)"
+        else:
+            done = f"after {retries} {'retry' if retries == 1 else 'retries'}"
+        return LLMUnavailableError(f"LLM endpoint {self._where()} unavailable {done}: {_describe(exc)}")
 
     def close(self) -> None:
         """Close the SDK's HTTP connections and the cache."""
@@ -260,15 +295,21 @@ class LLMClient:
         return redact(self.options.resolved_base_url() or "(SDK default)")
 
 
-def _make_sdk_client(options: ClientOptions) -> openai.OpenAI:
-    """The SDK client: key from ``OPENAI_API_KEY`` (a placeholder for local URLs), retries and timeouts."""
+def _make_sdk_client(options: ClientOptions, on_request: Any = None) -> openai.OpenAI:
+    """The SDK client: key from ``OPENAI_API_KEY`` (a placeholder for local URLs), retries and timeouts.
+
+    ``on_request`` is called with every HTTP request the SDK sends (its retries included).
+    """
     base_url = options.resolved_base_url()
     key = api_key(base_url)
     register_secret(key)
     if options.max_retries < 0 or options.timeout_s <= 0:
         raise InputError("--max-retries must be >= 0 and --timeout must be > 0")
     timeout = openai.Timeout(options.timeout_s, connect=min(5.0, options.timeout_s))
-    return openai.OpenAI(api_key=key, base_url=base_url, max_retries=options.max_retries, timeout=timeout)
+    http = openai.DefaultHttpxClient(timeout=timeout, event_hooks={"request": [on_request]} if on_request else {})
+    return openai.OpenAI(
+        api_key=key, base_url=base_url, max_retries=options.max_retries, timeout=timeout, http_client=http
+    )
 
 
 def api_key(base_url: str | None) -> str:
@@ -295,24 +336,60 @@ def _describe(exc: openai.APIError) -> str:
     return redact(text)[:500]
 
 
-def _reply_from(completion: Any, retries: int, structured: bool) -> ChatReply:
-    """Turn an SDK ``ChatCompletion`` into a redacted :class:`ChatReply`."""
-    choices = getattr(completion, "choices", None) or []  # a non-JSON body parses to a bare string
-    choice = choices[0] if choices else None
-    message = choice.message if choice is not None else None
-    content = (message.content if message is not None else None) or ""
-    reasoning = None
-    if message is not None:
-        reasoning = getattr(message, "reasoning_content", None) or (message.model_extra or {}).get("reasoning_content")
-    usage = getattr(completion, "usage", None)
-    details = getattr(usage, "completion_tokens_details", None) if usage is not None else None
+def _reply_from(data: Any, retries: int, structured: bool) -> ChatReply:
+    """Turn a chat-completion JSON body into a redacted :class:`ChatReply`; LLMBadResponseError if it is none.
+
+    Read from the JSON itself, checking every type, rather than from the SDK's objects (which
+    it builds without validation, so a bad body surfaces later as an AttributeError or a
+    non-string answer). The answer is a string, null (no answer: the parser says "empty
+    answer") or a list of text parts (joined); anything else is refused. Token counts that are
+    not integers are dropped. Answer and reasoning are capped (:func:`cap_answer`).
+    """
+    if not isinstance(data, dict):
+        raise LLMBadResponseError(f"the body is a JSON {_json_type(data)}, not an object")
+    choices = data.get("choices")
+    if not isinstance(choices, list) or not choices or not isinstance(choices[0], dict):
+        raise LLMBadResponseError("no choices in the body")
+    choice = choices[0]
+    message = choice.get("message")
+    if not isinstance(message, dict):
+        raise LLMBadResponseError("the choice has no message object")
+    content = _text(message.get("content"))
+    if content is None:
+        raise LLMBadResponseError(f"the message content is a JSON {_json_type(message.get('content'))}, not text")
+    reasoning = message.get("reasoning_content")
+    usage = data.get("usage") if isinstance(data.get("usage"), dict) else {}
+    details = usage.get("completion_tokens_details") if isinstance(usage.get("completion_tokens_details"), dict) else {}
+    finish = choice.get("finish_reason")
     return ChatReply(
-        content=redact(content),
-        reasoning=redact(reasoning) if isinstance(reasoning, str) and reasoning else None,
-        finish_reason=choice.finish_reason if choice is not None else None,
-        prompt_tokens=usage.prompt_tokens if usage is not None else None,
-        completion_tokens=usage.completion_tokens if usage is not None else None,
-        reasoning_tokens=getattr(details, "reasoning_tokens", None) if details is not None else None,
+        content=redact(cap_answer(content)),
+        reasoning=redact(cap_answer(reasoning)) if isinstance(reasoning, str) and reasoning else None,
+        finish_reason=finish if isinstance(finish, str) else None,
+        prompt_tokens=_count(usage.get("prompt_tokens")),
+        completion_tokens=_count(usage.get("completion_tokens")),
+        reasoning_tokens=_count(details.get("reasoning_tokens")),
         retries=retries,
         structured=structured,
     )
+
+
+def _text(content: Any) -> str | None:
+    """The answer text of a message's ``content`` (None if it is not text)."""
+    if content is None:
+        return ""
+    if isinstance(content, str):
+        return content
+    if isinstance(content, list) and all(isinstance(p, dict) and isinstance(p.get("text"), str) for p in content):
+        return "".join(p["text"] for p in content)
+    return None
+
+
+def _json_type(value: Any) -> str:
+    """The JSON name of a decoded value's type (for messages)."""
+    names = {dict: "object", list: "array", str: "string", bool: "boolean", int: "number", float: "number"}
+    return "null" if value is None else names.get(type(value), type(value).__name__)
+
+
+def _count(value: Any) -> int | None:
+    """A token count, if it is a non-negative integer."""
+    return value if isinstance(value, int) and not isinstance(value, bool) and value >= 0 else None

@@ -143,9 +143,41 @@ class Summary:
 
 # --- finding the JSON object ---------------------------------------------------------------------
 
+MAX_ANSWER_CHARS = 200_000
+"""Longest answer read (and stored): a decision is a few hundred characters, an inline reasoning
+block a few tens of thousands; past this the answer is refused (``parse`` failure), unread."""
+MAX_CANDIDATES = 64
+"""Most candidate objects decoded per answer, so that a pathological answer costs linear time."""
+
 _FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
 _TRAILING_COMMA = re.compile(r",\s*([}\]])")
-_THINK = re.compile(r"<think>.*?</think>", re.DOTALL)
+_SPECIAL = re.compile(r'[{}"\\]')
+
+
+def cap_answer(text: str) -> str:
+    """``text`` cut to one character past :data:`MAX_ANSWER_CHARS` (what is stored of a huge answer).
+
+    The cut text is still refused as too long, so a cached or replayed answer parses as the
+    original did.
+    """
+    return text if len(text) <= MAX_ANSWER_CHARS else text[: MAX_ANSWER_CHARS + 1]
+
+
+def strip_think(text: str) -> str:
+    """``text`` without its ``<think>…</think>`` blocks (R1 distills), in one pass.
+
+    An unclosed ``<think>`` is left as it is. (A lazy regex would rescan the rest of the text
+    at every unclosed opening: quadratic.)
+    """
+    out, i = [], 0
+    while (start := text.find("<think>", i)) >= 0:
+        end = text.find("</think>", start)
+        if end < 0:
+            break
+        out.append(text[i:start])
+        i = end + len("</think>")
+    out.append(text[i:])
+    return "".join(out)
 
 
 def extract_object(text: str, keys: tuple[str, ...] = ()) -> dict[str, Any] | ParseFailure:
@@ -153,31 +185,64 @@ def extract_object(text: str, keys: tuple[str, ...] = ()) -> dict[str, Any] | Pa
 
     Requiring a known key keeps a nested object of a broken answer (the ``window`` of a
     decision cut off at the token limit) from passing for the answer. Tolerates trailing
-    commas and an inline ``<think>…</think>`` block (R1 distills).
+    commas and an inline ``<think>…</think>`` block (R1 distills). Linear in the length of
+    the answer, which is capped at :data:`MAX_ANSWER_CHARS`.
     """
-    text = _THINK.sub("", text).strip()
+    if len(text) > MAX_ANSWER_CHARS:
+        return ParseFailure(f"the answer is too long (over {MAX_ANSWER_CHARS} characters)")
+    text = strip_think(text).strip()
     if not text:
         return ParseFailure("empty answer")
+    if "{" not in text:
+        return ParseFailure("no JSON object in the answer")
     candidates = [m.group(1) for m in _FENCE.finditer(text)] + [text]
-    saw_brace = False
+    tried = 0
     for candidate in candidates:
-        for start in (i for i, ch in enumerate(candidate) if ch == "{"):
-            saw_brace = True
-            found = _decode_at(candidate, start)
+        for start, end in _object_spans(candidate):
+            tried += 1
+            if tried > MAX_CANDIDATES:
+                return ParseFailure("the answer's JSON is malformed")
+            found = _decode(candidate[start:end])
             if found is not None and (not keys or any(k in found for k in keys)):
                 return found
-    if not saw_brace:
-        return ParseFailure("no JSON object in the answer")
     return ParseFailure("the answer's JSON is malformed")
 
 
-def _decode_at(text: str, start: int) -> dict[str, Any] | None:
-    """Decode a JSON object starting at ``text[start]`` (retrying once without trailing commas)."""
+def _object_spans(text: str) -> list[tuple[int, int]]:
+    """``(start, end)`` of every balanced ``{…}`` in ``text``, outermost first, in one scan.
+
+    Braces inside JSON strings do not count. An opening brace that is never closed yields a
+    span to the end of the text (the decoder then says whether it is an object after all).
+    """
+    spans: list[tuple[int, int]] = []
+    stack: list[int] = []
+    in_string, escaped_at = False, -1
+    for match in _SPECIAL.finditer(text):  # only the characters that matter, so plain text is skipped fast
+        i, ch = match.start(), match.group()
+        if in_string:
+            if i == escaped_at:
+                continue
+            if ch == "\\":
+                escaped_at = i + 1
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = bool(stack)
+        elif ch == "{":
+            stack.append(i)
+        elif ch == "}" and stack:
+            spans.append((stack.pop(), i + 1))
+    spans.extend((start, len(text)) for start in stack)
+    return sorted(spans)
+
+
+def _decode(text: str) -> dict[str, Any] | None:
+    """Decode a JSON object at the start of ``text`` (retrying once without trailing commas)."""
     decoder = json.JSONDecoder()
-    for attempt in (text[start:], _TRAILING_COMMA.sub(r"\1", text[start:])):
+    for attempt in (text, _TRAILING_COMMA.sub(r"\1", text)):
         try:
             value, _ = decoder.raw_decode(attempt)
-        except json.JSONDecodeError:
+        except (json.JSONDecodeError, RecursionError):
             continue
         if isinstance(value, dict):
             return value

@@ -88,6 +88,8 @@ class Reply:
     drop: bool = False
     """Close the connection without answering."""
     finish_reason: str = "stop"
+    body: bytes | None = None
+    """Send exactly these bytes as the body (with ``status``), instead of a completion: bad responses."""
 
 
 Responder = Callable[[Request], Reply]
@@ -202,13 +204,18 @@ def _handler_for(server: FakeLLMServer) -> type[BaseHTTPRequestHandler]:
                 self.close_connection = True
                 self.connection.close()
                 return
+            if reply.body is not None:
+                self._send_bytes(reply.status, reply.body, reply.headers)
+                return
             if reply.status != 200:
                 self._send(reply.status, {"error": {"message": reply.error, "type": "scripted"}}, reply.headers)
                 return
             self._send(200, server.completion(body, reply), reply.headers)
 
         def _send(self, status: int, payload: dict[str, Any], headers: dict[str, str] | None = None) -> None:
-            data = json.dumps(payload).encode()
+            self._send_bytes(status, json.dumps(payload).encode(), headers)
+
+        def _send_bytes(self, status: int, data: bytes, headers: dict[str, str] | None = None) -> None:
             self.send_response(status)
             self.send_header("Content-Type", "application/json")
             self.send_header("Content-Length", str(len(data)))
