@@ -35,6 +35,7 @@ from satplanner.agent.memory import (
     ObstaclePattern,
     TurnRecord,
 )
+from satplanner.agent.progress import report_turn
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
 from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
 from satplanner.agent.trace import TraceWriter
@@ -257,6 +258,9 @@ class _Trial:
         if self.cfg.aow:
             self.aow.apply(turn, decision.window)
         self._trace_turn(turn, turn_input, checked, reports, t0, t2 - t1)
+        if self.agent.reasoner.is_llm:
+            elapsed = time.perf_counter() - t0
+            report_turn(f"{self.start}->{self.goal}", turn, window, len(self.path) - 1, checked.attempts, elapsed)
         self._maybe_summarize(turn)
         return failure
 

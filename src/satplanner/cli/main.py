@@ -82,6 +82,7 @@ def plan(
 
     Exit code 0 when a path was found, 1 when the planner found none, 2 on bad input.
     """
+    from satplanner.agent.progress import stderr_lines
     from satplanner.llm.options import llm_cli_options
     from satplanner.planners.satplanner import agent_cli_options
 
@@ -100,7 +101,8 @@ def plan(
     if trace is not None:
         chosen.trace_to(trace)  # type: ignore[attr-defined]
     try:
-        result = chosen.plan(problem)  # type: ignore[attr-defined]
+        with stderr_lines():  # an LLM reasoner's turns, one line each on stderr
+            result = chosen.plan(problem)  # type: ignore[attr-defined]
     finally:
         getattr(chosen, "close", lambda: None)()  # stops a --local-model server
     execution = None
