@@ -5,7 +5,7 @@ A*'s mean path length (25.97) and search space (101.33) and Dijkstra's search sp
 
 The default dataset is calibrated on the path length alone (39x39 maps). The paper's
 Dijkstra/A* ratio (2.5) implies much smaller maps with far-apart pairs; this script finds
-such settings, so an agent can be measured on both (``eval_agent.py --scen DIR``).
+such settings, so an agent can be measured on both (``satplanner experiment agent --scen DIR``).
 Nothing here looks at any unknown-map planner: the criterion is independent of SATPlanner.
 """
 

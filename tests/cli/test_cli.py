@@ -120,3 +120,14 @@ def test_render_rejects_unknown_format(small_map: Path, tmp_path: Path) -> None:
 def test_bad_generator_settings_exit_2(tmp_path: Path, setting: str, message: str) -> None:
     out = run("dataset", "--out", str(tmp_path / "d"), "--maps", "1", "-g", setting)
     assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
+
+
+def test_dataset_for_map_writes_a_loadable_scenario_and_refuses_an_impossible_one(tmp_path: Path) -> None:
+    (tmp_path / "open.map").write_text("type hex-odd-r\nheight 6\nwidth 6\nmap\n" + "......\n" * 6)
+    out = run("dataset", "--for-map", str(tmp_path / "open.map"), "--out", str(tmp_path / "s"), "--pairs", "4",
+              "-g", "min_distance=3")  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert "wrote 4 trials on open.map" in out.stdout
+    assert len((tmp_path / "s" / "open.map.scen").read_text().splitlines()) == 1 + 4
+    far = run("dataset", "--for-map", str(tmp_path / "open.map"), "--out", str(tmp_path / "t"), "-g", "min_distance=50")
+    assert far.returncode == 2 and "at least 50 moves apart" in far.stderr and "Traceback" not in far.stderr

@@ -10,11 +10,13 @@ import pytest
 from local_planner_checks import assert_honest
 from realtime_maps import open_problem, walled_goal_problem
 
+from satplanner.bench.evaluate import evaluate
 from satplanner.learning.features import ContextEncoder
 from satplanner.learning.policy import NumpyPolicy
 from satplanner.planners import make_planner
 from satplanner.planners.base import Problem
-from satplanner.world.problemsets import generated_trials
+from satplanner.planners.rl import load_policy
+from satplanner.world.problemsets import HELDOUT_SEED, generated_trials
 
 TINY = {"maps": 2, "pairs": 5, "total_timesteps": 256, "n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1}
 
@@ -89,3 +91,14 @@ def test_a_tiny_training_run_writes_a_usable_policy(tmp_path: Path) -> None:
     assert NumpyPolicy.load(out).meta["config"]["total_timesteps"] == 256
     result = make_planner("rl", policy=str(out), max_steps=30).plan(open_problem())
     assert_honest(open_problem(), result)
+
+
+@pytest.mark.slow
+def test_shipped_policy_on_held_out_maps_solves_83_percent_and_fails_only_stuck() -> None:
+    """The held-out row of docs/baselines-realtime.md: 500 trials of a seed neither trained nor benchmarked on."""
+    policy = load_policy("")
+    assert HELDOUT_SEED not in (policy.meta["config"]["map_seed"], 0)  # held out from training and the benchmark
+    row, _ = evaluate(make_planner("rl"), generated_trials(HELDOUT_SEED, 50, 10))
+    assert row.trials == 500 and row.successes == 415  # 0.830, 95% CI 0.795-0.860
+    assert row.failure_kinds == {"stuck": 85}
+    assert row.path_length is not None and round(row.path_length.mean, 2) == 29.72

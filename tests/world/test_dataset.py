@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from satplanner.world.dataset import dataset_hash, write_dataset
+from satplanner.world.dataset import dataset_hash, generator_config, write_dataset, write_pairs_for_map
 from satplanner.world.graphsearch import bfs_distances
 from satplanner.world.hexgrid import neighbors
 from satplanner.world.scenario import load_trials
@@ -69,3 +69,17 @@ def test_impossible_settings_are_a_clear_error(tmp_path: Path) -> None:
         write_dataset(tmp_path, maps=1, cfg=generator_config(["width=5", "min_distance=30"]))
     with pytest.raises(InputError, match="expects int"):
         generator_config(["walls=many"])
+
+
+def test_pairs_for_any_map_are_seeded_and_far_enough_apart(tmp_path: Path) -> None:
+    write_dataset(tmp_path / "src", maps=1, pairs=1, seed=4)
+    source = tmp_path / "src" / "hex-4-000.map"
+    cfg = generator_config(["min_distance=12"])
+    a = write_pairs_for_map(source, tmp_path / "a", pairs=7, seed=2, cfg=cfg)
+    b = write_pairs_for_map(source, tmp_path / "b", pairs=7, seed=2, cfg=cfg)
+    assert a.read_text() == b.read_text()  # seeded: byte-identical
+    trials = load_trials(a)
+    assert len(trials) == 7 and all(t.optimal_length >= 12 for t in trials)
+    assert (tmp_path / "a" / "hex-4-000.map").read_text() == source.read_text()
+    in_place = write_pairs_for_map(source, tmp_path / "src", pairs=3, seed=2)  # beside the map: the map is kept
+    assert in_place == tmp_path / "src" / "hex-4-000.map.scen" and len(load_trials(in_place)) == 3

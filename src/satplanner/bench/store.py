@@ -231,7 +231,12 @@ class ResultsDB:
         )
         names = ("trial_id", "success", "path_length", "search_space", "wall_time_s", "failure_kind", "failure_reason")
         return [
-            {**dict(zip(names, row[:7], strict=True)), "path": json.loads(row[7]), "details": json.loads(row[8])}
+            {
+                **dict(zip(names, row[:7], strict=True)),
+                "failure_kind": _kind(row[5]),
+                "path": json.loads(row[7]),
+                "details": json.loads(row[8]),
+            }
             for row in cur
         ]
 

@@ -75,11 +75,14 @@ ScenOpt = Annotated[
 ]
 
 
+ScenArgs = Annotated[
+    list[Path] | None,
+    typer.Argument(metavar="[SCEN]...", help="More scenario files (what a shell glob after --scen expands to)."),
+]
+
+
 def bench(
-    scenarios: Annotated[
-        list[Path] | None,
-        typer.Argument(metavar="[SCEN]...", help="More scenario files (what a shell glob after --scen expands to)."),
-    ] = None,
+    scenarios: ScenArgs = None,
     scen: ScenOpt = None,
     planner: Annotated[
         list[str] | None,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -15,6 +15,10 @@ from rich.table import Table
 from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, environments, fits, measure, verdict
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, parse_spec_list
 from satplanner.bench.tradeoff import TradeoffPoint
+from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmark
+
+if TYPE_CHECKING:
+    from satplanner.bench.agent_eval import AgentRow
 from satplanner.planners.registry import planner_names
 
 experiment_app = typer.Typer(no_args_is_help=True, help="Experiments of the paper beyond Table I.")
@@ -78,9 +82,8 @@ def tradeoff(
         list[str] | None,
         typer.Option(help="Planner specs (default: SATPlanner variants and D* Lite at LiDAR ranges 1-20)."),
     ] = None,
-    scen: Annotated[
-        list[Path] | None, typer.Option(help="Scenario file or folder (repeatable); default: the 1,000-trial set.")
-    ] = None,
+    scenarios: ScenArgs = None,
+    scen: ScenOpt = None,
     db: Annotated[Path | None, typer.Option(help="Results database (SQLite); default beside the dataset.")] = None,
     workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
     out: Annotated[Path, typer.Option(help="Folder for tradeoff.png/.svg/.json.")] = Path("satplanner-figures"),
@@ -91,10 +94,9 @@ def tradeoff(
     from satplanner.bench.benchmark import Benchmark
     from satplanner.bench.store import ResultsDB
     from satplanner.bench.tradeoff import REFERENCE, default_specs, paper_points, tradeoff_point, window1_floor
-    from satplanner.cli.bench import exit_on_errors, run_benchmark
 
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
-    bench = Benchmark(specs, scen or [], db, kind="tradeoff", workers=workers)
+    bench = Benchmark(specs, [*(scen or []), *(scenarios or [])], db, kind="tradeoff", workers=workers)
     keys, trials, dhash = bench.keys, bench.trials, bench.dataset_hash
     err = Console(stderr=True, highlight=False)
     report = run_benchmark(bench, quiet, err)
@@ -118,6 +120,60 @@ def tradeoff(
     else:
         _print_tradeoff(points, floor, [*figures, out / "tradeoff.json"])
     exit_on_errors(report, err)
+
+
+@experiment_app.command()
+def agent(
+    scenarios: ScenArgs = None,
+    scen: ScenOpt = None,
+    db: Annotated[Path | None, typer.Option(help="Results database (SQLite); default beside the dataset.")] = None,
+    workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
+    step_budget: Annotated[int, typer.Option(min=0, help="SATPlanner's moves per trial (0: 4 per map cell).")] = 1000,
+    ablations: Annotated[bool, typer.Option(help="Also SATPlanner's three Table II ablations.")] = True,
+    reference: Annotated[bool, typer.Option(help="Also free-space navigation on the full LiDAR belief.")] = True,
+    reference_range: Annotated[int, typer.Option(min=1, help="LiDAR range of the free-space reference.")] = 6,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the rows as a JSON list.")] = False,
+) -> None:
+    """SATPlanner (rule) and its ablations against A* on the full map, with a free-space navigation reference."""
+    from satplanner.bench.agent_eval import agent_rows, agent_specs, free_space_reference
+    from satplanner.bench.benchmark import Benchmark
+    from satplanner.bench.store import ResultsDB
+
+    files = [*(scen or []), *(scenarios or [])]
+    bench = Benchmark(agent_specs(step_budget, ablations), files, db, kind="agent", workers=workers)
+    err = Console(stderr=True, highlight=False)
+    report = run_benchmark(bench, quiet, err)
+    with ResultsDB(bench.db_path) as store:
+        stored = [(k.label, store.outcomes(k, bench.dataset_hash)) for k in bench.keys]
+    ref = free_space_reference(bench.trials, reference_range) if reference else None
+    rows = agent_rows(stored, ref, bench.trials)
+    if as_json:
+        typer.echo(json.dumps([r.to_dict() for r in rows], indent=1))
+    else:
+        _print_agent(rows, len(bench.trials), step_budget)
+    exit_on_errors(report, err)
+
+
+def _print_agent(rows: list[AgentRow], trials: int, step_budget: int) -> None:
+    """The agent experiment's rows as a rich table on stdout."""
+    table = Table(title=f"SATPlanner against A* on {trials} trials (SATPlanner move budget {step_budget or '4/cell'})")
+    columns = ("Planner", "Success", "Path", "Search space", "Weighted", "Path / A*", "Space / A*", "Space / A*-hex",
+               ">10% long", "Loop-erased / A*", "Decision ms", "Failures")  # fmt: skip
+    for col in columns:
+        table.add_column(col, justify="left" if col in ("Planner", "Failures") else "right")
+
+    def num(x: float | None, fmt: str) -> str:
+        return "—" if x is None else format(x, fmt)
+
+    for r in rows:
+        table.add_row(
+            r.label, f"{100 * r.success_rate:.1f}%", num(r.path_length, ".3f"), num(r.search_space, ".2f"),
+            num(r.weighted_search_space, ".1f"), num(r.path_over_astar, ".3f"), num(r.space_over_astar, ".3f"),
+            num(r.space_over_astar_hex, ".3f"), str(r.over_10_percent), num(r.loop_erased_over_astar, ".3f"),
+            num(r.decision_median_ms, ".3f"), ", ".join(f"{k} {v}" for k, v in r.failure_kinds.items()) or "-",
+        )  # fmt: skip
+    Console(highlight=False, width=None if sys.stdout.isatty() else 220).print(table)
 
 
 def _print_tradeoff(points: list[TradeoffPoint], floor: float | None, written: list[Path]) -> None:

@@ -137,11 +137,24 @@ def dataset(
         list[str] | None,
         typer.Option("--generator", "-g", help="Generator setting KEY=VALUE (repeatable), e.g. width=22 walls=3."),
     ] = None,
+    for_map: Annotated[
+        Path | None,
+        typer.Option("--for-map", metavar="MAP", help="Instead: PAIRS seeded start-goal pairs on this .map file."),
+    ] = None,
 ) -> None:
-    """Write the paper's evaluation set: MAPS random maps x PAIRS start-goal pairs (.map + .scen)."""
-    from satplanner.world.dataset import dataset_hash, generator_config, write_dataset
+    """Write the paper's evaluation set: MAPS random maps x PAIRS start-goal pairs (.map + .scen).
 
-    scens = write_dataset(out, maps, pairs, seed, generator_config(generator or []))
+    With --for-map MAP: PAIRS start-goal pairs on MAP instead (drawn like the dataset's; -g min_distance=N applies).
+    """
+    from satplanner.world.dataset import dataset_hash, generator_config, write_dataset, write_pairs_for_map
+
+    cfg = generator_config(generator or [])
+    if for_map is not None:
+        scen = write_pairs_for_map(for_map, out, pairs, seed, cfg)
+        n = len(scen.read_text(encoding="utf-8").splitlines()) - 1
+        typer.echo(f"wrote {n} trials on {for_map.name} to {scen} (dataset sha256 {dataset_hash([scen])[:16]})")
+        return
+    scens = write_dataset(out, maps, pairs, seed, cfg)
     typer.echo(f"wrote {maps} maps and {maps * pairs} trials to {out} (dataset sha256 {dataset_hash(scens)[:16]})")
 
 

@@ -31,7 +31,7 @@ from satplanner.errors import InputError
 from satplanner.world.graphsearch import bfs_distances
 from satplanner.world.hexgrid import AXIAL_DIRECTIONS, Axial, Offset, axial_to_offset, iter_disc_axial, offset_to_axial
 from satplanner.world.hexmap import HexMap
-from satplanner.world.mapio import format_map
+from satplanner.world.mapio import format_map, read_map
 from satplanner.world.scenario import ScenarioEntry, format_scen
 
 
@@ -211,6 +211,30 @@ def write_dataset(
         scens.append(scen)
     (root / "GENERATOR").write_text(describe(maps, pairs, seed, cfg), encoding="utf-8")
     return scens
+
+
+def write_pairs_for_map(
+    map_path: str | Path, out: str | Path, pairs: int = 10, seed: int = 0, cfg: GeneratorConfig = DEFAULT_CONFIG
+) -> Path:
+    """Seeded start–goal pairs on any ``.map``, drawn like the dataset's (:func:`sample_pairs`: largest free
+    component, at least ``cfg.min_distance`` apart). Writes ``out/<map name>.scen`` (and a copy of the map into
+    ``out`` when it lives elsewhere, so the scenario file finds it); returns the scenario file."""
+    source, root = Path(map_path), Path(out)
+    hexmap = read_map(source)
+    root.mkdir(parents=True, exist_ok=True)
+    try:
+        problems = sample_pairs(np.random.default_rng(seed), hexmap, pairs, cfg)
+    except ValueError:
+        raise InputError(
+            f"cannot draw {pairs} pairs at least {cfg.min_distance} moves apart in the largest free component", source
+        ) from None
+    name = source.name
+    if (root / name).resolve() != source.resolve():
+        (root / name).write_text(format_map(hexmap), encoding="utf-8")
+    entries = [ScenarioEntry(0, name, hexmap.width, hexmap.height, s, t, n) for s, t, n in problems]
+    scen = root / f"{name}.scen"
+    scen.write_text(format_scen(entries), encoding="utf-8")
+    return scen
 
 
 def describe(maps: int, pairs: int, seed: int, cfg: GeneratorConfig) -> str:
