@@ -241,11 +241,14 @@ def pending_units(keys: list[SpecKey], trials: list[Trial], done: list[set[str]]
 def _run_log(db_path: Path, run_id: int) -> Iterator[logging.Logger]:
     """A logger writing to ``<db stem>-logs/run-<id>.log`` next to the database, closed afterwards."""
     folder = db_path.parent / f"{db_path.stem}-logs"
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        handler = logging.FileHandler(folder / f"run-{run_id:04d}.log", encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot write the run log beside the database: {exc.strerror}", folder) from None
     logger = logging.getLogger(f"satplanner.bench.run.{db_path.resolve()}.{run_id}")
     logger.setLevel(logging.INFO)
     logger.propagate = False
-    handler = logging.FileHandler(folder / f"run-{run_id:04d}.log", encoding="utf-8")
     handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
     logger.addHandler(handler)
     try:

@@ -17,6 +17,8 @@ import multiprocessing
 import os
 import queue
 import signal
+import threading
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -66,17 +68,41 @@ def run_unit(spec: PlannerSpec, trials: tuple[Trial, ...], warm_up: bool = True)
     return [run_trial(planner, t) for t in trials]
 
 
-def _init_worker() -> None:
+def _init_worker(parent: int) -> None:
     """Pool worker set-up: one BLAS/torch thread per process (more threads only slow 2 cores down).
 
     Workers ignore SIGINT: Ctrl-C in a terminal reaches the whole process group, and a worker
     interrupted inside a compiled callback (numba's cache write) prints a stray traceback. The
-    parent handles Ctrl-C and terminates the workers itself (:func:`_shutdown`).
+    parent handles Ctrl-C and terminates the workers itself (:func:`_shutdown`). A worker also
+    exits when the bench process ``parent`` dies without a word (``kill -9``, the OOM killer):
+    see :func:`_exit_with_parent`.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with_parent, args=(parent,), name="parent-watch", daemon=True).start()
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
         os.environ[var] = "1"
     logging.getLogger("distributed").setLevel(logging.ERROR)
+
+
+PARENT_POLL_S = 0.5
+
+
+def _exit_with_parent(parent: int) -> None:
+    """Exit this worker as soon as process ``parent`` is gone.
+
+    A forkserver worker's own parent is the fork server, not the bench, so the kernel's
+    parent-death signal (``PR_SET_PDEATHSIG``) cannot be used; the bench's pid is polled. A dead
+    parent's pid is reaped by init and not reused within a poll interval in practice. Once the
+    workers are gone the fork server and the resource tracker see their pipes close and exit too.
+    """
+    while True:
+        time.sleep(PARENT_POLL_S)
+        try:
+            os.kill(parent, 0)
+        except ProcessLookupError:
+            os._exit(0)
+        except PermissionError:  # the pid now belongs to another user's process: ours is gone
+            os._exit(0)
 
 
 def default_workers() -> int:
@@ -130,7 +156,9 @@ class Runner:
         if self.workers == 1 or n_units == 1:
             return ThreadPoolExecutor(1, thread_name_prefix="satplanner-bench")
         ctx = multiprocessing.get_context("forkserver")
-        return ProcessPoolExecutor(min(self.workers, n_units), mp_context=ctx, initializer=_init_worker)
+        return ProcessPoolExecutor(
+            min(self.workers, n_units), mp_context=ctx, initializer=_init_worker, initargs=(os.getpid(),)
+        )
 
     def _submit_dask(self, units: list[WorkUnit], closers: list[Closer]) -> Iterator[tuple[WorkUnit, Any]]:
         """Submit units to the Dask scheduler at ``dask_scheduler``."""
