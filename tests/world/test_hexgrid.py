@@ -110,3 +110,16 @@ def test_line_is_translation_invariant(a: hg.Offset, b: hg.Offset, shift: hg.Off
     qa, qb, qs = hg.offset_to_axial(a), hg.offset_to_axial(b), hg.offset_to_axial(shift)
     moved = hg.axial_line((qa[0] + qs[0], qa[1] + qs[1]), (qb[0] + qs[0], qb[1] + qs[1]))
     assert moved == [(q + qs[0], r + qs[1]) for q, r in hg.axial_line(qa, qb)]
+
+
+@given(
+    st.tuples(st.integers(0, 60), st.integers(0, 60)),
+    st.tuples(st.integers(0, 60), st.integers(0, 60)),
+    st.sets(st.tuples(st.integers(0, 60), st.integers(0, 60)), max_size=30),
+)
+def test_line_meets_is_the_drawn_line_against_the_cells(a: hg.Offset, b: hg.Offset, cells: set[hg.Offset]) -> None:
+    """line_meets answers without drawing the line exactly what intersecting the drawn line answers."""
+    on_line = set(hg.line(a, b)[1:])
+    cells = cells | set(list(on_line)[:1])  # often include a cell of the line itself
+    assert hg.line_meets(a, b, cells) == (not cells.isdisjoint(on_line))
+    assert hg.line_meets(a, b, cells - on_line) is False

@@ -13,12 +13,16 @@ an unknown map.
 
 from __future__ import annotations
 
-import heapq
 import math
+import threading
+from collections.abc import Callable
+
+import numpy as np
 
 from satplanner.agent.reasoner import TurnInput
 from satplanner.sim.sensors import BLOCKED
-from satplanner.world.hexgrid import SQRT3, Offset, distance, neighbors
+from satplanner.world.graphsearch import compiled_kernel
+from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
 
 
 def known_obstacles(turn: TurnInput) -> set[Offset]:
@@ -54,41 +58,213 @@ def optimistic_astar(
 ) -> list[Offset] | None:
     """A* from ``start`` to ``goal`` (odd-r offset) on the map's bounds with ``blocked`` cells removed.
 
-    Heap key ``(g + h, h, e)``: hex distance ``h`` is exact in open space, and among equally
-    short paths the node whose centre is closest to the goal in straight line (``e``) goes first.
+    Heap key ``(g + h, h, e, cell)``: hex distance ``h`` is exact in open space, and among equally
+    short paths the node whose centre is closest to the goal in straight line (``e``, as
+    :func:`euclid` computes it) goes first, then the smaller ``(x, y)``.
+
+    Runs as a compiled kernel on per-map-size work arrays that persist between calls: the
+    obstacle grid is updated by the cells that changed since the last call, and the search
+    arrays are stamped per call instead of refilled, so a call costs the cells it expands.
     """
-    w, hgt = map_size
     if start in blocked or goal in blocked:
         return None
-    gx, gy = goal
-    g: dict[Offset, int] = {start: 0}
-    parent: dict[Offset, Offset] = {}
-    closed: set[Offset] = set()
-    h0 = distance(start, goal)
-    heap: list[tuple[int, int, float, Offset]] = [(h0, h0, 0.0, start)]
-    while heap:
-        _, _, _, u = heapq.heappop(heap)
-        if u in closed:
-            continue
-        if u == goal:
-            return _walk_back(parent, goal)
-        closed.add(u)
+    ws = _workspace(map_size)
+    ws.sync(blocked)
+    w = map_size[0]
+    s, t = start[1] * w + start[0], goal[1] * w + goal[0]
+    ws.stamp += 1
+    found = _kernel()(ws.grid, w, map_size[1], s, t, ws.stamp, ws.seen, ws.g, ws.parent, ws.pos, *ws.heap)
+    if not found:
+        return None
+    chain = [t]
+    parent = ws.parent
+    while chain[-1] != s:
+        chain.append(int(parent[chain[-1]]))
+    return [(u % w, u // w) for u in reversed(chain)]
+
+
+class _Workspace:
+    """Work arrays of :func:`optimistic_astar` for one map size, and the obstacle set its grid holds."""
+
+    def __init__(self, width: int, height: int) -> None:
+        n = width * height
+        self.width, self.height = width, height
+        self.grid = np.zeros(n, np.bool_)
+        self.marked: set[Offset] = set()
+        self.seen = np.zeros(n, np.int64)
+        self.g = np.zeros(n, np.int64)
+        self.parent = np.zeros(n, np.int64)
+        self.pos = np.zeros(n, np.int64)
+        self.heap = (np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.float64), *np.zeros((2, n), np.int64))
+        """The open list's columns: ``g + h``, ``h``, ``e``, ``x * height + y`` (the key) and the flat index."""
+        self.stamp = 0
+
+    def sync(self, blocked: set[Offset]) -> None:
+        """Make the grid hold exactly the on-map cells of ``blocked`` (touching only the changes)."""
+        w, h, grid = self.width, self.height, self.grid
+        removed, added = self.marked - blocked, blocked - self.marked
+        for cells, value in ((removed, False), (added, True)):
+            for x, y in cells:
+                if 0 <= x < w and 0 <= y < h:
+                    grid[y * w + x] = value
+        self.marked -= removed
+        self.marked |= added
+
+
+_local = threading.local()
+
+
+def _workspace(map_size: tuple[int, int]) -> _Workspace:
+    """This thread's workspace for ``map_size`` (the last one is kept: a trial runs on one map)."""
+    ws: _Workspace | None = getattr(_local, "workspace", None)
+    if ws is None or (ws.width, ws.height) != map_size:
+        ws = _local.workspace = _Workspace(*map_size)
+    return ws
+
+
+def _kernel() -> Callable[..., bool]:
+    return compiled_kernel(_optimistic_kernel)
+
+
+_STEPS = OFFSET_STEPS
+"""Offset steps per row parity, a global tuple the kernel reads as a compile-time constant."""
+
+
+def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, he, hc, hn):  # type: ignore[no-untyped-def]
+    """The search of :func:`optimistic_astar` over flat indices; True when ``t`` is reached.
+
+    ``seen[v] == stamp``: ``v`` is open or reached in this call (``g``, ``parent``, ``pos`` valid);
+    ``-stamp``: closed. The open list is an indexed binary heap with decrease-key, keyed by
+    ``(hf, hh, he, hc)`` = ``(g + h, h, e, x * height + y)``: it pops cells in the order a heap of key
+    tuples with lazy deletion pops its live entries (a cell's newest entry is its smallest), so the
+    expansions are that heap's. Everything is inlined: numba compiles this one function. ``e`` is
+    computed as CPython's ``math.hypot`` computes it (its vector_norm for two values: scaling,
+    Dekker squaring, compensated sum, corrected root), not with the C library's ``hypot``, whose
+    last bit differs in ~0.5% of cases and would reorder ties.
+    """
+    c = SQRT3 / 2.0
+    ty = t // w
+    tx = t - ty * w
+    tq = tx - (ty - (ty & 1)) // 2
+    bx, by = tx + 0.5 * (ty & 1), ty * c
+    sy = s // w
+    sx = s - sy * w
+    dq0, dr0 = sx - (sy - (sy & 1)) // 2 - tq, sy - ty
+    h0 = (abs(dq0) + abs(dr0) + abs(dq0 + dr0)) // 2
+    seen[s] = stamp
+    g[s] = 0
+    parent[s] = -1
+    hf[0], hh[0], he[0], hc[0], hn[0] = h0, h0, 0.0, sx * hgt + sy, s
+    pos[s] = 0
+    size = 1
+    while size > 0:
+        u = hn[0]
+        size -= 1
+        if size > 0:  # the last entry sifts down from the root
+            kf, kh, ke, kc, kn = hf[size], hh[size], he[size], hc[size], hn[size]
+            i = 0
+            while True:
+                j = 2 * i + 1
+                if j >= size:
+                    break
+                m = j + 1
+                if m < size and (
+                    hf[m] < hf[j]
+                    or (
+                        hf[m] == hf[j]
+                        and (
+                            hh[m] < hh[j] or (hh[m] == hh[j] and (he[m] < he[j] or (he[m] == he[j] and hc[m] < hc[j])))
+                        )
+                    )
+                ):
+                    j = m
+                if not (
+                    hf[j] < kf
+                    or (hf[j] == kf and (hh[j] < kh or (hh[j] == kh and (he[j] < ke or (he[j] == ke and hc[j] < kc)))))
+                ):
+                    break
+                hf[i], hh[i], he[i], hc[i], hn[i] = hf[j], hh[j], he[j], hc[j], hn[j]
+                pos[hn[i]] = i
+                i = j
+            hf[i], hh[i], he[i], hc[i], hn[i] = kf, kh, ke, kc, kn
+            pos[kn] = i
+        if u == t:
+            return True
+        seen[u] = -stamp
         gu = g[u] + 1
-        for v in neighbors(u):
-            x, y = v
-            if not (0 <= x < w and 0 <= y < hgt) or v in blocked or v in closed:
+        uy = u // w
+        ux = u - uy * w
+        odd = uy & 1
+        for k in range(6):
+            vx = ux + _STEPS[odd][k][0]
+            vy = uy + _STEPS[odd][k][1]
+            if vx < 0 or vx >= w or vy < 0 or vy >= hgt:
                 continue
-            if gu < g.get(v, 1 << 60):
-                g[v] = gu
-                parent[v] = u
-                hv = distance(v, goal)
-                heapq.heappush(heap, (gu + hv, hv, euclid(v, (gx, gy)), v))
-    return None
-
-
-def _walk_back(parent: dict[Offset, Offset], goal: Offset) -> list[Offset]:
-    out = [goal]
-    while out[-1] in parent:
-        out.append(parent[out[-1]])
-    out.reverse()
-    return out
+            v = vy * w + vx
+            sv = seen[v]
+            if grid[v] or sv == -stamp or (sv == stamp and gu >= g[v]):
+                continue
+            g[v] = gu
+            parent[v] = u
+            dq, dr = vx - (vy - (vy & 1)) // 2 - tq, vy - ty
+            kh = (abs(dq) + abs(dr) + abs(dq + dr)) // 2
+            kf = gu + kh
+            # e = math.hypot(dx, dy), CPython's algorithm (see the docstring).
+            ax, ay = abs(vx + 0.5 * (vy & 1) - bx), abs(vy * c - by)
+            mx = ax if ax > ay else ay
+            if mx == 0.0:
+                ke = 0.0
+            else:
+                scale = math.ldexp(1.0, -math.frexp(mx)[1])
+                csum, frac1, frac2 = 1.0, 0.0, 0.0
+                for x in (ax * scale, ay * scale):
+                    tt = x * 134217729.0  # Veltkamp-Dekker split, then the exact square hi + lo
+                    xh = tt - (tt - x)
+                    xl = x - xh
+                    ph = xh * xh
+                    pq = xh * xl + xl * xh
+                    hi = ph + pq
+                    lo = ph - hi + pq + xl * xl
+                    sm = csum + hi
+                    frac1 += lo
+                    frac2 += hi - (sm - csum)
+                    csum = sm
+                r = math.sqrt(csum - 1.0 + (frac1 + frac2))
+                nh, nl = -r, r  # dl_mul(-r, r)
+                tt = nh * 134217729.0
+                xh = tt - (tt - nh)
+                xl = nh - xh
+                tt = nl * 134217729.0
+                yh = tt - (tt - nl)
+                yl = nl - yh
+                ph = xh * yh
+                pq = xh * yl + xl * yh
+                hi = ph + pq
+                lo = ph - hi + pq + xl * yl
+                sm = csum + hi
+                frac1 += lo
+                frac2 += hi - (sm - csum)
+                csum = sm
+                x = csum - 1.0 + (frac1 + frac2)
+                r += x / (2.0 * r)
+                ke = r / scale
+            kc = vx * hgt + vy
+            if sv == stamp:
+                i = pos[v]
+            else:
+                seen[v] = stamp
+                i = size
+                size += 1
+            while i > 0:  # sift up: the key of v never increases
+                p = (i - 1) >> 1
+                if not (
+                    kf < hf[p]
+                    or (kf == hf[p] and (kh < hh[p] or (kh == hh[p] and (ke < he[p] or (ke == he[p] and kc < hc[p])))))
+                ):
+                    break
+                hf[i], hh[i], he[i], hc[i], hn[i] = hf[p], hh[p], he[p], hc[p], hn[p]
+                pos[hn[i]] = i
+                i = p
+            hf[i], hh[i], he[i], hc[i], hn[i] = kf, kh, ke, kc, v
+            pos[v] = i
+    return False

@@ -22,11 +22,12 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 from satplanner.agent.window import ObservationWindow
 from satplanner.sim.sensors import BLOCKED, FREE
-from satplanner.world.hexgrid import Offset, distance
+from satplanner.world.hexgrid import Offset, axial_distance, distance, iter_disc_axial, offset_to_axial
 
 DEFAULT_SUMMARY_INTERVAL = 10
 """Turns between two state summaries."""
@@ -224,16 +225,37 @@ class LocalMemoryDB:
 
     def retrieve(self, position: Offset) -> tuple[RetrievedMemory, ...]:
         """Entries at least :attr:`threshold` relevant to ``position``, best first (ties: cell order)."""
-        radius = int(1.0 / self.threshold - 1.0 + 1e-9)
+        # Look up the cells near ``position`` (the index is the coordinate) instead of scanning every
+        # entry: a turn costs the same however many cells were visited.
+        entries = self.entries
+        q0, r0 = offset_to_axial(position)
         hits = []
-        for cell, entry in self.entries.items():
-            if abs(cell[1] - position[1]) > radius:
-                continue
-            rel = self.relevance(entry, position)
-            if rel >= self.threshold:
+        for dq, dr, rel in _relevant_deltas(self.threshold):
+            r = r0 + dr
+            entry = entries.get((q0 + dq + (r - (r & 1)) // 2, r))
+            if entry is not None:
                 hits.append(RetrievedMemory(entry, rel))
         hits.sort(key=lambda r: (-r.relevance, r.entry.cell))
         return tuple(hits[: self.max_entries])
+
+
+@lru_cache(maxsize=8)
+def _relevant_deltas(threshold: float) -> tuple[tuple[int, int, float], ...]:
+    """Axial ``(dq, dr)`` of every cell whose relevance ``1 / (1 + d)`` reaches ``threshold``, with that relevance.
+
+    The radius is found with the same float expression :meth:`LocalMemoryDB.relevance` evaluates,
+    so the cells listed are exactly those it would accept.
+    """
+    radius = max(int(1.0 / threshold - 1.0 + 1e-9), 0)
+    while 1.0 / (1.0 + (radius + 1)) >= threshold:
+        radius += 1
+    while radius > 0 and 1.0 / (1.0 + radius) < threshold:
+        radius -= 1
+    return tuple(
+        (dq, dr, 1.0 / (1.0 + axial_distance((0, 0), (dq, dr))))
+        for dq, dr in iter_disc_axial(radius)
+        if 1.0 / (1.0 + axial_distance((0, 0), (dq, dr))) >= threshold
+    )
 
 
 @dataclass

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
-from satplanner.world.hexgrid import Offset, direction_between, disc, distance, line, neighbor
+from satplanner.world.hexgrid import Offset, direction_between, disc, distance, line_meets, neighbor
 
 DISC = "disc"
 FRONTIER = "frontier"
@@ -130,6 +130,7 @@ class ObservationWindow:
     states: tuple[int, ...]
     frontier: Frontier | None = None
     _index: dict[Offset, int] = field(default_factory=dict, compare=False, repr=False)
+    _by_state: dict[int, tuple[Offset, ...]] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if len(self.cells) != len(self.states):
@@ -141,8 +142,11 @@ class ObservationWindow:
         return self._index.get(cell)
 
     def cells_in(self, state: int) -> list[Offset]:
-        """The window's cells shown with ``state``."""
-        return [c for c, s in zip(self.cells, self.states, strict=True) if s == state]
+        """The window's cells shown with ``state`` (computed once per state: memory asks every turn)."""
+        cells = self._by_state.get(state)
+        if cells is None:
+            cells = self._by_state[state] = tuple(c for c, s in zip(self.cells, self.states, strict=True) if s == state)
+        return list(cells)
 
     def __len__(self) -> int:
         return len(self.cells)
@@ -307,7 +311,7 @@ def _trace(
         if cell != center:
             cells.append(cell)
             seen.append(cell)
-            if obstacle.isdisjoint(line(cell, goal)[1:]):
+            if not line_meets(cell, goal, obstacle):
                 return FrontierTrace(
                     direction, tuple(cells), BOUNDARY, cell, "line to the goal clears the obstacle"
                 ), seen

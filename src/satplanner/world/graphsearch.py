@@ -88,6 +88,7 @@ def _buffers(hexmap: HexMap) -> _Buffers:
 
 
 _compiled: dict[str, Callable[..., Any]] = {}
+_jitted: dict[Callable[..., Any], Callable[..., Any]] = {}
 _interpreted_s = 0.0
 """Seconds this process has spent in uncompiled kernels (the rent paid instead of loading numba)."""
 
@@ -102,10 +103,22 @@ def load_kernels(force: bool = False) -> None:
     milliseconds, is charged to the query that crosses the budget: at most twice the cheaper choice).
     """
     if (force or "numba" in sys.modules) and not _compiled:
-        from numba import njit  # deferred: importing numba costs ~0.3 s, paid only by processes that need it
-
         for fn in (_astar, _dijkstra):
-            _compiled[fn.__name__] = njit(cache=True)(fn)
+            _compiled[fn.__name__] = compiled_kernel(fn)
+
+
+def compiled_kernel(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``fn`` compiled by numba in nopython mode, cached on disk; numba is imported on the first call.
+
+    Search hot loops anywhere in the package compile through here, so no module imports numba at
+    import time (importing it costs ~0.3 s: the CLI starts without it).
+    """
+    jitted = _jitted.get(fn)
+    if jitted is None:
+        from numba import njit  # deferred, see above
+
+        jitted = _jitted[fn] = njit(cache=True)(fn)
+    return jitted
 
 
 def _compiled_wanted(cells: int) -> bool:

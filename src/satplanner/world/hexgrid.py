@@ -149,6 +149,33 @@ def axial_line(a: Axial, b: Axial, nudge: tuple[float, float] = LINE_NUDGE) -> l
     return out
 
 
+def line_meets(a: Offset, b: Offset, cells: set[Offset]) -> bool:
+    """True when the hex line from odd-r offset ``a`` to ``b`` passes through one of ``cells`` (``a`` excluded).
+
+    Equal to ``not cells.isdisjoint(line(a, b)[1:])`` without drawing the line: the ``i``-th cell
+    of a hex line lies at distance ``i`` from ``a``, so each candidate is checked against the one
+    sample that could be it (computed exactly as :func:`axial_line` computes it). Costs the
+    number of ``cells``, not the length of the line.
+    """
+    qa, ra = offset_to_axial(a)
+    qb, rb = offset_to_axial(b)
+    n = axial_distance((qa, ra), (qb, rb))
+    eq, er = LINE_NUDGE
+    aq, ar = qa + eq, ra + er
+    bq, br = qb + eq, rb + er
+    for cell in cells:
+        c = offset_to_axial(cell)
+        i = axial_distance((qa, ra), c)
+        if 0 < i <= n:
+            t = i / n
+            q = aq + (bq - aq) * t
+            r = ar + (br - ar) * t
+            rq, rr, _ = cube_round(q, r, -q - r)
+            if (rq, rr) == c:
+                return True
+    return False
+
+
 def line(a: Offset, b: Offset) -> list[Offset]:
     """Cells of the hex line between odd-r offset ``a`` and ``b`` inclusive."""
     return [axial_to_offset(c) for c in axial_line(offset_to_axial(a), offset_to_axial(b))]
