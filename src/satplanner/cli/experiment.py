@@ -16,6 +16,7 @@ from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, 
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, parse_spec_list
 from satplanner.bench.tradeoff import TradeoffPoint
 from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmark
+from satplanner.errors import InputError
 
 if TYPE_CHECKING:
     from satplanner.bench.agent_eval import AgentRow
@@ -153,6 +154,39 @@ def agent(
     else:
         _print_agent(rows, len(bench.trials), step_budget)
     exit_on_errors(report, err)
+
+
+@experiment_app.command("robot-physics")
+def robot_physics(
+    moves: Annotated[int, typer.Option(min=1, help="Moves of the seeded random hex path.")] = 20,
+    seed: Annotated[int, typer.Option(help="Seed of the path.")] = 0,
+    out: Annotated[Path, typer.Option(help="Folder for robot-physics.png.")] = Path("satplanner-figures"),
+    as_json: Annotated[bool, typer.Option("--json", help="Print the figures as JSON.")] = False,
+) -> None:
+    """Roll a seeded hex path in MuJoCo; compare the calibrated and the rigid kinematic predictions (physics extra)."""
+    typer.echo(f"robot-physics: writing to {out}", err=True)
+    try:
+        from satplanner.bench.robot_physics import physics_check, plot_physics
+
+        check = physics_check(moves, seed)
+    except ImportError as exc:
+        raise InputError(f"experiment robot-physics needs MuJoCo: pip install 'satplanner[physics]' ({exc})") from None
+    figure = plot_physics(check, out / "robot-physics.png")
+    s = check.summary()
+    if as_json:
+        typer.echo(json.dumps(s, indent=1))
+        return
+    typer.echo(f"{s['moves_ok']}/{moves} moves, {s['tips']} tips, stopped: {check.stopped}")
+    typer.echo("physics centre vs prediction after each tip (strut lengths):")
+    typer.echo(f"  calibrated kinematics: mean {s['calibrated_error_mean']:.4f} max {s['calibrated_error_max']:.4f}")
+    typer.echo(f"  rigid no-slip kinematics: mean {s['rigid_error_mean']:.3f} max {s['rigid_error_max']:.3f}")
+    (pm, px), (fm, fx) = check.predicted_deviation, check.physics_deviation
+    typer.echo(
+        f"deviation from the hex path: predicted track mean {pm:.3f} max {px:.3f}; physics mean {fm:.3f} max {fx:.3f}"
+    )
+    typer.echo(f"rolls per hex move {s['rolls_per_move']:.2f}; real-time factor {s['realtime_factor']:.1f}x "
+               f"({s['sim_time_s']:.0f} s simulated in {s['wall_time_s']:.1f} s)")  # fmt: skip
+    typer.echo(f"wrote {figure}")
 
 
 def _print_agent(rows: list[AgentRow], trials: int, step_budget: int) -> None:
