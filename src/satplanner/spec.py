@@ -1,14 +1,343 @@
-"""Typed option values from text: how ``KEY=VALUE`` strings of the CLI become an option's declared type."""
+"""The planner-spec grammar: how a planner or a reasoner and its options are written, on every command and in Python.
+
+One grammar, one parser (:func:`parse_spec`, :func:`parse_specs`), one canonical text
+(:func:`format_spec`)::
+
+    specs  := spec ("," spec)*
+    spec   := NAME [":" option ("," option)*]
+    option := KEY "=" value
+    value  := NAME "(" [option ("," option)*] ")"   a nested spec: a reasoner with its options
+            | '"' text '"'                          any characters; \\" and \\\\ escaped
+            | bare                                  any characters but , ( ) " ' (spaces around are dropped)
+
+    astar
+    rrtstar:iterations=2000,first_solution=true
+    satplanner:memory=false,reasoner=llm(model=o1,llm_cache=o1.sqlite)
+
+NAME and KEY are letters, digits, ``_``, ``-`` and ``.``; in a KEY ``-`` means ``_``. In a
+list of specs a ``,`` followed by ``KEY=`` continues the current spec's options and anything
+else starts the next spec, so ``astar,satplanner:memory=false,dijkstra`` is three specs.
+On a shell put the whole spec in single quotes (the parentheses need them).
+
+Options are typed by the class that owns them (:class:`Configurable`): a frozen dataclass
+``Options`` whose fields declare each option's type, default and one-line help (the
+field's docstring). An option whose value is itself a spec (SATPlanner's ``reasoner``) is a
+field of type :class:`Spec` with ``metadata={"registry": KIND}``; its value is checked
+against that registry's class in the same way. A renamed option keeps its former name in
+``metadata["formerly"]``: the former spelling is refused with the new one, and the
+configuration that results are keyed by (:func:`config_dict`) keeps the former name, so
+results stored before the rename keep their key.
+"""
 
 from __future__ import annotations
 
-from typing import Any
+import ast
+import dataclasses
+import inspect
+import os
+import re
+import textwrap
+import typing
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar, get_type_hints
 
 from satplanner.errors import InputError
+from satplanner.registry import registry
+
+_NAME = re.compile(r"[A-Za-z0-9_.\-]+")
+_SPECIAL = set(',()"\'')
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A name with options: ``NAME[:KEY=VALUE,...]``; values are text, typed values or nested specs."""
+
+    name: str
+    options: tuple[tuple[str, Any], ...] = ()
+
+    def __str__(self) -> str:
+        return format_spec(self)
+
+    def to_json(self) -> dict[str, Any]:
+        """JSON-ready form (typed values kept, nested specs as objects); :meth:`from_json` reads it back."""
+        return {"name": self.name, "options": [[k, _json_value(v)] for k, v in self.options]}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> Spec:
+        """The spec :meth:`to_json` wrote."""
+        return cls(str(data["name"]), tuple((str(k), _from_json_value(v)) for k, v in data["options"]))
+
+
+# --- text -> Spec ------------------------------------------------------------------------------
+
+
+def parse_spec(text: str) -> Spec:
+    """One spec from its text; anything but exactly one spec raises :class:`InputError`."""
+    specs = parse_specs(text)
+    if len(specs) != 1:
+        raise InputError(f"expected one planner spec, got {len(specs)} in {text!r}")
+    return specs[0]
+
+
+def parse_specs(texts: str | Iterable[str]) -> list[Spec]:
+    """Every spec of one text or of several (a repeated ``--planner``), in order."""
+    if isinstance(texts, str):
+        texts = [texts]
+    return [spec for text in texts if text.strip() for spec in _Parser(text).specs()]
+
+
+def parse_assignments(pairs: Iterable[str], what: str = "option") -> dict[str, Any]:
+    """``KEY=VALUE`` strings (a repeatable CLI option) as a dict, read with the spec grammar's option rule."""
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        parser = _Parser(pair, what)
+        key, value = parser.option()
+        parser.end()
+        out[key] = value
+    return out
+
+
+class _Parser:
+    """Recursive descent over the grammar in the module docstring."""
+
+    def __init__(self, text: str, what: str = "planner spec") -> None:
+        self.text, self.pos, self.what = text, 0, what
+
+    def fail(self, message: str) -> InputError:
+        return InputError(f"bad {self.what} {self.text!r}: {message} (at character {self.pos + 1})")
+
+    def peek(self) -> str:
+        while self.pos < len(self.text) and self.text[self.pos].isspace():
+            self.pos += 1
+        return self.text[self.pos : self.pos + 1]
+
+    def end(self) -> None:
+        if self.peek():
+            raise self.fail(f"unexpected {self.peek()!r}")
+
+    def name(self, expected: str) -> str:
+        self.peek()
+        match = _NAME.match(self.text, self.pos)
+        if match is None:
+            raise self.fail(f"expected {expected}")
+        self.pos = match.end()
+        return match.group()
+
+    def specs(self) -> list[Spec]:
+        out = [self.spec()]
+        while self.peek() == ",":
+            self.pos += 1
+            out.append(self.spec())
+        self.end()
+        return out
+
+    def spec(self) -> Spec:
+        name = self.name("a name")
+        options: list[tuple[str, Any]] = []
+        if self.peek() == ":":
+            self.pos += 1
+            options.append(self.option())
+            while self.peek() == "," and self._option_follows():
+                self.pos += 1
+                options.append(self.option())
+        return Spec(name, _unique(options, self))
+
+    def _option_follows(self) -> bool:
+        """After a ``,``: is the next item ``KEY=...`` (an option) rather than a spec?"""
+        rest = self.text[self.pos + 1 :].lstrip()
+        match = _NAME.match(rest)
+        return match is not None and rest[match.end() :].lstrip().startswith("=")
+
+    def option(self) -> tuple[str, Any]:
+        key = self.name("KEY=VALUE").replace("-", "_")
+        if self.peek() != "=":
+            raise self.fail(f"expected '=' after {key!r}")
+        self.pos += 1
+        return key, self.value()
+
+    def value(self) -> Any:
+        first = self.peek()
+        if first in ('"', "'"):
+            return self.quoted(first)
+        match = _NAME.match(self.text, self.pos)
+        if match is not None and self.text[match.end() : match.end() + 1] == "(":
+            self.pos = match.end() + 1
+            options: list[tuple[str, Any]] = []
+            if self.peek() != ")":
+                options.append(self.option())
+                while self.peek() == ",":
+                    self.pos += 1
+                    options.append(self.option())
+            if self.peek() != ")":
+                raise self.fail(f"expected ')' to close {match.group()}(")
+            self.pos += 1
+            return Spec(match.group(), _unique(options, self))
+        start = self.pos
+        while self.pos < len(self.text) and self.text[self.pos] not in ",)":
+            if self.text[self.pos] in _SPECIAL:
+                raise self.fail('quote a value with ( or quotes in it: KEY="VALUE"')
+            self.pos += 1
+        return self.text[start : self.pos].strip()
+
+    def quoted(self, quote: str) -> str:
+        self.pos += 1
+        out = []
+        while self.pos < len(self.text) and self.text[self.pos] != quote:
+            if self.text[self.pos] == "\\" and self.pos + 1 < len(self.text):
+                self.pos += 1
+            out.append(self.text[self.pos])
+            self.pos += 1
+        if self.pos >= len(self.text):
+            raise self.fail(f"unclosed {quote}")
+        self.pos += 1
+        return "".join(out)
+
+
+def _unique(options: list[tuple[str, Any]], parser: _Parser) -> tuple[tuple[str, Any], ...]:
+    keys = [k for k, _ in options]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise parser.fail(f"option {twice[0]!r} given twice")
+    return tuple(options)
+
+
+# --- Spec -> text ------------------------------------------------------------------------------
+
+
+def format_spec(spec: Spec) -> str:
+    """The spec's canonical text: ``parse_spec(format_spec(s)) == s`` for a spec of text values."""
+    if not spec.options:
+        return spec.name
+    return spec.name + ":" + format_options(spec.options)
+
+
+def format_value(value: Any) -> str:
+    """One option value as it is written in a spec."""
+    if isinstance(value, Spec):
+        return value.name + (f"({format_options(value.options)})" if value.options else "")
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    text = str(value)
+    if not text or text != text.strip() or _SPECIAL & set(text):
+        return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return text
+
+
+def format_options(options: tuple[tuple[str, Any], ...]) -> str:
+    """``KEY=VALUE,...`` of a spec's options, canonical."""
+    return ",".join(f"{k}={format_value(v)}" for k, v in options)
+
+
+def _json_value(value: Any) -> Any:
+    return {"spec": value.to_json()} if isinstance(value, Spec) else value
+
+
+def _from_json_value(value: Any) -> Any:
+    return Spec.from_json(value["spec"]) if isinstance(value, dict) and "spec" in value else value
+
+
+# --- typed options -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class NoOptions:
+    """Options of a planner or reasoner that has none."""
+
+
+@dataclass(frozen=True)
+class OptionDoc:
+    """One option as ``satplanner planners`` lists it."""
+
+    name: str
+    type: str
+    default: str
+    help: str
+
+
+class Configurable:
+    """A class built from a spec: a registered ``name`` with typed ``Options`` (a frozen dataclass).
+
+    ``Thing(**options)`` checks every option against ``Options`` (unknown names, former
+    spellings and ill-typed values raise :class:`InputError` naming the option) and keeps
+    the typed, validated instance as ``self.options``.
+    """
+
+    name: ClassVar[str]
+    kind: ClassVar[str] = "component"
+    """What the registry calls it (``planner``, ``reasoner``), for messages."""
+    Options: ClassVar[type] = NoOptions
+
+    def __init__(self, **options: Any) -> None:
+        self.options = make_options(self.Options, options, f"{self.kind} {self.name!r}")
+
+    @classmethod
+    def canonical_spec(cls, options: Mapping[str, Any] | None = None) -> Spec:
+        """The canonical spec of this class with ``options`` (typed; only non-defaults kept, in field order)."""
+        typed = make_options(cls.Options, options or {}, f"{cls.kind} {cls.name!r}")
+        return Spec(cls.name, non_defaults(typed))
+
+    @classmethod
+    def option_docs(cls) -> list[OptionDoc]:
+        """Every option with its type, default and one line of help."""
+        return option_docs(cls.Options)
+
+
+def make_options(options_cls: type, values: Mapping[str, Any], owner: str) -> Any:
+    """An ``options_cls`` instance from text or typed values; problems raise :class:`InputError` naming the option."""
+    fields = {f.name: f for f in dataclasses.fields(options_cls)}
+    hints = get_type_hints(options_cls)
+    former = {f.metadata["formerly"]: f.name for f in fields.values() if "formerly" in f.metadata}
+    typed: dict[str, Any] = {}
+    for raw_key, value in values.items():
+        key = raw_key.replace("-", "_")
+        if key in former:
+            raise InputError(
+                f"{owner} option {key!r} is now called {former[key]!r}: write {former[key]}={format_value(value)}"
+            )
+        nested = key.removesuffix("_options")
+        if key != nested and nested in fields and "registry" in fields[nested].metadata:
+            raise InputError(
+                f"{owner} has no option {key!r}: the {nested}'s options go in parentheses, {nested}=NAME(KEY=VALUE,...)"
+            )
+        if key not in fields:
+            raise InputError(f"{owner} has no option {key!r}; known: {', '.join(fields) or 'none'}")
+        typed[key] = _typed_value(value, hints[key], fields[key], f"{owner} option {key!r}")
+    try:
+        return options_cls(**typed)
+    except InputError as exc:
+        raise InputError(f"{owner}: {exc.cause}") from None
+
+
+def non_defaults(options: Any) -> tuple[tuple[str, Any], ...]:
+    """The ``(name, value)`` pairs of an Options instance that differ from the defaults, in field order."""
+    defaults = type(options)()
+    return tuple(
+        (f.name, getattr(options, f.name))
+        for f in dataclasses.fields(options)
+        if getattr(options, f.name) != getattr(defaults, f.name)
+    )
+
+
+def config_dict(options: Any) -> dict[str, Any]:
+    """Every option of an Options instance, JSON-ready: the configuration results are keyed by.
+
+    A nested spec field ``F`` is written as ``F`` (the name) and ``F_options`` (``[key, text]``
+    pairs of its non-default options); a renamed field under its former name (module docstring).
+    """
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(options):
+        key, value = f.metadata.get("formerly", f.name), getattr(options, f.name)
+        if isinstance(value, Spec):
+            out[key] = value.name
+            out[f"{key}_options"] = [[k, format_value(v)] for k, v in value.options]
+        else:
+            out[key] = value
+    return out
 
 
 def coerce(raw: str, kind: Any, key: str) -> Any:
-    """Convert a CLI string to an option's declared type (bool, int, float or str)."""
+    """Convert option text to the declared type: bool, int, float, str, or an int range ``LOW-HIGH``."""
     try:
         if kind is bool:
             if raw.lower() not in ("1", "0", "true", "false", "yes", "no"):
@@ -16,6 +345,85 @@ def coerce(raw: str, kind: Any, key: str) -> Any:
             return raw.lower() in ("1", "true", "yes")
         if kind in (int, float):
             return kind(raw)
+        if typing.get_origin(kind) is tuple:
+            low, sep, high = raw.partition("-")
+            if not sep:
+                raise ValueError(raw)
+            return (int(low), int(high))
     except ValueError:
-        raise InputError(f"option {key!r} expects {getattr(kind, '__name__', kind)}, got {raw!r}") from None
+        raise InputError(f"{key} expects {_type_name(kind)}, got {raw!r}") from None
     return raw
+
+
+def _typed_value(value: Any, kind: Any, field: dataclasses.Field[Any], what: str) -> Any:
+    """``value`` (text, a typed value or a spec) as the field's declared type."""
+    kind_name = field.metadata.get("registry")
+    if kind_name is not None:
+        spec = value if isinstance(value, Spec) else parse_spec(str(value)) if isinstance(value, str) else None
+        if spec is None:
+            raise InputError(f"{what} expects a {kind_name} spec such as NAME(KEY=VALUE,...), got {value!r}")
+        cls = registry(kind_name).get(spec.name)
+        return cls.canonical_spec(dict(spec.options))
+    if isinstance(value, Spec):
+        raise InputError(f"{what} expects {_type_name(kind)}, not a nested spec {format_value(value)}")
+    if isinstance(value, str):
+        return coerce(value, kind, what)
+    if kind is float and isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    if kind is str and isinstance(value, os.PathLike):
+        return os.fspath(value)
+    if typing.get_origin(kind) is tuple and isinstance(value, tuple | list):
+        return tuple(value)
+    plain = typing.get_origin(kind) or kind
+    if (isinstance(plain, type) and not isinstance(value, plain)) or (plain is int and isinstance(value, bool)):
+        raise InputError(f"{what} expects {_type_name(kind)}, got {value!r}")
+    return value
+
+
+def _type_name(kind: Any) -> str:
+    if typing.get_origin(kind) is tuple:
+        return "a range LOW-HIGH"
+    if isinstance(kind, type) and issubclass(kind, Spec):
+        return "a spec"
+    return getattr(kind, "__name__", str(kind))
+
+
+# --- documentation -----------------------------------------------------------------------------
+
+
+def option_docs(options_cls: type) -> list[OptionDoc]:
+    """Each field of ``options_cls``: name, type, default and help (``metadata["help"]`` or its docstring)."""
+    hints = get_type_hints(options_cls)
+    docs = field_docstrings(options_cls)
+    defaults = options_cls()
+    out = []
+    for f in dataclasses.fields(options_cls):
+        kind = f.metadata.get("registry") or _type_name(hints[f.name])
+        text = f.metadata.get("help") or docs.get(f.name, "")
+        out.append(OptionDoc(f.name, str(kind), format_value(getattr(defaults, f.name)), text))
+    return out
+
+
+def field_docstrings(cls: type) -> dict[str, str]:
+    """The first line of each field's docstring (a string right below the field), over the class's bases.
+
+    Python keeps no attribute docstrings at run time, so they are read from the source with ``ast``.
+    """
+    out: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        try:
+            tree = ast.parse(textwrap.dedent(inspect.getsource(klass)))
+        except (OSError, TypeError, SyntaxError):
+            continue
+        body = tree.body[0].body if tree.body and isinstance(tree.body[0], ast.ClassDef) else []
+        for node, after in zip(body, body[1:], strict=False):
+            if (
+                isinstance(node, ast.AnnAssign)
+                and isinstance(node.target, ast.Name)
+                and isinstance(after, ast.Expr)
+                and isinstance(after.value, ast.Constant)
+                and isinstance(after.value.value, str)
+            ):
+                out[node.target.id] = inspect.cleandoc(after.value.value).split("\n\n")[0].replace("\n", " ")
+    return out
+

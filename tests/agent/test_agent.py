@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from satplanner.errors import InputError
+
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput, make_reasoner
 from satplanner.agent.rule import RuleReasoner
@@ -168,7 +170,7 @@ def test_verify_names_each_kind_of_bad_decision() -> None:
     ]:
         fake = Scripted(bad)
         start = (0, 8) if bad is off_map else (13, 10)
-        run(hexmap, start, (13, 2), reasoner=fake, step_budget=1)
+        run(hexmap, start, (13, 2), reasoner=fake, max_steps=1)
         first = fake.inputs[0]
         seen[bad.__name__] = {v.check for v in verify(bad(first), first)}
         assert check in seen[bad.__name__], (bad.__name__, seen)
@@ -227,7 +229,7 @@ def test_no_aow_fixes_the_window_at_one() -> None:
 def test_no_memory_gives_the_reasoner_no_memory_and_it_loops_in_a_trap() -> None:
     fake = Scripted(lambda t: RuleReasoner().decide(t))
     u = HARD_MAPS["u_trap"]()
-    out = run(u.hexmap, u.start, u.goal, reasoner=fake, memory=False, step_budget=300)
+    out = run(u.hexmap, u.start, u.goal, reasoner=fake, memory=False, max_steps=300)
     assert all(t.memory is None for t in fake.inputs)
     assert not out.success and out.failure_reason.startswith("budget")
     assert out.failure_kind is FailureKind.BUDGET
@@ -310,7 +312,7 @@ def test_search_space_counts_only_window_cells() -> None:
 
 
 def test_unknown_reasoner_option_is_rejected() -> None:
-    with pytest.raises(Exception, match="takes no options"):
+    with pytest.raises(InputError, match="reasoner 'rule' has no option 'temperature'"):
         make_reasoner("rule", temperature="0")
 
 
@@ -332,10 +334,11 @@ def test_an_unparseable_answer_is_a_parse_rejection_with_its_extra_kept(tmp_path
     assert first["extra"] == {"answer": "I think north?"}
 
 
-def test_reasoner_options_text_reaches_the_reasoner() -> None:
-    planner = make_planner("satplanner", reasoner_options="temperature=0")
-    with pytest.raises(Exception, match="takes no options"):
-        planner.plan(Problem(wall_map(), (13, 16), (13, 2)))
+def test_reasoner_options_are_checked_against_the_reasoner_when_the_planner_is_built() -> None:
+    with pytest.raises(InputError, match="reasoner 'rule' has no option 'temperature'; known: none"):
+        make_planner("satplanner:reasoner=rule(temperature=0)")
+    with pytest.raises(InputError, match=r"reasoner=NAME\(KEY=VALUE,...\)"):
+        make_planner("satplanner", reasoner_options="temperature=0")
 
 
 def test_one_planner_shared_by_threads_gives_the_sequential_results() -> None:

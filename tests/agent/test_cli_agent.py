@@ -38,15 +38,18 @@ def test_plan_json_has_the_common_and_the_agent_fields_and_render_draws_the_trac
     assert png.stat().st_size > 10_000
 
 
-def test_agent_flags_map_onto_the_options_and_are_refused_for_other_planners(tmp_path) -> None:
+def test_agent_options_are_planner_options_and_the_old_flags_are_refused_with_the_spec(tmp_path) -> None:
     mp = HARD_MAPS["unreachable"]()
     write_map(mp.hexmap, tmp_path / "x.map")
     where = ["--start", "{},{}".format(*mp.start), "--goal", "{},{}".format(*mp.goal)]
-    out = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "satplanner", "--no-aow", "--json")
+    out = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "satplanner:aow=false", "--json")
     res = json.loads(out.stdout)
     assert out.returncode == 1 and not res["success"] and res["failure_reason"].startswith("unreachable")
     assert res["window"]["max_size"] == 1
-    bad = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "astar", "--no-memory")
-    assert bad.returncode == 2 and "only apply to --planner satplanner" in bad.stderr
-    unknown = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "satplanner", "--reasoner", "gpt")
-    assert unknown.returncode == 2 and "unknown reasoner" in unknown.stderr
+    bad = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "astar:memory=false")
+    assert bad.returncode == 2 and "planner 'astar' has no option 'memory'" in bad.stderr
+    unknown = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "satplanner:reasoner=gpt")
+    assert unknown.returncode == 2 and "unknown reasoner 'gpt'" in unknown.stderr
+    old = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "satplanner", "--no-aow", "--reasoner", "rule")
+    assert old.returncode == 2 and "--no-aow, --reasoner are gone" in old.stderr
+    assert "--planner 'satplanner:aow=false,reasoner=rule'" in old.stderr

@@ -34,7 +34,7 @@ def turn_at(position: tuple[int, int], size: int = 1, memory: Memory | None = No
     view = memory.view(position) if memory is not None else None
     return TurnInput(
         turn=3, steps=2, position=position, start=(2, 5), goal=GOAL, map_size=(12, 10), window=window,
-        memory=view, step_budget=480, **kw,  # type: ignore[arg-type]
+        memory=view, max_steps=480, **kw,  # type: ignore[arg-type]
     )  # fmt: skip
 
 

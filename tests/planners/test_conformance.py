@@ -132,10 +132,17 @@ def test_bad_input_raises_input_error(name: str) -> None:
             make_planner(name).plan(Problem(m, start, goal))
     with pytest.raises(InputError):
         make_planner(name, no_such_option=1)
-    with pytest.raises(InputError):
-        planner_class(name).parse_options(["no-such-option=1"])
+    with pytest.raises(InputError, match="no option 'no_such_option'"):
+        make_planner(f"{name}:no-such-option=1")
     cls = planner_class(name)
     for option, kind in get_type_hints(cls.Options).items():
         if kind in (int, float, bool):
-            with pytest.raises(InputError):
-                cls.parse_options([f"{option}=not-a-{kind.__name__}"])
+            with pytest.raises(InputError, match=f"option {option!r} expects {kind.__name__}"):
+                make_planner(f"{name}:{option}=not-a-{kind.__name__}")
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_every_option_is_listed_with_a_type_a_default_and_help(name: str) -> None:
+    docs = planner_class(name).option_docs()
+    assert [d.name for d in docs] == list(get_type_hints(planner_class(name).Options))
+    assert all(d.type and d.default and d.help for d in docs), [d for d in docs if not d.help]

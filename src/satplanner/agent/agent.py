@@ -39,6 +39,7 @@ from satplanner.agent.progress import report_turn
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
 from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
 from satplanner.agent.trace import TraceWriter
+from satplanner.errors import InputError
 from satplanner.agent.window import BOUNDARY, AdaptiveObservationWindow, Frontier, ObservationWindow, WindowRequest
 from satplanner.failure import Failure, FailureKind
 from satplanner.sim.grid import GridExecutor
@@ -50,19 +51,33 @@ from satplanner.world.mapio import format_map
 
 @dataclass(frozen=True)
 class AgentConfig:
-    """The agent's switches and bounds (the planner's options map onto these)."""
+    """The agent's switches and bounds; the ``satplanner`` planner's options are these plus its reasoner."""
 
     memory: bool = True
+    """Memory module on (Table II ablation: false)."""
     aow: bool = True
+    """Adaptive Observation Window on; false fixes the window at size 1 (Table II ablation)."""
     self_check: bool = True
+    """Self-Check verifies every decision; false executes them unverified (Table II ablation)."""
     lidar_range: int = 6
+    """LiDAR range in cells."""
     max_window: int = 0
     """Largest window size; 0 = the LiDAR range."""
-    step_budget: int = 0
+    max_steps: int = field(default=0, metadata={"formerly": "step_budget"})
     """Moves allowed (turns: this plus 16 × the largest window); 0 = 4 × the number of cells of the map."""
     summary_interval: int = DEFAULT_SUMMARY_INTERVAL
+    """Turns between two state summaries written into Memory."""
     relevance_threshold: float = DEFAULT_RELEVANCE_THRESHOLD
+    """Smallest relevance of a local memory to be shown to the reasoner."""
     max_retries: int = 2
+    """Self-Check's retries of a rejected decision before the fallback rule reasoner decides."""
+
+    def __post_init__(self) -> None:
+        if self.lidar_range < 1:
+            raise InputError(f"option lidar_range must be at least 1, got {self.lidar_range}")
+        for key in ("max_window", "max_steps", "max_retries"):
+            if getattr(self, key) < 0:
+                raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
 
     def window_bound(self) -> int:
         if not self.aow:
@@ -70,7 +85,7 @@ class AgentConfig:
         return self.max_window if self.max_window > 0 else self.lidar_range
 
     def move_budget(self, hexmap: HexMap) -> int:
-        return self.step_budget if self.step_budget > 0 else 4 * hexmap.width * hexmap.height
+        return self.max_steps if self.max_steps > 0 else 4 * hexmap.width * hexmap.height
 
 
 @dataclass
@@ -237,7 +252,7 @@ class _Trial:
             map_size=self.map_size,
             window=window,
             memory=view,
-            step_budget=self.budget,
+            max_steps=self.budget,
             max_window=self.aow.max_size,
         )
         t1 = time.perf_counter()

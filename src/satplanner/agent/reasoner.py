@@ -8,7 +8,9 @@ declaration that the goal is unreachable. Cells are odd-r offset.
 
 Reasoners are registered by name and imported lazily (like planners): the embedded
 ``rule`` reasoner lives in :mod:`satplanner.agent.rule`; an LLM-backed reasoner is one file
-plus one line in :data:`REASONERS`. ``is_llm`` says what a reasoner is, and every result
+plus one line in :data:`REASONERS` (or an entry point in the group ``satplanner.reasoners``).
+Like planners, a reasoner has typed ``Options`` (a frozen dataclass) checked on
+construction, and is written as a spec: ``llm(model=o1,llm_cache=o1.sqlite)``. ``is_llm`` says what a reasoner is, and every result
 names the reasoner that made the decisions.
 """
 
@@ -20,9 +22,10 @@ from typing import Any, ClassVar
 
 from satplanner.agent.memory import MemoryView, StateSummary
 from satplanner.agent.window import ObservationWindow, WindowRequest
-from satplanner.errors import InputError, SatplannerError
+from satplanner.errors import SatplannerError
 from satplanner.failure import FailureKind
 from satplanner.registry import LazyRegistry
+from satplanner.spec import Configurable
 from satplanner.world.hexgrid import Offset
 
 REASONERS: dict[str, str] = {
@@ -88,7 +91,7 @@ class TurnInput:
     window: ObservationWindow
     memory: MemoryView | None
     """None when the Memory module is switched off (ablation ``--no-memory``)."""
-    step_budget: int
+    max_steps: int
     """Moves allowed in the whole trial."""
     feedback: tuple[str, ...] = ()
     """Self-Check's reasons for the proposals already rejected in this turn (retry > 0)."""
@@ -146,16 +149,17 @@ class SummaryRequest:
     draft: StateSummary
 
 
-class Reasoner(ABC):
-    """Base class of every reasoner. One instance serves many trials of one planner."""
+class Reasoner(ABC, Configurable):
+    """Base class of every reasoner. One instance serves many trials of one planner.
+
+    ``Reasoner(**options)`` checks the options against the class's ``Options`` dataclass
+    (:class:`~satplanner.spec.Configurable`; none by default).
+    """
 
     name: ClassVar[str]
+    kind: ClassVar[str] = "reasoner"
     is_llm: ClassVar[bool] = False
     """True only for reasoners whose decisions come from a language model."""
-
-    def __init__(self, **options: Any) -> None:
-        if options:
-            raise InputError(f"reasoner {self.name!r} takes no options, got {sorted(options)}")
 
     @property
     def fallback_reasoner(self) -> str | None:
@@ -184,19 +188,19 @@ class Reasoner(ABC):
         """Release resources (servers, clients) when the planner is done."""
 
 
-_REGISTRY: LazyRegistry[Reasoner] = LazyRegistry("reasoner", REASONERS)
+REASONER_REGISTRY: LazyRegistry[Reasoner] = LazyRegistry("reasoner", REASONERS, group="satplanner.reasoners")
 
 
 def reasoner_names() -> list[str]:
-    """Registered reasoner names, in registry order."""
-    return _REGISTRY.names()
+    """Registered reasoner names: built-ins in registry order, then plugins."""
+    return REASONER_REGISTRY.names()
 
 
 def reasoner_class(name: str) -> type[Reasoner]:
     """The class registered under ``name``; unknown names raise :class:`InputError`."""
-    return _REGISTRY.get(name)
+    return REASONER_REGISTRY.get(name)
 
 
 def make_reasoner(name: str, **options: Any) -> Reasoner:
     """Instantiate the reasoner registered under ``name`` with ``options``."""
-    return _REGISTRY.make(name, **options)
+    return REASONER_REGISTRY.make(name, **options)

@@ -1,31 +1,30 @@
 """Planner specifications: which planner, with which options, under which key.
 
-A benchmark row is a *planner specification* written ``NAME[:KEY=VALUE,...]``, e.g.
-``astar``, ``rrtstar:iterations=2000`` or ``satplanner:reasoner=rule,memory=false``
-(SATPlanner's agent configurations — reasoner and ablations — are ordinary planner
-options). On the command line several specs are separated by commas; a comma-separated
-``KEY=VALUE`` token without a ``:`` continues the previous spec's options, so
-``--planner astar,satplanner:reasoner=rule,memory=false`` names two specs.
+A benchmark row is a *planner specification* in the one spec grammar of
+:mod:`satplanner.spec`, e.g. ``astar``, ``rrtstar:iterations=2000`` or
+``satplanner:memory=false,reasoner=llm(model=o1)`` (SATPlanner's agent configurations —
+reasoner and ablations — are ordinary planner options). Several specs are separated by
+commas: ``--planner astar,satplanner:memory=false`` names two.
 
-A spec's *label* is its name plus the options that differ from the planner's defaults
-(canonical, in the Options' field order), so a default configuration is labelled by the
-bare planner name. Its stored *key* is ``(planner, config_hash, prompt_version)``: the
-hash covers the planner's full :meth:`~satplanner.planners.base.Planner.config`, and the
-prompt version comes from the planner (attribute ``prompt_version``, or a
+A spec's *label* is its canonical text: its name plus the options that differ from the
+planner's defaults (in the Options' field order), so a default configuration is labelled
+by the bare planner name. Its stored *key* is ``(planner, config_hash, prompt_version)``:
+the hash covers the planner's full :meth:`~satplanner.planners.base.Planner.config` (the
+typed configuration, not the text, so any spelling of one configuration has one key), and
+the prompt version comes from the planner (attribute ``prompt_version``, or a
 ``prompt_version`` entry of its config), else ``"-"``.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 from dataclasses import dataclass, field
 from typing import Any
 
-from satplanner.errors import InputError
 from satplanner.planners.base import Planner
 from satplanner.planners.registry import make_planner, planner_class, planner_names
+from satplanner.spec import Spec, format_spec, parse_spec, parse_specs
 
 NETWORK_REASONERS = frozenset({"llm", "hybrid"})
 """Reasoner option values whose decisions wait on a remote model."""
@@ -35,31 +34,20 @@ DEFAULT_REASONER = "rule"
 
 
 @dataclass(frozen=True)
-class PlannerSpec:
-    """A registered planner name with option values (typed, as the planner's Options declares them)."""
-
-    name: str
-    options: tuple[tuple[str, Any], ...] = ()
+class PlannerSpec(Spec):
+    """A registered planner name with typed option values, in canonical form (only non-defaults, field order)."""
 
     @classmethod
     def parse(cls, text: str) -> PlannerSpec:
-        """Parse ``NAME[:KEY=VALUE,...]``; unknown planners or options raise :class:`InputError`."""
-        name, _, rest = text.strip().partition(":")
-        pcls = planner_class(name.strip())
-        pairs = [p for p in rest.split(",") if p.strip()]
-        return cls.of(pcls.name, **pcls.parse_options(pairs))
+        """One spec from its text; unknown planners or options raise :class:`InputError`."""
+        spec = parse_spec(text)
+        return cls.of(spec.name, **dict(spec.options))
 
     @classmethod
     def of(cls, name: str, **options: Any) -> PlannerSpec:
-        """A spec from typed options; only options that differ from the defaults are kept (canonical form)."""
-        pcls = planner_class(name)
-        fields = [f.name for f in dataclasses.fields(pcls.Options)]
-        unknown = sorted(set(options) - set(fields))
-        if unknown:
-            raise InputError(f"planner {name!r} has no option(s) {unknown}; known: {fields}")
-        defaults = dataclasses.asdict(pcls.Options())
-        kept = tuple((k, options[k]) for k in fields if k in options and options[k] != defaults[k])
-        return cls(name, kept)
+        """A spec from option values (text or typed), checked against the planner's Options."""
+        spec = planner_class(name).canonical_spec(options)
+        return cls(spec.name, spec.options)
 
     def with_options(self, **options: Any) -> PlannerSpec:
         """This spec with some options replaced."""
@@ -67,10 +55,8 @@ class PlannerSpec:
 
     @property
     def label(self) -> str:
-        """Display name: ``name`` or ``name:key=value,...`` for non-default options."""
-        if not self.options:
-            return self.name
-        return self.name + ":" + ",".join(f"{k}={_text(v)}" for k, v in self.options)
+        """Display name: the canonical spec text (``name`` for a default configuration)."""
+        return format_spec(self)
 
     def build(self) -> Planner:
         """A fresh planner instance with these options."""
@@ -127,21 +113,9 @@ def is_network_bound(planner: Planner, config: dict[str, Any]) -> bool:
     return str(config.get("reasoner", "")) in NETWORK_REASONERS
 
 
-def parse_spec_list(values: list[str]) -> list[PlannerSpec]:
-    """Parse ``--planner`` values (repeatable, comma-separated) into specs, duplicates removed."""
-    groups: list[list[str]] = []
-    for value in values:
-        for token in (t.strip() for t in value.split(",")):
-            if not token:
-                continue
-            head = token.split("=", 1)[0]
-            if "=" in token and ":" not in head:
-                if not groups:
-                    raise InputError(f"option {token!r} comes before any planner name in --planner")
-                groups[-1].append(token)
-            else:
-                groups.append([token])
-    specs = [PlannerSpec.parse(",".join(g)) for g in groups]
+def parse_spec_list(values: str | list[str]) -> list[PlannerSpec]:
+    """Parse ``--planner`` values (repeatable, each a comma-separated list of specs); duplicates removed."""
+    specs = [PlannerSpec.of(s.name, **dict(s.options)) for s in parse_specs(values)]
     return list(dict.fromkeys(specs))
 
 
@@ -154,8 +128,7 @@ def default_specs() -> tuple[list[PlannerSpec], list[str]]:
     specs, warnings = [], []
     for name in planner_names():
         try:
-            pcls = planner_class(name)
-            fields = {f.name for f in dataclasses.fields(pcls.Options)}
+            fields = {doc.name for doc in planner_class(name).option_docs()}
             spec = PlannerSpec.of(name, reasoner=DEFAULT_REASONER) if "reasoner" in fields else PlannerSpec.of(name)
             planner = spec.build()
         except Exception as exc:  # an optional dependency missing: skip this planner, say so
@@ -164,10 +137,3 @@ def default_specs() -> tuple[list[PlannerSpec], list[str]]:
         if not is_network_bound(planner, planner.config()):
             specs.append(spec)
     return specs, warnings
-
-
-def _text(value: Any) -> str:
-    """An option value as it is written on the command line."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return str(value)

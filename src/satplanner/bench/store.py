@@ -234,7 +234,7 @@ class ResultsDB:
             self.conn.executemany(
                 "INSERT OR IGNORE INTO configs VALUES (?, ?, ?, ?, ?, ?)",
                 [
-                    (k.config_hash, k.spec.name, k.label, k.family, json.dumps(list(k.spec.options)), _dump(k.config))
+                    (k.config_hash, k.spec.name, k.label, k.family, json.dumps(k.spec.to_json()["options"]), _dump(k.config))
                     for k in keys
                 ],
             )
@@ -246,7 +246,7 @@ class ResultsDB:
         specs = [
             {
                 "planner": k.spec.name,
-                "options": list(k.spec.options),
+                "options": k.spec.to_json()["options"],
                 "family": k.family,
                 "config_hash": k.config_hash,
                 "prompt_version": k.prompt_version,
@@ -373,7 +373,7 @@ class ResultsDB:
     @_guarded
     def _key(self, entry: dict[str, Any]) -> SpecKey:
         """A run's stored spec entry as a :class:`SpecKey` (no planner is instantiated)."""
-        spec = PlannerSpec(entry["planner"], tuple((k, v) for k, v in entry["options"]))
+        spec = PlannerSpec.from_json({"name": entry["planner"], "options": entry["options"]})
         row = self.conn.execute("SELECT config FROM configs WHERE config_hash=?", (entry["config_hash"],)).fetchone()
         config = json.loads(row[0]) if row else {}
         return SpecKey(

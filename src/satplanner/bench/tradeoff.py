@@ -29,6 +29,7 @@ from typing import Any
 
 from satplanner.bench.paper import TABLE_I, TABLE_II
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, SpecKey
+from satplanner.spec import Spec, format_options
 from satplanner.world.hexgrid import disc
 from satplanner.world.scenario import Trial
 
@@ -129,8 +130,8 @@ def tradeoff_point(
 
 def point_detail(key: SpecKey) -> str:
     """The spec's own options (``reasoner=rule`` left out), or ``default``; a LiDAR range is always named."""
-    options = [o for o in key.label.partition(":")[2].split(",") if o and o != f"reasoner={DEFAULT_REASONER}"]
-    text = ",".join(options) or "default"
+    options = [(k, v) for k, v in key.spec.options if (k, v) != ("reasoner", Spec(DEFAULT_REASONER))]
+    text = format_options(tuple(options)) or "default"
     if "lidar_range" in key.config and "lidar_range" not in dict(key.spec.options):
         text += f" (lidar_range={key.config['lidar_range']})"
     return text

@@ -15,6 +15,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+from satplanner.bench.specs import PlannerSpec, parse_spec_list
 from satplanner.cli.bench import register as register_bench
 from satplanner.cli.experiment import experiment_app
 from satplanner.cli.figures import figures
@@ -23,7 +24,8 @@ from satplanner.cli.robot import app as robot_app
 from satplanner.cli.robot import execution_summary
 from satplanner.cli.view import view
 from satplanner.errors import InputError, SatplannerError
-from satplanner.planners import Problem, make_planner, planner_class
+from satplanner.planners import Problem, make_planner
+from satplanner.spec import Spec, format_spec, parse_assignments, parse_spec
 from satplanner.world.hexgrid import Offset, parse_cell
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import read_map
@@ -40,16 +42,16 @@ def cell_arg(text: str, role: str) -> Offset:
         raise InputError(f"bad --{role}: {exc}") from None
 
 
-def planner_from_cli(name: str, options: list[str], **typed: object) -> object:
-    """Build a registered planner from its name, ``key=value`` option strings and already typed options."""
-    cls = planner_class(name)
-    return make_planner(name, **cls.parse_options(options), **typed)
+_LEGACY = "Replaced by the planner spec (see --planner); refused with the spec to write."
 
 
 NO_PATH_EXIT = 1
 """``plan``'s exit code when the planner finds no path (bad input is 2)."""
 
-OptionList = Annotated[list[str] | None, typer.Option("--option", "-o", help="Planner option KEY=VALUE (repeatable).")]
+
+def _legacy(flag: str) -> typer.models.OptionInfo:
+    """A hidden option kept only to refuse an old spelling with the spec that replaces it."""
+    return typer.Option(flag, hidden=True, help=_LEGACY)
 
 
 @app.command()
@@ -57,23 +59,30 @@ def plan(
     map_file: Annotated[Path, typer.Argument(metavar="MAP", help="A .map file (type hex-odd-r).")],
     start: Annotated[str, typer.Option(help="Start cell X,Y (odd-r offset).")],
     goal: Annotated[str, typer.Option(help="Goal cell X,Y (odd-r offset).")],
-    planner: Annotated[str, typer.Option(help="Registered planner name.")] = "astar",
-    option: OptionList = None,
+    planner: Annotated[
+        str,
+        typer.Option(
+            help="Planner spec NAME[:KEY=VALUE,...], e.g. rrtstar:iterations=100 or "
+            "'satplanner:memory=false,reasoner=llm(model=o1)' (satplanner planners lists every option)."
+        ),
+    ] = "astar",
     octile: Annotated[bool, typer.Option(help="Read a MovingAI 'type octile' map as hex-odd-r.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")] = False,
     execute: Annotated[str, typer.Option(help="After planning, roll the path: none or sim (simulated robot)")] = "none",
-    reasoner: Annotated[str | None, typer.Option(help="satplanner: reasoner name (default rule).")] = None,
     trace: Annotated[Path | None, typer.Option(help="satplanner: write the JSONL trace here.")] = None,
-    no_memory: Annotated[bool, typer.Option("--no-memory", help="satplanner: ablate Memory.")] = False,
-    no_aow: Annotated[bool, typer.Option("--no-aow", help="satplanner: window fixed at 1.")] = False,
-    no_self_check: Annotated[bool, typer.Option("--no-self-check", help="satplanner: ablate Self-Check.")] = False,
-    model: Annotated[str | None, typer.Option(help="LLM reasoners: model name.")] = None,
-    base_url: Annotated[str | None, typer.Option(help="LLM reasoners: base URL (default $OPENAI_BASE_URL).")] = None,
-    llm_cache: Annotated[Path | None, typer.Option(help="LLM reasoners: SQLite response cache.")] = None,
-    local_model: Annotated[Path | None, typer.Option(help="LLM reasoners: serve this GGUF locally.")] = None,
-    llm_retries: Annotated[int | None, typer.Option(help="LLM reasoners: SDK retries (429, 5xx, timeouts).")] = None,
-    llm_timeout: Annotated[float | None, typer.Option(help="LLM reasoners: seconds per attempt.")] = None,
-    llm_option: Annotated[list[str] | None, typer.Option(help="LLM reasoners: option KEY=VALUE (repeatable).")] = None,
+    option: Annotated[list[str] | None, _legacy("--option")] = None,
+    option_short: Annotated[list[str] | None, _legacy("-o")] = None,
+    reasoner: Annotated[str | None, _legacy("--reasoner")] = None,
+    no_memory: Annotated[bool, _legacy("--no-memory")] = False,
+    no_aow: Annotated[bool, _legacy("--no-aow")] = False,
+    no_self_check: Annotated[bool, _legacy("--no-self-check")] = False,
+    model: Annotated[str | None, _legacy("--model")] = None,
+    base_url: Annotated[str | None, _legacy("--base-url")] = None,
+    llm_cache: Annotated[str | None, _legacy("--llm-cache")] = None,
+    local_model: Annotated[str | None, _legacy("--local-model")] = None,
+    llm_retries: Annotated[str | None, _legacy("--llm-retries")] = None,
+    llm_timeout: Annotated[str | None, _legacy("--llm-timeout")] = None,
+    llm_option: Annotated[list[str] | None, _legacy("--llm-option")] = None,
     export: Annotated[
         Path | None, typer.Option(help="Also write the path in metres: .csv, .geojson, .path or a ROS 2 bag dir.")
     ] = None,
@@ -83,28 +92,39 @@ def plan(
     Exit code 0 when a path was found, 1 when the planner found none, 2 on bad input.
     """
     from satplanner.agent.progress import stderr_lines
-    from satplanner.llm.options import llm_cli_options
-    from satplanner.planners.satplanner import agent_cli_options
 
+    refuse_legacy_flags(
+        planner,
+        options=[*(option or []), *(option_short or [])],
+        reasoner=reasoner,
+        switches={"--no-memory": no_memory, "--no-aow": no_aow, "--no-self-check": no_self_check},
+        llm={
+            "--model": model,
+            "--base-url": base_url,
+            "--llm-cache": llm_cache,
+            "--local-model": local_model,
+            "--llm-retries": llm_retries,
+            "--llm-timeout": llm_timeout,
+        },
+        llm_options=llm_option or [],
+    )
     if execute not in ("none", "sim"):
         raise InputError(f"unknown --execute {execute!r} (choose none or sim)")
+    chosen = make_planner(planner)
+    if trace is not None:
+        if not hasattr(chosen, "trace_to"):
+            raise InputError(f"--trace applies to the satplanner planner, not {chosen.name!r}")
+        chosen.trace_to(trace)
     hexmap = read_map(map_file, reinterpret_octile=octile)
     try:
         problem = Problem(hexmap, cell_arg(start, "start"), cell_arg(goal, "goal"))
     except InputError as exc:
         raise InputError(exc.cause, map_file) from None
-    extra = agent_cli_options(planner, reasoner, trace, no_memory, no_aow, no_self_check)
-    llm = llm_cli_options(
-        planner, reasoner, model, base_url, llm_cache, local_model, llm_retries, llm_timeout, llm_option or []
-    )
-    chosen = planner_from_cli(planner, [*extra, *(option or [])], **llm)
-    if trace is not None:
-        chosen.trace_to(trace)  # type: ignore[attr-defined]
     try:
         with stderr_lines():  # an LLM reasoner's turns, one line each on stderr
-            result = chosen.plan(problem)  # type: ignore[attr-defined]
+            result = chosen.plan(problem)
     finally:
-        getattr(chosen, "close", lambda: None)()  # stops a --local-model server
+        getattr(chosen, "close", lambda: None)()  # stops a local_model server
     execution = None
     if execute == "sim" and result.success:
         from satplanner.robot.simulation import simulate
@@ -125,6 +145,48 @@ def plan(
         raise typer.Exit(NO_PATH_EXIT)
     if export is not None:
         export_plan(result.path, map_file, export)
+
+
+_LLM_OPTION = {
+    "--model": "model",
+    "--base-url": "base_url",
+    "--llm-cache": "llm_cache",
+    "--local-model": "local_model",
+    "--llm-retries": "max_retries",
+    "--llm-timeout": "timeout",
+}
+
+
+def refuse_legacy_flags(
+    planner: str,
+    options: list[str],
+    reasoner: str | None,
+    switches: dict[str, bool],
+    llm: dict[str, str | None],
+    llm_options: list[str],
+) -> None:
+    """Refuse ``plan``'s former option flags, naming them and showing the ``--planner`` spec that replaces them."""
+    used = [flag for flag, on in switches.items() if on] + [flag for flag, value in llm.items() if value is not None]
+    used += ["-o"] * bool(options) + ["--reasoner"] * (reasoner is not None) + ["--llm-option"] * bool(llm_options)
+    if not used:
+        return
+    written = parse_spec(planner)
+    agent = dict(written.options)
+    agent.update(parse_assignments(options))
+    agent.update({key: "false" for flag, key in SWITCHES.items() if switches.get(flag)})
+    nested = {_LLM_OPTION[flag]: value for flag, value in llm.items() if value is not None}
+    nested.update(parse_assignments(llm_options))
+    if reasoner is not None or nested:
+        inner = agent.get("reasoner")
+        base = inner if isinstance(inner, Spec) else Spec(str(inner or reasoner or "llm"))
+        agent["reasoner"] = Spec(reasoner or base.name, (*base.options, *nested.items()))
+    spec = format_spec(Spec(written.name, tuple(agent.items())))
+    flags = list(dict.fromkeys(used))
+    gone = f"{flags[0]} is gone" if len(flags) == 1 else f"{', '.join(flags)} are gone"
+    raise InputError(f"{gone}: write the whole planner as one spec, --planner '{spec}'")
+
+
+SWITCHES = {"--no-memory": "memory", "--no-aow": "aow", "--no-self-check": "self_check"}
 
 
 @app.command()
@@ -169,8 +231,8 @@ def render(
     index: Annotated[int, typer.Option(help="Problem index within --scen.")] = 0,
     start: Annotated[str | None, typer.Option(help="Start cell X,Y (odd-r offset).")] = None,
     goal: Annotated[str | None, typer.Option(help="Goal cell X,Y (odd-r offset).")] = None,
-    planner: Annotated[str, typer.Option(help="Comma-separated planners whose paths to draw.")] = "",
-    shade: Annotated[str | None, typer.Option(help="Planner whose explored cells are shaded.")] = None,
+    planner: Annotated[str, typer.Option(help="Planner specs whose paths to draw, comma-separated.")] = "",
+    shade: Annotated[str | None, typer.Option(help="Planner spec whose explored cells are shaded.")] = None,
     octile: Annotated[bool, typer.Option(help="Read a MovingAI 'type octile' map as hex-odd-r.")] = False,
     turn: Annotated[int | None, typer.Option(help="With --trace: this turn beside its prompt and answer.")] = None,
 ) -> None:
@@ -193,16 +255,17 @@ def render(
         raise InputError(f"--out must end in .png or .svg, got {out.name!r}")
     hexmap = read_map(map_file, reinterpret_octile=octile)
     problem = _render_problem(hexmap, map_file, scen, index, start, goal)
-    names = [n for n in planner.split(",") if n.strip()]
-    if shade and shade not in names:
-        names.append(shade)
+    specs = parse_spec_list(planner)
+    shaded = PlannerSpec.parse(shade) if shade else None
+    if shaded is not None and shaded not in specs:
+        specs.append(shaded)
     if problem is None:
-        if names:
+        if specs:
             raise InputError("--planner needs a problem: give --scen or --start and --goal")
         render_problem(hexmap, None, None, [], out)
     else:
-        results = [make_planner(n.strip()).plan(problem) for n in names]
-        render_problem(hexmap, problem.start, problem.goal, results, out, shade=shade)
+        results = [s.build().plan(problem) for s in specs]
+        render_problem(hexmap, problem.start, problem.goal, results, out, shade=shaded and shaded.name)
     typer.echo(f"wrote {out}")
 
 

@@ -75,7 +75,7 @@ class LLMRequestError(LLMError):
 
 @dataclass(frozen=True)
 class ClientOptions:
-    """How to reach the model and how to sample it (the CLI's ``--model``, ``--base-url``, ...)."""
+    """How to reach the model and how to sample it (from the reasoner options ``model``, ``base_url``, ...)."""
 
     model: str
     base_url: str | None = None
@@ -156,7 +156,7 @@ class LLMClient:
 
     def __post_init__(self) -> None:
         if self.replay and self.cache is None:
-            raise InputError("replay needs a response cache (--llm-cache PATH)")
+            raise InputError("replay needs a response cache: replay(llm_cache=PATH)")
         if not self.replay:
             self._sdk = _make_sdk_client(self.options, self._count_attempt)
 
@@ -181,8 +181,8 @@ class LLMClient:
                 return replace(ChatReply(**stored), cached=True, latency_s=time.perf_counter() - t0, key=key)
         if self.replay:
             raise ReplayMissError(
-                f"replay: the cache {self.cache.path if self.cache else '?'} holds no answer for {label} "
-                f"(model {self.options.model!r}, request {key[:12]}); record it first with --reasoner llm --llm-cache"
+                f"replay: the cache {self.cache.path if self.cache else ''} holds no answer for {label} "
+                f"(model {self.options.model!r}, request {key[:12]}); record it first with reasoner=llm(llm_cache=PATH,...)"
             )
         reply = self._send(messages, schema)
         reply.latency_s = time.perf_counter() - t0
@@ -304,7 +304,7 @@ def _make_sdk_client(options: ClientOptions, on_request: Any = None) -> openai.O
     key = api_key(base_url)
     register_secret(key)
     if options.max_retries < 0 or options.timeout_s <= 0:
-        raise InputError("--max-retries must be >= 0 and --timeout must be > 0")
+        raise InputError(f"LLM client max_retries must be >= 0 and timeout_s > 0, got {options.max_retries} and {options.timeout_s}")
     timeout = openai.Timeout(options.timeout_s, connect=min(5.0, options.timeout_s))
     http = openai.DefaultHttpxClient(timeout=timeout, event_hooks={"request": [on_request]} if on_request else {})
     return openai.OpenAI(
@@ -319,7 +319,7 @@ def api_key(base_url: str | None) -> str:
         return key
     if base_url is None or not _is_local(base_url):
         raise InputError(
-            "OPENAI_API_KEY is not set (a remote endpoint needs it; a local --base-url or --local-model does not)"
+            "OPENAI_API_KEY is not set (a remote endpoint needs it; a local base_url or local_model does not)"
         )
     return PLACEHOLDER_KEY
 

@@ -63,7 +63,7 @@ class LocalModelServer:
     ) -> None:
         self.model_path = Path(model_path)
         if not self.model_path.is_file():
-            raise InputError(f"--local-model {self.model_path}: no such file")
+            raise InputError(f"local_model={self.model_path}: no such file")
         self.n_ctx = n_ctx
         self.threads = threads or default_threads()
         self.startup_timeout_s = startup_timeout_s
@@ -87,7 +87,7 @@ class LocalModelServer:
         try:
             import xllamacpp  # noqa: F401  (fail here, with an actionable message, not in the child)
         except ImportError:
-            raise InputError("--local-model needs the xllamacpp package: pip install 'satplanner[local-llm]'") from None
+            raise InputError("the reasoner option local_model needs the xllamacpp package: pip install 'satplanner[local-llm]'") from None
         self.port = free_port()
         command = [
             sys.executable,

@@ -238,7 +238,7 @@ def sensor_text(turn: TurnInput) -> str:
         .substitute(
             turn=turn.turn,
             steps=turn.steps,
-            budget=turn.step_budget,
+            budget=turn.max_steps,
             position=cell(turn.position),
             goal=cell(turn.goal),
             goal_distance=distance(turn.position, turn.goal),

@@ -125,22 +125,19 @@ class LLMReasoner(Reasoner):
     name: ClassVar[str] = "llm"
     is_llm: ClassVar[bool] = True
     prompt_version: ClassVar[str] = PROMPT_VERSION
+    Options: ClassVar[type] = LLMReasonerOptions
     hybrid: ClassVar[bool] = False
     replay: ClassVar[bool] = False
 
     def __init__(self, **options: Any) -> None:
-        self.options = LLMReasonerOptions.parse(options)
-        o = self.options
-        if o.fallback not in FALLBACKS:
-            raise InputError(f"option fallback={o.fallback!r}: expected one of {', '.join(FALLBACKS)}")
-        if o.of not in ("llm", "hybrid"):
-            raise InputError(f"option of={o.of!r}: expected 'llm' or 'hybrid'")
+        super().__init__(**options)
+        o: LLMReasonerOptions = self.options
         if self.replay and not o.llm_cache:
-            raise InputError("the replay reasoner needs a recorded cache: --llm-cache PATH")
+            raise InputError("the replay reasoner needs a recorded cache: replay(llm_cache=PATH)")
         if not (o.model or o.local_model or self.replay):
-            raise InputError(f"reasoner {self.name!r} needs --model NAME (or --local-model FILE.gguf)")
+            raise InputError(f"reasoner {self.name!r} needs a model: {self.name}(model=NAME) or {self.name}(local_model=FILE.gguf)")
         if o.local_model and not Path(o.local_model).is_file():
-            raise InputError(f"--local-model {o.local_model}: no such file")
+            raise InputError(f"reasoner option local_model={o.local_model}: no such file")
         self._client: LLMClient | None = None
         self._server: LocalModelServer | None = None
         self._lock = threading.Lock()
@@ -320,7 +317,7 @@ class HybridReasoner(LLMReasoner):
 
 
 class ReplayReasoner(LLMReasoner):
-    """``replay``: answers only from the response cache (``--llm-cache``); nothing is sent."""
+    """``replay``: answers only from the response cache (option ``llm_cache``); nothing is sent."""
 
     name: ClassVar[str] = "replay"
     replay: ClassVar[bool] = True
@@ -430,11 +427,11 @@ def _answer_dict(answer: Answer) -> dict[str, Any]:
 
 
 def _only_model(cache: ResponseCache) -> str:
-    """The model a replay cache was recorded with (there must be exactly one, else ``--model`` is needed)."""
+    """The model a replay cache was recorded with (there must be exactly one, else the option ``model`` is needed)."""
     models = cache.recorded_models()
     if len(models) != 1:
         raise InputError(
             f"the cache {cache.path} holds answers of {len(models)} models ({', '.join(models) or 'none'}): "
-            "name one with --model"
+            "name one with replay(model=NAME)"
         )
     return models[0]

@@ -38,9 +38,11 @@ class APFOptions(LocalPlannerOptions):
     step_size: float = 0.05
     """Length of one gradient step (cells); one step is one control step of ``max_steps``/``patience``."""
     attractive_gain: float = 1.0
+    """Gain of the goal's attraction."""
     attractive_radius: float = 1.0
     """Distance to the goal beyond which the attraction stops growing (quadratic -> conic)."""
     repulsive_gain: float = 0.03
+    """Gain of the obstacles' repulsion."""
     influence_radius: float = 2.0
     """Obstacles whose surface is farther than this (cells) exert no force (Khatib's rho0)."""
 

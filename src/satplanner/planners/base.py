@@ -10,16 +10,14 @@ and as a reason in words.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, get_type_hints
+from typing import Any, ClassVar
 
-from satplanner.errors import InputError
 from satplanner.failure import FailureKind
-from satplanner.spec import coerce
+from satplanner.spec import Configurable, NoOptions, config_dict
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
 
@@ -89,30 +87,24 @@ class PlanResult:
         }
 
 
-@dataclass(frozen=True)
-class NoOptions:
-    """Options of a planner that has none."""
+class Planner(ABC, Configurable):
+    """Base class of every planner: ``Planner(**options).plan(problem) -> PlanResult``.
 
-
-class Planner(ABC):
-    """Base class of every planner: ``Planner(**options).plan(problem) -> PlanResult``."""
+    Options are typed by the class's ``Options`` dataclass and checked on construction
+    (:class:`~satplanner.spec.Configurable`); a planner is written as a spec
+    ``NAME[:KEY=VALUE,...]`` on every command (:mod:`satplanner.spec`).
+    """
 
     name: ClassVar[str]
+    kind: ClassVar[str] = "planner"
     family: ClassVar[str]
     knows_map: ClassVar[bool] = True
     """True when the planner reads the whole map in advance (A*, RRT*); False for unknown-map planners."""
     Options: ClassVar[type] = NoOptions
 
-    def __init__(self, **options: Any) -> None:
-        known = {f.name for f in dataclasses.fields(self.Options)}
-        unknown = sorted(set(options) - known)
-        if unknown:
-            raise InputError(f"planner {self.name!r} has no option(s) {unknown}; known: {sorted(known)}")
-        self.options = self.Options(**options)
-
     def config(self) -> dict[str, Any]:
         """The planner's full configuration (name and every option), for hashing and records."""
-        return {"planner": self.name, **dataclasses.asdict(self.options)}
+        return {"planner": self.name, **config_dict(self.options)}
 
     def plan(self, problem: Problem) -> PlanResult:
         """Solve ``problem``; the wall time is measured here, the same way for every planner.
@@ -146,16 +138,3 @@ class Planner(ABC):
     @abstractmethod
     def _plan(self, problem: Problem) -> PlanResult:
         """Planner-specific solve; ``wall_time_s`` is filled in by :meth:`plan`."""
-
-    @classmethod
-    def parse_options(cls, pairs: list[str]) -> dict[str, Any]:
-        """Turn CLI ``key=value`` strings into typed option values for this planner."""
-        hints = get_type_hints(cls.Options)
-        out: dict[str, Any] = {}
-        for pair in pairs:
-            key, sep, raw = pair.partition("=")
-            key = key.strip().replace("-", "_")
-            if not sep or key not in hints:
-                raise InputError(f"bad option {pair!r} for planner {cls.name!r}; known: {sorted(hints)}")
-            out[key] = coerce(raw.strip(), hints[key], key)
-        return out

@@ -35,6 +35,7 @@ class BITstarOptions(OmplOptions):
 
     iterations: int = 4000
     samples_per_batch: int = 100
+    """Samples added per batch (OMPL's default 100)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -283,7 +283,9 @@ class DStarLiteOptions:
     """``lidar_range`` in cells (the agent's default); ``max_steps`` moves before giving up (0 = 4 per map cell)."""
 
     lidar_range: int = DEFAULT_LIDAR_RANGE
+    """LiDAR range in cells."""
     max_steps: int = 0
+    """Moves before giving up; 0 = 4 per map cell."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.lidar_range, int) or self.lidar_range < 1:

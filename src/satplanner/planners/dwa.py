@@ -62,8 +62,11 @@ class DWAOptions(LocalPlannerOptions):
     w_samples: int = 11
     """Yaw rates sampled across the window."""
     heading_weight: float = 0.1
+    """Weight of the heading term (facing the goal) in an arc's score."""
     clearance_weight: float = 2.0
+    """Weight of the clearance term (distance to the nearest obstacle) in an arc's score."""
     velocity_weight: float = 1.0
+    """Weight of the forward-speed term in an arc's score."""
     clearance_cap: float = 1.5
     """Clearance beyond this (cells) scores the same as this."""
     robot_radius: float = 0.05

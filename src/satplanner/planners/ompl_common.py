@@ -73,9 +73,13 @@ class OmplOptions:
     """
 
     iterations: int = 1000
+    """The budget: main-loop iterations of the planner."""
     max_time_s: float = 1.0
+    """Wall-clock safety net (s); should never fire at the defaults."""
     first_solution: bool = False
+    """Stop at the first exact solution instead of spending the whole budget improving it."""
     log_level: str = "none"
+    """OMPL's console level."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.iterations, int) or self.iterations < 1:

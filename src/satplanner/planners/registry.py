@@ -1,15 +1,19 @@
-"""The planner registry: adding a planner is one new file plus one line here.
+"""The planner registry: adding a planner is one new file plus one line here (or an entry point).
 
 Entries are ``name -> "module:Class"`` and are imported lazily, so heavy optional
-dependencies (OMPL, torch, MuJoCo) load only when their planner is used.
+dependencies (OMPL, torch, MuJoCo) load only when their planner is used. Other packages
+add planners through the entry-point group ``satplanner.planners`` (:mod:`satplanner.registry`).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+import satplanner.agent.reasoner  # noqa: F401  (the reasoner registry, which SATPlanner-like options name)
+from satplanner.errors import InputError
 from satplanner.planners.base import Planner
 from satplanner.registry import LazyRegistry
+from satplanner.spec import parse_spec
 
 PLANNERS: dict[str, str] = {
     "astar": "satplanner.planners.astar:AStar",
@@ -24,20 +28,24 @@ PLANNERS: dict[str, str] = {
     "satplanner": "satplanner.planners.satplanner:SATPlanner",
 }
 
-
-_REGISTRY: LazyRegistry[Planner] = LazyRegistry("planner", PLANNERS)
+PLANNER_REGISTRY: LazyRegistry[Planner] = LazyRegistry("planner", PLANNERS, group="satplanner.planners")
 
 
 def planner_names() -> list[str]:
-    """Registered planner names, in registry order."""
-    return _REGISTRY.names()
+    """Registered planner names: built-ins in registry order, then plugins."""
+    return PLANNER_REGISTRY.names()
 
 
 def planner_class(name: str) -> type[Planner]:
     """The class registered under ``name``; unknown names raise :class:`InputError`."""
-    return _REGISTRY.get(name)
+    return PLANNER_REGISTRY.get(name)
 
 
-def make_planner(name: str, **options: Any) -> Planner:
-    """Instantiate the planner registered under ``name`` with ``options``."""
-    return _REGISTRY.make(name, **options)
+def make_planner(spec: str, **options: Any) -> Planner:
+    """A planner from a registered name or a whole spec (``"rrtstar:iterations=100"``), plus ``options``."""
+    parsed = parse_spec(spec)
+    written = dict(parsed.options)
+    both = sorted(set(written) & set(options))
+    if both:
+        raise InputError(f"option {both[0]!r} given both in the spec {spec!r} and as an argument")
+    return PLANNER_REGISTRY.make(parsed.name, **written, **options)

@@ -33,7 +33,9 @@ class RRTstarOptions(OmplOptions):
     iterations: int = 1000
 
     range: float = 0.0
+    """Longest edge in plane units (cell spacing = 1); 0 = OMPL's choice (a fifth of the map's diagonal)."""
     goal_bias: float = 0.05
+    """Probability of sampling the goal."""
 
     def __post_init__(self) -> None:
         super().__post_init__()

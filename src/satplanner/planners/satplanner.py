@@ -10,46 +10,33 @@ exactly what the reasoner is shown, and Memory stores only window contents, so n
 the reasoner uses lies outside it). LiDAR cells that no window showed do not count,
 because no decision used them. ``explored`` lists those cells for drawing.
 
-Options: ``reasoner`` (a registered reasoner name, default ``rule``, the embedded
-deterministic policy — not an LLM), ``reasoner_options`` (``key=value`` pairs for it),
-the ablation switches ``memory``, ``aow`` and ``self_check`` (Table II), the LiDAR range,
-the largest window, the move budget, the summary interval, the local-memory relevance
-threshold and Self-Check's retries.
+Options: the agent's (:class:`~satplanner.agent.agent.AgentConfig`: the ablation switches
+``memory``, ``aow`` and ``self_check`` of Table II, the LiDAR range, the largest window, the
+move budget ``max_steps``, the summary interval, the local-memory relevance threshold and
+Self-Check's retries) plus ``reasoner``: a reasoner spec, default ``rule`` (the embedded
+deterministic policy — not an LLM), with the reasoner's own options in parentheses, e.g.
+``satplanner:memory=false,reasoner=llm(model=o1,llm_cache=o1.sqlite)``.
 """
 
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from satplanner.agent.agent import Agent, AgentConfig, TrialOutcome
-from satplanner.agent.memory import DEFAULT_RELEVANCE_THRESHOLD, DEFAULT_SUMMARY_INTERVAL
 from satplanner.agent.reasoner import Reasoner, make_reasoner, reasoner_class
 from satplanner.agent.trace import TraceWriter
-from satplanner.errors import InputError
 from satplanner.planners.base import Planner, PlanResult, Problem
-from satplanner.sim.env import DEFAULT_LIDAR_RANGE
+from satplanner.spec import Spec
 
 
 @dataclass(frozen=True)
-class SATPlannerOptions:
-    """SATPlanner's options (see the module docstring)."""
+class SATPlannerOptions(AgentConfig):
+    """SATPlanner's options: the agent's configuration (one source of truth) and the reasoner that drives it."""
 
-    reasoner: str = "rule"
-    reasoner_options: tuple[tuple[str, str], ...] | str = ()
-    """Options passed to the reasoner: ``(key, value)`` pairs, or ``"key=value;key=value"`` text (CLI)."""
-    memory: bool = True
-    aow: bool = True
-    self_check: bool = True
-    lidar_range: int = DEFAULT_LIDAR_RANGE
-    max_window: int = 0
-    """Largest window size; 0 = the LiDAR range."""
-    step_budget: int = 0
-    """Moves allowed (turns: this plus 16 × the largest window); 0 = 4 × the number of cells of the map."""
-    summary_interval: int = DEFAULT_SUMMARY_INTERVAL
-    relevance_threshold: float = DEFAULT_RELEVANCE_THRESHOLD
-    max_retries: int = 2
+    reasoner: Spec = field(default=Spec("rule"), metadata={"registry": "reasoner"})
+    """The reasoner and its options, e.g. ``rule`` or ``llm(model=o1,llm_cache=o1.sqlite)``."""
 
 
 class SATPlanner(Planner):
@@ -63,19 +50,7 @@ class SATPlanner(Planner):
     def __init__(self, **options: object) -> None:
         super().__init__(**options)
         opts: SATPlannerOptions = self.options
-        if opts.lidar_range < 1:
-            raise InputError("satplanner option lidar_range must be at least 1")
-        self.agent_config = AgentConfig(
-            memory=opts.memory,
-            aow=opts.aow,
-            self_check=opts.self_check,
-            lidar_range=opts.lidar_range,
-            max_window=opts.max_window,
-            step_budget=opts.step_budget,
-            summary_interval=opts.summary_interval,
-            relevance_threshold=opts.relevance_threshold,
-            max_retries=opts.max_retries,
-        )
+        self.agent_config = AgentConfig(**{f.name: getattr(opts, f.name) for f in fields(AgentConfig)})
         self._agent: Agent | None = None
         self.trace_path: Path | None = None
         self._local = threading.local()
@@ -93,11 +68,11 @@ class SATPlanner(Planner):
         """The agent (created on first use: an LLM reasoner may start a server)."""
         if self._agent is None:
             opts: SATPlannerOptions = self.options
-            reasoner = make_reasoner(opts.reasoner, **reasoner_kwargs(opts.reasoner_options))
+            reasoner = make_reasoner(opts.reasoner.name, **dict(opts.reasoner.options))
             name = reasoner.fallback_reasoner
             fallback: Reasoner | None = None
             if name is not None:
-                fallback = reasoner if name == opts.reasoner else make_reasoner(name)
+                fallback = reasoner if name == opts.reasoner.name else make_reasoner(name)
             self._agent = Agent(reasoner, fallback, self.agent_config)
         return self._agent
 
@@ -131,7 +106,7 @@ class SATPlanner(Planner):
 
     def prompt_version(self) -> str | None:
         """The Prompt Manager's version when the reasoner prompts a model (part of a stored result's key)."""
-        version = getattr(reasoner_class(self.options.reasoner), "prompt_version", None)
+        version = getattr(reasoner_class(self.options.reasoner.name), "prompt_version", None)
         return None if version is None else str(version)
 
     def check_ready(self) -> None:
@@ -142,39 +117,3 @@ class SATPlanner(Planner):
         """Release the reasoner's resources."""
         if self._agent is not None:
             self._agent.reasoner.close()
-
-
-def reasoner_kwargs(options: tuple[tuple[str, str], ...] | str) -> dict[str, str]:
-    """The reasoner's options as a dict, from pairs or from ``"key=value;key=value"`` text."""
-    if not isinstance(options, str):
-        return dict(options)
-    out = {}
-    for item in filter(None, (p.strip() for p in options.split(";"))):
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise InputError(f"bad reasoner option {item!r}: expected KEY=VALUE (several separated by ';')")
-        out[key.strip()] = value.strip()
-    return out
-
-
-def agent_cli_options(
-    planner: str, reasoner: str | None, trace: Path | None, no_memory: bool, no_aow: bool, no_self_check: bool
-) -> list[str]:
-    """``satplanner plan``'s agent flags as ``key=value`` options; an error for any other planner."""
-    flags = {
-        "--reasoner": reasoner is not None,
-        "--trace": trace is not None,
-        "--no-memory": no_memory,
-        "--no-aow": no_aow,
-        "--no-self-check": no_self_check,
-    }
-    used = [name for name, on in flags.items() if on]
-    if planner != SATPlanner.name:
-        if used:
-            raise InputError(f"{', '.join(used)} only apply to --planner {SATPlanner.name}, not {planner!r}")
-        return []
-    out = [f"reasoner={reasoner}"] if reasoner is not None else []
-    out += [
-        f"{key}=false" for key, off in (("memory", no_memory), ("aow", no_aow), ("self_check", no_self_check)) if off
-    ]
-    return out
