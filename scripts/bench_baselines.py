@@ -25,7 +25,7 @@ from typing import Any
 
 from satplanner.bench.metrics import TrialRecord, summarize
 from satplanner.failure import FailureKind
-from satplanner.planners import Planner, Problem, make_planner, planner_class
+from satplanner.planners import Planner, Problem, make_planner
 from satplanner.planners.bitstar import BITstar
 from satplanner.planners.ompl_common import HexPlane, planner_data_vertices
 from satplanner.world.dataset import ensure_default_dataset
@@ -37,13 +37,6 @@ from satplanner.world.scenario import load_trials
 DEFAULT_SPECS = ("rrtstar", "bitstar", "dstar-lite")
 PAPER = {"rrtstar": "100% / 36.52 / 142.42", "bitstar": "81.9% / 28.33 / 412.31", "dstar-lite": "not in the paper"}
 """Table I's success rate / path length / search space, where the paper has the planner."""
-
-
-def parse_spec(spec: str) -> Planner:
-    """``name`` or ``name:key=value,key=value`` -> a configured planner."""
-    name, _, opts = spec.partition(":")
-    pairs = [p for p in opts.split(",") if p]
-    return make_planner(name, **planner_class(name).parse_options(pairs))
 
 
 class _CheckedBITstar(BITstar):
@@ -99,7 +92,7 @@ def run(planner: Planner, label: str, trials: list[Any]) -> tuple[list[TrialReco
 
 def hard_map_table(specs: list[str]) -> None:
     """Per hard map: the optimal move count and each SPEC's moves (or its failure kind), seed 1."""
-    planners = [parse_spec(spec) for spec in specs]
+    planners = [make_planner(spec) for spec in specs]
     print(f"{'hard map':14} {'optimal':>8} " + " ".join(f"{spec:>14}" for spec in specs))
     for name, make in HARD_MAPS.items():
         mp = make()
@@ -132,7 +125,7 @@ def main() -> None:
     print(header + "   paper (success / length / search)   failures")
     grand = 0.0
     for spec in args.specs:
-        planner = parse_spec(spec)
+        planner = make_planner(spec)
         if args.check_bitstar and planner.name == "bitstar":
             planner = _CheckedBITstar(**dataclasses.asdict(planner.options))
         t0 = time.perf_counter()

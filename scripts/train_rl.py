@@ -13,24 +13,15 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-from typing import get_type_hints
 
 from satplanner.learning.train import TrainConfig, train
+from satplanner.spec import make_options, parse_assignments
 
 
 def config_from_overrides(pairs: list[str]) -> TrainConfig:
-    """TrainConfig defaults with ``key=value`` overrides (net_arch as ``128,128``)."""
-    hints = get_type_hints(TrainConfig)
-    values = {}
-    for pair in pairs:
-        key, _, raw = pair.partition("=")
-        if key not in hints:
-            raise SystemExit(f"unknown TrainConfig field {key!r}; known: {sorted(hints)}")
-        if key == "net_arch":
-            values[key] = tuple(int(v) for v in raw.split(","))
-        else:
-            values[key] = hints[key](raw)
-    return dataclasses.replace(TrainConfig(), **values)
+    """TrainConfig defaults with ``key=value`` overrides (tuples such as net_arch as ``128-128``)."""
+    config: TrainConfig = make_options(TrainConfig, parse_assignments(pairs, "TrainConfig override"), "TrainConfig")
+    return config
 
 
 def main() -> None:

@@ -34,6 +34,7 @@ from __future__ import annotations
 import ast
 import dataclasses
 import inspect
+import itertools
 import os
 import re
 import textwrap
@@ -46,7 +47,7 @@ from satplanner.errors import InputError
 from satplanner.registry import registry
 
 _NAME = re.compile(r"[A-Za-z0-9_.\-]+")
-_SPECIAL = set(',()"\'')
+_SPECIAL = set(",()\"'")
 
 
 @dataclass(frozen=True)
@@ -337,7 +338,7 @@ def config_dict(options: Any) -> dict[str, Any]:
 
 
 def coerce(raw: str, kind: Any, key: str) -> Any:
-    """Convert option text to the declared type: bool, int, float, str, or an int range ``LOW-HIGH``."""
+    """Convert option text to the declared type: bool, int, float, str, or integers joined by ``-`` (a tuple)."""
     try:
         if kind is bool:
             if raw.lower() not in ("1", "0", "true", "false", "yes", "no"):
@@ -346,10 +347,10 @@ def coerce(raw: str, kind: Any, key: str) -> Any:
         if kind in (int, float):
             return kind(raw)
         if typing.get_origin(kind) is tuple:
-            low, sep, high = raw.partition("-")
-            if not sep:
+            parts = tuple(int(part) for part in raw.split("-"))
+            if ... not in typing.get_args(kind) and len(parts) != len(typing.get_args(kind)):
                 raise ValueError(raw)
-            return (int(low), int(high))
+            return parts
     except ValueError:
         raise InputError(f"{key} expects {_type_name(kind)}, got {raw!r}") from None
     return raw
@@ -382,7 +383,7 @@ def _typed_value(value: Any, kind: Any, field: dataclasses.Field[Any], what: str
 
 def _type_name(kind: Any) -> str:
     if typing.get_origin(kind) is tuple:
-        return "a range LOW-HIGH"
+        return "integers A-B-..." if ... in typing.get_args(kind) else "a range LOW-HIGH"
     if isinstance(kind, type) and issubclass(kind, Spec):
         return "a spec"
     return getattr(kind, "__name__", str(kind))
@@ -416,7 +417,7 @@ def field_docstrings(cls: type) -> dict[str, str]:
         except (OSError, TypeError, SyntaxError):
             continue
         body = tree.body[0].body if tree.body and isinstance(tree.body[0], ast.ClassDef) else []
-        for node, after in zip(body, body[1:], strict=False):
+        for node, after in itertools.pairwise(body):
             if (
                 isinstance(node, ast.AnnAssign)
                 and isinstance(node.target, ast.Name)
@@ -426,4 +427,3 @@ def field_docstrings(cls: type) -> dict[str, str]:
             ):
                 out[node.target.id] = inspect.cleandoc(after.value.value).split("\n\n")[0].replace("\n", " ")
     return out
-

@@ -6,14 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from satplanner.errors import InputError
-
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput, make_reasoner
 from satplanner.agent.rule import RuleReasoner
 from satplanner.agent.selfcheck import CLAIM, DECLARATION, OBSTACLE, STALL, TOPOLOGY, verify
 from satplanner.agent.trace import TraceWriter, read_trace
 from satplanner.agent.window import FRONTIER, WindowRequest
+from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.planners import Problem, make_planner
 from satplanner.world.dataset import DEFAULT_CONFIG, generate_map

@@ -65,7 +65,11 @@ def test_plan_reports_the_warm_search_time_and_the_one_off_load_apart(small_map:
         (["--start", "0,0", "--goal", "9,9"], "goal (9, 9) is off the map"),
         (["--start", "0;0", "--goal", "3,2"], "bad --start"),
         (["--start", "0,0", "--goal", "3,2", "--planner", "warp"], "unknown planner 'warp'"),
-        (["--start", "0,0", "--goal", "3,2", "-o", "x=1"], "bad option 'x=1'"),
+        (["--start", "0,0", "--goal", "3,2", "--planner", "astar:x=1"], "planner 'astar' has no option 'x'"),
+        (["--start", "0,0", "--goal", "3,2", "--planner", "rrtstar:iterations=many"], "expects int, got 'many'"),
+        (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:reasoner=llm("], "expected KEY=VALUE"),
+        (["--start", "0,0", "--goal", "3,2", "-o", "x=1"], "-o is gone: write the whole planner as one spec"),
+        (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner", "--no-memory"], "'satplanner:memory=false'"),
     ],
 )
 def test_bad_plan_input_exits_2_without_traceback(small_map: Path, args: list[str], message: str) -> None:
@@ -115,7 +119,7 @@ def test_render_rejects_unknown_format(small_map: Path, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(
-    ("setting", "message"), [("bogus=1", "bad generator setting 'bogus=1'"), ("min_distance=99", "no map in 20 draws")]
+    ("setting", "message"), [("bogus=1", "generator has no option 'bogus'"), ("min_distance=99", "no map in 20 draws")]
 )
 def test_bad_generator_settings_exit_2(tmp_path: Path, setting: str, message: str) -> None:
     out = run("dataset", "--out", str(tmp_path / "d"), "--maps", "1", "-g", setting)

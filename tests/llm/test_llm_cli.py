@@ -1,4 +1,4 @@
-"""``satplanner plan --reasoner llm`` end to end in a subprocess, and the API key never leaking anywhere."""
+"""``satplanner plan`` with an LLM reasoner spec end to end in a subprocess, and the API key never leaking anywhere."""
 
 from __future__ import annotations
 
@@ -18,10 +18,10 @@ from satplanner.bench.specs import PlannerSpec, resolve
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.trial import run_trial
 from satplanner.errors import InputError
-from satplanner.llm.options import llm_cli_options
 from satplanner.llm.prompt_manager import PROMPT_VERSION
 from satplanner.llm.scripted_server import SECRET, Reply, Request, Responder, greedy
 from satplanner.planners import Problem, make_planner
+from satplanner.spec import Spec
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import write_map
 from satplanner.world.pathcheck import path_problem
@@ -51,11 +51,10 @@ def cli(*args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
-def plan_args(map_file: Path, url: str, *extra: str) -> list[str]:
-    return [
-        "plan", str(map_file), "--start", "1,4", "--goal", "10,4", "--planner", "satplanner",
-        "--reasoner", "llm", "--model", "M", "--base-url", url, "--llm-retries", "1", "--llm-timeout", "2", *extra,
-    ]  # fmt: skip
+def plan_args(map_file: Path, url: str, *extra: str, cache: Path | None = None) -> list[str]:
+    more = f",llm_cache={cache}" if cache else ""
+    spec = f"satplanner:reasoner=llm(model=M,base_url={url},max_retries=1,timeout=2{more})"
+    return ["plan", str(map_file), "--start", "1,4", "--goal", "10,4", "--planner", spec, *extra]
 
 
 def test_plan_with_the_llm_reasoner_reaches_the_goal(serve, map_file: Path) -> None:
@@ -81,29 +80,33 @@ def test_plan_against_a_dead_endpoint_fails_the_trial_cleanly(serve, map_file: P
     assert time.perf_counter() - t0 < 60
 
 
-def test_llm_flags_need_an_llm_reasoner(map_file: Path) -> None:
-    out = cli("plan", str(map_file), "--start", "1,4", "--goal", "10,4", "--planner", "astar", "--model", "M")
-    assert out.returncode == 2 and "--model only apply to --planner satplanner" in out.stderr
-    assert "Traceback" not in out.stderr
-    with pytest.raises(InputError, match="--llm-timeout"):
-        llm_cli_options("satplanner", "rule", None, None, None, None, None, 3.0)
-    with pytest.raises(InputError, match="timeout"):
-        llm_cli_options("satplanner", "llm", "M", None, None, None, None, "soon")  # type: ignore[arg-type]
+def test_the_former_llm_flags_are_refused_with_the_spec_that_replaces_them(map_file: Path) -> None:
+    where = ["plan", str(map_file), "--start", "1,4", "--goal", "10,4"]
+    out = cli(*where, "--planner", "satplanner", "--reasoner", "llm", "--model", "M", "--llm-retries", "-1")
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert "--model, --llm-retries, --reasoner are gone" in out.stderr
+    assert "--planner 'satplanner:reasoner=llm(model=M,max_retries=-1)'" in out.stderr
+    negative = cli(*where, "--planner", "satplanner:reasoner=llm(model=M,max_retries=-1)")
+    assert negative.returncode == 2 and "reasoner 'llm': option max_retries must be >= 0, got -1" in negative.stderr
+    with pytest.raises(InputError, match="reasoner 'llm' option 'timeout' expects float, got 'soon'"):
+        make_planner("satplanner:reasoner=llm(model=M,timeout=soon)")
+    with pytest.raises(InputError, match="planner 'astar' has no option 'reasoner'"):
+        make_planner("astar:reasoner=llm(model=M)")
 
 
 @pytest.mark.parametrize(
     ("reasoner", "options", "words"),
     [
-        ("llm", (), "needs --model"),
-        ("replay", (), "needs a recorded cache"),
+        ("llm", (), "needs a model: llm(model=NAME) or llm(local_model=FILE.gguf)"),
+        ("replay", (), "needs a recorded cache: replay(llm_cache=PATH)"),
         ("replay", (("llm_cache", "/nonexistent/llm.sqlite"),), "does not exist"),
-        ("llm", (("model", "M"), ("local_model", "/nonexistent/m.gguf")), "no such file"),
-        ("llm", (("model", "M"), ("colour", "blue")), "no option(s) ['colour']"),
+        ("llm", (("model", "M"), ("local_model", "/nonexistent/m.gguf")), "local_model=/nonexistent/m.gguf: no such"),
+        ("llm", (("model", "M"), ("colour", "blue")), "reasoner 'llm' has no option 'colour'"),
     ],
 )
 def test_bad_llm_configurations_are_input_errors(reasoner: str, options: tuple, words: str) -> None:
-    planner = make_planner("satplanner", reasoner=reasoner, reasoner_options=options)
     with pytest.raises(InputError, match=re.escape(words)):
+        planner = make_planner("satplanner", reasoner=Spec(reasoner, options))
         planner.plan(Problem(hexmap(), (1, 4), (10, 4)))
 
 
@@ -132,7 +135,7 @@ def refuse_with_key(request: Request) -> Reply:
 def test_the_key_is_in_no_output_trace_or_cache(serve, map_file: Path, tmp_path: Path) -> None:
     server = serve(echo_key())
     trace, cache = tmp_path / "t.jsonl", tmp_path / "llm.sqlite"
-    out = cli(*plan_args(map_file, server.url, "--json", "--trace", str(trace), "--llm-cache", str(cache)))
+    out = cli(*plan_args(map_file, server.url, "--json", "--trace", str(trace), cache=cache))
     assert out.returncode == 0, out.stderr
     assert server.requests[0].headers["authorization"] == f"Bearer {SECRET}"  # the key was really used...
     assert "[redacted]" in trace.read_text()  # ...the server echoed it, and it was removed
@@ -156,8 +159,8 @@ def test_the_key_is_in_no_log_and_no_result_database(serve, tmp_path: Path, capl
     server = serve(echo_key())
     caplog.set_level(logging.DEBUG)
     options = (("model", "M"), ("base_url", server.url), ("max_retries", "1"), ("timeout", "2"))
-    spec = PlannerSpec.of("satplanner", reasoner="llm", reasoner_options=options)
-    planner = make_planner("satplanner", reasoner="llm", reasoner_options=options)
+    spec = PlannerSpec.of("satplanner", reasoner=Spec("llm", options))
+    planner = spec.build()
     outcome = run_trial(planner, Trial(hexmap(), (1, 4), (10, 4), 9, "cli.scen", 0))
     planner.close()  # type: ignore[attr-defined]
     assert outcome.success and outcome.error is None
@@ -170,7 +173,7 @@ def test_the_key_is_in_no_log_and_no_result_database(serve, tmp_path: Path, capl
 
 
 def test_llm_configurations_carry_the_prompt_version_into_the_results_key() -> None:
-    llm = resolve(PlannerSpec.of("satplanner", reasoner="llm", reasoner_options=(("model", "M"),)))
+    llm = resolve(PlannerSpec.parse("satplanner:reasoner=llm(model=M)"))
     rule = resolve(PlannerSpec.of("satplanner"))
     assert llm.prompt_version == PROMPT_VERSION and llm.network_bound
     assert rule.prompt_version == "-" and not rule.network_bound

@@ -36,6 +36,7 @@ from satplanner.llm.scripted_server import (
 )
 from satplanner.llm.turn_view import render_llm_turn, turn_text
 from satplanner.planners import PlanResult, Problem, make_planner
+from satplanner.spec import Spec
 from satplanner.world.hexgrid import direction_between
 from satplanner.world.hexmap import HexMap
 from satplanner.world.pathcheck import path_problem
@@ -72,7 +73,7 @@ def plan(
     trace: Path | None = None,
     **extra: str,
 ) -> PlanResult:
-    planner = make_planner("satplanner", reasoner=reasoner, reasoner_options=options(url, **extra))
+    planner = make_planner("satplanner", reasoner=Spec(reasoner, options(url, **extra)))
     planner.trace_to(trace)  # type: ignore[attr-defined]
     try:
         return planner.plan(Problem(hexmap or small_map(), start, goal))
@@ -354,7 +355,7 @@ def test_a_server_without_structured_output_still_works(serve) -> None:
 
 def test_the_model_writes_the_state_summary(serve, tmp_path: Path) -> None:
     server = serve(greedy())
-    planner = make_planner("satplanner", reasoner="llm", summary_interval=3, reasoner_options=options(server.url))
+    planner = make_planner("satplanner", reasoner=Spec("llm", options(server.url)), summary_interval=3)
     planner.trace_to(tmp_path / "t.jsonl")  # type: ignore[attr-defined]
     result = planner.plan(Problem(small_map(), START, GOAL))
     planner.close()  # type: ignore[attr-defined]
@@ -376,7 +377,7 @@ def test_replay_reproduces_a_recorded_trial_exactly(serve, tmp_path: Path) -> No
     recorded = plan(server.url, trace=tmp_path / "rec.jsonl", llm_cache=cache)
     n_requests = len(server.requests)
     server.stop()
-    planner = make_planner("satplanner", reasoner="replay", reasoner_options=(("llm_cache", cache),))
+    planner = make_planner("satplanner", reasoner=Spec("replay", (("llm_cache", cache),)))
     planner.trace_to(tmp_path / "rep.jsonl")  # type: ignore[attr-defined]
     replayed = planner.plan(Problem(small_map(), START, GOAL))
     planner.close()  # type: ignore[attr-defined]
@@ -393,7 +394,7 @@ def test_replay_miss_names_the_turn(serve, tmp_path: Path) -> None:
     server = serve(greedy())
     cache = str(tmp_path / "llm.sqlite")
     plan(server.url, llm_cache=cache)
-    planner = make_planner("satplanner", reasoner="replay", reasoner_options=(("llm_cache", cache),))
+    planner = make_planner("satplanner", reasoner=Spec("replay", (("llm_cache", cache),)))
     result = planner.plan(Problem(small_map(), START, (10, 5)))  # another goal: the first prompt differs
     planner.close()  # type: ignore[attr-defined]
     assert not result.success and result.failure_kind is FailureKind.REPLAY_MISS
@@ -452,7 +453,7 @@ def test_a_traced_turn_is_drawn_beside_its_prompt_and_answer(serve, tmp_path: Pa
 def test_one_reasoner_serves_parallel_trials(serve) -> None:
     """The benchmark runs LLM trials in threads that share one planner: per-trial state must not mix."""
     server = serve(greedy())
-    planner = make_planner("satplanner", reasoner="hybrid", reasoner_options=options(server.url))
+    planner = make_planner("satplanner", reasoner=Spec("hybrid", options(server.url)))
     goals = [(10, 3), (10, 5), (9, 1), (11, 6)]
     alone = {g: planner.plan(Problem(small_map(), START, g)) for g in goals}
     with ThreadPoolExecutor(4) as pool:

@@ -1,4 +1,4 @@
-"""Integration with a real small model: SmolLM2-135M-Instruct through ``--local-model`` (xllamacpp).
+"""Integration with a real small model: SmolLM2-135M-Instruct through the reasoner option ``local_model`` (xllamacpp).
 
 The model decides about as well as chance, so this checks the plumbing, not planning:
 a real llama.cpp HTTP server started and stopped by the run, grammar-constrained JSON
@@ -54,9 +54,8 @@ def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     env.pop("OPENAI_API_KEY", None)  # a local server needs no key
     args = [
-        "plan", str(map_file), "--start", "1,1", "--goal", "3,1", "--planner", "satplanner", "--reasoner", "llm",
-        "--local-model", str(MODEL), "--trace", str(trace), "--llm-timeout", "120", "--json",
-        "--llm-option", "max_tokens=256", "-o", "max_retries=0", "-o", "step_budget=8",
+        "plan", str(map_file), "--start", "1,1", "--goal", "3,1", "--trace", str(trace), "--json", "--planner",
+        f'satplanner:max_retries=0,max_steps=8,reasoner=llm(local_model="{MODEL}",timeout=120,max_tokens=256)',
     ]  # fmt: skip
     out = subprocess.run(
         [sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, timeout=300

@@ -38,7 +38,7 @@ def test_map_is_immutable() -> None:
 @pytest.mark.parametrize(
     ("text", "line", "cause"),
     [
-        ("type octile\nheight 1\nwidth 1\nmap\n.\n", 1, "octile"),
+        ("type octile\nheight 1\nwidth 1\nmap\n.\n", 1, "pass --octile to read it"),
         ("type square\nheight 1\nwidth 1\nmap\n.\n", 1, "unsupported map type"),
         ("kind hex-odd-r\nheight 1\nwidth 1\nmap\n.\n", 1, "bad header"),
         ("type hex-odd-r\nheight x\nwidth 1\nmap\n.\n", 2, "integer"),

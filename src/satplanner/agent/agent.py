@@ -39,8 +39,8 @@ from satplanner.agent.progress import report_turn
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
 from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
 from satplanner.agent.trace import TraceWriter
-from satplanner.errors import InputError
 from satplanner.agent.window import BOUNDARY, AdaptiveObservationWindow, Frontier, ObservationWindow, WindowRequest
+from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
 from satplanner.sim.grid import GridExecutor
 from satplanner.sim.sensors import BeliefMap

@@ -10,8 +10,8 @@ Reasoners are registered by name and imported lazily (like planners): the embedd
 ``rule`` reasoner lives in :mod:`satplanner.agent.rule`; an LLM-backed reasoner is one file
 plus one line in :data:`REASONERS` (or an entry point in the group ``satplanner.reasoners``).
 Like planners, a reasoner has typed ``Options`` (a frozen dataclass) checked on
-construction, and is written as a spec: ``llm(model=o1,llm_cache=o1.sqlite)``. ``is_llm`` says what a reasoner is, and every result
-names the reasoner that made the decisions.
+construction, and is written as a spec: ``llm(model=o1,llm_cache=o1.sqlite)``. ``is_llm``
+says what a reasoner is, and every result names the reasoner that made the decisions.
 """
 
 from __future__ import annotations
@@ -184,7 +184,7 @@ class Reasoner(ABC, Configurable):
         """Called after the last turn; returns JSON-safe per-trial statistics (calls, tokens, ...)."""
         return {}
 
-    def close(self) -> None:  # noqa: B027
+    def close(self) -> None:
         """Release resources (servers, clients) when the planner is done."""
 
 

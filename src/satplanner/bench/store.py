@@ -234,7 +234,14 @@ class ResultsDB:
             self.conn.executemany(
                 "INSERT OR IGNORE INTO configs VALUES (?, ?, ?, ?, ?, ?)",
                 [
-                    (k.config_hash, k.spec.name, k.label, k.family, json.dumps(k.spec.to_json()["options"]), _dump(k.config))
+                    (
+                        k.config_hash,
+                        k.spec.name,
+                        k.label,
+                        k.family,
+                        json.dumps(k.spec.to_json()["options"]),
+                        _dump(k.config),
+                    )
                     for k in keys
                 ],
             )

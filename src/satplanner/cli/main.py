@@ -15,8 +15,10 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+from satplanner import __version__
 from satplanner.bench.specs import PlannerSpec, parse_spec_list
 from satplanner.cli.bench import register as register_bench
+from satplanner.cli.catalog import planners
 from satplanner.cli.experiment import experiment_app
 from satplanner.cli.figures import figures
 from satplanner.cli.maps import export_plan, map_app, path_app
@@ -297,10 +299,21 @@ app.add_typer(robot_app, name="robot")
 app.add_typer(map_app, name="map")
 app.add_typer(path_app, name="path")
 app.command()(view)
+app.command()(planners)
+
+
+def _version(show: bool) -> None:
+    if show:
+        typer.echo(f"satplanner {__version__}")
+        raise typer.Exit()
 
 
 @app.callback()
-def _root() -> None:
+def _root(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")
+    ] = False,
+) -> None:
     """satplanner: semantic path planning on hexagonal grids (SATPlanner, its baselines and benchmark)."""
 
 

@@ -182,7 +182,8 @@ class LLMClient:
         if self.replay:
             raise ReplayMissError(
                 f"replay: the cache {self.cache.path if self.cache else ''} holds no answer for {label} "
-                f"(model {self.options.model!r}, request {key[:12]}); record it first with reasoner=llm(llm_cache=PATH,...)"
+                f"(model {self.options.model!r}, request {key[:12]}); "
+                "record it first with reasoner=llm(llm_cache=PATH,...)"
             )
         reply = self._send(messages, schema)
         reply.latency_s = time.perf_counter() - t0
@@ -304,7 +305,9 @@ def _make_sdk_client(options: ClientOptions, on_request: Any = None) -> openai.O
     key = api_key(base_url)
     register_secret(key)
     if options.max_retries < 0 or options.timeout_s <= 0:
-        raise InputError(f"LLM client max_retries must be >= 0 and timeout_s > 0, got {options.max_retries} and {options.timeout_s}")
+        raise InputError(
+            f"LLM client max_retries must be >= 0 and timeout_s > 0, got {options.max_retries} and {options.timeout_s}"
+        )
     timeout = openai.Timeout(options.timeout_s, connect=min(5.0, options.timeout_s))
     http = openai.DefaultHttpxClient(timeout=timeout, event_hooks={"request": [on_request]} if on_request else {})
     return openai.OpenAI(

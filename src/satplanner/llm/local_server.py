@@ -87,7 +87,9 @@ class LocalModelServer:
         try:
             import xllamacpp  # noqa: F401  (fail here, with an actionable message, not in the child)
         except ImportError:
-            raise InputError("the reasoner option local_model needs the xllamacpp package: pip install 'satplanner[local-llm]'") from None
+            raise InputError(
+                "the reasoner option local_model needs the xllamacpp package: pip install 'satplanner[local-llm]'"
+            ) from None
         self.port = free_port()
         command = [
             sys.executable,

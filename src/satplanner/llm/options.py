@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from satplanner.errors import InputError
+
 FALLBACKS = ("none", "rule")
 """``fallback`` values: what decides when Self-Check rejected every retry of the model."""
 

@@ -52,7 +52,7 @@ from satplanner.failure import FailureKind
 from satplanner.llm.cache import ReplayMissError, ResponseCache
 from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError, api_key
 from satplanner.llm.local_server import LocalModelServer
-from satplanner.llm.options import FALLBACKS, LLMReasonerOptions
+from satplanner.llm.options import LLMReasonerOptions
 from satplanner.llm.parsing import (
     DECISION_SCHEMA,
     SUMMARY_SCHEMA,
@@ -135,7 +135,9 @@ class LLMReasoner(Reasoner):
         if self.replay and not o.llm_cache:
             raise InputError("the replay reasoner needs a recorded cache: replay(llm_cache=PATH)")
         if not (o.model or o.local_model or self.replay):
-            raise InputError(f"reasoner {self.name!r} needs a model: {self.name}(model=NAME) or {self.name}(local_model=FILE.gguf)")
+            raise InputError(
+                f"reasoner {self.name!r} needs a model: {self.name}(model=NAME) or {self.name}(local_model=FILE.gguf)"
+            )
         if o.local_model and not Path(o.local_model).is_file():
             raise InputError(f"reasoner option local_model={o.local_model}: no such file")
         self._client: LLMClient | None = None

@@ -126,7 +126,7 @@ class Planner(ABC, Configurable):
             result.failure_kind = FailureKind.UNKNOWN
         return result
 
-    def load(self) -> None:  # noqa: B027 - an optional hook: most planners need no set-up
+    def load(self) -> None:
         """One-off set-up before the first search (none by default); timed apart from the searches."""
 
     def check_ready(self) -> None:  # noqa: B027 - an optional hook: most planners need nothing outside

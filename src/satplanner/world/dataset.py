@@ -18,7 +18,6 @@ path length is close to the 25.97 moves of the paper's Table I (A*).
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import os
 from collections import deque
@@ -28,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from satplanner.errors import InputError
+from satplanner.spec import make_options, parse_assignments
 from satplanner.world.graphsearch import bfs_distances
 from satplanner.world.hexgrid import AXIAL_DIRECTIONS, Axial, Offset, axial_to_offset, iter_disc_axial, offset_to_axial
 from satplanner.world.hexmap import HexMap
@@ -62,23 +62,8 @@ DEFAULT_CONFIG = GeneratorConfig()
 
 def generator_config(pairs: list[str]) -> GeneratorConfig:
     """The default configuration with ``KEY=VALUE`` overrides (ranges as ``LOW-HIGH``, e.g. ``wall_length=4-9``)."""
-    values: dict[str, object] = {}
-    fields = {f.name: f for f in dataclasses.fields(GeneratorConfig)}
-    for pair in pairs:
-        key, sep, raw = pair.partition("=")
-        key = key.strip().replace("-", "_")
-        if not sep or key not in fields:
-            raise InputError(f"bad generator setting {pair!r}; known: {', '.join(fields)}")
-        default = getattr(DEFAULT_CONFIG, key)
-        try:
-            if isinstance(default, tuple):
-                low, _, high = raw.partition("-")
-                values[key] = (int(low), int(high))
-            else:
-                values[key] = type(default)(raw)
-        except ValueError:
-            raise InputError(f"generator setting {key!r} expects {type(default).__name__}, got {raw!r}") from None
-    return dataclasses.replace(DEFAULT_CONFIG, **values)  # type: ignore[arg-type]
+    config: GeneratorConfig = make_options(GeneratorConfig, parse_assignments(pairs, "generator setting"), "generator")
+    return config
 
 
 def _segment(origin: Axial, direction: int, length: int) -> list[Axial]:

@@ -60,9 +60,7 @@ def _parse_header(lines: list[str], path: str | Path, reinterpret_octile: bool) 
     if len(kind) != 2 or kind[0] != "type":
         raise InputError(f"bad header: expected 'type {MAP_TYPE}', got {lines[0]!r}", path, 1)
     if kind[1] == "octile" and not reinterpret_octile:
-        raise InputError(
-            "this is a MovingAI 'type octile' map; pass --octile to read it as hex-odd-r", path, 1
-        )
+        raise InputError("this is a MovingAI 'type octile' map; pass --octile to read it as hex-odd-r", path, 1)
     if kind[1] not in (MAP_TYPE, "octile"):
         raise InputError(f"unsupported map type {kind[1]!r} (expected {MAP_TYPE!r})", path, 1)
     height = _header_int(lines[1], "height", path, 2)

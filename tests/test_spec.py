@@ -1,0 +1,140 @@
+"""The planner-spec grammar: one parser for every command, canonical text that round-trips, typed options."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from satplanner.bench.specs import PlannerSpec, parse_spec_list, resolve
+from satplanner.errors import InputError
+from satplanner.planners import make_planner
+from satplanner.spec import Spec, format_spec, parse_assignments, parse_spec, parse_specs
+
+
+def test_a_list_of_specs_with_nested_reasoner_options() -> None:
+    specs = parse_specs(["astar, rrtstar:iterations=100,first_solution=true", "satplanner:reasoner=llm(model=o1,x=1)"])
+    assert specs == [
+        Spec("astar"),
+        Spec("rrtstar", (("iterations", "100"), ("first_solution", "true"))),
+        Spec("satplanner", (("reasoner", Spec("llm", (("model", "o1"), ("x", "1")))),)),
+    ]
+
+
+def test_quoted_values_keep_commas_parentheses_and_colons() -> None:
+    spec = parse_spec("""satplanner:reasoner=llm(base_url=http://127.0.0.1:8080/v1,llm_cache="a,b (1).sqlite")""")
+    inner = dict(spec.options)["reasoner"]
+    assert dict(inner.options) == {"base_url": "http://127.0.0.1:8080/v1", "llm_cache": "a,b (1).sqlite"}
+    assert parse_spec(format_spec(spec)) == spec
+
+
+_text = st.text(st.characters(codec="utf-8", exclude_categories=("Cs",)), max_size=12)
+_key = st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True)
+_name = st.from_regex(r"[a-z][a-z0-9_.\-]{0,8}", fullmatch=True)
+_values = st.one_of(
+    _text.map(str.strip),
+    st.builds(
+        lambda n, o: Spec(n, tuple(o.items())),
+        _name,
+        st.dictionaries(_key, _text.map(str.strip), min_size=1, max_size=3),
+    ),
+)
+
+
+@given(_name, st.dictionaries(_key, _values, max_size=4))
+def test_format_then_parse_is_the_identity(name: str, options: dict) -> None:
+    """For text values and nested specs with options (a bare nested name reads back as text, typed by its field)."""
+    spec = Spec(name, tuple(options.items()))
+    assert parse_spec(format_spec(spec)) == spec
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("astar:", "expected KEY=VALUE"),
+        ("astar:iterations", "expected '=' after 'iterations'"),
+        ("satplanner:reasoner=llm(model=o1", "expected ')' to close llm("),
+        ("astar:x=1,x=2", "option 'x' given twice"),
+        ("astar:x=f(1", "expected '=' after '1'"),
+        ('astar:x="open', 'unclosed "'),
+        ("astar:x=a)b", "unexpected ')'"),
+        ("astar dijkstra", "unexpected 'd'"),
+    ],
+)
+def test_malformed_specs_name_the_problem_and_where(text: str, words: str) -> None:
+    with pytest.raises(InputError, match="bad planner spec") as caught:
+        parse_specs(text)
+    assert words in str(caught.value)
+
+
+def test_the_canonical_label_keeps_only_non_defaults_in_field_order() -> None:
+    spec = PlannerSpec.parse("satplanner:reasoner=llm(timeout=30,model=o1),memory=false,max_steps=0,aow=yes")
+    assert spec.label == "satplanner:memory=false,reasoner=llm(model=o1,timeout=30.0)"
+    assert PlannerSpec.parse(spec.label) == spec
+    assert PlannerSpec.parse("satplanner:reasoner=rule").label == "satplanner"
+
+
+def test_every_spelling_of_one_configuration_has_one_key() -> None:
+    a = resolve(PlannerSpec.parse("satplanner:reasoner=llm(model=o1,timeout=60),memory=false"))
+    b = resolve(PlannerSpec.of("satplanner", memory=False, reasoner=Spec("llm", (("model", "o1"),))))
+    assert a.config_hash == b.config_hash and a.spec == b.spec
+
+
+def test_results_stored_before_the_grammar_keep_their_keys() -> None:
+    """Hashes of the configurations as the previous releases stored them (Table I reruns from a stored database)."""
+    stored = {
+        "astar": "4cf584f1c46df432",
+        "rrtstar": "f16c22a862840913",
+        "rrtstar:iterations=100": "9a5f816b5dd87046",
+        "dstar-lite:lidar_range=3": "48415c9e4e871ac1",
+        "satplanner": "4bd2c1e5beccfbf5",
+        "satplanner:memory=false": "781f560662f6ea9e",
+        "satplanner:self_check=false": "0275aa12177fd3c8",
+        "satplanner:reasoner=llm(model=o1,llm_cache=o1.sqlite)": "bcc15e79ee4964ac",
+    }
+    assert {text: resolve(PlannerSpec.parse(text)).config_hash for text in stored} == stored
+
+
+def test_a_list_on_the_command_line_is_split_by_the_same_parser() -> None:
+    labels = [s.label for s in parse_spec_list(["astar,satplanner:memory=false,dijkstra", "astar"])]
+    assert labels == ["astar", "satplanner:memory=false", "dijkstra"]
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("satplanner:step_budget=8", "option 'step_budget' is now called 'max_steps': write max_steps=8"),
+        ("satplanner:reasoner_options=model=o1", "reasoner=NAME(KEY=VALUE,...)"),
+        ("satplanner:reasoner=llm(model=o1,colour=blue)", "reasoner 'llm' has no option 'colour'"),
+        ("satplanner:reasoner=gpt", "unknown reasoner 'gpt'"),
+        ("satplanner:memory=maybe", "planner 'satplanner' option 'memory' expects bool, got 'maybe'"),
+        ("satplanner:lidar_range=0", "option lidar_range must be at least 1"),
+        ("satplanner:max_steps=-1", "option max_steps must be >= 0"),
+        ("astar:memory=false", "planner 'astar' has no option 'memory'; known: none"),
+        ("satplanner:reasoner=llm(model=o1,fallback=maybe)", "option fallback='maybe'"),
+    ],
+)
+def test_bad_options_name_the_option_as_written(text: str, words: str) -> None:
+    with pytest.raises(InputError) as caught:
+        make_planner(text)
+    assert words in str(caught.value)
+
+
+def test_python_takes_the_same_spec_text_or_typed_values() -> None:
+    assert make_planner("rrtstar:iterations=100").options.iterations == 100  # type: ignore[attr-defined]
+    typed = make_planner("satplanner", max_steps=8, reasoner="rule")
+    assert typed.config() == make_planner("satplanner:max_steps=8").config()
+    with pytest.raises(InputError, match="given both in the spec"):
+        make_planner("rrtstar:iterations=100", iterations=200)
+    with pytest.raises(InputError, match=r"expects int, got 1\.5"):
+        make_planner("rrtstar", iterations=1.5)
+
+
+def test_key_value_settings_use_the_option_rule() -> None:
+    assert parse_assignments(["width=22", "wall-length=4-9", 'name="a,b"']) == {
+        "width": "22",
+        "wall_length": "4-9",
+        "name": "a,b",
+    }
+    with pytest.raises(InputError, match="bad generator setting 'width'"):
+        parse_assignments(["width"], "generator setting")
