@@ -21,7 +21,7 @@ def test_experiment_agent_is_stored_resumable_and_relative_to_astar(small_datase
     db = tmp_path / "r.sqlite"
     args = ("experiment", "agent", "--scen", str(small_dataset), "--db", str(db), "--no-ablations", "-q", "--json")
     rows = {r["label"]: r for r in json.loads(invoke(*args))}
-    astar, sat = rows["astar"], rows["satplanner:step_budget=1000"]
+    astar, sat = rows["astar"], rows["satplanner:max_steps=1000"]
     ref = next(r for label, r in rows.items() if label.startswith("reference: free-space"))
     assert astar["path_over_astar"] == 1.0 and rows["astar-hex"]["path_over_astar"] == 1.0
     assert rows["astar-hex"]["space_over_astar"] < 1.0  # the exact heuristic expands fewer cells

@@ -76,7 +76,7 @@ def test_an_llm_planner_without_api_key_stops_before_any_trial(
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     monkeypatch.delenv("OPENAI_BASE_URL", raising=False)
     db = tmp_path / "r.sqlite"
-    spec = "satplanner:reasoner=llm,reasoner_options=model=o1"
+    spec = "satplanner:reasoner=llm(model=o1)"
     out = satplanner("bench", "--scen", str(small_dataset), "--planner", f"astar,{spec}", "--db", str(db))
     assert out.returncode == 2, out.stderr
     assert "OPENAI_API_KEY is not set" in out.stderr and len(out.stderr.strip().splitlines()) == 1

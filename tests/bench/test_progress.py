@@ -56,8 +56,8 @@ def test_an_llm_plan_prints_one_line_per_turn(tmp_path: Path) -> None:
     grid = np.zeros((6, 10), dtype=bool)
     write_map(HexMap(grid, "open"), tmp_path / "open.map")
     with FakeLLMServer(greedy()) as server:
-        out = cli("plan", str(tmp_path / "open.map"), "--start", "1,2", "--goal", "6,2", "--planner", "satplanner",
-                  "--reasoner", "llm", "--model", "M", "--base-url", server.url, "--json",
+        out = cli("plan", str(tmp_path / "open.map"), "--start", "1,2", "--goal", "6,2", "--json",
+                  "--planner", f"satplanner:reasoner=llm(model=M,base_url={server.url})",
                   OPENAI_API_KEY=SECRET)  # fmt: skip
     assert out.returncode == 0, out.stderr
     turns = [line for line in out.stderr.splitlines() if " turn " in line]

@@ -84,8 +84,8 @@ def test_stepping_through_an_llm_trace_in_a_real_browser(browser, map_file: Path
 
     monkeypatch.setenv("OPENAI_API_KEY", SECRET)
     with FakeLLMServer(greedy()) as server:
-        result = plan_trace(map_file, tmp_path / "llm.jsonl", "--reasoner", "llm", "--model", "M",
-                            "--base-url", server.url, "--llm-retries", "0")  # fmt: skip
+        spec = f"satplanner:reasoner=llm(model=M,base_url={server.url},max_retries=0)"
+        result = plan_trace(map_file, tmp_path / "llm.jsonl", "--planner", spec)  # the last --planner counts
     assert result["success"]
     assert run("view", str(tmp_path / "llm.jsonl"), "--out", str(tmp_path / "llm.html")).returncode == 0
     turns = [json.loads(line) for line in (tmp_path / "llm.jsonl").read_text().splitlines()]

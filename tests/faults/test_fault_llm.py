@@ -21,6 +21,7 @@ from satplanner.llm.client import LLMBadResponseError, LLMClient, LLMUnavailable
 from satplanner.llm.parsing import MAX_ANSWER_CHARS, ParseFailure, parse_decision, parse_summary
 from satplanner.llm.scripted_server import SECRET, FakeLLMServer, Reply, Request, fast_options, greedy
 from satplanner.planners import Problem, make_planner
+from satplanner.spec import Spec
 from satplanner.world.hexmap import HexMap
 
 GOOD = {"id": "x", "object": "chat.completion", "created": 1, "model": "m"}
@@ -76,7 +77,7 @@ def open_map(width: int = 12) -> HexMap:
 
 def plan(url: str, width: int = 12, **extra: str):
     values = {"model": "fake-model", "base_url": url, "max_retries": "0", "timeout": "1.0", **extra}
-    planner = make_planner("satplanner", reasoner="llm", reasoner_options=tuple(values.items()))
+    planner = make_planner("satplanner", reasoner=Spec("llm", tuple(values.items())))
     try:
         return planner.plan(Problem(open_map(width), (1, 3), (width - 2, 3)))
     finally:

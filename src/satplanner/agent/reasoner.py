@@ -166,10 +166,10 @@ class Reasoner(ABC, Configurable):
         """The reasoner that decides after Self-Check rejected every retry (None: the trial fails instead)."""
         return "rule"
 
-    def check_ready(self) -> None:  # noqa: B027
+    def check_ready(self) -> None:
         """Raise :class:`InputError` when this reasoner cannot answer here at all (cheap, no request)."""
 
-    def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:  # noqa: B027
+    def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:
         """Called before the first turn of a trial (reset per-trial state here)."""
 
     @abstractmethod

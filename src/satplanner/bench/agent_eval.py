@@ -37,9 +37,9 @@ BASELINES = (PlannerSpec.of("astar"), PlannerSpec.of("astar-hex"))
 ABLATIONS: tuple[dict[str, bool], ...] = ({"memory": False}, {"aow": False}, {"self_check": False})
 
 
-def agent_specs(step_budget: int, ablations: bool) -> list[PlannerSpec]:
-    """The baselines, SATPlanner (``rule``, ``step_budget`` moves) and optionally its three ablations."""
-    sat = PlannerSpec.of("satplanner", reasoner=DEFAULT_REASONER, step_budget=step_budget)
+def agent_specs(max_steps: int, ablations: bool) -> list[PlannerSpec]:
+    """The baselines, SATPlanner (``rule``, ``max_steps`` moves) and optionally its three ablations."""
+    sat = PlannerSpec.of("satplanner", reasoner=DEFAULT_REASONER, max_steps=max_steps)
     return [*BASELINES, sat, *([sat.with_options(**a) for a in ABLATIONS] if ablations else [])]
 
 

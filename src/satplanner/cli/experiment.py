@@ -129,7 +129,7 @@ def agent(
     scen: ScenOpt = None,
     db: Annotated[Path | None, typer.Option(help="Results database (SQLite); default beside the dataset.")] = None,
     workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
-    step_budget: Annotated[int, typer.Option(min=0, help="SATPlanner's moves per trial (0: 4 per map cell).")] = 1000,
+    max_steps: Annotated[int, typer.Option(min=0, help="SATPlanner's moves per trial (0: 4 per map cell).")] = 1000,
     ablations: Annotated[bool, typer.Option(help="Also SATPlanner's three Table II ablations.")] = True,
     reference: Annotated[bool, typer.Option(help="Also free-space navigation on the full LiDAR belief.")] = True,
     reference_range: Annotated[int, typer.Option(min=1, help="LiDAR range of the free-space reference.")] = 6,
@@ -142,7 +142,7 @@ def agent(
     from satplanner.bench.store import ResultsDB
 
     files = [*(scen or []), *(scenarios or [])]
-    bench = Benchmark(agent_specs(step_budget, ablations), files, db, kind="agent", workers=workers)
+    bench = Benchmark(agent_specs(max_steps, ablations), files, db, kind="agent", workers=workers)
     err = Console(stderr=True, highlight=False)
     report = run_benchmark(bench, quiet, err)
     with ResultsDB(bench.db_path) as store:
@@ -152,7 +152,7 @@ def agent(
     if as_json:
         typer.echo(json.dumps([r.to_dict() for r in rows], indent=1))
     else:
-        _print_agent(rows, len(bench.trials), step_budget)
+        _print_agent(rows, len(bench.trials), max_steps)
     exit_on_errors(report, err)
 
 
@@ -189,9 +189,9 @@ def robot_physics(
     typer.echo(f"wrote {figure}")
 
 
-def _print_agent(rows: list[AgentRow], trials: int, step_budget: int) -> None:
+def _print_agent(rows: list[AgentRow], trials: int, max_steps: int) -> None:
     """The agent experiment's rows as a rich table on stdout."""
-    table = Table(title=f"SATPlanner against A* on {trials} trials (SATPlanner move budget {step_budget or '4/cell'})")
+    table = Table(title=f"SATPlanner against A* on {trials} trials (SATPlanner move budget {max_steps or '4/cell'})")
     columns = ("Planner", "Success", "Path", "Search space", "Weighted", "Path / A*", "Space / A*", "Space / A*-hex",
                ">10% long", "Loop-erased / A*", "Decision ms", "Failures")  # fmt: skip
     for col in columns:

@@ -129,7 +129,7 @@ class Planner(ABC, Configurable):
     def load(self) -> None:
         """One-off set-up before the first search (none by default); timed apart from the searches."""
 
-    def check_ready(self) -> None:  # noqa: B027 - an optional hook: most planners need nothing outside
+    def check_ready(self) -> None:
         """Raise :class:`InputError` when the planner cannot run here at all (an LLM without its API key).
 
         Cheap and side-effect free: the benchmark calls it once per spec before running anything.
