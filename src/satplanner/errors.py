@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import stat
 from pathlib import Path
+
+MAX_TEXT_BYTES = 64 * 1024 * 1024
+"""Largest text file read (a 4000 x 4000 map is 16 MB); past it a file is refused, not read."""
 
 
 class SatplannerError(Exception):
@@ -25,15 +29,26 @@ class InputError(SatplannerError):
         super().__init__(f"{where}{cause}")
 
 
-def read_text_file(path: str | Path, kind: str) -> str:
+def read_text_file(path: str | Path, kind: str, limit: int = MAX_TEXT_BYTES) -> str:
     """Read a UTF-8 text file, turning every failure into an :class:`InputError` naming it.
 
-    ``kind`` names the file in the message ("map file", "scenario file", ...).
+    ``kind`` names the file in the message ("map file", "scenario file", ...). Only a regular
+    file is opened (a FIFO would block forever, ``/dev/zero`` never ends), at most ``limit``
+    bytes are read, and a UTF-8 byte-order mark (as Windows editors write) is dropped.
     """
     p = Path(path)
     try:
-        return p.read_text(encoding="utf-8")
+        if not stat.S_ISREG(p.stat().st_mode):
+            raise InputError(f"{kind} is not a regular file (a folder, FIFO or device)", p)
+        with p.open("rb") as f:
+            data = f.read(limit + 1)
     except FileNotFoundError:
         raise InputError(f"{kind} not found", p) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read {kind}: {exc}", p) from None
+    except OSError as exc:
+        raise InputError(f"cannot read {kind}: {exc.strerror}", p) from None
+    if len(data) > limit:
+        raise InputError(f"{kind} is too large (over {limit // (1024 * 1024)} MB)", p)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"cannot read {kind}: not UTF-8 text (byte {exc.start})", p) from None

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from rich.markup import escape
 from rich.table import Table
 
 from satplanner.bench.ablation import ablation_of
@@ -180,11 +181,12 @@ def _headers(kind: str) -> tuple[list[str], list[str]]:
 
 
 def _first_column(t: BenchTable, row: TableRow, previous: TableRow | None) -> list[str]:
+    label = escape(row.key.label)  # user text (planner options): never markup
     if t.kind == "table2":
-        return [row.paper.method if row.paper else row.key.label, row.key.label]
-    family = FAMILY_TITLES.get(row.key.family, row.key.family)
+        return [escape(row.paper.method) if row.paper else label, label]
+    family = escape(FAMILY_TITLES.get(row.key.family, row.key.family))
     show = previous is None or previous.key.family != row.key.family
-    return [family if show else "", row.key.label]
+    return [family if show else "", label]
 
 
 def _title(t: BenchTable) -> str:

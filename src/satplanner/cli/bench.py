@@ -13,6 +13,7 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from satplanner.bench.ablation import ablation_specs
 from satplanner.bench.benchmark import Benchmark, RunReport, default_db
@@ -32,7 +33,7 @@ from satplanner.errors import InputError
 
 def _out_console() -> Console:
     """stdout console; wide when not a terminal so the table is not squeezed."""
-    return Console(width=None if sys.stdout.isatty() else 250, highlight=False)
+    return Console(width=None if sys.stdout.isatty() else 250, highlight=False, emoji=False)
 
 
 def emit(table: BenchTable, as_json: bool, markdown: Path | None, summary_csv: Path | None) -> None:
@@ -108,7 +109,7 @@ def bench(
     parquet: ParquetOut = None,
 ) -> None:
     """Run every planner on every trial (resuming what the database holds) and print Table I or II."""
-    err = Console(stderr=True, highlight=False)
+    err = Console(stderr=True, highlight=False, emoji=False)
     if table2:
         if planner:
             raise InputError("--table2 runs SATPlanner's ablations; do not combine it with --planner")
@@ -118,7 +119,7 @@ def bench(
     else:
         specs, notes = default_specs()
         for note in notes:
-            err.print(f"[yellow]warning:[/] {note}")
+            err.print(f"[yellow]warning:[/] {escape(note)}")
     path = db or default_db()
     bench_ = Benchmark(
         specs, [*(scen or []), *(scenarios or [])], path, kind="table2" if table2 else "table1", workers=workers,
@@ -133,14 +134,14 @@ def bench(
 
 def run_benchmark(bench_: Benchmark, quiet: bool, err: Console) -> RunReport:
     """Run ``bench_`` for the CLI: say where results go, Ctrl-C exits 130 keeping what finished, warnings."""
-    err.print(f"results: {bench_.db_path} ({len(bench_.trials)} trials, {len(bench_.keys)} planner specs)")
+    err.print(f"results: {escape(str(bench_.db_path))} ({len(bench_.trials)} trials, {len(bench_.keys)} planner specs)")
     try:
         report = bench_.run(" ".join(sys.argv), progress=not quiet, console=err)
     except KeyboardInterrupt:
         err.print("[yellow]interrupted:[/] finished trials are stored; rerun the same command to resume")
         raise typer.Exit(130) from None
     for w in report.warnings:
-        err.print(f"[yellow]warning:[/] {w}")
+        err.print(f"[yellow]warning:[/] {escape(w)}")
     return report
 
 
@@ -148,7 +149,7 @@ def exit_on_errors(report: RunReport, err: Console) -> None:
     """Exit 1 naming the first trials that raised (they were not stored, so a rerun retries them)."""
     if report.errors:
         for e in report.errors[:10]:
-            err.print(f"[red]error:[/] {e}")
+            err.print(f"[red]error:[/] {escape(str(e))}")
         err.print(f"{len(report.errors)} trials raised and were not stored; rerun the same command to retry them")
         raise typer.Exit(1)
 

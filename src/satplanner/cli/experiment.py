@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import Progress
 from rich.table import Table
 
@@ -47,7 +48,7 @@ def complexity(
     specs = parse_spec_list(planner) if planner else default_complexity_specs()
     lengths = tuple(n for n in SPARSE_LENGTHS if n <= max_length) or (max_length,)
     envs = environments(lengths, WALL_WIDTHS, seeds, density)
-    err = Console(stderr=True)
+    err = Console(stderr=True, emoji=False)
     with Progress(console=err, disable=quiet) as bar:
         task = bar.add_task("complexity", total=len(specs) * len(envs))
         measurements = measure(specs, envs, lambda: bar.advance(task))
@@ -72,7 +73,7 @@ def complexity(
             f.scenario, f.planner, f.against, f"{f.exponent:.3f}", f"[{f.low:.3f}, {f.high:.3f}]",
             f"{f.r2:.3f}", str(f.n), claim_for(f), verdict(f),
         )  # fmt: skip
-    console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
+    console = Console(highlight=False, emoji=False, width=None if sys.stdout.isatty() else 160)
     console.print(table)
     console.print("wrote " + ", ".join(str(p) for p in [*figures, out / "complexity.json"]))
 
@@ -99,7 +100,7 @@ def tradeoff(
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
     bench = Benchmark(specs, [*(scen or []), *(scenarios or [])], db, kind="tradeoff", workers=workers)
     keys, trials, dhash = bench.keys, bench.trials, bench.dataset_hash
-    err = Console(stderr=True, highlight=False)
+    err = Console(stderr=True, highlight=False, emoji=False)
     report = run_benchmark(bench, quiet, err)
     with ResultsDB(bench.db_path) as store:
         reference = store.outcomes(keys[0], dhash)
@@ -107,7 +108,7 @@ def tradeoff(
         measured = [tradeoff_point(k, store.outcomes(k, dhash), reference, sizes) for k in keys[1:]]
     for key, point in zip(keys[1:], measured, strict=True):
         if point is None:
-            err.print(f"[yellow]warning:[/] {key.label} reports no search space or observed cells: not placed")
+            err.print(f"[yellow]warning:[/] {escape(key.label)} reports no search space or observed cells: not placed")
     points = [p for p in measured if p is not None] + paper_points()
     floor = window1_floor(trials, reference)
     out.mkdir(parents=True, exist_ok=True)
@@ -143,7 +144,7 @@ def agent(
 
     files = [*(scen or []), *(scenarios or [])]
     bench = Benchmark(agent_specs(max_steps, ablations), files, db, kind="agent", workers=workers)
-    err = Console(stderr=True, highlight=False)
+    err = Console(stderr=True, highlight=False, emoji=False)
     report = run_benchmark(bench, quiet, err)
     with ResultsDB(bench.db_path) as store:
         stored = [(k.label, store.outcomes(k, bench.dataset_hash)) for k in bench.keys]
@@ -207,7 +208,7 @@ def _print_agent(rows: list[AgentRow], trials: int, max_steps: int) -> None:
             num(r.space_over_astar_hex, ".3f"), str(r.over_10_percent), num(r.loop_erased_over_astar, ".3f"),
             num(r.decision_median_ms, ".3f"), ", ".join(f"{k} {v}" for k, v in r.failure_kinds.items()) or "-",
         )  # fmt: skip
-    Console(highlight=False, width=None if sys.stdout.isatty() else 220).print(table)
+    Console(highlight=False, emoji=False, width=None if sys.stdout.isatty() else 220).print(table)
 
 
 def _print_tradeoff(points: list[TradeoffPoint], floor: float | None, written: list[Path]) -> None:
@@ -222,7 +223,7 @@ def _print_tradeoff(points: list[TradeoffPoint], floor: float | None, written: l
             f"{p.mean_path:.2f}", f"{p.path_ratio:.3f}",
             "—" if p.trail_share is None else f"{100 * p.trail_share:.1f}%", "met" if p.in_target else "no",
         )  # fmt: skip
-    console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
+    console = Console(highlight=False, emoji=False, width=None if sys.stdout.isatty() else 160)
     console.print(table)
     if floor is not None:
         console.print(f"window-1 footprint of A*'s optimal paths: {floor:.3f} × A*'s search space")

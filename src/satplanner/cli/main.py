@@ -33,7 +33,8 @@ from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import read_map
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False)
-err_console = Console(stderr=True)
+err_console = Console(stderr=True, emoji=False)
+"""Errors on stderr; user text in them is escaped (no markup) and ``:name:`` is never an emoji."""
 
 
 def cell_arg(text: str, role: str) -> Offset:
@@ -135,9 +136,9 @@ def plan(
     if as_json:
         typer.echo(json.dumps({**result.to_dict(), **({"execution": execution} if execute == "sim" else {})}))
     else:
-        status = "[green]success[/]" if result.success else f"[red]no path[/] ({result.failure_reason})"
-        Console().print(
-            f"{result.planner}: {status}  length={result.path_length}  search_space={result.search_space}  "
+        status = "[green]success[/]" if result.success else f"[red]no path[/] ({escape(str(result.failure_reason))})"
+        Console(emoji=False).print(
+            f"{escape(result.planner)}: {status}  length={result.path_length}  search_space={result.search_space}  "
             f"time={result.wall_time_s * 1000:.2f} ms (one-off load {result.load_time_s * 1000:.0f} ms)",
             soft_wrap=True,
         )

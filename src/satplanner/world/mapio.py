@@ -54,30 +54,30 @@ def parse_map(text: str, path: str | Path = "<string>", reinterpret_octile: bool
 
 def _parse_header(lines: list[str], path: str | Path, reinterpret_octile: bool) -> tuple[int, int]:
     """Check the four header lines; returns (height, width)."""
+    kind = lines[0].split() if lines else []
+    if len(kind) != 2 or kind[0] != "type":  # not a map: echo nothing of the file
+        raise InputError(f"bad header: the first line must be 'type {MAP_TYPE}' (is this a map file?)", path, 1)
     if len(lines) < 4:
         raise InputError("incomplete header: expected 'type', 'height', 'width' and 'map' lines", path, len(lines) + 1)
-    kind = lines[0].split()
-    if len(kind) != 2 or kind[0] != "type":
-        raise InputError(f"bad header: expected 'type {MAP_TYPE}', got {lines[0]!r}", path, 1)
     if kind[1] == "octile" and not reinterpret_octile:
         raise InputError("this is a MovingAI 'type octile' map; pass --octile to read it as hex-odd-r", path, 1)
     if kind[1] not in (MAP_TYPE, "octile"):
-        raise InputError(f"unsupported map type {kind[1]!r} (expected {MAP_TYPE!r})", path, 1)
+        raise InputError(f"unsupported map type {kind[1][:40]!r} (expected {MAP_TYPE!r})", path, 1)
     height = _header_int(lines[1], "height", path, 2)
     width = _header_int(lines[2], "width", path, 3)
     if lines[3].strip() != "map":
-        raise InputError(f"bad header: expected 'map', got {lines[3]!r}", path, 4)
+        raise InputError(f"bad header: expected 'map', got {lines[3][:40]!r}", path, 4)
     return height, width
 
 
 def _header_int(line: str, key: str, path: str | Path, lineno: int) -> int:
     parts = line.split()
     if len(parts) != 2 or parts[0] != key:
-        raise InputError(f"bad header: expected '{key} N', got {line!r}", path, lineno)
+        raise InputError(f"bad header: expected '{key} N', got {line[:40]!r}", path, lineno)
     try:
         value = int(parts[1])
     except ValueError:
-        raise InputError(f"bad header: {key} must be an integer, got {parts[1]!r}", path, lineno) from None
+        raise InputError(f"bad header: {key} must be an integer, got {parts[1][:20]!r}", path, lineno) from None
     if value < 1:
         raise InputError(f"bad header: {key} must be positive, got {value}", path, lineno)
     return value

@@ -5,13 +5,15 @@ Format: a first line ``version 1``, then one tab-separated line per problem::
     bucket  map-file  width  height  start-x  start-y  goal-x  goal-y  optimal-length
 
 Coordinates are odd-r offset ``(x, y)``; the optimal length is in moves (-1 when the
-goal is unreachable). The map file name is resolved relative to the ``.scen`` file.
+goal is unreachable). The map file name is resolved relative to the ``.scen`` file (an
+absolute path is refused: a scenario names maps beside it, not any file on the machine).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePosixPath, PureWindowsPath
 
 from satplanner.errors import InputError, read_text_file
 from satplanner.world.hexgrid import Offset
@@ -73,9 +75,14 @@ def parse_scen(text: str, path: str | Path = "<string>") -> list[ScenarioEntry]:
             raise InputError(f"expected 9 tab-separated fields, found {len(fields)}", path, lineno)
         try:
             nums = [int(f) for f in fields[2:8]]
-            bucket, optimal = int(fields[0]), int(float(fields[8]))
+            bucket, length = int(fields[0]), float(fields[8])
         except ValueError:
             raise InputError("bucket, sizes, coordinates and optimal length must be numbers", path, lineno) from None
+        if not math.isfinite(length):
+            raise InputError(f"optimal length must be a finite number, got {fields[8].strip()[:20]!r}", path, lineno)
+        optimal = int(length)
+        if PurePosixPath(fields[1]).is_absolute() or PureWindowsPath(fields[1]).is_absolute():
+            raise InputError("map file must be named relative to the .scen file, not by an absolute path", path, lineno)
         entries.append(
             ScenarioEntry(bucket, fields[1], nums[0], nums[1], (nums[2], nums[3]), (nums[4], nums[5]), optimal)
         )
@@ -95,11 +102,14 @@ def load_trials(path: str | Path, reinterpret_octile: bool = False) -> list[Tria
     """
     p = Path(path)
     text = read_text_file(p, "scenario file")
+    entries = parse_scen(text, p)
+    if not entries:
+        raise InputError("the scenario file holds no problems (only its header): an empty benchmark", p)
     maps: dict[str, HexMap] = {}
     trials = []
     lines = text.splitlines()
     line_of = [i + 1 for i, line in enumerate(lines) if i > 0 and line.strip()]
-    for index, entry in enumerate(parse_scen(text, p)):
+    for index, entry in enumerate(entries):
         lineno = line_of[index]
         if entry.map_file not in maps:
             map_path = p.parent / entry.map_file
