@@ -26,6 +26,7 @@ from satplanner.bench.store import ResultsDB, RunInfo
 from satplanner.errors import InputError
 from satplanner.planners.base import FAMILIES
 from satplanner.planners.registry import planner_names
+from satplanner.spec import Spec, format_options, format_value
 
 FAMILY_TITLES = {
     "search-based": "Search-based",
@@ -58,7 +59,7 @@ class TableRow:
             }
         extra: dict[str, Any] = {
             "name": self.key.spec.name,
-            "options": dict(self.key.spec.options),
+            "options": {k: format_value(v) if isinstance(v, Spec) else v for k, v in self.key.spec.options},
             "family": self.key.family,
             "config_hash": self.key.config_hash,
             "prompt_version": self.key.prompt_version,
@@ -271,7 +272,7 @@ def trial_rows(db: ResultsDB, run: RunInfo) -> list[dict[str, Any]]:
         spec = {
             "planner": key.label,
             "name": key.spec.name,
-            "options": ",".join(f"{k}={v}" for k, v in key.spec.options),
+            "options": format_options(key.spec.options),
             "family": key.family,
             "config_hash": key.config_hash,
             "prompt_version": key.prompt_version,
