@@ -53,7 +53,8 @@ def test_aow_on_a_wall_expands_finds_both_ends_takes_the_shorter_side_and_shrink
     assert sizes == sorted(sizes) and sizes[0] == 2 and len(sizes) >= 2  # expands over several turns
     last = {t["direction"]: t for t in frontier[-1]["window"]["frontier"]["traces"]}
     assert set(last) == {"positive", "negative"}
-    assert last["negative"]["status"] == "boundary" and last["negative"]["boundary"] == [17, 9]  # the east end
+    # The east trace follows the wall past its end (x = 16) until the wall's far side, hidden from the LiDAR, stops it.
+    assert last["negative"]["status"] == "bound" and max(x for x, _ in last["negative"]["cells"]) >= 17
     assert last["positive"]["status"] in ("bound", "exploring")  # the far west end: a bound is hit
     # The decision after the exploration names a side and goes round the nearer (east) end.
     choice = turns[turns.index(frontier[-1])]["attempts"][-1]["decision"]
@@ -73,7 +74,8 @@ def test_aow_on_a_short_wall_finds_both_boundaries_and_goes_round_the_nearer(tmp
     trace.close()
     turns, frontier = frontier_turns(tmp_path / "t.jsonl")
     traces = {t["direction"]: t for t in frontier[-1]["window"]["frontier"]["traces"]}
-    assert traces["positive"]["boundary"] == [8, 9] and traces["negative"]["boundary"] == [16, 9]
+    # Both traces pass the wall's ends (x = 9 and x = 15); what lies behind the wall stops them.
+    assert min(x for x, _ in traces["positive"]["cells"]) <= 8 and max(x for x, _ in traces["negative"]["cells"]) >= 16
     assert out.success and max(x for x, y in out.path if y == 9) == 16  # east: 2 cells from the robot, west 4
     assert turns[turns.index(frontier[-1]) + 1]["window"]["size"] == 1
 

@@ -8,6 +8,7 @@ import pytest
 from satplanner.agent.memory import Memory, TurnRecord
 from satplanner.agent.reasoner import Decision, make_reasoner
 from satplanner.agent.window import (
+    BOUND,
     BOUNDARY,
     DISC,
     FRONTIER,
@@ -60,7 +61,7 @@ def test_frontier_window_follows_the_wall_both_ways_and_finds_its_ends() -> None
     belief = scanned(hexmap, approach)
     sizes = []
     for size in range(2, 7):
-        window = frontier_window(belief, (10, 8), (10, 2), size, (10, 7))
+        window = frontier_window(belief, (10, 8), size, (10, 7))
         assert window.mode == FRONTIER and window.frontier is not None
         sizes.append(len(window))
         if window.frontier.done:
@@ -70,17 +71,30 @@ def test_frontier_window_follows_the_wall_both_ways_and_finds_its_ends() -> None
     assert frontier is not None and frontier.done
     pos, neg = frontier.trace(POSITIVE), frontier.trace(NEGATIVE)
     assert pos is not None and neg is not None
-    assert pos.status == BOUNDARY and neg.status == BOUNDARY
-    assert pos.boundary is not None and pos.boundary[0] < 7  # went west past the wall's west end
-    assert neg.boundary is not None and neg.boundary[0] > 13
+    # Each trace follows the wall past its end; the wall's far side, which the LiDAR has not seen, stops it there.
+    assert pos.status == BOUND and neg.status == BOUND and "not seen" in pos.note
+    assert pos.cells[-1][0] < 7 and neg.cells[-1][0] > 13  # west of the west end (x = 7), east of the east one
     assert set(frontier.obstacle) <= {(x, 7) for x in range(7, 14)}
     # Only cells the sensors know are traced; the window never shows a cell twice.
     assert len(set(window.cells)) == len(window.cells)
 
 
+def test_frontier_trace_ends_where_the_contour_turns_round_the_wall_not_where_the_goal_line_clears() -> None:
+    # The whole map is known: the trace follows the wall to its tip and wraps round it (a 180° turn).
+    hexmap = wall_world(x0=7, x1=13)
+    belief = scanned(hexmap, [(10, 8), (10, 4), (4, 7), (16, 7), (10, 12)])
+    window = frontier_window(belief, (10, 8), 6, (10, 7))
+    assert window.frontier is not None
+    pos, neg = window.frontier.trace(POSITIVE), window.frontier.trace(NEGATIVE)
+    assert pos is not None and neg is not None
+    assert pos.status == BOUNDARY and pos.boundary is not None and pos.boundary[1] < 7  # round the west tip
+    assert neg.status == BOUNDARY and neg.boundary is not None and neg.boundary[1] < 7  # round the east tip
+    assert len(pos.cells) >= 4 and len(neg.cells) >= 4  # not one cell from the robot
+
+
 def test_frontier_request_on_a_free_cell_falls_back_to_the_small_disc() -> None:
     belief = scanned(wall_world(), [(10, 10)])
-    window = frontier_window(belief, (10, 10), (10, 2), 3, (11, 10))
+    window = frontier_window(belief, (10, 10), 3, (11, 10))
     assert window.mode == DISC and len(window) == 7
 
 

@@ -71,11 +71,13 @@ class AgentConfig:
     """Smallest relevance of a local memory to be shown to the reasoner."""
     max_retries: int = 2
     """Self-Check's retries of a rejected decision before the fallback rule reasoner decides."""
+    lookahead: int = 0
+    """Look budget: cells of its planned path the reasoner may have shown each turn, besides its window (0: none)."""
 
     def __post_init__(self) -> None:
         if self.lidar_range < 1:
             raise InputError(f"option lidar_range must be at least 1, got {self.lidar_range}")
-        for key in ("max_window", "max_steps", "max_retries"):
+        for key in ("max_window", "max_steps", "max_retries", "lookahead"):
             if getattr(self, key) < 0:
                 raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
 
@@ -241,7 +243,7 @@ class _Trial:
 
     def _turn(self, turn: int, position: Offset) -> Failure | None:
         t0 = time.perf_counter()
-        window = self.aow.build(self.belief, position, self.goal)
+        window = self.aow.build(self.belief, position)
         view = self.memory.view(position) if self.cfg.memory else None
         turn_input = TurnInput(
             turn=turn,
@@ -254,6 +256,7 @@ class _Trial:
             memory=view,
             max_steps=self.budget,
             max_window=self.aow.max_size,
+            lookahead=self.cfg.lookahead if self.cfg.aow else 0,
         )
         t1 = time.perf_counter()
         try:

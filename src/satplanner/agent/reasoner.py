@@ -97,6 +97,8 @@ class TurnInput:
     """Self-Check's reasons for the proposals already rejected in this turn (retry > 0)."""
     max_window: int = 6
     """Largest window size the agent will build."""
+    lookahead: int = 0
+    """How many cells of its planned path the reasoner may ask to be shown each turn (0: none)."""
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,7 @@ from satplanner.agent.window import (
     ObservationWindow,
     WindowRequest,
 )
-from satplanner.sim.sensors import BLOCKED
+from satplanner.sim.sensors import BLOCKED, UNKNOWN
 from satplanner.world.hexgrid import DIRECTION_NAMES, Offset, direction_between, distance, neighbors
 
 
@@ -100,6 +100,14 @@ class RuleReasoner(Reasoner):
                     "explore its frontier in both directions",
                     claims=(ObstacleClaim(contact, True),),
                 )
+        if frontier is None and turn.lookahead > 0:
+            want = tuple(path[1 : 1 + turn.lookahead])
+            if not looked_along(window, want):
+                return Decision(
+                    (),
+                    WindowRequest(window.size, window.mode, reason="look along the plan", plan=want),
+                    f"look along the plan: its next {len(want)} cells were not all shown since it changed",
+                )
         return _move(turn, path, frontier)
 
     # --- planning on the knowledge -------------------------------------------------------
@@ -150,9 +158,24 @@ def blocking_contact(turn: TurnInput, blocked: set[Offset]) -> Offset | None:
     explored = explored_obstacles(turn)
     toward.sort(key=lambda n: euclid(n, goal))
     for n in toward:
-        if n not in explored and any(m in blocked for m in neighbors(n)):
+        if any(m in blocked for m in neighbors(n)) and explored.isdisjoint(component(n, blocked)):
             return n
     return None
+
+
+def component(cell: Offset, blocked: set[Offset]) -> set[Offset]:
+    """The obstacle ``cell`` belongs to, as far as it has been shown: its connected component in ``blocked``.
+
+    An obstacle is remembered as this shape, not as the cells a trace passed, so touching it again
+    anywhere along it (walking along a wall) is recognised as the same obstacle.
+    """
+    out, todo = {cell}, [cell]
+    while todo:
+        for m in neighbors(todo.pop()):
+            if m in blocked and m not in out:
+                out.add(m)
+                todo.append(m)
+    return out
 
 
 def _explore_further(window: ObservationWindow, frontier: Frontier) -> Decision:
@@ -172,16 +195,31 @@ def _move(turn: TurnInput, path: list[Offset], frontier: Frontier | None) -> Dec
     name = DIRECTION_NAMES[d] if d is not None else "?"
     rationale = f"fast thinking: move {name} to {nxt}, {len(path) - 1} moves to the goal on what has been shown"
     side = None
-    request = WindowRequest(1, DISC, reason="open space")
+    ahead = tuple(path[2 : 2 + turn.lookahead])
+    request = WindowRequest(1, DISC, reason="open space", plan=ahead)
     if frontier is not None:
         side = chosen_side(frontier, path)
         ends = ", ".join(
             f"{t.direction}: {t.status}{'' if t.boundary is None else f' at {t.boundary}'}" for t in frontier.traces
         )
         rationale = f"side choice: go {side} round the obstacle at {frontier.contact} ({ends}); " + rationale
-        request = WindowRequest(1, DISC, reason=f"side chosen ({side}); back to the open-space window")
+        request = WindowRequest(1, DISC, reason=f"side chosen ({side}); back to the open-space window", plan=ahead)
     claims = (ObstacleClaim(nxt, False),)
     return Decision((nxt,), request, rationale, claims=claims, side=side)
+
+
+def looked_along(window: ObservationWindow, want: tuple[Offset, ...]) -> bool:
+    """True when ``window`` showed the planned cells ``want`` in order, as far as the sensors know them.
+
+    That is: its look-ahead is a prefix of ``want`` that covers all of it, or stops at a cell the
+    sensors have not seen (beyond which nothing is known). A blocked cell on the plan never passes:
+    the plan computed with it avoids it.
+    """
+    shown = window.lookahead
+    n = min(len(shown), len(want))
+    if shown[:n] != want[:n]:
+        return False
+    return n == len(want) or (n > 0 and window.state(shown[-1]) == UNKNOWN)
 
 
 def chosen_side(frontier: Frontier, path: list[Offset]) -> str:

@@ -166,7 +166,8 @@ def _unique(reasons: list[str]) -> tuple[str, ...]:
 def _same_window(decision: Decision, window: ObservationWindow) -> bool:
     req = decision.window
     contact = window.frontier.contact if window.frontier is not None else None
-    return (req.size, req.mode, req.contact if req.mode != "disc" else None) == (window.size, window.mode, contact)
+    own = (req.size, req.mode, req.contact if req.mode != "disc" else None, req.plan)
+    return own == (window.size, window.mode, contact, window.plan)
 
 
 @dataclass

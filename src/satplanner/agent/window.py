@@ -15,10 +15,14 @@ Two modes (odd-r offset cells throughout):
   the contact cell (a blocked neighbour of the robot) along the obstacle in the positive
   direction (direction index increasing, counter-clockwise on screen) and in the negative
   direction, through cells the sensors know, out to hex distance ``k`` from the robot.
-  Each trace stops when it finds the obstacle's boundary (a frontier cell from which the
-  straight hex line to the goal no longer crosses the obstacle), at the window's edge
-  (growing ``k`` in a later turn explores further), or at a bound (a cell the sensors have
-  not seen, or a closed contour).
+  Each trace stops when it finds the obstacle's end (its *boundary*: the contour turns round
+  the obstacle, so free space continues round it), at the window's edge (growing ``k`` in a
+  later turn explores further), or at a bound (a cell the sensors have not seen, or a
+  closed contour).
+
+Any window may also carry a *plan look-ahead*: the next cells of the reasoner's planned path,
+shown up to the first one that is blocked or unseen. It lets a reasoner check its plan against
+what the sensors know before it commits to it, for a few cells per turn instead of a disc.
 
 Which size and mode to use next is the reasoner's decision (:class:`WindowRequest`); this
 module only builds what is shown and keeps the books.
@@ -30,7 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
-from satplanner.world.hexgrid import Offset, direction_between, disc, distance, line_meets, neighbor
+from satplanner.world.hexgrid import Offset, direction_between, disc, distance, neighbor
 
 DISC = "disc"
 FRONTIER = "frontier"
@@ -43,7 +47,13 @@ BOTH = "both"
 EXPLORING = "exploring"
 """A trace reached the window's edge: a larger window would follow the obstacle further."""
 BOUNDARY = "boundary"
-"""A trace found the obstacle's boundary: the line from its last cell to the goal is clear of the obstacle."""
+"""A trace found the obstacle's end: the contour turned round it (free space continues round the obstacle)."""
+
+END_TURN = 3
+"""Turn of a trace's heading toward the obstacle, in hex directions (60° each), that marks the obstacle's end.
+
+Following a wall, the heading zig-zags but keeps its course; at the wall's tip the contour wraps round
+the obstacle and the heading turns by 180° (3 directions) toward it. Concave corners turn it away."""
 BOUND = "bound"
 """A trace cannot go on: the next cell is unknown to the sensors, or the contour closed on itself."""
 
@@ -59,6 +69,9 @@ class WindowRequest:
     side: str = BOTH
     """Frontier mode: trace ``both`` directions, or only ``positive`` / ``negative``."""
     reason: str = ""
+    plan: tuple[Offset, ...] = ()
+    """Plan look-ahead (any mode): the next cells of the reasoner's planned path, from the robot's neighbour on.
+    The window also shows them, in order, up to and including the first one blocked or not seen by the sensors."""
 
 
 @dataclass(frozen=True)
@@ -129,6 +142,10 @@ class ObservationWindow:
     cells: tuple[Offset, ...]
     states: tuple[int, ...]
     frontier: Frontier | None = None
+    plan: tuple[Offset, ...] = ()
+    """The planned cells the reasoner asked to look along (see :attr:`WindowRequest.plan`)."""
+    lookahead: tuple[Offset, ...] = ()
+    """The planned cells shown: a prefix of :attr:`plan`, ending at its first blocked or unseen cell if any."""
     _index: dict[Offset, int] = field(default_factory=dict, compare=False, repr=False)
     _by_state: dict[int, tuple[Offset, ...]] = field(default_factory=dict, compare=False, repr=False)
 
@@ -159,6 +176,7 @@ class ObservationWindow:
             "mode": self.mode,
             "cells": [[x, y, s] for (x, y), s in zip(self.cells, self.states, strict=True)],
             "frontier": None if self.frontier is None else self.frontier.to_dict(),
+            "lookahead": [list(c) for c in self.lookahead],
         }
 
 
@@ -199,13 +217,15 @@ class AdaptiveObservationWindow:
         self.modes: list[str] = []
         self.shown: set[Offset] = set()
 
-    def build(self, belief: BeliefMap, center: Offset, goal: Offset) -> ObservationWindow:
+    def build(self, belief: BeliefMap, center: Offset) -> ObservationWindow:
         """The window of the current request around ``center`` (the robot's cell); counts its cells as shown."""
         req = self.request
         if req.mode == FRONTIER and req.contact is not None:
-            window = frontier_window(belief, center, goal, req.size, req.contact, req.side)
+            window = frontier_window(belief, center, req.size, req.contact, req.side)
         else:
             window = disc_window(belief, center, req.size)
+        if req.plan:
+            window = with_lookahead(window, belief, req.plan)
         self.sizes.append(window.size)
         self.modes.append(window.mode)
         self.shown.update(window.cells)
@@ -217,7 +237,7 @@ class AdaptiveObservationWindow:
         mode = request.mode if request.mode in MODES else DISC
         if mode == FRONTIER and request.contact is None:
             mode = DISC
-        new = WindowRequest(size, mode, request.contact, request.side, request.reason)
+        new = WindowRequest(size, mode, request.contact, request.side, request.reason, request.plan)
         old = self.request
         if (old.size, old.mode) != (new.size, new.mode):
             self.changes.append(WindowChange(turn, old.size, new.size, old.mode, new.mode, new.reason))
@@ -246,7 +266,7 @@ def disc_window(belief: BeliefMap, center: Offset, size: int) -> ObservationWind
 
 
 def frontier_window(
-    belief: BeliefMap, center: Offset, goal: Offset, size: int, contact: Offset, side: str = BOTH
+    belief: BeliefMap, center: Offset, size: int, contact: Offset, side: str = BOTH
 ) -> ObservationWindow:
     """The six neighbours plus the traced frontier of the obstacle at ``contact`` (see the module docstring).
 
@@ -263,7 +283,7 @@ def frontier_window(
     for direction, sense in senses:
         if side not in (BOTH, direction):
             continue
-        trace, seen = _trace(belief, center, goal, size, d0, sense, direction)
+        trace, seen = _trace(belief, center, size, d0, sense, direction)
         traces.append(trace)
         for cell in seen:
             if 0 <= cell[0] < belief.width and 0 <= cell[1] < belief.height:
@@ -272,6 +292,27 @@ def frontier_window(
                     obstacle[cell] = None
     frontier = Frontier(contact, tuple(obstacle), tuple(traces))
     return ObservationWindow(center, size, FRONTIER, tuple(order), tuple(order.values()), frontier)
+
+
+def with_lookahead(window: ObservationWindow, belief: BeliefMap, plan: tuple[Offset, ...]) -> ObservationWindow:
+    """``window`` plus the cells of ``plan`` in order, up to and including the first blocked or unseen one.
+
+    A blocked cell ends the look because the plan is void beyond it; an unseen one because the
+    sensors know nothing there (the reasoner assumes it free anyway). Off-map cells end it too.
+    """
+    order: dict[Offset, int] = dict(zip(window.cells, window.states, strict=True))
+    shown: list[Offset] = []
+    for cell in plan:
+        if not (0 <= cell[0] < belief.width and 0 <= cell[1] < belief.height):
+            break
+        code = int(belief.state[cell[1], cell[0]])
+        order.setdefault(cell, code)
+        shown.append(cell)
+        if code != FREE:
+            break
+    cells, states = tuple(order), tuple(order.values())
+    w = window
+    return ObservationWindow(w.center, w.size, w.mode, cells, states, w.frontier, plan, tuple(shown))
 
 
 def _code(belief: BeliefMap, cell: Offset) -> int:
@@ -283,9 +324,14 @@ def _code(belief: BeliefMap, cell: Offset) -> int:
 
 
 def _trace(
-    belief: BeliefMap, center: Offset, goal: Offset, size: int, d0: int, sense: int, direction: str
+    belief: BeliefMap, center: Offset, size: int, d0: int, sense: int, direction: str
 ) -> tuple[FrontierTrace, list[Offset]]:
     """Follow the obstacle's contour from ``center`` (obstacle in direction ``d0``), rotating by ``sense``.
+
+    The trace ends at the obstacle's end when its heading has turned by :data:`END_TURN` toward the
+    obstacle (rotating by ``sense`` looks for free space, so turning toward the obstacle is ``-sense``),
+    or when it is stopped by an unseen cell after turning by at least 120° toward it: it was going
+    round the end, whose far side the sensors have not seen (walls hide what is behind them).
 
     Returns the trace and every cell it looked at (the trace's cells, the obstacle cells
     passed and the unknown cell that stopped it, if any), in order.
@@ -293,13 +339,17 @@ def _trace(
     cell, d = center, d0
     cells: list[Offset] = []
     seen: list[Offset] = [neighbor(center, d0)]
-    obstacle = {neighbor(center, d0)}
     visited = {(cell, d)}
+    last: int | None = None
+    turned = 0
     for _ in range(12 * size + 6):
         nxt, nd, looked, stop = _contour_step(belief, cell, d, sense)
         seen += looked
-        obstacle.update(c for c in looked if _code(belief, c) == BLOCKED)
         if stop:
+            if cells and turned >= END_TURN - 1:  # wrapping round the end when its far side went out of sight
+                return FrontierTrace(
+                    direction, tuple(cells), BOUNDARY, cells[-1], f"round the obstacle's end; {stop}"
+                ), seen
             return FrontierTrace(direction, tuple(cells), BOUND, None, stop), seen
         assert nxt is not None
         if distance(center, nxt) > size:
@@ -307,15 +357,26 @@ def _trace(
         if (nxt, nd) in visited:
             return FrontierTrace(direction, tuple(cells), BOUND, None, "closed contour"), seen
         visited.add((nxt, nd))
+        heading = direction_between(cell, nxt)
+        assert heading is not None
+        if last is not None:
+            turned += _turn_toward(heading - last, sense)
+        last = heading
         cell, d = nxt, nd
         if cell != center:
             cells.append(cell)
             seen.append(cell)
-            if not line_meets(cell, goal, obstacle):
-                return FrontierTrace(
-                    direction, tuple(cells), BOUNDARY, cell, "line to the goal clears the obstacle"
-                ), seen
+            if turned >= END_TURN:
+                return FrontierTrace(direction, tuple(cells), BOUNDARY, cell, "round the obstacle's end"), seen
     return FrontierTrace(direction, tuple(cells), BOUND, None, "trace length bound"), seen
+
+
+def _turn_toward(change: int, sense: int) -> int:
+    """A heading change (in directions) as a turn toward the obstacle; a reversal is a dead end (away, -3)."""
+    change %= 6
+    if change == 3:
+        return -3
+    return -sense * (change if change < 3 else change - 6)
 
 
 def _contour_step(belief: BeliefMap, cell: Offset, d: int, sense: int) -> tuple[Offset | None, int, list[Offset], str]:
