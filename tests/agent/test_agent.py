@@ -45,7 +45,7 @@ def frontier_turns(trace_file) -> tuple[list[dict], list[dict]]:
 
 def test_aow_on_a_wall_expands_finds_both_ends_takes_the_shorter_side_and_shrinks(tmp_path) -> None:
     trace = TraceWriter(tmp_path / "t.jsonl")
-    out = run(wall_map(), (13, 16), (13, 2), trace=trace)
+    out = run(wall_map(), (13, 16), (13, 2), trace=trace, lookahead=0)  # the frontier alone, without the look budget
     trace.close()
     assert out.success
     turns, frontier = frontier_turns(tmp_path / "t.jsonl")
@@ -70,7 +70,7 @@ def test_aow_on_a_wall_expands_finds_both_ends_takes_the_shorter_side_and_shrink
 
 def test_aow_on_a_short_wall_finds_both_boundaries_and_goes_round_the_nearer(tmp_path) -> None:
     trace = TraceWriter(tmp_path / "t.jsonl")
-    out = run(wall_map(9, 15), (13, 16), (13, 2), trace=trace)
+    out = run(wall_map(9, 15), (13, 16), (13, 2), trace=trace, lookahead=0)
     trace.close()
     turns, frontier = frontier_turns(tmp_path / "t.jsonl")
     traces = {t["direction"]: t for t in frontier[-1]["window"]["frontier"]["traces"]}
@@ -78,6 +78,23 @@ def test_aow_on_a_short_wall_finds_both_boundaries_and_goes_round_the_nearer(tmp
     assert min(x for x, _ in traces["positive"]["cells"]) <= 8 and max(x for x, _ in traces["negative"]["cells"]) >= 16
     assert out.success and max(x for x, y in out.path if y == 9) == 16  # east: 2 cells from the robot, west 4
     assert turns[turns.index(frontier[-1]) + 1]["window"]["size"] == 1
+
+
+def test_look_budget_checks_the_plan_before_committing_and_shortens_the_way_round(tmp_path) -> None:
+    trace = TraceWriter(tmp_path / "t.jsonl")
+    out = run(wall_map(), (13, 16), (13, 2), trace=trace, lookahead=6)
+    trace.close()
+    assert out.success
+    turns = [r for r in read_trace(tmp_path / "t.jsonl") if r["kind"] == "turn"]
+    looks = [t for t in turns if "look along the plan" in t["attempts"][-1]["decision"]["rationale"]]
+    assert looks and all(not t["moves"] for t in looks)  # looking is thinking: it moves nothing
+    for t in turns:  # what was looked at is in the window, in plan order, ending at the first cell not known free
+        cells = {(x, y): s for x, y, s in t["window"]["cells"]}
+        shown = [tuple(c) for c in t["window"]["lookahead"]]
+        assert all(cells[c] == 1 for c in shown[:-1])
+    without = run(wall_map(), (13, 16), (13, 2), lookahead=0)
+    assert len(out.path) < len(without.path)  # it sees the wall on its plan and turns for the east end earlier
+    assert out.self_check["rejections"] == 0
 
 
 def test_window_stays_at_size_one_in_open_space() -> None:

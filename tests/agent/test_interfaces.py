@@ -18,9 +18,10 @@ from satplanner.agent.window import (
     WindowRequest,
     disc_window,
     frontier_window,
+    with_lookahead,
 )
 from satplanner.errors import InputError
-from satplanner.sim.sensors import BLOCKED, FREE, BeliefMap, Lidar
+from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap, Lidar
 from satplanner.world.hexmap import HexMap
 
 
@@ -90,6 +91,22 @@ def test_frontier_trace_ends_where_the_contour_turns_round_the_wall_not_where_th
     assert pos.status == BOUNDARY and pos.boundary is not None and pos.boundary[1] < 7  # round the west tip
     assert neg.status == BOUNDARY and neg.boundary is not None and neg.boundary[1] < 7  # round the east tip
     assert len(pos.cells) >= 4 and len(neg.cells) >= 4  # not one cell from the robot
+
+
+def test_lookahead_shows_the_plan_up_to_its_first_blocked_cell() -> None:
+    belief = scanned(wall_world(), [(10, 10)])
+    plan = ((10, 9), (10, 8), (10, 7), (10, 6), (10, 5))  # straight north, into the wall on row 7
+    window = with_lookahead(disc_window(belief, (10, 10), 1), belief, plan)
+    assert window.plan == plan and window.lookahead == plan[:3]  # stops at the wall: the plan is void beyond
+    assert window.state((10, 7)) == BLOCKED and window.state((10, 6)) is None  # nothing past it is shown
+    assert len(window) == 7 + 2  # the six neighbours and the robot, (10, 9) already among them
+
+
+def test_lookahead_stops_at_the_first_cell_the_sensors_have_not_seen() -> None:
+    belief = scanned(wall_world(row=0, x0=0, x1=0), [(10, 10)], rng=2)
+    plan = tuple((10, y) for y in range(9, 4, -1))
+    window = with_lookahead(disc_window(belief, (10, 10), 1), belief, plan)
+    assert window.lookahead == plan[:3] and window.state(plan[2]) == UNKNOWN  # range 2: (10, 7) never seen
 
 
 def test_frontier_request_on_a_free_cell_falls_back_to_the_small_disc() -> None:

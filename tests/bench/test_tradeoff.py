@@ -10,7 +10,15 @@ from benchutil import invoke
 
 from satplanner.bench.paper import TABLE_I, TABLE_II
 from satplanner.bench.specs import PlannerSpec, resolve
-from satplanner.bench.tradeoff import TradeoffPoint, cells_used, footprint, paper_points, point_detail, tradeoff_point
+from satplanner.bench.tradeoff import (
+    TradeoffPoint,
+    cells_used,
+    dominance,
+    footprint,
+    paper_points,
+    point_detail,
+    tradeoff_point,
+)
 
 
 def outcome(trial: str, success: bool, path: int | None, space: int | None, **details: int) -> dict:
@@ -56,7 +64,7 @@ def test_paper_points_are_normalised_by_the_papers_astar() -> None:
     assert table1.source == table2.source == "paper"
     assert table1.path_ratio == pytest.approx(TABLE_I["satplanner"].path_length / TABLE_I["astar"].path_length)
     assert table2.cells_ratio == pytest.approx(TABLE_II["full"].search_space / TABLE_I["astar"].search_space)
-    assert not table1.in_target  # 63.59 / 101.33 = 0.628 > 0.55
+    assert not table1.in_target  # 63.59 / 101.33 = 0.628 > 0.60
 
 
 def test_cli_writes_figure_and_json(small_dataset: Path, tmp_path: Path) -> None:
@@ -84,3 +92,34 @@ def test_footprint_of_a_straight_path_and_at_the_edge() -> None:
     straight = [[x, 5] for x in range(3, 9)]  # 5 moves east
     assert footprint(straight, 20, 20) == 7 + 3 * 5
     assert footprint([[0, 0]], 20, 20) == 3  # the corner: itself, east, and one below (odd-r, even row)
+
+
+def knob_point(label: str, path: float, cells: float, lidar: int = 6, on_knob: bool = True) -> TradeoffPoint:
+    return TradeoffPoint(label, "satplanner", 10, 10, cells, path, 0, 0, lidar_range=lidar, on_knob=on_knob)
+
+
+def dstar_point(r: int, path: float, cells: float) -> TradeoffPoint:
+    return TradeoffPoint(f"dstar-lite:lidar_range={r}", "dstar-lite", 10, 10, cells, path, 0, 0, lidar_range=r)
+
+
+def test_dominance_takes_the_shortest_knob_setting_within_half_the_cells_and_the_range() -> None:
+    points = [
+        dstar_point(6, 1.25, 2.0), dstar_point(20, 1.20, 4.0),
+        knob_point("a", 1.24, 0.9), knob_point("b", 1.22, 1.1),  # b is shorter but uses more than half of 2.0
+        knob_point("c", 1.19, 0.6, lidar=20),  # range 20: only against D* Lite at range 20
+        knob_point("d", 1.10, 0.5, on_knob=False),  # an ablation, not a knob setting
+    ]  # fmt: skip
+    rows = {d.lidar_range: d for d in dominance(points, 6)}
+    assert set(rows) == {6, 20}
+    assert rows[6].best == "a" and rows[6].met
+    assert rows[20].best == "c" and rows[20].met and rows[20].path == 1.19
+    assert not dominance([dstar_point(6, 1.25, 2.0), knob_point("e", 1.30, 0.9)], 6)[0].met
+
+
+def test_knob_points_are_recognised_from_their_options() -> None:
+    ref = [outcome("a", True, 10, 100)]
+    own = [outcome("a", True, 12, 50)]
+    knob = tradeoff_point(resolve(PlannerSpec.of("satplanner", lookahead=3, lidar_range=10)), own, ref)
+    ablation = tradeoff_point(resolve(PlannerSpec.of("satplanner", aow=False)), own, ref)
+    assert knob is not None and knob.on_knob and knob.lidar_range == 10
+    assert ablation is not None and not ablation.on_knob and ablation.lidar_range == 6

@@ -422,7 +422,9 @@ def test_rule_oracle_answers_make_the_llm_path_equal_to_rule(serve) -> None:
     reasoner = rule_oracle("llm", answers, **dict(options(server.url)))
     llm_out = Agent(reasoner, make_reasoner("rule"), AgentConfig()).run(wall_map(), (8, 12), (8, 2))
     reasoner.close()
-    rule_out = Agent(make_reasoner("rule"), make_reasoner("rule"), AgentConfig()).run(wall_map(), (8, 12), (8, 2))
+    # An LLM's answer cannot ask for the look budget, so the model's path is rule's without it.
+    rule = make_reasoner("rule")
+    rule_out = Agent(rule, rule, AgentConfig(lookahead=0)).run(wall_map(), (8, 12), (8, 2))
     assert llm_out.path == rule_out.path and llm_out.shown == rule_out.shown
     assert llm_out.window["frontier_turns"] > 0  # the frontier decisions went through the model path too
 

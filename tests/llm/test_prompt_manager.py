@@ -82,7 +82,7 @@ def test_the_drawing_shows_each_cell_once() -> None:
 
 def test_frontier_traces_are_shown() -> None:
     b = belief_with_wall()
-    window = frontier_window(b, (5, 5), GOAL, 3, (6, 5))
+    window = frontier_window(b, (5, 5), 3, (6, 5))
     turn = TurnInput(3, 2, (5, 5), (2, 5), GOAL, (12, 10), window, None, 480)
     text = decision_prompt(turn).sensor
     assert "Frontier of the obstacle at (6, 5)" in text

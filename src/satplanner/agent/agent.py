@@ -39,7 +39,14 @@ from satplanner.agent.progress import report_turn
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
 from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
 from satplanner.agent.trace import TraceWriter
-from satplanner.agent.window import BOUNDARY, AdaptiveObservationWindow, Frontier, ObservationWindow, WindowRequest
+from satplanner.agent.window import (
+    BOUNDARY,
+    DEFAULT_LOOKAHEAD,
+    AdaptiveObservationWindow,
+    Frontier,
+    ObservationWindow,
+    WindowRequest,
+)
 from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
 from satplanner.sim.grid import GridExecutor
@@ -71,7 +78,7 @@ class AgentConfig:
     """Smallest relevance of a local memory to be shown to the reasoner."""
     max_retries: int = 2
     """Self-Check's retries of a rejected decision before the fallback rule reasoner decides."""
-    lookahead: int = 0
+    lookahead: int = DEFAULT_LOOKAHEAD
     """Look budget: cells of its planned path the reasoner may have shown each turn, besides its window (0: none)."""
 
     def __post_init__(self) -> None:
@@ -256,7 +263,7 @@ class _Trial:
             memory=view,
             max_steps=self.budget,
             max_window=self.aow.max_size,
-            lookahead=self.cfg.lookahead if self.cfg.aow else 0,
+            lookahead=self.cfg.lookahead if self.cfg.aow and self.agent.reasoner.looks_along_plan else 0,
         )
         t1 = time.perf_counter()
         try:

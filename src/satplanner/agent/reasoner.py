@@ -162,6 +162,9 @@ class Reasoner(ABC, Configurable):
     kind: ClassVar[str] = "reasoner"
     is_llm: ClassVar[bool] = False
     """True only for reasoners whose decisions come from a language model."""
+    looks_along_plan: ClassVar[bool] = False
+    """True for reasoners that use the look budget (:attr:`TurnInput.lookahead`, :attr:`WindowRequest.plan`);
+    the others get a budget of 0 (an LLM's answer format has no field for it)."""
 
     @property
     def fallback_reasoner(self) -> str | None:

@@ -50,6 +50,7 @@ class RuleReasoner(Reasoner):
 
     name = "rule"
     is_llm = False
+    looks_along_plan = True
 
     def __init__(self, **options: Any) -> None:
         super().__init__(**options)

@@ -10,7 +10,7 @@ Two families of checks, as in the paper, plus the plumbing ones a real model nee
   have been shown free;
 * **declarations** — "unreachable" is accepted only when no path exists on the shown
   obstacles even with every unseen cell free; a decision that neither moves nor changes
-  the window (a stall) is rejected;
+  the window (a stall; asking to look along a new plan is a change) is rejected;
 * **parse** — an answer the reasoner could not turn into a decision
   (:class:`~satplanner.agent.reasoner.ReasonerError`, e.g. malformed JSON from a model).
 
@@ -166,8 +166,9 @@ def _unique(reasons: list[str]) -> tuple[str, ...]:
 def _same_window(decision: Decision, window: ObservationWindow) -> bool:
     req = decision.window
     contact = window.frontier.contact if window.frontier is not None else None
-    own = (req.size, req.mode, req.contact if req.mode != "disc" else None, req.plan)
-    return own == (window.size, window.mode, contact, window.plan)
+    if (req.size, req.mode, req.contact if req.mode != "disc" else None) != (window.size, window.mode, contact):
+        return False
+    return not req.plan or req.plan == window.plan  # looking along a new plan is progress; dropping the look is not
 
 
 @dataclass

@@ -44,6 +44,9 @@ POSITIVE = "positive"
 NEGATIVE = "negative"
 BOTH = "both"
 
+DEFAULT_LOOKAHEAD = 6
+"""Default look budget: cells of its plan a reasoner may have shown each turn (as far as the default LiDAR reaches)."""
+
 EXPLORING = "exploring"
 """A trace reached the window's edge: a larger window would follow the obstacle further."""
 BOUNDARY = "boundary"

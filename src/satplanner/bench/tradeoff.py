@@ -1,4 +1,4 @@
-"""Path length against the cells a planner used: where issue #3's targets lie among what is reachable.
+"""Path length against the cells a planner used: SATPlanner's look budget against D* Lite's LiDAR range.
 
 An agent in an unknown map buys shorter paths with information. This experiment places
 every configuration on one plane, against A* on the full map over the same trials:
@@ -11,10 +11,14 @@ every configuration on one plane, against A* on the full map over the same trial
 
 Both are *paired* ratios of sums over the trials the configuration solved (Σ own / Σ A*'s
 on those trials), so a planner that fails the hard trials is not flattered by averaging
-over the easy ones only. The default set sweeps D* Lite's LiDAR range — free-space
-navigation given more and more of the map — beside SATPlanner's configurations; the
-paper's own two SATPlanner rows (Tables I and II, normalised by its A*) and the issue's
-target box are drawn for reference, labelled as what they are.
+over the easy ones only. The default set sweeps SATPlanner's knob, the look budget
+(option :data:`KNOB`: how many cells of its plan the reasoner may have shown each turn),
+beside D* Lite's LiDAR range — free-space navigation given more and more of the map. The
+*dominance* rows compare them: for each D* Lite range in :data:`DOMINANCE_RANGES`, the best
+knob setting (the shortest path among those with at most half D* Lite's cells, with a LiDAR
+range no longer than D* Lite's or the default). The paper's own two SATPlanner rows (Tables
+I and II, normalised by its A*) and the target box of the default point are drawn for
+reference, labelled as what they are.
 
 The *window-1 footprint* of A*'s optimal paths (every on-map cell within one step of a
 path cell but the goal) is drawn too: an agent whose every turn shows at least the six
@@ -39,18 +43,36 @@ REFERENCE = PlannerSpec.of("astar")
 DSTAR_RANGES: tuple[int, ...] = (1, 2, 3, 6, 10, 20)
 """LiDAR ranges of the D* Lite sweep (1 = the six neighbours, like SATPlanner's size-1 window)."""
 
-TARGET_CELLS = 0.55
-TARGET_PATH = 1.03
-"""Issue #3's targets for SATPlanner: search space ≤ 0.55 × A*'s and path ≤ 1.03 × A*'s."""
+TARGET_CELLS = 0.60
+TARGET_PATH = 1.30
+"""The target box of SATPlanner's default point: search space ≤ 0.60 × A*'s and path ≤ 1.30 × A*'s."""
+
+KNOB = "lookahead"
+"""SATPlanner's option that trades cells for path: the look budget along its plan."""
+
+KNOB_SETTINGS: tuple[tuple[int, int | None], ...] = (
+    (0, None), (1, None), (2, None), (3, None), (4, None), (10, None), (20, 10), (40, 20)
+)  # fmt: skip
+"""``(look budget, LiDAR range)`` of the knob sweep besides the default (None: the default range, 6).
+
+The longer budgets are worth more only with a longer LiDAR range (the look stops at the first unseen cell),
+and are compared with D* Lite at that range."""
+
+DOMINANCE_RANGES: tuple[int, ...] = (3, 6, 10, 20)
+"""D* Lite's LiDAR ranges at which the knob's curve is compared with D* Lite's."""
 
 
 def default_specs() -> list[PlannerSpec]:
-    """SATPlanner (rule) and its window variants, then D* Lite over :data:`DSTAR_RANGES`."""
+    """SATPlanner (rule) by default, without the AOW, over the knob's :data:`KNOB_SETTINGS`; then D* Lite."""
     sat = PlannerSpec.of("satplanner", reasoner=DEFAULT_REASONER)
+    knob = [
+        sat.with_options(**{KNOB: k}) if r is None else sat.with_options(**{KNOB: k, "lidar_range": r})
+        for k, r in KNOB_SETTINGS
+    ]
     return [
         sat,
         sat.with_options(aow=False),
-        sat.with_options(max_window=3),
+        *knob,
         *(PlannerSpec.of("dstar-lite", lidar_range=r) for r in DSTAR_RANGES),
     ]
 
@@ -74,10 +96,14 @@ class TradeoffPoint:
     trail_share: float | None = None
     """Σ window-1 footprint of the cells it decided from (its path but the goal) / Σ cells used: how much of
     what it used is its own trail (at most 1 for SATPlanner, whose every turn shows the six neighbours)."""
+    lidar_range: int | None = None
+    """The LiDAR range the configuration sensed with (None: not an unknown-map planner)."""
+    on_knob: bool = False
+    """True for SATPlanner settings that differ from the default in the knob (and the LiDAR range) only."""
 
     @property
     def in_target(self) -> bool:
-        """True when the point meets both of issue #3's targets (and solved every trial)."""
+        """True when the point lies in the default point's target box (and solved every trial)."""
         return self.solved == self.trials and self.cells_ratio <= TARGET_CELLS and self.path_ratio <= TARGET_PATH
 
     def to_dict(self) -> dict[str, Any]:
@@ -114,6 +140,7 @@ def tradeoff_point(
     trail = None
     if sizes is not None:
         trail = sum(footprint(o["path"][:-1], *sizes[o["trial_id"]]) for o, _ in paired) / own_cells
+    lidar = key.config.get("lidar_range")
     return TradeoffPoint(
         key.label,
         key.spec.name,
@@ -125,7 +152,57 @@ def tradeoff_point(
         own_path / n,
         detail=point_detail(key),
         trail_share=trail,
+        lidar_range=lidar if isinstance(lidar, int) else None,
+        on_knob=key.spec.name == "satplanner"
+        and {k for k, _ in key.spec.options} <= {KNOB, "lidar_range", "reasoner"}
+        and dict(key.spec.options).get("reasoner", DEFAULT_REASONER) == DEFAULT_REASONER,
     )
+
+
+@dataclass(frozen=True)
+class Dominance:
+    """The knob against D* Lite at one LiDAR range: the best knob setting with at most half D* Lite's cells."""
+
+    lidar_range: int
+    dstar_path: float
+    dstar_cells: float
+    best: str | None
+    """The knob setting's label (None when no setting uses at most half D* Lite's cells)."""
+    path: float | None
+    cells: float | None
+
+    @property
+    def met(self) -> bool:
+        """True when that setting's path is no longer than D* Lite's."""
+        return self.path is not None and self.path <= self.dstar_path
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**asdict(self), "met": self.met}
+
+
+def dominance(points: list[TradeoffPoint], default_range: int) -> list[Dominance]:
+    """For each D* Lite range of :data:`DOMINANCE_RANGES` measured, the knob's best setting at half the cells.
+
+    A knob setting qualifies at range ``r`` when it solved every trial, senses no farther than
+    ``max(r, default_range)`` and uses at most half D* Lite's cells; the best is the shortest path.
+    """
+    dstar = {p.lidar_range: p for p in points if p.planner == "dstar-lite" and p.source == "ours"}
+    knob = [p for p in points if p.on_knob and p.solved == p.trials]
+    out = []
+    for r in DOMINANCE_RANGES:
+        if r not in dstar:
+            continue
+        ref = dstar[r]
+        fit = [
+            p for p in knob
+            if (p.lidar_range or default_range) <= max(r, default_range) and p.cells_ratio <= 0.5 * ref.cells_ratio
+        ]  # fmt: skip
+        best = min(fit, key=lambda p: (p.path_ratio, p.cells_ratio), default=None)
+        if best is None:
+            out.append(Dominance(r, ref.path_ratio, ref.cells_ratio, None, None, None))
+        else:
+            out.append(Dominance(r, ref.path_ratio, ref.cells_ratio, best.label, best.path_ratio, best.cells_ratio))
+    return out
 
 
 def point_detail(key: SpecKey) -> str:

@@ -16,9 +16,12 @@ from satplanner.bench.tradeoff import TARGET_CELLS, TARGET_PATH, TradeoffPoint
 
 
 def plot_tradeoff(points: list[TradeoffPoint], floor: float | None, out_stem: Path) -> list[Path]:
-    """One scatter (x log-scaled): our points filled, joined per planner; the paper's hollow; the target box.
+    """One scatter (x log-scaled): our points filled; the paper's hollow; the default point's target box.
 
-    ``floor`` (the window-1 footprint of the optimal paths, relative to A*) is drawn as a dashed line.
+    D* Lite's range sweep and SATPlanner's knob (the look budget) are each joined by a line, and D* Lite's
+    curve is drawn again at half its cells (dotted): the knob's curve beats D* Lite by a factor of two in
+    cells where it lies below that one. ``floor`` (the window-1 footprint of the optimal paths, relative
+    to A*) is drawn as a dashed line.
     """
     fig, ax = plt.subplots(figsize=(8.5, 5.6), constrained_layout=True)
     ax.set_xscale("log")
@@ -27,8 +30,12 @@ def plot_tradeoff(points: list[TradeoffPoint], floor: float | None, out_stem: Pa
         series = sorted((p for p in ours if p.planner == planner), key=lambda p: p.cells_ratio)
         colour = planner_colour(planner)
         xs, ys = [p.cells_ratio for p in series], [p.path_ratio for p in series]
-        if planner == "dstar-lite":  # one sweep: join it
+        if planner == "dstar-lite":  # one sweep: join it, and draw it again at half its cells
             ax.plot(xs, ys, "-", color=colour, lw=1, alpha=0.6)
+            ax.plot([0.5 * x for x in xs], ys, ":", color=colour, lw=1.2, label="dstar-lite at half its cells")
+        knob = sorted((p for p in series if p.on_knob), key=lambda p: p.cells_ratio)
+        if knob:
+            ax.plot([p.cells_ratio for p in knob], [p.path_ratio for p in knob], "-", color=colour, lw=1, alpha=0.6)
         ax.scatter(xs, ys, s=42, color=colour, zorder=3, label=f"{planner} (ours, this dataset)")
         for p in series:
             left = planner != "dstar-lite"  # SATPlanner's points crowd D* Lite's first ones: label them leftward
@@ -42,7 +49,7 @@ def plot_tradeoff(points: list[TradeoffPoint], floor: float | None, out_stem: Pa
                     textcoords="offset points", fontsize=7.5)  # fmt: skip
     x0 = min(0.3, *(p.cells_ratio * 0.8 for p in points))
     ax.add_patch(Rectangle((x0, 0.995), TARGET_CELLS - x0, TARGET_PATH - 0.995, color="tab:green", alpha=0.15, lw=0))
-    target = f"issue #3 target\n(≤ {TARGET_CELLS} × cells, ≤ {TARGET_PATH} × path)"
+    target = f"target box of the default point\n(≤ {TARGET_CELLS} × cells, ≤ {TARGET_PATH} × path)"
     ax.annotate(target, (x0 * 1.02, TARGET_PATH + 0.004), fontsize=7.5, color="darkgreen", va="bottom")
     ax.axhline(1.0, color="grey", lw=0.8, ls=":")
     if floor is not None:

@@ -15,7 +15,7 @@ from rich.table import Table
 
 from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, environments, fits, measure, verdict
 from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, parse_spec_list
-from satplanner.bench.tradeoff import TradeoffPoint
+from satplanner.bench.tradeoff import Dominance, TradeoffPoint
 from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmark
 from satplanner.errors import InputError
 
@@ -90,12 +90,20 @@ def tradeoff(
     workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
     out: Annotated[Path, typer.Option(help="Folder for tradeoff.png/.svg/.json.")] = Path("satplanner-figures"),
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
-    as_json: Annotated[bool, typer.Option("--json", help="Print {window1_floor, points: [...]} as JSON.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print {window1_floor, points, dominance} as JSON.")] = False,
 ) -> None:
-    """Path length against cells used, relative to A*: every configuration, the paper's rows, issue #3's target."""
+    """Path against cells used, relative to A*: SATPlanner's look budget against D* Lite's LiDAR range."""
     from satplanner.bench.benchmark import Benchmark
     from satplanner.bench.store import ResultsDB
-    from satplanner.bench.tradeoff import REFERENCE, default_specs, paper_points, tradeoff_point, window1_floor
+    from satplanner.bench.tradeoff import (
+        REFERENCE,
+        default_specs,
+        dominance,
+        paper_points,
+        tradeoff_point,
+        window1_floor,
+    )
+    from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
     bench = Benchmark(specs, [*(scen or []), *(scenarios or [])], db, kind="tradeoff", workers=workers)
@@ -115,12 +123,17 @@ def tradeoff(
     from satplanner.bench.tradeoff_figure import plot_tradeoff  # matplotlib only when plotting
 
     figures = plot_tradeoff(points, floor, out / "tradeoff")
-    payload = {"window1_floor": floor, "points": [p.to_dict() for p in points]}
+    rows = dominance(points, DEFAULT_LIDAR_RANGE)
+    payload = {
+        "window1_floor": floor,
+        "points": [p.to_dict() for p in points],
+        "dominance": [d.to_dict() for d in rows],
+    }
     (out / "tradeoff.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
     if as_json:
         typer.echo(json.dumps(payload, indent=1))
     else:
-        _print_tradeoff(points, floor, [*figures, out / "tradeoff.json"])
+        _print_tradeoff(points, floor, rows, [*figures, out / "tradeoff.json"])
     exit_on_errors(report, err)
 
 
@@ -211,8 +224,10 @@ def _print_agent(rows: list[AgentRow], trials: int, max_steps: int) -> None:
     Console(highlight=False, emoji=False, width=None if sys.stdout.isatty() else 220).print(table)
 
 
-def _print_tradeoff(points: list[TradeoffPoint], floor: float | None, written: list[Path]) -> None:
-    """The trade-off points as a rich table on stdout, then the floor and the files written."""
+def _print_tradeoff(
+    points: list[TradeoffPoint], floor: float | None, rows: list[Dominance], written: list[Path]
+) -> None:
+    """The trade-off points as a rich table on stdout, then the knob against D* Lite, the floor, the files written."""
     table = Table(title="Path against cells used, both / A* on the full map (paired over solved trials)")
     columns = ("Configuration", "Source", "Solved", "Cells used", "Cells / A*", "Path", "Path / A*", "Own trail")
     for col in (*columns, "Target"):
@@ -225,6 +240,18 @@ def _print_tradeoff(points: list[TradeoffPoint], floor: float | None, written: l
         )  # fmt: skip
     console = Console(highlight=False, emoji=False, width=None if sys.stdout.isatty() else 160)
     console.print(table)
+    if rows:
+        knob = Table(title="The look budget against D* Lite: the best setting with at most half D* Lite's cells")
+        for col in ("D* Lite range", "D* Lite path / A*", "Half its cells / A*", "Setting", "Path / A*", "Cells / A*"):
+            knob.add_column(col, justify="left" if col == "Setting" else "right")
+        knob.add_column("Path ≤ D* Lite's")
+        for d in rows:
+            knob.add_row(
+                str(d.lidar_range), f"{d.dstar_path:.3f}", f"{0.5 * d.dstar_cells:.3f}", d.best or "—",
+                "—" if d.path is None else f"{d.path:.3f}", "—" if d.cells is None else f"{d.cells:.3f}",
+                "met" if d.met else "no",
+            )  # fmt: skip
+        console.print(knob)
     if floor is not None:
         console.print(f"window-1 footprint of A*'s optimal paths: {floor:.3f} × A*'s search space")
     console.print("wrote " + ", ".join(str(p) for p in written))

@@ -12,8 +12,10 @@ because no decision used them. ``explored`` lists those cells for drawing.
 
 Options: the agent's (:class:`~satplanner.agent.agent.AgentConfig`: the ablation switches
 ``memory``, ``aow`` and ``self_check`` of Table II, the LiDAR range, the largest window, the
-move budget ``max_steps``, the summary interval, the local-memory relevance threshold and
-Self-Check's retries) plus ``reasoner``: a reasoner spec, default ``rule`` (the embedded
+move budget ``max_steps``, the summary interval, the local-memory relevance threshold,
+Self-Check's retries, and the look budget ``lookahead``: cells of its plan the reasoner may
+have shown each turn besides its window, the knob that trades cells for path; 0 turns it off)
+plus ``reasoner``: a reasoner spec, default ``rule`` (the embedded
 deterministic policy — not an LLM), with the reasoner's own options in parentheses, e.g.
 ``satplanner:memory=false,reasoner=llm(model=o1,llm_cache=o1.sqlite)``.
 """

@@ -6,7 +6,8 @@ and the learnt policy evaluated on yet another. The seeds in use:
 
 * :data:`TRAIN_SEED` (1000) — RL training maps;
 * :data:`HELDOUT_SEED` (2000) — held-out evaluation of the RL policy;
-* :data:`TUNE_SEED` (3000) — the DWA/APF parameter sweep.
+* :data:`TUNE_SEED` (3000) — the DWA/APF parameter sweep;
+* :data:`STRUCTURED_SEED` (4000) — the held-out maps unlike the generator's (:mod:`satplanner.world.structured`).
 
 Problems are drawn exactly as the dataset draws them (same generator, same start–goal sampling,
 ``numpy.random.default_rng((seed, map_index))``), only from a different seed.
@@ -23,6 +24,7 @@ BENCHMARK_SEED = 0
 TRAIN_SEED = 1000
 HELDOUT_SEED = 2000
 TUNE_SEED = 3000
+STRUCTURED_SEED = 4000
 
 
 def generated_trials(seed: int, maps: int, pairs: int, cfg: GeneratorConfig = DEFAULT_CONFIG) -> list[Trial]:
