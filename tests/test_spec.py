@@ -87,10 +87,12 @@ def test_results_stored_before_the_grammar_keep_their_keys() -> None:
         "rrtstar": "f16c22a862840913",
         "rrtstar:iterations=100": "9a5f816b5dd87046",
         "dstar-lite:lidar_range=3": "48415c9e4e871ac1",
-        "satplanner": "4bd2c1e5beccfbf5",
-        "satplanner:memory=false": "781f560662f6ea9e",
-        "satplanner:self_check=false": "0275aa12177fd3c8",
-        "satplanner:reasoner=llm(model=o1,llm_cache=o1.sqlite)": "bcc15e79ee4964ac",
+        # SATPlanner's configuration gained the look budget (lookahead, on by default): its decisions changed,
+        # so its results stored before must not be reused, and its keys are new.
+        "satplanner": "55a2525a5b0fe59c",
+        "satplanner:memory=false": "207b24a0a2b18b2d",
+        "satplanner:self_check=false": "3f50701e9b84b27f",
+        "satplanner:reasoner=llm(model=o1,llm_cache=o1.sqlite)": "e69356a0ce818ea8",
     }
     assert {text: resolve(PlannerSpec.parse(text)).config_hash for text in stored} == stored
 
