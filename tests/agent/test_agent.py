@@ -15,9 +15,11 @@ from satplanner.agent.window import FRONTIER, WindowRequest
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.planners import Problem, make_planner
+from satplanner.sim.sensors import FREE
 from satplanner.world.dataset import DEFAULT_CONFIG, generate_map
 from satplanner.world.graphsearch import bfs_distances
 from satplanner.world.hardmaps import HARD_MAPS, REACHABLE_HARD_MAPS
+from satplanner.world.hexgrid import neighbor
 from satplanner.world.hexmap import HexMap
 from satplanner.world.pathcheck import path_problem
 
@@ -192,6 +194,20 @@ def test_verify_names_each_kind_of_bad_decision() -> None:
         first = fake.inputs[0]
         seen[bad.__name__] = {v.check for v in verify(bad(first), first)}
         assert check in seen[bad.__name__], (bad.__name__, seen)
+
+
+def test_verify_checks_the_topology_of_every_move_not_only_the_first() -> None:
+    """A good first move followed by a jump, or by a stay and a jump: the later move is refused."""
+    hexmap = wall_map()
+    fake = Scripted(stall)
+    run(hexmap, (13, 10), (13, 2), reasoner=fake, max_steps=1)
+    turn = fake.inputs[0]
+    first = next(c for d in range(6) if turn.window.state(c := neighbor(turn.position, d)) == FREE)
+    x, y = first
+    for moves in (((first), (x + 2, y)), ((first), (x, y), (x + 3, y))):
+        verdicts = verify(Decision(tuple(moves), WindowRequest(1), "then jump"), turn)
+        assert [v.check for v in verdicts][:1] == [TOPOLOGY], verdicts
+        assert "not a neighbour" in verdicts[0].reason and verdicts[0].reason.startswith("move 2 ")
 
 
 @pytest.mark.parametrize("bad", [far_move, into_obstacle, off_map, hallucinated_claim, false_unreachable, stall])

@@ -7,6 +7,7 @@ import math
 import pytest
 
 from satplanner.bench.metrics import MeanCI, TrialRecord, summarize, wilson_interval
+from satplanner.bench.paper import TABLE_I
 from satplanner.failure import FailureKind
 
 
@@ -26,8 +27,13 @@ def test_weighted_search_space_is_the_product_of_means() -> None:
     assert a.failure_kinds == {"stuck": 1}
 
 
-def test_reproduces_table_one_arithmetic() -> None:
-    assert pytest.approx(2631.19, abs=0.5) == 101.33 * 25.97
+def test_the_papers_weighted_search_spaces_are_the_product_of_their_means() -> None:
+    """Our definition of Weighted SS reproduces every one of the paper's Table I values from its own means."""
+    rows = [r for r in TABLE_I.values() if r.weighted_search_space is not None]
+    assert len(rows) >= 2
+    for r in rows:
+        assert r.path_length is not None and r.search_space is not None
+        assert r.weighted_search_space == pytest.approx(r.path_length * r.search_space, rel=2e-3), r.method
 
 
 def test_common_success_uses_trials_all_planners_solved() -> None:

@@ -81,11 +81,17 @@ def test_sigkill_then_resume(dataset: Path, tmp_path: Path) -> None:
     assert "dispatched 0 trials, stored 0" in log
 
 
+def _default_sigint() -> None:
+    """In the child: Ctrl-C as in a terminal, even when this suite runs with SIGINT ignored (a background job)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_stops_at_once_and_keeps_what_finished(dataset: Path, tmp_path: Path) -> None:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(SRC), str(HERE)])}
     db = tmp_path / "interrupted.sqlite"
     proc = subprocess.Popen(_bench(dataset, db, "slow-astar"), env=env, start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)  # fmt: skip
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)  # fmt: skip
     try:
         deadline = time.monotonic() + 60
         while _stored(db) < 10 and proc.poll() is None and time.monotonic() < deadline:

@@ -519,3 +519,15 @@ def test_new_request_types_are_easy_to_add(servers) -> None:
     client = RobotClient(server.address, KEY, FAST)
     assert client.request("where", reply="pose")["face"] == list(START)
     client.close()
+
+
+def test_the_controller_refuses_each_robot_datagram_a_second_time(servers, links) -> None:
+    server = servers()
+    link = links(server.address)
+    client = RobotClient(link.address, KEY, FAST)
+    client.connect()
+    client.ping()
+    for old in list(link.recorded["down"]):  # every answer it already read
+        assert client._verify(old) is None
+    assert client.rejected >= 2
+    client.close()

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from satplanner import ENV_ID
 from satplanner.sim.env import HexNavEnv
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap, Lidar
-from satplanner.world.hexgrid import distance, line, neighbor
+from satplanner.world.hexgrid import LINE_NUDGE, axial_line, axial_to_offset, distance, neighbor, offset_to_axial
 from satplanner.world.hexmap import HexMap
 
 W, H = 17, 15
@@ -53,8 +53,8 @@ def test_lidar_always_sees_its_neighbours_and_a_clear_line(world, rng: int) -> N
     for d in range(6):
         n = neighbor(origin, d)
         assert (n in seen) == hexmap.in_bounds(n)
-    for cell in seen:
-        assert cell == origin or distance(origin, cell) >= 1
+    for cell in seen:  # nothing past the range, nothing off the map
+        assert distance(origin, cell) <= rng and hexmap.in_bounds(cell)
 
 
 @settings(max_examples=60, deadline=None)
@@ -89,6 +89,12 @@ def test_lidar_visibility_is_symmetric_between_free_cells(world, rng: int, data)
     assert a in Lidar(rng).scan(hexmap, b).free
 
 
+def nudged_line(a, b, sign: int) -> list:
+    """The hex line from ``a`` to ``b`` with the nudge or its negation (the two lines the LiDAR tries)."""
+    nudge = (sign * LINE_NUDGE[0], sign * LINE_NUDGE[1])
+    return [axial_to_offset(c) for c in axial_line(offset_to_axial(a), offset_to_axial(b), nudge)]
+
+
 def test_lidar_visibility_matches_a_direct_line_check() -> None:
     """Oracle: a cell is seen iff one of the two nudged lines from the robot is clear strictly between."""
     rng = np.random.default_rng(3)
@@ -97,14 +103,16 @@ def test_lidar_visibility_matches_a_direct_line_check() -> None:
     hexmap = hexmap.with_blocked([origin], value=False)
     scan = Lidar(5).scan(hexmap, origin)
     seen = set(scan.free) | set(scan.blocked)
+    hidden = 0
     for y in range(H):
         for x in range(W):
             cell = (x, y)
             if distance(origin, cell) > 5:
                 continue
-            between = line(origin, cell)[1:-1]
-            if all(hexmap.is_free(c) for c in between):
-                assert cell in seen, cell  # the plain line is one of the two nudged ones on most cells
+            clear = [all(hexmap.is_free(c) for c in nudged_line(origin, cell, sign)[1:-1]) for sign in (1, -1)]
+            assert (cell in seen) == (hexmap.in_bounds(cell) and any(clear)), cell  # seen iff a nudged line is clear
+            hidden += not any(clear)
+    assert hidden > 0  # the oracle also checked cells that must stay unseen
 
 
 def test_belief_map_records_scans_and_reads_off_map_as_blocked() -> None:

@@ -49,6 +49,8 @@ def test_map_is_immutable() -> None:
         ("type hex-odd-r\nheight 1\nwidth 3\nmap\n.x.\n", 5, "unknown map character 'x'"),
         ("type hex-odd-r\nheight 3\nwidth 1\nmap\n.\n", 6, "expected 3 map rows"),
         ("type hex-odd-r\nheight\n", 3, "incomplete header"),
+        ("type hex-odd-r\nheight 1\nwidth 1\nmap\n.\n\nextra\n", 7, "unexpected text after the 1 map rows"),
+        ("type hex-odd-r\nheight 2\nwidth 1\nmap\n.\n.\n@\n", 7, "unexpected text after the 2 map rows"),
     ],
 )
 def test_malformed_maps_name_file_line_and_cause(text: str, line: int, cause: str) -> None:
@@ -56,6 +58,10 @@ def test_malformed_maps_name_file_line_and_cause(text: str, line: int, cause: st
         parse_map(text, "bad.map")
     assert info.value.path == "bad.map" and info.value.line == line
     assert cause in str(info.value) and str(info.value).startswith(f"bad.map:{line}: ")
+
+
+def test_trailing_blank_lines_after_the_rows_are_fine() -> None:
+    assert parse_map("type hex-odd-r\nheight 1\nwidth 2\nmap\n.@\n\n  \n").blocked.tolist() == [[False, True]]
 
 
 def test_octile_reinterpreted_on_request() -> None:

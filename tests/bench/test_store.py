@@ -1,0 +1,30 @@
+"""The results database keeps each trial once, whatever is stored again (its primary key)."""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+from satplanner.bench.specs import PlannerSpec, resolve
+from satplanner.bench.store import ResultsDB
+from satplanner.bench.trial import TrialOutcome
+
+
+def outcome(trial_id: str, length: int) -> TrialOutcome:
+    return TrialOutcome(trial_id, True, length, 10 * length, 0.001, path=[[0, 0]])
+
+
+def test_a_trial_stored_twice_is_kept_once_with_its_first_outcome(tmp_path: Path) -> None:
+    key = resolve(PlannerSpec("astar"))
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        assert db.add(key, "data", [outcome("a#0", 3), outcome("a#1", 4)]) == 2
+        assert db.add(key, "data", [outcome("a#0", 99), outcome("a#2", 5)]) == 1  # a#0 again: ignored
+        assert db.tally(key, "data") == (3, 3)
+        assert [r.path_length for r in db.records(key, "data")] == [3, 4, 5]
+        other = resolve(PlannerSpec("dijkstra"))
+        assert db.add(other, "data", [outcome("a#0", 3)]) == 1  # same trial, another planner: its own row
+        assert db.add(key, "other-data", [outcome("a#0", 3)]) == 1  # same trial id, another dataset
+    with sqlite3.connect(tmp_path / "r.sqlite") as conn:
+        keys = [row[1] for row in conn.execute("PRAGMA table_info(trials)") if row[5]]
+        count = conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+    assert keys == ["planner", "config_hash", "prompt_version", "dataset_hash", "trial_id"] and count == 5
