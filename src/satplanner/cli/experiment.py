@@ -255,3 +255,34 @@ def _print_tradeoff(
     if floor is not None:
         console.print(f"window-1 footprint of A*'s optimal paths: {floor:.3f} × A*'s search space")
     console.print("wrote " + ", ".join(str(p) for p in written))
+
+
+@experiment_app.command()
+def scale(
+    quick: Annotated[bool, typer.Option("--quick", help="Maps 64² and 128² only, short moves series (tests).")] = False,
+    db: Annotated[Path | None, typer.Option(help="Results database (SQLite); default beside the dataset.")] = None,
+    out: Annotated[Path, typer.Option(help="Folder for scale.png/.svg/.json.")] = Path("satplanner-figures"),
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress lines.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+) -> None:
+    """CPU time against map cells (64²-1024²) and moves, peak memory, and C / networkx peers on the same queries."""
+    from satplanner.bench import scale as sc
+    from satplanner.bench.benchmark import default_db
+    from satplanner.bench.scale_figure import plot_scale
+    from satplanner.bench.store import ResultsDB
+
+    sizes, moves = (sc.QUICK_SIZES, sc.QUICK_MOVES_SERIES) if quick else (sc.SIZES, sc.MOVES_SERIES)
+    err = Console(stderr=True, highlight=False)
+    with ResultsDB(db or default_db()) as store:
+        rows = sc.run(sc.default_specs(), sizes, moves, store, progress=(lambda _: None) if quiet else err.print)
+    summary = sc.summary(rows)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = plot_scale(rows, out / "scale")
+    payload = {"summary": summary, "rows": [r.__dict__ for r in rows]}
+    (out / "scale.json").write_text(json.dumps(payload, indent=1), encoding="utf-8")
+    if as_json:
+        typer.echo(json.dumps(summary, indent=1))
+        return
+    console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
+    sc.print_summary(console, rows, summary)
+    console.print("wrote " + ", ".join(str(p) for p in [*figures, out / "scale.json"]))
