@@ -1,13 +1,14 @@
 """Where trials run: in-process, on a local process pool, on a Dask cluster, or in threads for LLMs.
 
 The unit of work is a :class:`WorkUnit`: one planner spec and the trials of one map (so a
-worker builds the planner and receives the map once per unit). CPU-bound units go to a
-process pool of ``workers`` processes (one thread each), or to an existing Dask cluster
-when a scheduler address is given; units of network-bound (LLM) configurations hold one
-trial each and run in a thread pool of ``llm_concurrency`` threads, since they wait on the
-network rather than the CPU. Whatever the backend, finished units come back to the
-caller's thread one by one (:meth:`Runner.run` yields them), which is the only writer of
-the results database.
+worker builds the planner and receives the map once per unit). CPU-bound units start at
+once in a thread of this process; ``workers - 1`` worker processes (one thread each) join
+only when the work left would outlast their start-up (:class:`_LocalRun`), so small runs
+never pay for a pool. With a scheduler address they go to an existing Dask cluster instead.
+Units of network-bound (LLM) configurations hold one trial each and run in a thread pool of
+``llm_concurrency`` threads, since they wait on the network rather than the CPU. Whatever
+the backend, finished units come back to the caller's thread one by one (:meth:`Runner.run`
+yields them), which is the only writer of the results database.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import queue
 import signal
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -123,11 +125,18 @@ class Runner:
         done: queue.Queue[tuple[WorkUnit, Any]] = queue.Queue()
         closers: list[Closer] = []
         finished = False
+        local: _LocalRun | None = None
         try:
             for unit, future in self._submit(units, closers):
                 future.add_done_callback(lambda f, u=unit: done.put((u, f)))
+            cpu = [u for u in units if not u.network_bound]
+            if cpu and not self.dask_scheduler:
+                local = _LocalRun(cpu, self.workers, done)
+                closers.append(local.close)
             for _ in units:
                 unit, future = _next(done)
+                if local is not None:
+                    local.refill()
                 yield unit, _result(future)
             finished = True
         finally:
@@ -142,23 +151,8 @@ class Runner:
             threads = ThreadPoolExecutor(self.llm_concurrency, thread_name_prefix="satplanner-llm")
             closers.append(lambda abort: threads.shutdown(wait=not abort, cancel_futures=True))
             yield from ((u, threads.submit(run_unit, u.spec, u.trials, False)) for u in net)
-        if not cpu:
-            return
-        if self.dask_scheduler:
+        if cpu and self.dask_scheduler:
             yield from self._submit_dask(cpu, closers)
-            return
-        pool = self._local_pool(len(cpu))
-        closers.append(lambda abort: _shutdown(pool, abort))
-        yield from ((u, pool.submit(run_unit, u.spec, u.trials)) for u in cpu)
-
-    def _local_pool(self, n_units: int) -> Executor:
-        """A process pool of ``workers`` processes, or one background thread when one worker is enough."""
-        if self.workers == 1 or n_units == 1:
-            return ThreadPoolExecutor(1, thread_name_prefix="satplanner-bench")
-        ctx = multiprocessing.get_context("forkserver")
-        return ProcessPoolExecutor(
-            min(self.workers, n_units), mp_context=ctx, initializer=_init_worker, initargs=(os.getpid(),)
-        )
 
     def _submit_dask(self, units: list[WorkUnit], closers: list[Closer]) -> Iterator[tuple[WorkUnit, Any]]:
         """Submit units to the Dask scheduler at ``dask_scheduler``."""
@@ -173,6 +167,102 @@ class Runner:
         closers.append(lambda abort: client.close())  # type: ignore[no-untyped-call]
         for u in units:
             yield u, client.submit(run_unit, u.spec, u.trials, pure=False)
+
+
+POOL_WORTH_S = 3.0
+"""Seconds of CPU-bound work left above which more worker processes are started: a forkserver
+worker needs about 1-4 s on a loaded 2-core machine before its first result (interpreter,
+imports, compiled search code), so less work than this finishes sooner in the thread already running."""
+
+
+class _LocalRun:
+    """CPU-bound units on this machine: at once in a thread of this process, plus ``workers - 1``
+    processes once the work left would outlast their start-up (both take units from one queue).
+
+    So a small run (``bench --planner astar``: a fraction of a millisecond per trial) never pays
+    for a process pool, and more workers are never slower than fewer: the thread starts right away
+    in every case, and the pool joins only when the measured rate says it pays. The estimate uses
+    each unit's time, leaving out the first unit of every spec (it builds and warms the planner).
+    """
+
+    def __init__(self, units: list[WorkUnit], workers: int, done: queue.Queue[tuple[WorkUnit, Any]]) -> None:
+        self.todo = deque(units)
+        self.left = sum(len(u.trials) for u in units)
+        self.workers = workers
+        self.done = done
+        self.lock = threading.Lock()
+        self.feeding = threading.Lock()
+        self.stop = threading.Event()
+        self.pool: ProcessPoolExecutor | None = None
+        self.in_pool = 0
+        self.seconds = 0.0
+        self.timed = 0
+        self.thread = threading.Thread(target=self._work, name="satplanner-bench", daemon=True)
+        self.thread.start()
+
+    def _take(self) -> WorkUnit | None:
+        with self.lock:
+            if self.stop.is_set() or not self.todo:
+                return None
+            unit = self.todo.popleft()
+            self.left -= len(unit.trials)
+            return unit
+
+    def _work(self) -> None:
+        """The in-process thread: run units until none are left, deciding after each whether a pool pays."""
+        while (unit := self._take()) is not None:
+            warm = unit.spec in _PLANNERS
+            future: Future[list[TrialOutcome]] = Future()
+            t0 = time.perf_counter()
+            try:
+                future.set_result(run_unit(unit.spec, unit.trials))
+            except BaseException as exc:  # reported to the caller's thread like a pool's exception
+                future.set_exception(exc)
+            if warm:
+                self.seconds += time.perf_counter() - t0
+                self.timed += len(unit.trials)
+            self.done.put((unit, future))
+            if self.pool is None and self.workers > 1 and self.timed and self._seconds_left() > POOL_WORTH_S:
+                self._start_pool()
+
+    def _seconds_left(self) -> float:
+        """In-thread seconds the units not yet taken would need, at the rate measured so far."""
+        return self.seconds / self.timed * self.left
+
+    def _start_pool(self) -> None:
+        ctx = multiprocessing.get_context("forkserver")
+        with self.lock:
+            if self.stop.is_set():
+                return
+            self.pool = ProcessPoolExecutor(
+                self.workers - 1, mp_context=ctx, initializer=_init_worker, initargs=(os.getpid(),)
+            )
+        self.refill()
+
+    def refill(self) -> None:
+        """Keep two units per pool process in flight (called from the caller's thread after each result)."""
+        pool = self.pool
+        if pool is None:
+            return
+        with self.feeding:
+            while self.in_pool < 2 * (self.workers - 1) and (unit := self._take()) is not None:
+                with self.lock:
+                    self.in_pool += 1
+                future = pool.submit(run_unit, unit.spec, unit.trials)
+                future.add_done_callback(lambda f, u=unit: self._returned(u, f))
+
+    def _returned(self, unit: WorkUnit, future: Future[list[TrialOutcome]]) -> None:
+        with self.lock:
+            self.in_pool -= 1
+        self.done.put((unit, future))
+
+    def close(self, abort: bool) -> None:
+        """Stop taking units; on abort terminate the pool's processes at once."""
+        self.stop.set()
+        if self.pool is not None:
+            _shutdown(self.pool, abort)
+        if not abort:
+            self.thread.join()
 
 
 def _shutdown(pool: Executor, abort: bool) -> None:

@@ -32,6 +32,11 @@ class HexMap:
         self.blocked: npt.NDArray[np.bool_] = grid
         self.name = name
 
+    def __reduce__(self) -> tuple[type[HexMap], tuple[npt.NDArray[np.bool_], str]]:
+        """Pickle the grid and the name only: the caches in ``__dict__`` (neighbour tables, per-thread
+        search buffers) are derived, rebuilt on use, and some of them cannot be pickled."""
+        return HexMap, (self.blocked, self.name)
+
     # --- shape and cell queries ------------------------------------------------------------
 
     @property
