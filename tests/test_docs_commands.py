@@ -4,7 +4,8 @@ The fenced ``bash``/``sh`` blocks of each page are its commands; each page's com
 order as one bash script (``set -e``, so one failure fails the page) in a fresh folder, with
 ``satplanner`` and ``python`` being this checkout's. Where the real thing is slow, a small
 dataset stands in: the default dataset folder holds 2 maps x 5 pairs (under the default's stamp),
-so ``satplanner bench`` runs every planner on 10 trials instead of 1,000. Usage synopses with
+so ``satplanner bench`` runs every planner on 10 trials instead of 1,000, and ``data/`` holds what
+the README's ``satplanner dataset --out data`` writes (the pages build on it). Usage synopses with
 placeholders are ``text`` blocks and are not run. Only the commands in :data:`SKIP` are left
 out, each for the reason given there; a skip entry that matches nothing fails the test, so the
 list cannot go stale.
@@ -30,13 +31,13 @@ SKIP = {
     "python3 -m venv .venv && .venv/bin/pip install -e . &&": "installs into a new venv: what .ci/run itself does",
     "python3 -m venv .venv && .venv/bin/pip install -e '.[test]'": "installs and runs the whole suite: this is .ci/run",
     "export OPENAI_API_KEY=": "an API key of the reader's own",
-    "--model o1": "calls OpenAI's o1 (API key, paid)",
-    "--reasoner replay --llm-cache o1.sqlite": "replays the o1 recording made by the command before it",
-    "--local-model ~/models/": "a multi-GB GGUF model on the reader's disk",
-    "model=o1;llm_cache=o1.sqlite": "calls OpenAI's o1 (API key, paid)",
-    "--model deepseek-reasoner": "calls DeepSeek (API key, paid)",
-    "--base-url http://127.0.0.1:11434/v1": "an Ollama server on the reader's machine",
-    "model=gpt-4o;llm_cache=h.sqlite": "calls OpenAI's gpt-4o (API key, paid)",
+    "reasoner=llm(model=o1": "calls OpenAI's o1 (API key, paid)",
+    "reasoner=replay(llm_cache=o1.sqlite)": "replays the o1 recording made by the command before it",
+    "local_model=$HOME/models/": "a multi-GB GGUF model on the reader's disk",
+    "reasoner=hybrid(model=o1": "calls OpenAI's o1 (API key, paid)",
+    "model=deepseek-reasoner": "calls DeepSeek (API key, paid)",
+    "base_url=http://127.0.0.1:11434/v1": "an Ollama server on the reader's machine",
+    "reasoner=hybrid(model=gpt-4o": "calls OpenAI's gpt-4o (API key, paid)",
     "--trace rec.jsonl --turn 7": "draws the trace of the paid o1 run above",
     "scripts/measure_llm.py --trials 200": "about an hour of LLM-path trials (the figures it reports)",
 }
@@ -96,6 +97,7 @@ def workdir(tmp_path: Path) -> dict[str, str]:
     default = data / "default"
     write_dataset(default, 2, 5, 0, DEFAULT_CONFIG)
     (default / "GENERATOR").write_text(describe(100, 10, 0, DEFAULT_CONFIG), encoding="utf-8")  # stands in for it
+    write_dataset(tmp_path / "work" / "data", 100, 10, 0, DEFAULT_CONFIG)  # where the README's "Using it" starts
     for folder in ("scripts", "examples"):
         (tmp_path / "work" / folder).symlink_to(ROOT / folder)
     return {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "PYTHONPATH": str(ROOT / "src"),

@@ -21,7 +21,7 @@ from PIL import Image
 
 from satplanner.errors import InputError
 from satplanner.world.hexgrid import SQRT3
-from satplanner.world.render import centers, draw_cells, draw_endpoints, draw_path
+from satplanner.world.render import cell_axes, centers, draw_cells, draw_endpoints, draw_path
 
 from .trace import TraceView
 
@@ -38,7 +38,7 @@ def draw_turn(ax: Any, view: TraceView, turn: int) -> None:
         draw_cells(ax, free_shown, facecolor="#fff3c4", edgecolor="#e8d48a")
     if blocked:
         draw_cells(ax, sorted(blocked), facecolor="#202020", edgecolor="#202020")
-    window = [(x, y) for x, y, _ in rec["window"]["cells"]]
+    window = [(x, y) for x, y, _ in rec["window"]["cells"] if (x, y) not in blocked]  # obstacles stay black
     draw_cells(ax, window, facecolor="#4f8fe0", edgecolor="#1f4f9f", alpha=0.45)
     frontier = rec["window"].get("frontier")
     if frontier:
@@ -56,8 +56,7 @@ def draw_turn(ax: Any, view: TraceView, turn: int) -> None:
     ax.set_xlim(-1.0, hexmap.width + 0.5)
     ax.set_ylim(hexmap.height * SQRT3 / 2.0 + 0.5, -1.0)
     ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
+    cell_axes(ax, hexmap.width, hexmap.height)
 
 
 def render_trace(trace: str | Path, out: str | Path, panels: int = 6, max_frames: int = 150) -> Path:

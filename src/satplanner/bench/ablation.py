@@ -1,7 +1,7 @@
 """Table II's ablations of SATPlanner as planner specs: the full agent and one module switched off each.
 
-The ablations are the SATPlanner planner's boolean options (issue 3's ``--no-memory``,
-``--no-aow``, ``--no-self-check``); a row's name is recovered from a spec's options, so
+The ablations are the SATPlanner planner's boolean options (``memory``, ``aow``,
+``self_check``); a row's name is recovered from a spec's options, so
 a Table II can be rebuilt from stored specs alone.
 """
 

@@ -33,7 +33,7 @@ from satplanner.bench.tables import table1_position
 from satplanner.bench.trial import trial_seed
 from satplanner.planners.base import PlanResult, Problem
 from satplanner.planners.registry import planner_class, planner_names
-from satplanner.world.render import centers, draw_cells, draw_endpoints, draw_map, draw_path
+from satplanner.world.render import centers, draw_cells, draw_endpoints, draw_map, draw_path, path_offsets
 from satplanner.world.scenario import Trial
 
 
@@ -81,9 +81,8 @@ def comparison_panel(trial: Trial, results: list[tuple[str, PlanResult]], stem: 
     flat = list(axes.flat)
     overview = flat[0]
     draw_map(overview, trial.hexmap, grid_lines=False)
-    for i, (label, result) in enumerate(results):
-        width = 1.2 + 0.9 * (len(results) - 1 - i)  # widest first: identical paths stay visible
-        draw_path(overview, result.path, planner_colour(result.planner), label, width)
+    for (label, result), offset in zip(results, path_offsets(len(results), 0.09), strict=True):
+        draw_path(overview, result.path, planner_colour(result.planner), label, 1.3, offset)  # side by side
     draw_endpoints(overview, trial.start, trial.goal)
     overview.set_title("all planners' paths", fontsize=9)
     handles, labels = overview.get_legend_handles_labels()

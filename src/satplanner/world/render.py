@@ -8,6 +8,7 @@ between neighbouring centres) with rows growing downwards, as in the map file.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
@@ -64,27 +65,59 @@ def draw_cells(ax: Axes, cells: Sequence[Offset] | np.ndarray, **style: object) 
     return coll
 
 
+def cell_axes(ax: Axes, width: int, height: int, fontsize: float = 7.0) -> None:
+    """Label the axes in cells: columns ``x`` along the bottom, rows ``y`` down the side (about 8 ticks each)."""
+    step_x = max(1, math.ceil(width / 8 / 5) * 5) if width > 10 else 1
+    step_y = max(1, math.ceil(height / 8 / 5) * 5) if height > 10 else 1
+    xs = np.arange(0, width, step_x)
+    ys = np.arange(0, height, step_y)
+    ax.set_xticks(xs, [str(x) for x in xs], fontsize=fontsize)
+    ax.set_yticks(ys * (SQRT3 / 2.0), [str(y) for y in ys], fontsize=fontsize)
+    ax.tick_params(length=2, pad=1)
+    ax.set_xlabel("x (column)", fontsize=fontsize, labelpad=1)
+    ax.set_ylabel("y (row)", fontsize=fontsize, labelpad=1)
+
+
 def draw_map(ax: Axes, hexmap: HexMap, grid_lines: bool | None = None) -> None:
-    """Obstacles in black; free cells outlined when the map is small enough to read them."""
+    """Obstacles in black; free cells outlined when the map is small enough to read them; axes in cells."""
     ys, xs = np.nonzero(hexmap.blocked)
     if grid_lines is None:
         grid_lines = hexmap.width * hexmap.height <= 80 * 80
     if grid_lines:
         fys, fxs = np.nonzero(~hexmap.blocked)
         draw_cells(ax, np.stack([fxs, fys], axis=1), facecolor="white", edgecolor="#d0d0d0")
-    draw_cells(ax, np.stack([xs, ys], axis=1), facecolor="#202020", edgecolor="#202020")
+    draw_cells(ax, np.stack([xs, ys], axis=1), facecolor="#202020", edgecolor="#202020", label="obstacle")
     ax.set_xlim(-1.0, hexmap.width + 0.5)
     ax.set_ylim(hexmap.height * SQRT3 / 2.0 + 0.5, -1.0)
     ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
+    cell_axes(ax, hexmap.width, hexmap.height)
 
 
-def draw_path(ax: Axes, path: Sequence[Offset], color: str, label: str | None = None, width: float = 2.0) -> None:
-    """A path as a polyline through cell centres."""
+def offset_line(points: np.ndarray, offset: float) -> np.ndarray:
+    """``points`` shifted sideways by ``offset`` (left of the direction of travel), so paths that share
+    cells run side by side instead of hiding each other; the normal at a vertex averages its two segments."""
+    if offset == 0.0 or len(points) < 2:
+        return points
+    tangent = np.gradient(points, axis=0)
+    norm = np.linalg.norm(tangent, axis=1, keepdims=True)
+    tangent = tangent / np.where(norm > 0, norm, 1.0)
+    normal = np.stack([tangent[:, 1], -tangent[:, 0]], axis=1)  # rows grow downwards: (ty, -tx) is on the left
+    shifted: np.ndarray = points + offset * normal
+    return shifted
+
+
+def path_offsets(n: int, spacing: float = 0.12) -> list[float]:
+    """Sideways offsets (cell units) for ``n`` paths drawn together, centred on the cell centres."""
+    return [(i - (n - 1) / 2) * spacing for i in range(n)]
+
+
+def draw_path(
+    ax: Axes, path: Sequence[Offset], color: str, label: str | None = None, width: float = 2.0, offset: float = 0.0
+) -> None:
+    """A path as a polyline through cell centres (``offset`` cells to the side, see :func:`offset_line`)."""
     if not path:
         return
-    pts = centers(path)
+    pts = offset_line(centers(path), offset)
     ax.plot(pts[:, 0], pts[:, 1], "-", color=color, lw=width, label=label, solid_capstyle="round", zorder=4)
 
 
@@ -106,8 +139,9 @@ def render_problem(
 ) -> Path:
     """Draw the map, each result's path in its own colour, and ``shade``'s explored cells; save to ``out``.
 
-    Paths are drawn widest first, so planners that found the same path stay visible.
-    With no start and goal, only the map is drawn.
+    Paths run side by side (:func:`path_offsets`), so planners that found the same path stay visible.
+    Only the free explored cells are shaded: an obstacle stays black (the count in the legend is all
+    of them). With no start and goal, only the map is drawn.
     """
     scale = max(hexmap.width, hexmap.height * SQRT3 / 2) / 40.0
     fig, ax = plt.subplots(figsize=(max(6.0, 8.0 * min(scale, 3.0)), max(6.0, 8.0 * min(scale, 3.0))))
@@ -115,11 +149,11 @@ def render_problem(
     for result in results:
         if shade is not None and result.planner == shade and result.explored:
             label = f"explored by {shade} ({len(result.explored)})"
-            draw_cells(ax, result.explored, facecolor="#ffd54f", edgecolor="#e0b000", alpha=0.55, label=label)
-    for i, result in enumerate(results):
+            free = [c for c in result.explored if not hexmap.blocked[c[1], c[0]]]
+            draw_cells(ax, free, facecolor="#ffd54f", edgecolor="#e0b000", alpha=0.55, label=label)
+    for i, (result, offset) in enumerate(zip(results, path_offsets(len(results)), strict=True)):
         length = f"{result.path_length} moves" if result.success else "failed"
-        width = 1.5 + 1.5 * (len(results) - 1 - i)
-        draw_path(ax, result.path, PALETTE[i % len(PALETTE)], f"{result.planner} ({length})", width)
+        draw_path(ax, result.path, PALETTE[i % len(PALETTE)], f"{result.planner} ({length})", 2.0, offset)
     name = f"{hexmap.name or 'map'} {hexmap.width}x{hexmap.height}"
     if start is not None and goal is not None:
         draw_endpoints(ax, start, goal)
