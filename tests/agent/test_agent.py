@@ -221,6 +221,33 @@ def test_self_check_feeds_back_retries_and_the_executed_path_stays_valid(bad) ->
     assert any(t.feedback for t in fake.inputs)  # and the reason was fed back
 
 
+def ask_for_a_frontier(t: TurnInput) -> Decision:
+    """What a model that follows the adaptive-window instructions does at a wall: explore, do not move."""
+    contact = next((c for c in t.window.cells_in(2)), t.position)
+    return Decision((), WindowRequest(2, "frontier", contact), "explore the wall")
+
+
+def test_without_aow_a_decision_that_does_not_move_is_a_stall() -> None:
+    hexmap = wall_map()
+    fixed = Scripted(ask_for_a_frontier)
+    out = run(hexmap, (13, 10), (13, 2), reasoner=fixed, aow=False)
+    first = fixed.inputs[0]
+    assert first.window_fixed and first.max_window == 1
+    assert [v.check for v in verify(ask_for_a_frontier(first), first)] == [STALL]
+    assert out.success and out.self_check["by_check"].get("stall", 0) >= 1  # rejected, then rule moved
+    adaptive = Scripted(ask_for_a_frontier)
+    run(hexmap, (13, 10), (13, 2), reasoner=adaptive, max_steps=1)
+    assert not verify(ask_for_a_frontier(adaptive.inputs[0]), adaptive.inputs[0])  # a real change with AOW
+
+
+def test_a_window_request_past_the_bound_changes_nothing_and_is_a_stall() -> None:
+    fake = Scripted(stall)
+    run(wall_map(), (13, 10), (13, 2), reasoner=fake, max_steps=1, max_window=1)
+    first = fake.inputs[0]
+    too_big = Decision((), WindowRequest(5), "look further")  # clamped to the bound 1: the same window
+    assert [v.check for v in verify(too_big, first)] == [STALL]
+
+
 def test_self_check_falls_back_to_rule_after_bounded_retries() -> None:
     class AlwaysBad(Reasoner):
         name = "always-bad"

@@ -26,7 +26,7 @@ def test_every_planner_and_reasoner_is_listed_with_typed_documented_options() ->
     } and agent["max_steps"]["help"].startswith("Moves allowed")
     assert agent["reasoner"]["type"] == "reasoner" and agent["reasoner"]["default"] == "rule"
     llm = {o["name"]: o for o in entries[("reasoner", "llm")]["options"]}
-    assert llm["timeout"]["type"] == "float" and llm["timeout"]["default"] == "60.0"
+    assert llm["timeout"]["type"] == "float" and llm["timeout"]["default"] == "0.0"  # 0 = by where the model runs
     assert all(o["help"] for e in entries.values() for o in e["options"])
     text = CliRunner().invoke(app, ["planners"]).stdout
     assert "planner rrtstar (built-in, sample-based)" in text and "iterations" in text

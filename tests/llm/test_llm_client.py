@@ -43,14 +43,88 @@ def test_server_without_structured_output_gets_plain_instructions(serve) -> None
     assert ["response_format" in r.body for r in server.requests] == [True, False, False]
 
 
-def test_reasoning_model_gets_no_temperature_and_its_reasoning_is_kept(serve) -> None:
-    server = serve(scripted(Reply("{}", reasoning="Let me think about the hexagons...")))
-    client = LLMClient(fast_options(server.url, model="o1-mini"))
-    reply = client.chat(MESSAGES, DECISION_SCHEMA, "turn 0")
+@pytest.mark.parametrize(
+    ("model", "roles", "token_parameter", "output", "temperature"),
+    [
+        ("gpt-4o", ["system", "user"], "max_tokens", "json_schema", True),
+        ("o1", ["developer", "user"], None, "json_schema", False),
+        ("o3-mini", ["developer", "user"], None, "json_schema", False),
+        ("o1-mini", ["user"], None, None, False),
+        ("deepseek-reasoner", ["system", "user"], None, "json_object", False),
+        ("deepseek-chat", ["system", "user"], "max_tokens", "json_object", True),
+        ("deepseek-r1:7b", ["system", "user"], "max_tokens", None, True),  # a local R1 distill: thinks inline
+    ],
+)
+def test_each_model_family_is_asked_the_way_it_accepts(serve, model, roles, token_parameter, output, temperature):
+    server = serve(scripted(Reply("{}")))
+    client = LLMClient(fast_options(server.url, model=model))
+    client.chat(MESSAGES, DECISION_SCHEMA, "turn 0")
     client.close()
     body = server.requests[0].body
-    assert "temperature" not in body and "max_tokens" not in body
-    assert reply.reasoning == "Let me think about the hexagons..."
+    assert [m["role"] for m in body["messages"]] == roles
+    assert "You plan." in body["messages"][0]["content"]  # o1-mini: the system prompt leads the user turn
+    assert {k for k in ("max_tokens", "max_completion_tokens") if k in body} == ({token_parameter} - {None})
+    assert (body.get("response_format") or {}).get("type") == output
+    assert ("temperature" in body) is temperature
+    assert len(server.requests) == 1  # decided up front, not by failing first
+
+
+def test_o1_s_cap_is_sent_as_max_completion_tokens(serve) -> None:
+    server = serve(scripted(Reply("{}")))
+    client = LLMClient(fast_options(server.url, model="o1", max_tokens=2000))
+    client.chat(MESSAGES, DECISION_SCHEMA, "turn 0")
+    client.close()
+    assert server.requests[0].body["max_completion_tokens"] == 2000 and "max_tokens" not in server.requests[0].body
+
+
+def test_r1_reasoning_content_is_kept_in_the_reply_and_the_cache(serve, tmp_path: Path) -> None:
+    server = serve(scripted(Reply(decision_json([(2, 1)]), reasoning="Let me think about the hexagons...")))
+    client = LLMClient(fast_options(server.url, model="deepseek-reasoner"), cache=ResponseCache(tmp_path / "c.sqlite"))
+    reply = client.chat(MESSAGES, DECISION_SCHEMA, "turn 0")
+    again = client.chat(MESSAGES, DECISION_SCHEMA, "turn 0")
+    client.close()
+    assert reply.reasoning == again.reasoning == "Let me think about the hexagons..."
+    assert again.cached and len(server.requests) == 1
+
+
+def test_a_local_reasoning_model_thinks_before_the_json(serve) -> None:
+    thought = "<think>The goal is east. (2, 1) is free, so E.</think>\n" + decision_json([(2, 1)])
+    server = serve(scripted(Reply(thought)))
+    client = LLMClient(fast_options(server.url, model="local:DeepSeek-R1-Distill-Qwen-1.5B-Q4_K_M.gguf"))
+    reply = client.chat(MESSAGES, DECISION_SCHEMA, "turn 0")
+    client.close()
+    assert "response_format" not in server.requests[0].body  # no grammar that would forbid the thinking
+    assert reply.reasoning == "The goal is east. (2, 1) is free, so E."
+    assert reply.content.startswith('{"moves": [[2, 1]]')
+
+
+def test_a_400_that_is_not_about_structured_output_does_not_turn_it_off(serve) -> None:
+    server = serve(scripted(Reply(status=400, error="this model's maximum context length is 4096 tokens"), Reply("{}")))
+    client = LLMClient(fast_options(server.url))
+    with pytest.raises(LLMRequestError, match="context length"):
+        client.chat(MESSAGES, DECISION_SCHEMA, "turn 0")
+    reply = client.chat(MESSAGES, DECISION_SCHEMA, "turn 1")
+    client.close()
+    assert reply.structured and server.requests[1].body["response_format"]["type"] == "json_schema"
+
+
+def test_a_provider_without_json_schema_support_gets_json_mode_or_plain(serve) -> None:
+    server = serve(scripted(Reply("{}")), reject_schema=True)
+    client = LLMClient(fast_options(server.url, model="deepseek-chat"))
+    client.chat(MESSAGES, DECISION_SCHEMA, "turn 0")
+    client.close()
+    kinds = [(r.body.get("response_format") or {}).get("type") for r in server.requests]
+    assert kinds == ["json_object", None]  # JSON mode first (the family's), plain after its refusal
+
+
+def test_per_kind_timeouts_and_no_re_send_to_a_local_server(serve) -> None:
+    server = serve(lambda request: Reply("late", delay_s=0.8))
+    client = LLMClient(fast_options(server.url, max_retries=2, timeout_s=0.3, summary_timeout_s=2.0, local=True))
+    assert client.chat(MESSAGES, None, "summary", kind="summary").content == "late"  # the longer summary timeout
+    with pytest.raises(LLMUnavailableError, match="not re-sent"):
+        client.chat(MESSAGES, None, "turn 0")
+    client.close()
+    assert len(server.requests) == 2  # the timed-out decision was sent once
 
 
 def test_rate_limit_then_success_is_retried_by_the_sdk(serve) -> None:
@@ -76,7 +150,7 @@ def test_server_error_forever_is_unavailable_after_the_retries(serve) -> None:
 def test_timeout_is_unavailable(serve) -> None:
     server = serve(lambda request: Reply("late", delay_s=1.5))
     client = LLMClient(fast_options(server.url, max_retries=0, timeout_s=0.3))
-    with pytest.raises(LLMUnavailableError, match="timed out"):
+    with pytest.raises(LLMUnavailableError, match=r"no answer within 0\.3 s"):
         client.chat(MESSAGES, None, "turn 0")
     client.close()
 

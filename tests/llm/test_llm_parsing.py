@@ -112,9 +112,9 @@ def test_the_schema_lists_every_property_as_required() -> None:
         assert schema["additionalProperties"] is False
 
 
-def test_summary_needs_all_seven_fields() -> None:
+def test_summary_needs_every_field_the_model_writes() -> None:
     full = {f: [] for f in SUMMARY_FIELDS}
     parsed = parse_summary("```json\n" + json.dumps(full) + "\n```")
     assert not isinstance(parsed, ParseFailure) and set(parsed.fields) == set(SUMMARY_FIELDS)
-    partial = parse_summary(json.dumps({"current_position": [1, 1]}))
+    partial = parse_summary(json.dumps({"verified_patterns": "a wall at y=3"}))
     assert isinstance(partial, ParseFailure) and "hypotheses" in partial.reason

@@ -7,6 +7,7 @@ happen as specified, the trace records them, and nothing is left running.
 from __future__ import annotations
 
 import itertools
+import json
 import queue
 import threading
 from concurrent.futures import ThreadPoolExecutor
@@ -303,6 +304,71 @@ def test_hybrid_fast_turns_are_rule_s_and_a_replan_asks_the_model(serve, tmp_pat
     assert a["decisions"]["model_first"] > 0 and a["decided_by"] == "model+rule"
     assert result.details["reasoner_is_llm"] is False
     assert result.success and result.path[-1] == GOAL
+
+
+def frontier_asker(request: Request) -> Reply:
+    """A model doing what an adaptive-window prompt says at a wall: ask for a frontier window, do not move."""
+    facts = read_prompt(request.user)
+    blocked = [c for c, state in facts.neighbours.values() if state == "blocked"]
+    contact = list(blocked[0]) if blocked else list(facts.position)
+    window = {"size": 2, "mode": "frontier", "contact": contact, "side": "both"}
+    return Reply(json.dumps({"moves": [], "window": window, "rationale": "explore the wall"}))
+
+
+def test_without_aow_the_prompt_says_so_and_a_window_request_without_a_move_is_a_stall(serve) -> None:
+    server = serve(frontier_asker)
+    planner = make_planner("satplanner", reasoner=Spec("llm", options(server.url)), aow=False)
+    result = planner.plan(Problem(small_map(), START, GOAL))
+    planner.close()  # type: ignore[attr-defined]
+    system = server.requests[0].messages[0]["content"]
+    assert "Your window is fixed" in system and "contact = the blocked neighbour" not in system
+    assert result.failure_kind is FailureKind.SELF_CHECK_EXHAUSTED
+    assert "window is fixed" in result.failure_reason and len(server.requests) == 3  # not 56 calls and 0 moves
+
+
+def test_model_calls_per_trial_are_bounded(serve) -> None:
+    server = serve(greedy())
+    result = plan(server.url, max_calls="3")
+    assert not result.success and result.failure_kind is FailureKind.LLM_CALL_LIMIT
+    assert result.failure_reason.startswith("llm-call-limit: 3 model calls")
+    assert len(server.requests) == 3 and result.details["reasoner_stats"]["calls"] == 3
+
+
+def test_per_trial_usage_latency_and_cost(serve) -> None:
+    server = serve(greedy())
+    result = plan(server.url, price_in="2.5", price_out="10")
+    stats = result.details["reasoner_stats"]
+    assert len(stats["call_latencies_s"]) == stats["calls"] == len(server.requests)
+    assert 0 < stats["latency_median_s"] <= stats["latency_p95_s"] <= max(stats["call_latencies_s"])
+    expected = (stats["prompt_tokens"] * 2.5 + stats["completion_tokens"] * 10) / 1e6
+    assert stats["cost_usd"] == pytest.approx(expected) and stats["wall_s"] > 0
+    assert plan(server.url).details["reasoner_stats"]["cost_usd"] is None  # no price given: no cost figure
+
+
+def test_prices_do_not_change_the_stored_configuration() -> None:
+    with_prices = make_planner("satplanner:reasoner=replay(llm_cache=c,price_in=3,price_out=12)")
+    without = make_planner("satplanner:reasoner=replay(llm_cache=c)")
+    assert with_prices.config() == without.config()
+
+
+def test_template_text_is_never_stored_as_a_fact(serve, tmp_path: Path) -> None:
+    echo = json.dumps(
+        {
+            "verified_patterns": "text, at most 200 characters: the obstacle shapes you have confirmed",
+            "hypotheses": "a wall runs north of (6, 2)",
+            "key_decision_points": [],
+        }
+    )
+    server = serve(scripted(then=greedy()))
+    server.responder = lambda r: Reply(echo) if r.kind == "summary" else greedy()(r)
+    planner = make_planner("satplanner", reasoner=Spec("llm", options(server.url)), summary_interval=3)
+    planner.trace_to(tmp_path / "t.jsonl")  # type: ignore[attr-defined]
+    planner.plan(Problem(small_map(), START, GOAL))
+    planner.close()  # type: ignore[attr-defined]
+    summary = next(r for r in read_trace(tmp_path / "t.jsonl") if r["kind"] == "summary")
+    texts = [p["description"] for p in summary["verified_patterns"]] + [h["text"] for h in summary["hypotheses"]]
+    assert "model: a wall runs north of (6, 2)" in texts
+    assert not any("obstacle shapes you have confirmed" in t for t in texts)
 
 
 # --- the endpoint misbehaves ---------------------------------------------------------------------------

@@ -117,13 +117,14 @@ def test_prompts_are_deterministic_and_grow_with_the_window() -> None:
     assert sizes[0] < sizes[1] < sizes[2]
 
 
-def test_summary_prompt_asks_for_the_seven_fields() -> None:
+def test_summary_prompt_asks_only_for_the_model_s_own_fields() -> None:
     memory = Memory(GOAL)
     memory.record_position((5, 5))
     request = SummaryRequest(9, (5, 5), GOAL, memory.view((5, 5)), memory.draft_summary(9, (5, 5)))
     prompt = summary_prompt(request, (2, 5), (12, 10))
     assert "STATE SUMMARY" in prompt.user and "end of turn 9" in prompt.user
-    assert all(f in prompt.user for f in ("current_position", "key_decision_points", "hypotheses"))
+    assert all(f in prompt.user for f in ("verified_patterns", "key_decision_points", "hypotheses"))
+    assert "global_obstacles" not in prompt.user and "path_history" not in prompt.user  # Memory keeps the facts
 
 
 def test_the_prompt_version_changes_with_any_template(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -133,4 +134,65 @@ def test_the_prompt_version_changes_with_any_template(tmp_path: Path, monkeypatc
     assert prompt_manager._prompt_version() == prompt_manager.PROMPT_VERSION
     (copy / "sensor.txt").write_text((copy / "sensor.txt").read_text() + "\nBe careful.\n")
     changed = prompt_manager._prompt_version()
-    assert changed != prompt_manager.PROMPT_VERSION and changed.split("-")[0] == "1"
+    assert changed != prompt_manager.PROMPT_VERSION and changed.split("-")[0] == "2"
+
+
+# --- what the model is told, compared with what rule sees ----------------------------------------------
+
+
+def test_without_aow_the_prompt_says_the_window_is_fixed() -> None:
+    fixed = decision_prompt(turn_at((5, 5), max_window=1, window_fixed=True)).system
+    assert "fixed" in fixed and '"frontier"' not in fixed and "contact = the blocked neighbour" not in fixed
+    adaptive = decision_prompt(turn_at((5, 5), max_window=4)).system
+    assert "size is 1 to 4" in adaptive and "counter-clockwise" in adaptive  # the bound, the sides explained
+
+
+def test_the_map_bounds_are_stated() -> None:
+    assert "x = 0..11" in system_text((2, 5), GOAL, (12, 10)) and "y = 0..9" in system_text((2, 5), GOAL, (12, 10))
+
+
+def test_every_obstacle_rule_knows_is_in_the_prompt_as_runs() -> None:
+    memory = Memory(GOAL)
+    old = disc_window(belief_with_wall(), (5, 3), 2)
+    for turn in range(6):  # the wall was seen in a turn long before this one
+        memory.record_turn(TurnRecord(turn, (5, 3), old, (), "looking", ()))
+    prompt = decision_prompt(turn_at((2, 8), memory=memory))
+    seen = {c for c in old.cells_in(BLOCKED)}
+    assert seen and "Known obstacles" in prompt.memory
+    rows = {y for _, y in seen}
+    for y in rows:
+        xs = sorted(x for x, yy in seen if yy == y)
+        assert f"y={y}: x {prompt_manager.runs(xs)}" in prompt.memory
+
+
+def test_runs_are_compact() -> None:
+    assert prompt_manager.runs([2, 3, 4, 5, 8, 10, 11]) == "2-5, 8, 10-11"
+
+
+def test_rule_s_rationales_are_labelled_and_reasons_given_once() -> None:
+    memory = Memory(GOAL)
+    window = disc_window(belief_with_wall(), (5, 5), 1)
+    memory.record_turn(TurnRecord(0, (5, 5), window, (), "[rule fallback] fast thinking: move E", ("bad", "bad")))
+    memory.record_turn(TurnRecord(1, (5, 5), window, (), "I go east", ()))
+    text = decision_prompt(turn_at((5, 5), memory=memory, feedback=("x is wrong", "x is wrong"))).user
+    assert "([rule fallback] fast thinking" in text and "(your rationale: I go east)" in text
+    assert "rejected: bad" in text and "bad; bad" not in text
+    assert text.count("x is wrong") == 1
+
+
+def test_a_prompt_over_its_budget_is_trimmed_least_useful_first_not_refused() -> None:
+    memory = Memory(GOAL)
+    window = disc_window(belief_with_wall(), (5, 5), 3)
+    for turn in range(10):
+        memory.record_turn(TurnRecord(turn, (5, 5), window, (), f"thinking about turn {turn}", ()))
+    turn = turn_at((5, 5), size=3, memory=memory)
+    full = decision_prompt(turn)
+    roomy = decision_prompt(turn, prompt_manager.PromptBudget(10_000, len))
+    assert roomy == full and full.trimmed == 0
+    budget = len(full.text) - 200
+    tight = decision_prompt(turn, prompt_manager.PromptBudget(budget, len))
+    assert tight.trimmed > 0 and len(tight.text) <= budget
+    assert "Drawing" in tight.sensor and "left out: prompt budget" in tight.sensor  # the drawing went first
+    assert "Your cell: (5, 5)" in tight.user and "Neighbours" in tight.user  # the observation stays
+    hopeless = decision_prompt(turn, prompt_manager.PromptBudget(10, len))
+    assert hopeless.trimmed == len(prompt_manager._TRIM_STEPS) and "Your cell" in hopeless.user  # sent anyway

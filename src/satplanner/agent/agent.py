@@ -25,7 +25,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from satplanner.agent.attribution import Attribution
+from satplanner.agent.attribution import RULE_FALLBACK, Attribution
 from satplanner.agent.memory import (
     DEFAULT_RELEVANCE_THRESHOLD,
     DEFAULT_SUMMARY_INTERVAL,
@@ -264,6 +264,7 @@ class _Trial:
             max_steps=self.budget,
             max_window=self.aow.max_size,
             lookahead=self.cfg.lookahead if self.cfg.aow and self.agent.reasoner.looks_along_plan else 0,
+            window_fixed=not self.cfg.aow,
         )
         t1 = time.perf_counter()
         try:
@@ -320,7 +321,8 @@ class _Trial:
         """Write the turn into Memory: the context record, explored obstacles, key decision points."""
         moved = tuple(tuple(r["target"]) for r in reports if r["ok"])
         rejections = tuple(v.reason for a in checked.attempts for v in a.verdicts)
-        self.memory.record_turn(TurnRecord(turn, position, window, moved, decision.rationale, rejections))  # type: ignore[arg-type]
+        rationale = f"[rule fallback] {decision.rationale}" if checked.source == RULE_FALLBACK else decision.rationale
+        self.memory.record_turn(TurnRecord(turn, position, window, moved, rationale, rejections))  # type: ignore[arg-type]
         frontier = window.frontier
         if frontier is not None and (frontier.done or window.size >= self.aow.max_size):
             self._remember_frontier(frontier)

@@ -99,6 +99,8 @@ class TurnInput:
     """Largest window size the agent will build."""
     lookahead: int = 0
     """How many cells of its planned path the reasoner may ask to be shown each turn (0: none)."""
+    window_fixed: bool = False
+    """True when the agent ignores window requests (the no-AOW ablation): the window stays a size-1 disc."""
 
 
 @dataclass(frozen=True)
@@ -165,6 +167,8 @@ class Reasoner(ABC, Configurable):
     looks_along_plan: ClassVar[bool] = False
     """True for reasoners that use the look budget (:attr:`TurnInput.lookahead`, :attr:`WindowRequest.plan`);
     the others get a budget of 0 (an LLM's answer format has no field for it)."""
+    unkeyed_options: ClassVar[frozenset[str]] = frozenset()
+    """Options that change no decision (prices for a cost figure): not part of a stored result's configuration."""
 
     @property
     def fallback_reasoner(self) -> str | None:

@@ -10,7 +10,9 @@ Two families of checks, as in the paper, plus the plumbing ones a real model nee
   have been shown free;
 * **declarations** — "unreachable" is accepted only when no path exists on the shown
   obstacles even with every unseen cell free; a decision that neither moves nor changes
-  the window (a stall; asking to look along a new plan is a change) is rejected;
+  the window *in a way the agent allows* (a stall; asking to look along a new plan is a
+  change) is rejected — with the window fixed (no AOW) every decision must move, and a
+  request beyond the size bound is what the agent will build, not a change;
 * **parse** — an answer the reasoner could not turn into a decision
   (:class:`~satplanner.agent.reasoner.ReasonerError`, e.g. malformed JSON from a model).
 
@@ -35,7 +37,7 @@ from typing import Any
 from satplanner.agent.attribution import source_of
 from satplanner.agent.knowledge import known_obstacles, optimistic_astar
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerError, ReasonerUnavailable, TurnInput
-from satplanner.agent.window import ObservationWindow
+from satplanner.agent.window import DISC, FRONTIER, ObservationWindow
 from satplanner.sim.sensors import BLOCKED, FREE
 from satplanner.world.hexgrid import Offset, direction_between
 
@@ -112,7 +114,9 @@ def verify(decision: Decision, turn: TurnInput) -> tuple[Verdict, ...]:
         return tuple(out)
     out += _check_moves(decision.moves, turn.position, window, turn.map_size)
     out += _check_claims(decision, turn)
-    if not decision.moves and _same_window(decision, window):
+    if not decision.moves and turn.window_fixed:
+        out.append(Verdict(STALL, "the decision does not move, and the window is fixed at a size-1 disc here"))
+    elif not decision.moves and _same_window(decision, turn):
         out.append(Verdict(STALL, "the decision neither moves nor changes the observation window"))
     return tuple(out)
 
@@ -163,10 +167,13 @@ def _unique(reasons: list[str]) -> tuple[str, ...]:
     return tuple(dict.fromkeys(reasons))
 
 
-def _same_window(decision: Decision, window: ObservationWindow) -> bool:
-    req = decision.window
+def _same_window(decision: Decision, turn: TurnInput) -> bool:
+    """True when the window the agent would build for the request is the current one (sizes clamped to the bound)."""
+    window, req = turn.window, decision.window
+    size = min(max(req.size, 1), turn.max_window)
+    mode = req.mode if req.mode in (DISC, FRONTIER) and not (req.mode == FRONTIER and req.contact is None) else DISC
     contact = window.frontier.contact if window.frontier is not None else None
-    if (req.size, req.mode, req.contact if req.mode != "disc" else None) != (window.size, window.mode, contact):
+    if (size, mode, req.contact if mode != DISC else None) != (window.size, window.mode, contact):
         return False
     return not req.plan or req.plan == window.plan  # looking along a new plan is progress; dropping the look is not
 

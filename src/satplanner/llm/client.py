@@ -4,17 +4,29 @@ The paper's agent reasons with OpenAI o1 and DeepSeek-R1; users bring a paid API
 local server (vLLM, Ollama, llama.cpp, or ``--local-model``). This module hides their
 differences behind :meth:`LLMClient.chat`:
 
-* **Reasoning models.** o1-style models (``o1``, ``o3``, ``o4-mini``, …) reject
-  ``temperature`` and ``max_tokens``; for them ``temperature`` is omitted and the token cap
-  is sent as ``max_completion_tokens`` (only when set, since hidden reasoning needs room).
-  DeepSeek-R1 returns ``reasoning_content`` next to the answer; it is kept.
-* **Structured output.** The answer is requested as a JSON-schema structured output; a
-  server that refuses ``response_format`` with a 400 is remembered and asked again with
-  plain instructions (the prompt always states the answer format too).
-* **Retries.** Timeouts, 408/409/429 and 5xx are retried by the SDK itself with its
-  exponential backoff (``max_retries``, ``timeout_s`` per attempt). When the endpoint stays
-  down, :class:`LLMUnavailableError` is raised; the agent ends the trial with the failure
-  reason ``llm-unavailable`` instead of hanging or crashing the run.
+* **Model families** (:class:`ModelFamily`, recognised from the model name, or named with
+  ``family``): what each one accepts is decided up front, not by failing first. o1-style
+  models (``o1``, ``o3``, ``o4-mini``, …) get no ``temperature``, the cap as
+  ``max_completion_tokens`` (only when set: hidden reasoning needs room) and the system
+  prompt as a ``developer`` message; ``o1-mini`` / ``o1-preview`` accept neither, so the
+  system prompt leads the user message and the answer format is plain instructions.
+  DeepSeek (``deepseek-reasoner`` = R1, ``deepseek-chat``) documents JSON mode only, so it
+  is asked with ``response_format={"type": "json_object"}``; R1 gets no temperature and
+  returns ``reasoning_content`` next to the answer, which is kept. Local reasoning models
+  (R1 distills, QwQ) think inline: no grammar is imposed (a JSON-schema grammar would
+  forbid the thinking), the ``<think>…</think>`` text is split off into ``reasoning`` and
+  the JSON after it is parsed.
+* **Structured output.** Other models are asked for a JSON-schema structured output; a
+  server that refuses ``response_format`` with a 400 *that names it* is remembered, said in
+  a warning, and asked again with plain instructions (the prompt always states the answer
+  format too). Any other 400 (a prompt over the context, say) is not mistaken for that.
+* **Retries and timeouts.** Timeouts, 408/409/429 and 5xx are retried by the SDK itself with
+  its exponential backoff (``max_retries``). The timeout is per call kind (``timeout_s`` for
+  decisions, ``summary_timeout_s`` for the longer summaries). A local server (``local``) is
+  never sent a call again after a timeout: it is still computing the first one, and a
+  re-sent copy would only queue behind it. Re-sends are counted per call (``retries``).
+  When the endpoint stays down, :class:`LLMUnavailableError` is raised; the agent ends the
+  trial with the failure reason ``llm-unavailable`` instead of hanging or crashing the run.
 * **Cache and replay.** With a :class:`~satplanner.llm.cache.ResponseCache` every answer is
   stored under the hash of its request; in replay mode nothing is sent and a miss raises
   :class:`~satplanner.llm.cache.ReplayMissError` naming the turn.
@@ -27,6 +39,7 @@ Latency, token usage and retries are recorded for every call in :class:`ChatRepl
 from __future__ import annotations
 
 import json
+import logging
 import os
 import re
 import time
@@ -45,10 +58,70 @@ PLACEHOLDER_KEY = "sk-no-key-needed-for-local-servers"
 """Sent to a local server when ``OPENAI_API_KEY`` is unset (the SDK insists on some key)."""
 
 _LOCAL_HOSTS = frozenset({"127.0.0.1", "localhost", "::1", "0.0.0.0"})
-_REASONING_MODEL = re.compile(r"^(o\d+)([-_.].*)?$")
-"""OpenAI o-series names (o1, o1-mini, o3, o4-mini, ...), which reject ``temperature``."""
 DEFAULT_MAX_TOKENS = 400
 """Answer cap for ordinary models; a decision is a few dozen tokens, a summary a few hundred."""
+LOCAL_THINKING_MAX_TOKENS = 4096
+"""Answer cap for local reasoning models, whose thinking comes before the JSON (unbounded it could run forever)."""
+_SCHEMA_WORDS = ("response_format", "json_schema", "json schema", "structured", "grammar", "schema")
+"""Words of a 400 that refuses structured output itself (anything else is not a reason to drop it)."""
+_THINK = re.compile(r"^\s*<think>(.*?)</think>\s*", re.DOTALL)
+
+log = logging.getLogger("satplanner.llm")
+
+
+@dataclass(frozen=True)
+class ModelFamily:
+    """What a family of models accepts; decided from the name before the first call (see the module docstring)."""
+
+    name: str
+    temperature: bool = True
+    """Sends ``temperature`` (reasoning models fix their own)."""
+    token_parameter: str = "max_tokens"
+    """``max_tokens`` or ``max_completion_tokens`` (OpenAI's reasoning models)."""
+    system_role: str = "system"
+    """``system``, ``developer`` (o1 and later) or ``user``; ``user`` = o1-mini / o1-preview, led by the system text."""
+    output: str = "json_schema"
+    """``json_schema`` (structured output), ``json_object`` (JSON mode) or ``plain`` (instructions only)."""
+    default_cap: int | None = DEFAULT_MAX_TOKENS
+    """Answer cap when none is given (None: none; a reasoning model's hidden thinking needs the room)."""
+
+    @property
+    def reasoning(self) -> bool:
+        return self.name in ("openai-reasoning", "openai-reasoning-legacy", "deepseek-reasoner", "local-reasoning")
+
+
+FAMILIES: dict[str, ModelFamily] = {
+    f.name: f
+    for f in (
+        ModelFamily("chat"),
+        ModelFamily("openai-reasoning", False, "max_completion_tokens", "developer", "json_schema", None),
+        ModelFamily("openai-reasoning-legacy", False, "max_completion_tokens", "user", "plain", None),
+        ModelFamily("deepseek-chat", output="json_object"),
+        ModelFamily("deepseek-reasoner", False, "max_tokens", "system", "json_object", None),
+        ModelFamily("local-reasoning", True, "max_tokens", "system", "plain", LOCAL_THINKING_MAX_TOKENS),
+    )
+}
+"""Known families; ``family=NAME`` picks one, ``auto`` recognises it from the model name."""
+
+_OPENAI_LEGACY = re.compile(r"^o1-(mini|preview)")
+_OPENAI_REASONING = re.compile(r"^o\d+([-_.].*)?$")
+_THINKER = re.compile(r"(^|[-_.:/ ])(r1|qwq|distill|thinking)([-_.: ]|$)")
+
+
+def model_family(model: str, local: bool = False) -> ModelFamily:
+    """The family of ``model`` by its name (``local``: served on this machine, where R1 distills think inline)."""
+    name = model.rsplit("/", 1)[-1].lower().removeprefix("local:")
+    if _OPENAI_LEGACY.match(name):
+        return FAMILIES["openai-reasoning-legacy"]
+    if _OPENAI_REASONING.match(name):
+        return FAMILIES["openai-reasoning"]
+    if name.startswith("deepseek-reasoner"):
+        return FAMILIES["deepseek-reasoner"]
+    if _THINKER.search(name):
+        return FAMILIES["local-reasoning" if local or name.endswith(".gguf") else "deepseek-reasoner"]
+    if name.startswith("deepseek"):
+        return FAMILIES["deepseek-chat"]
+    return FAMILIES["chat"]
 
 
 class LLMError(SatplannerError):
@@ -81,9 +154,15 @@ class ClientOptions:
     base_url: str | None = None
     """Default: ``OPENAI_BASE_URL``, else the SDK's default (api.openai.com)."""
     max_retries: int = 2
-    """SDK retries of timeouts, 408/409/429 and 5xx (backoff 0.5 s × 2ⁿ, capped at 8 s)."""
+    """SDK retries of timeouts, 408/409/429 and 5xx (backoff 0.5 s × 2ⁿ, capped at 8 s); a local server gets none."""
     timeout_s: float = 60.0
-    """Timeout of each attempt, in seconds."""
+    """Timeout of each attempt of a decision call, in seconds."""
+    summary_timeout_s: float | None = None
+    """Timeout of each attempt of a summary call (longer answers); None = 3 × ``timeout_s``."""
+    local: bool = False
+    """The endpoint is a server on this machine started for the run: a timed-out call is never re-sent."""
+    prefix_cache: bool | None = None
+    """llama.cpp's ``cache_prompt`` (reuse the KV cache of a repeated prompt prefix); None = the server's default."""
     temperature: float | None = 0.0
     """Sampling temperature; never sent to o1-style models."""
     max_tokens: int | None = None
@@ -91,19 +170,28 @@ class ClientOptions:
     seed: int | None = 0
     """Sampling seed where the server honours it (llama.cpp, vLLM); None to omit."""
     structured: bool = True
-    """Ask for a JSON-schema structured output (falls back to plain instructions on a 400)."""
-    reasoning_model: bool | None = None
-    """o1-style model; None = recognise it from the model name."""
+    """Ask for the family's structured output (falls back to plain instructions on a 400 that names it)."""
+    family: str = "auto"
+    """A :data:`FAMILIES` name, or ``auto`` (recognised from the model name)."""
 
     def resolved_base_url(self) -> str | None:
         """The base URL to use: the option, else ``OPENAI_BASE_URL``, else None (SDK default)."""
         return self.base_url or os.environ.get("OPENAI_BASE_URL") or None
 
-    def is_reasoning_model(self) -> bool:
-        """True for o1-style models (explicit option, else recognised by name)."""
-        if self.reasoning_model is not None:
-            return self.reasoning_model
-        return bool(_REASONING_MODEL.match(self.model.rsplit("/", 1)[-1].lower()))
+    def model_family(self) -> ModelFamily:
+        """The family (explicit option, else recognised by name)."""
+        if self.family == "auto":
+            base = self.resolved_base_url()
+            return model_family(self.model, self.local or (base is not None and _is_local(base)))
+        if self.family not in FAMILIES:
+            raise InputError(f"unknown model family {self.family!r}; known: auto, {', '.join(FAMILIES)}")
+        return FAMILIES[self.family]
+
+    def timeout_for(self, kind: str) -> float:
+        """Seconds per attempt of a ``decision`` or ``summary`` call."""
+        if kind == "summary":
+            return self.summary_timeout_s if self.summary_timeout_s else 3 * self.timeout_s
+        return self.timeout_s
 
 
 @dataclass
@@ -165,8 +253,13 @@ class LLMClient:
 
     # --- the one call --------------------------------------------------------------------------
 
-    def chat(self, messages: list[dict[str, str]], schema: dict[str, Any] | None, label: str) -> ChatReply:
+    def chat(
+        self, messages: list[dict[str, str]], schema: dict[str, Any] | None, label: str, kind: str = "decision"
+    ) -> ChatReply:
         """Ask the model; ``schema`` is the JSON schema of the answer, ``label`` names the turn in errors.
+
+        ``kind`` (``decision`` / ``summary``) chooses the timeout. The messages are sent in
+        the family's roles; the cache key is of the messages as the Prompt Manager wrote them.
 
         Raises :class:`LLMUnavailableError` when the endpoint stays down,
         :class:`LLMRequestError` when it refuses the request, and
@@ -185,7 +278,7 @@ class LLMClient:
                 f"(model {self.options.model!r}, request {key[:12]}); "
                 "record it first with reasoner=llm(llm_cache=PATH,...)"
             )
-        reply = self._send(messages, schema)
+        reply = _split_thinking(self._send(self._roles(messages), schema, self.options.timeout_for(kind)))
         reply.latency_s = time.perf_counter() - t0
         reply.key = key
         if self.cache is not None:
@@ -195,46 +288,75 @@ class LLMClient:
     # --- request building ----------------------------------------------------------------------
 
     def _logical_params(self, schema: dict[str, Any] | None) -> dict[str, Any]:
-        """The parameters that define a request for the cache (independent of server fallbacks)."""
+        """The parameters that define a request for the cache (independent of server fallbacks).
+
+        A JSON-schema family keeps the key it always had; the others add their output mode.
+        """
         o = self.options
-        return {
-            "temperature": None if o.is_reasoning_model() else o.temperature,
+        family = o.model_family()
+        params: dict[str, Any] = {
+            "temperature": o.temperature if family.temperature else None,
             "max_tokens": self._max_tokens(),
             "seed": o.seed,
-            "schema": schema if o.structured else None,
+            "schema": schema if o.structured and family.output == "json_schema" else None,
         }
+        if family.output != "json_schema" and o.structured:
+            params["output"] = family.output
+        return params
+
+    def answer_cap(self) -> int | None:
+        """The answer's token cap sent with each request (None: none)."""
+        return self._max_tokens()
 
     def _max_tokens(self) -> int | None:
         if self.options.max_tokens is not None:
             return self.options.max_tokens
-        return None if self.options.is_reasoning_model() else DEFAULT_MAX_TOKENS
+        return self.options.model_family().default_cap
+
+    def _roles(self, messages: list[dict[str, str]]) -> list[dict[str, str]]:
+        """The messages in the family's roles: ``developer`` for o1 and later, merged into the user turn for o1-mini."""
+        role = self.options.model_family().system_role
+        if role == "system":
+            return messages
+        system = [m["content"] for m in messages if m["role"] == "system"]
+        rest = [m for m in messages if m["role"] != "system"]
+        if role == "developer":
+            return [{"role": "developer", "content": c} for c in system] + rest
+        lead = "\n\n".join(system)
+        first = next((i for i, m in enumerate(rest) if m["role"] == "user"), None)
+        if first is None:
+            return [{"role": "user", "content": lead}, *rest]
+        merged = dict(rest[first], content=lead + "\n\n" + rest[first]["content"])
+        return [*rest[:first], merged, *rest[first + 1 :]]
 
     def _wire_params(self, schema: dict[str, Any] | None) -> dict[str, Any]:
         """The keyword arguments sent to the SDK, given what the endpoint has refused so far."""
         o = self.options
+        family = o.model_family()
         kwargs: dict[str, Any] = {}
         cap = self._max_tokens()
-        if o.is_reasoning_model():
-            if cap is not None:
-                kwargs["max_completion_tokens"] = cap
-        else:
-            if cap is not None:
-                kwargs["max_tokens"] = cap
-            if o.temperature is not None and self._caps.temperature:
-                kwargs["temperature"] = o.temperature
+        if cap is not None:
+            kwargs[family.token_parameter] = cap
+        if family.temperature and o.temperature is not None and self._caps.temperature:
+            kwargs["temperature"] = o.temperature
         if o.seed is not None:
             kwargs["seed"] = o.seed
-        if schema is not None and o.structured and self._caps.schema:
-            kwargs["response_format"] = {
-                "type": "json_schema",
-                "json_schema": {"name": schema.get("title", "answer"), "schema": schema, "strict": True},
-            }
+        if schema is not None and o.structured and self._caps.schema and family.output != "plain":
+            if family.output == "json_object":
+                kwargs["response_format"] = {"type": "json_object"}
+            else:
+                kwargs["response_format"] = {
+                    "type": "json_schema",
+                    "json_schema": {"name": schema.get("title", "answer"), "schema": schema, "strict": True},
+                }
+        if o.local and o.prefix_cache is not None:
+            kwargs["extra_body"] = {"cache_prompt": o.prefix_cache}
         return kwargs
 
     # --- sending, with the fallback ladder -------------------------------------------------------
 
-    def _send(self, messages: list[dict[str, str]], schema: dict[str, Any] | None) -> ChatReply:
-        """One logical call; a 400 drops ``response_format`` (then ``temperature``) and tries again."""
+    def _send(self, messages: list[dict[str, str]], schema: dict[str, Any] | None, timeout_s: float) -> ChatReply:
+        """One logical call; a 400 naming ``response_format`` (or ``temperature``) drops it and tries again."""
         assert self._sdk is not None
         while True:
             kwargs = self._wire_params(schema)
@@ -243,16 +365,33 @@ class LLMClient:
                 raw = self._sdk.chat.completions.with_raw_response.create(
                     model=self.options.model,
                     messages=messages,  # type: ignore[arg-type]
+                    timeout=openai.Timeout(timeout_s, connect=min(5.0, timeout_s)),
                     **kwargs,
                 )
             except openai.BadRequestError as exc:
-                if "response_format" in kwargs:
+                if "response_format" in kwargs and any(w in str(exc).lower() for w in _SCHEMA_WORDS):
                     self._caps.schema = False
+                    log.warning(
+                        "%s refused %s output (%s): asking with plain instructions for the rest of the run",
+                        self._where(),
+                        kwargs["response_format"]["type"],
+                        _describe(exc),
+                    )
                     continue
                 if "temperature" in kwargs and "temperature" in str(exc).lower():
                     self._caps.temperature = False
                     continue
                 raise LLMRequestError(f"the endpoint refused the request: {_describe(exc)}") from None
+            except openai.APITimeoutError:
+                if self.options.local:
+                    raise LLMUnavailableError(
+                        f"the local model gave no answer within {timeout_s:g} s (not re-sent: it would queue behind "
+                        "the call it is still computing); give it more time with the timeout options"
+                    ) from None
+                raise LLMUnavailableError(
+                    f"LLM endpoint {self._where()} gave no answer within {timeout_s:g} s, "
+                    f"{self.options.max_retries} re-sends included"
+                ) from None
             except (openai.APIConnectionError, openai.RateLimitError, openai.InternalServerError) as exc:
                 raise self._unavailable(exc, self._attempts - first) from None
             except openai.APIStatusError as exc:
@@ -309,10 +448,9 @@ def _make_sdk_client(options: ClientOptions, on_request: Any = None) -> openai.O
             f"LLM client max_retries must be >= 0 and timeout_s > 0, got {options.max_retries} and {options.timeout_s}"
         )
     timeout = openai.Timeout(options.timeout_s, connect=min(5.0, options.timeout_s))
+    retries = 0 if options.local else options.max_retries  # a local server is still computing a timed-out call
     http = openai.DefaultHttpxClient(timeout=timeout, event_hooks={"request": [on_request]} if on_request else {})
-    return openai.OpenAI(
-        api_key=key, base_url=base_url, max_retries=options.max_retries, timeout=timeout, http_client=http
-    )
+    return openai.OpenAI(api_key=key, base_url=base_url, max_retries=retries, timeout=timeout, http_client=http)
 
 
 def api_key(base_url: str | None) -> str:
@@ -337,6 +475,16 @@ def _describe(exc: openai.APIError) -> str:
     status = getattr(exc, "status_code", None)
     text = f"{type(exc).__name__}" + (f" {status}" if status else "") + f": {exc.message}"
     return redact(text)[:500]
+
+
+def _split_thinking(reply: ChatReply) -> ChatReply:
+    """A reply opening with ``<think>…</think>`` (a local reasoning model): the thinking becomes ``reasoning``."""
+    match = _THINK.match(reply.content)
+    if match is None:
+        return reply
+    thought = match.group(1).strip()
+    reasoning = thought if not reply.reasoning else reply.reasoning + "\n" + thought
+    return replace(reply, content=reply.content[match.end() :], reasoning=reasoning or None)
 
 
 def _reply_from(data: Any, retries: int, structured: bool) -> ChatReply:

@@ -82,6 +82,18 @@ class LocalModelServer:
         """The model name used in requests and cache keys (llama.cpp serves one model and ignores it)."""
         return f"local:{self.model_path.name}"
 
+    def count_tokens(self, text: str) -> int | None:
+        """Tokens of ``text`` by the served model's own tokenizer (llama.cpp's ``/tokenize``); None if that fails."""
+        body = json.dumps({"content": text}).encode()
+        request = urllib.request.Request(
+            f"http://{HOST}:{self.port}/tokenize", body, {"Content-Type": "application/json"}
+        )
+        try:
+            with urllib.request.urlopen(request, timeout=30.0) as response:
+                return len(json.loads(response.read())["tokens"])
+        except (urllib.error.URLError, OSError, ValueError, KeyError):
+            return None
+
     def start(self) -> None:
         """Start the child process and wait until the server answers ``/health``."""
         try:

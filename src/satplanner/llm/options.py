@@ -14,6 +14,8 @@ from satplanner.errors import InputError
 
 FALLBACKS = ("none", "rule")
 """``fallback`` values: what decides when Self-Check rejected every retry of the model."""
+UNKEYED = frozenset({"price_in", "price_out"})
+"""Options that change no request or decision: left out of the results database's configuration hash."""
 
 
 @dataclass(frozen=True)
@@ -29,9 +31,11 @@ class LLMReasonerOptions:
     local_model: str = ""
     """A GGUF file to serve with the embedded llama.cpp server for the run."""
     max_retries: int = 2
-    """Retries of one request by the openai SDK (429, 5xx, timeouts)."""
-    timeout: float = 60.0
-    """Seconds per attempt."""
+    """SDK re-sends of a call that timed out or met 408/409/429/5xx (never to a ``local_model`` server)."""
+    timeout: float = 0.0
+    """Seconds per attempt of a decision call; 0 = 60 for an endpoint, 600 for ``local_model``."""
+    summary_timeout: float = 0.0
+    """Seconds per attempt of a summary call (a longer answer); 0 = 3 × ``timeout``."""
     temperature: float = 0.0
     """Sampling temperature."""
     max_tokens: int = 0
@@ -46,6 +50,21 @@ class LLMReasonerOptions:
     """``local_model`` only: CPU threads of the llama.cpp server; 0 = half the cores."""
     fallback: str = "none"
     """After Self-Check rejected every retry: ``none`` ends the trial (``self-check-exhausted``), ``rule`` decides."""
+    max_calls: int = 500
+    """Model calls allowed per trial (decisions, retries and summaries); the trial then ends as ``llm-call-limit``."""
+    family: str = "auto"
+    """Model family (:data:`satplanner.llm.client.FAMILIES`): what the model accepts; ``auto`` = from its name."""
+    context: int = 8192
+    """``local_model``: the llama.cpp context size in tokens; the prompt budget is kept below it."""
+    prompt_budget: int = 0
+    """Most prompt tokens per request (trimmed below it); 0 = ``context`` minus the answer cap for a local model,
+    else 32,000."""
+    prefix_cache: bool = True
+    """``local_model``: reuse llama.cpp's KV cache of the repeated prompt prefix (the system prompt)."""
+    price_in: float = 0.0
+    """USD per million prompt tokens, for the cost figure (given by you, never fetched); 0 = no cost figure."""
+    price_out: float = 0.0
+    """USD per million completion tokens (reasoning tokens are billed as completion tokens)."""
 
     def __post_init__(self) -> None:
         if self.fallback not in FALLBACKS:
@@ -54,8 +73,16 @@ class LLMReasonerOptions:
             raise InputError(f"option of={self.of!r}: expected 'llm' or 'hybrid'")
         if self.max_retries < 0:
             raise InputError(f"option max_retries must be >= 0, got {self.max_retries}")
-        if self.timeout <= 0:
-            raise InputError(f"option timeout must be > 0, got {self.timeout}")
-        for key in ("max_tokens", "local_threads"):
+        for key in (
+            "max_tokens",
+            "local_threads",
+            "timeout",
+            "summary_timeout",
+            "prompt_budget",
+            "price_in",
+            "price_out",
+        ):
             if getattr(self, key) < 0:
                 raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
+        if self.max_calls < 1 or self.context < 256:
+            raise InputError(f"option max_calls must be >= 1 and context >= 256, got {self.max_calls}, {self.context}")

@@ -61,28 +61,18 @@ DECISION_SCHEMA: dict[str, Any] = {
 }
 """JSON schema of a decision (strict structured output: every field required, nothing else)."""
 
-SUMMARY_FIELDS: tuple[str, ...] = (
-    "current_position",
-    "destination",
-    "global_obstacles",
-    "path_history",
-    "verified_patterns",
-    "hypotheses",
-    "key_decision_points",
-)
-"""The seven fields of the paper's state summary (Section IV-B), in the paper's order."""
+SUMMARY_FIELDS: tuple[str, ...] = ("verified_patterns", "hypotheses", "key_decision_points")
+"""The summary fields the model writes: its own words. The paper's other four (position, destination,
+global obstacle list, path history) are facts Memory keeps itself, so the model is not asked to copy them
+(a copy of 64 cells did not fit a 400-token cap, and was discarded anyway)."""
 
 SUMMARY_SCHEMA: dict[str, Any] = {
     "title": "summary",
     "type": "object",
     "properties": {
-        "current_position": _CELL,
-        "destination": _CELL,
-        "global_obstacles": {"type": "array", "items": _CELL, "maxItems": 64},
-        "path_history": {"type": "array", "items": _CELL, "maxItems": 64},
-        "verified_patterns": {"type": "string", "maxLength": 300},
-        "hypotheses": {"type": "string", "maxLength": 300},
-        "key_decision_points": {"type": "array", "items": _CELL, "maxItems": 16},
+        "verified_patterns": {"type": "string", "maxLength": 200},
+        "hypotheses": {"type": "string", "maxLength": 200},
+        "key_decision_points": {"type": "array", "items": _CELL, "maxItems": 4},
     },
     "required": list(SUMMARY_FIELDS),
     "additionalProperties": False,
@@ -136,7 +126,7 @@ class ParseFailure:
 
 @dataclass(frozen=True)
 class Summary:
-    """A parsed model-written state summary (the seven fields, raw JSON values)."""
+    """A parsed model-written state summary (:data:`SUMMARY_FIELDS`, raw JSON values)."""
 
     fields: dict[str, Any]
 
@@ -359,7 +349,7 @@ def _parse_window(raw: Any) -> WindowAsk | ParseFailure | None:
 
 
 def parse_summary(text: str) -> Summary | ParseFailure:
-    """Parse a model-written state summary; every one of the seven fields must be present."""
+    """Parse a model-written state summary; every one of :data:`SUMMARY_FIELDS` must be present."""
     obj = extract_object(text, SUMMARY_FIELDS)
     if isinstance(obj, ParseFailure):
         return obj

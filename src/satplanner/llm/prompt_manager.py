@@ -5,11 +5,24 @@ It compiles the three outputs of Fig. 3 into the structured natural-language pro
 * **o_system** — the task, the start and the goal, the odd-r coordinate convention, the
   six actions by name (E, NE, NW, W, SW, SE, generated from :mod:`satplanner.world.hexgrid` so
   the table cannot drift), the window mechanism and the answer format;
-* **o_memory** — the seven-field state summary, the recent turns it has not yet absorbed,
-  and the local memories retrieved for the current cell (:mod:`satplanner.agent.memory`);
+* **o_memory** — the seven-field state summary, every obstacle cell shown so far (the
+  set ``rule`` plans on, :func:`satplanner.agent.knowledge.known_obstacles`, written as runs
+  per row so it stays compact), the obstacle patterns verified since the summary, the recent
+  turns it has not yet absorbed (whose decisions ``rule`` made are labelled so, reasons once
+  each), and the local memories retrieved for the current cell (:mod:`satplanner.agent.memory`);
 * **o_sensor** — the observation window: the six neighbours with their names, states and
   distances to the goal, every cell of the window grouped by state, the frontier traces of
   a frontier window, and a small ASCII drawing of the hexagons.
+
+The window section of o_system comes from the agent's configuration: the size bound, and
+with the window fixed (no AOW) a plain statement that it is fixed, so a model that does
+what it is told never asks for a window it will not get.
+
+**Token budget.** A prompt may be given a :class:`PromptBudget` (tokens, and a counter: the
+local model's tokenizer where there is one, else an estimate). Over budget, the least useful
+parts go first — the drawing (the cell lists say the same), the local memories, older
+recent turns, far obstacle runs — and the prompt records how many parts it dropped
+(``Prompt.trimmed``); it is never refused for its size.
 
 The templates are files in ``satplanner/llm/prompts/`` (``string.Template`` syntax, ``$name``).
 :data:`PROMPT_VERSION` is the version string in ``prompts/VERSION`` plus a hash of every
@@ -24,12 +37,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from functools import cache
 from importlib import resources
 from pathlib import Path
 from string import Template
 
+from satplanner.agent.knowledge import known_obstacles
 from satplanner.agent.memory import MemoryView, StateSummary, TurnRecord
 from satplanner.agent.reasoner import SummaryRequest, TurnInput
 from satplanner.agent.window import ObservationWindow
@@ -37,13 +52,18 @@ from satplanner.llm.parsing import DECISION_SCHEMA, SUMMARY_SCHEMA
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN
 from satplanner.world.hexgrid import DIRECTION_NAMES, OFFSET_STEPS, Offset, distance, neighbors
 
-TEMPLATES = ("system", "memory", "sensor", "feedback", "decide", "summary")
+TEMPLATES = ("system", "window_aow", "window_fixed", "memory", "sensor", "feedback", "decide", "summary")
 STATE_WORDS = {FREE: "free", BLOCKED: "blocked", UNKNOWN: "unknown"}
 _GLYPH = {FREE: ".", BLOCKED: "#", UNKNOWN: "?"}
 MAX_LISTED = 60
 """Longest list of cells rendered in the memory (nearest first, the rest counted)."""
 MAX_RECENT = 10
 """Recent turns rendered (the newest)."""
+RULE_LABEL = "[rule"
+"""How a rationale by ``rule`` (hybrid's fast turn, the fallback) begins in Memory: never shown as the model's."""
+CHARS_PER_TOKEN_ESTIMATE = 2.2
+"""Characters per token assumed without a tokenizer: SmolLM2's counts 0.38-0.41 tokens per character on these
+prompts (coordinates cost more than English), so 1 / 2.2 = 0.45 errs on the long side."""
 
 
 def _prompt_dir() -> resources.abc.Traversable:
@@ -77,6 +97,19 @@ PROMPT_VERSION = _prompt_version()
 """Recorded with every LLM result: a prompt change is visible in a diff and in the numbers."""
 
 
+def estimate_tokens(text: str) -> int:
+    """Tokens of ``text`` without a tokenizer (see :data:`CHARS_PER_TOKEN_ESTIMATE`)."""
+    return int(len(text) / CHARS_PER_TOKEN_ESTIMATE) + 1
+
+
+@dataclass(frozen=True)
+class PromptBudget:
+    """Most tokens a prompt may take, and how to count them (a tokenizer, or :func:`estimate_tokens`)."""
+
+    tokens: int
+    count: Callable[[str], int] = estimate_tokens
+
+
 @dataclass(frozen=True)
 class Prompt:
     """One compiled prompt: the system part, the user part (memory + sensor + feedback + instruction)."""
@@ -86,6 +119,8 @@ class Prompt:
     sensor: str
     tail: str
     """Self-Check feedback (when retrying) and the closing instruction."""
+    trimmed: int = 0
+    """Parts dropped to fit the token budget (0: the whole prompt)."""
 
     @property
     def user(self) -> str:
@@ -101,36 +136,83 @@ class Prompt:
         return [{"role": "system", "content": self.system}, {"role": "user", "content": self.user}]
 
 
-def decision_prompt(turn: TurnInput) -> Prompt:
-    """The prompt of one decision turn."""
+@dataclass(frozen=True)
+class _Detail:
+    """How much of the optional text a prompt carries; each trim step lowers one part."""
+
+    drawing: bool = True
+    retrieved: bool = True
+    recent: int = MAX_RECENT
+    obstacle_radius: int | None = None
+    """Only obstacle runs within this hex distance of the robot (None: all)."""
+
+
+_TRIM_STEPS: tuple[dict[str, object], ...] = (
+    {"drawing": False},
+    {"retrieved": False},
+    {"recent": 3},
+    {"obstacle_radius": 12},
+    {"recent": 0},
+    {"obstacle_radius": 6},
+)
+"""Least useful first: the drawing repeats the cell lists; local memories and old turns are summarised anyway."""
+
+
+def decision_prompt(turn: TurnInput, budget: PromptBudget | None = None) -> Prompt:
+    """The prompt of one decision turn, trimmed to ``budget`` when one is given."""
     tail = template("decide").substitute()
     if turn.feedback:
-        reasons = "\n".join(f"- {r}" for r in turn.feedback)
+        reasons = "\n".join(f"- {r}" for r in dict.fromkeys(turn.feedback))
         tail = template("feedback").substitute(reasons=reasons) + "\n" + tail
-    return Prompt(
-        system_text(turn.start, turn.goal, turn.map_size),
-        memory_text(turn.memory, turn.position),
-        sensor_text(turn),
-        tail.strip(),
-    )
+    system = system_text(turn.start, turn.goal, turn.map_size, turn.max_window, turn.window_fixed)
+    obstacles = known_obstacles(turn)
+
+    def build(detail: _Detail, trimmed: int) -> Prompt:
+        memory = memory_text(turn.memory, turn.position, obstacles, detail)
+        return Prompt(system, memory, sensor_text(turn, detail.drawing), tail.strip(), trimmed)
+
+    return _fit(build, budget)
 
 
-def summary_prompt(request: SummaryRequest, start: Offset, map_size: tuple[int, int]) -> Prompt:
-    """The prompt that asks the model to write the seven-field state summary itself."""
+def summary_prompt(request: SummaryRequest, start: Offset, map_size: tuple[int, int], max_window: int = 6) -> Prompt:
+    """The prompt that asks the model for its part of the state summary (the facts stay Memory's)."""
     tail = template("summary").substitute(turn=request.turn, position=cell(request.position), goal=cell(request.goal))
+    obstacles = request.memory.known_blocked()
     return Prompt(
-        system_text(start, request.goal, map_size),
-        memory_text(request.memory, request.position),
+        system_text(start, request.goal, map_size, max_window, max_window <= 1),
+        memory_text(request.memory, request.position, obstacles, _Detail()),
         "",
         tail.strip(),
     )
 
 
+def _fit(build: Callable[[_Detail, int], Prompt], budget: PromptBudget | None) -> Prompt:
+    """The fullest prompt within ``budget``: trim step by step (never fail; the last step is sent as it is)."""
+    detail = _Detail()
+    prompt = build(detail, 0)
+    if budget is None:
+        return prompt
+    for step, change in enumerate(_TRIM_STEPS, start=1):
+        if budget.count(prompt.text) <= budget.tokens:
+            return prompt
+        detail = replace(detail, **change)  # type: ignore[arg-type]
+        prompt = build(detail, step)
+    return prompt
+
+
+@cache
+def summary_template_text() -> str:
+    """The summary request's wording, lower-cased (a model that echoes it has written nothing of its own)."""
+    return template("summary").template.lower()
+
+
 # --- o_system ---------------------------------------------------------------------------------------
 
 
-def system_text(start: Offset, goal: Offset, map_size: tuple[int, int]) -> str:
-    """o_system: task, start and goal, coordinates, actions, window mechanism, answer format."""
+def system_text(
+    start: Offset, goal: Offset, map_size: tuple[int, int], max_window: int = 6, window_fixed: bool = False
+) -> str:
+    """o_system: task, start and goal, coordinates and bounds, actions, the windows the agent allows, answer format."""
 
     def actions(parity: int) -> str:
         steps = zip(DIRECTION_NAMES, OFFSET_STEPS[parity], strict=True)
@@ -143,11 +225,21 @@ def system_text(start: Offset, goal: Offset, map_size: tuple[int, int]) -> str:
             goal=cell(goal),
             width=map_size[0],
             height=map_size[1],
+            xmax=map_size[0] - 1,
+            ymax=map_size[1] - 1,
             actions_even=actions(0),
             actions_odd=actions(1),
+            window=window_text(max_window, window_fixed),
         )
         .strip()
     )
+
+
+def window_text(max_window: int, window_fixed: bool) -> str:
+    """The window section of o_system: what the agent will build (fixed without AOW, else sizes 1..bound)."""
+    if window_fixed or max_window <= 1:
+        return template("window_fixed").substitute().strip()
+    return template("window_aow").substitute(max_window=max_window).strip()
 
 
 def _signed(d: int) -> str:
@@ -157,19 +249,72 @@ def _signed(d: int) -> str:
 # --- o_memory ---------------------------------------------------------------------------------------
 
 
-def memory_text(view: MemoryView | None, position: Offset) -> str:
-    """o_memory: the state summary, the recent turns and the retrieved local memories ('' without memory)."""
+def memory_text(
+    view: MemoryView | None, position: Offset, obstacles: set[Offset] | None = None, detail: _Detail | None = None
+) -> str:
+    """o_memory: the summary, every known obstacle, new patterns, recent turns, local memories ('' without memory)."""
     if view is None:
         return ""
+    detail = detail or _Detail()
     return (
         template("memory")
         .substitute(
             summary=summary_text(view.summary, position),
-            recent=recent_text(view.recent),
-            retrieved=retrieved_text(view, position),
+            obstacles=obstacle_text(obstacles if obstacles is not None else view.known_blocked(), position, detail),
+            patterns=patterns_text(view),
+            recent=recent_text(view.recent[-detail.recent :] if detail.recent else (), len(view.recent)),
+            retrieved=retrieved_text(view, position)
+            if detail.retrieved
+            else "Local memories: left out (prompt budget).",
         )
         .strip()
     )
+
+
+def obstacle_text(obstacles: set[Offset], position: Offset, detail: _Detail) -> str:
+    """Every obstacle cell shown so far, as runs per row (``y=3: x 2-5, 8``): the set ``rule`` plans on."""
+    if not obstacles:
+        return "Known obstacles: none seen yet."
+    radius = detail.obstacle_radius
+    shown = obstacles if radius is None else {c for c in obstacles if distance(c, position) <= radius}
+    rows: dict[int, list[int]] = {}
+    for x, y in sorted(shown, key=lambda c: (c[1], c[0])):
+        rows.setdefault(y, []).append(x)
+    lines = [f"Known obstacles ({len(obstacles)} cells shown blocked so far, by row):"]
+    lines += [f"  y={y}: x {runs(xs)}" for y, xs in rows.items()]
+    if radius is not None and len(shown) < len(obstacles):
+        lines.append(f"  ({len(obstacles) - len(shown)} cells farther than {radius} moves left out: prompt budget)")
+    return "\n".join(lines)
+
+
+def runs(xs: list[int]) -> str:
+    """Sorted integers as runs: ``[2, 3, 4, 5, 8]`` -> ``2-5, 8``."""
+    out: list[str] = []
+    start = prev = xs[0]
+    for x in [*xs[1:], None]:
+        if x is not None and x == prev + 1:
+            prev = x
+            continue
+        out.append(str(start) if start == prev else f"{start}-{prev}")
+        if x is not None:
+            start = prev = x
+    return ", ".join(out)
+
+
+def patterns_text(view: MemoryView) -> str:
+    """Obstacle patterns verified by the frontier explorations since the summary (the summary holds the older ones)."""
+    seen = []
+    for rec in view.recent:
+        f = rec.window.frontier
+        if f is not None and f.done:
+            ends = ", ".join(
+                f"{t.direction} {t.status}" + ("" if t.boundary is None else f" at {cell(t.boundary)}")
+                for t in f.traces
+            )
+            seen.append(f"obstacle at {cell(f.contact)} explored on turn {rec.turn}: {ends}")
+    if not seen:
+        return ""
+    return "Patterns verified since the summary: " + "; ".join(dict.fromkeys(seen))
 
 
 def summary_text(summary: StateSummary | None, position: Offset) -> str:
@@ -181,7 +326,7 @@ def summary_text(summary: StateSummary | None, position: Offset) -> str:
         f"State summary (written after turn {summary.turn} by {summary.author}):",
         f"  1. current position: {cell(summary.current_position)}",
         f"  2. destination: {cell(summary.destination)}",
-        f"  3. global obstacle list: {cell_list(summary.global_obstacles, near=position)}",
+        f"  3. global obstacle list: {len(summary.global_obstacles)} cells (all in 'Known obstacles' below)",
         f"  4. path history: {path_list(summary.path_history)}",
         "  5. verified obstacle patterns: "
         + ("; ".join(_pattern(p.description, p.boundaries) for p in summary.verified_patterns) or "none"),
@@ -197,19 +342,23 @@ def _pattern(description: str, boundaries: tuple[Offset, ...]) -> str:
     return description + ends
 
 
-def recent_text(recent: tuple[TurnRecord, ...]) -> str:
-    """The turns since the summary, newest last."""
-    if not recent:
+def recent_text(recent: tuple[TurnRecord, ...], total: int | None = None) -> str:
+    """The turns since the summary, newest last; ``rule``'s decisions labelled as ``rule``'s, reasons once each."""
+    total = len(recent) if total is None else total
+    if not total:
         return "Recent turns: none since the summary."
     shown = recent[-MAX_RECENT:]
-    lines = ["Recent turns:" + (f" (the last {len(shown)} of {len(recent)})" if len(shown) < len(recent) else "")]
+    if not shown:
+        return f"Recent turns: {total} since the summary, left out (prompt budget)."
+    lines = ["Recent turns:" + (f" (the last {len(shown)} of {total})" if len(shown) < total else "")]
     for rec in shown:
         moved = ", ".join(cell(m) for m in rec.moves) if rec.moves else "no move"
         line = f"  turn {rec.turn} at {cell(rec.position)}, window {rec.window.mode} {rec.window.size}: {moved}"
         if rec.rationale:
-            line += f" ({rec.rationale[:120]})"
+            who = "" if rec.rationale.startswith(RULE_LABEL) else "your rationale: "
+            line += f" ({who}{rec.rationale[:120]})"
         if rec.rejections:
-            line += f"; rejected: {'; '.join(r[:100] for r in rec.rejections)}"
+            line += f"; rejected: {'; '.join(r[:100] for r in dict.fromkeys(rec.rejections))}"
         lines.append(line)
     return "\n".join(lines)
 
@@ -229,8 +378,8 @@ def retrieved_text(view: MemoryView, position: Offset) -> str:
 # --- o_sensor ---------------------------------------------------------------------------------------
 
 
-def sensor_text(turn: TurnInput) -> str:
-    """o_sensor: the observation window as a list of cells and as a drawing."""
+def sensor_text(turn: TurnInput, drawing: bool = True) -> str:
+    """o_sensor: the observation window as a list of cells and (unless trimmed) as a drawing."""
     window = turn.window
     counts = {s: len(window.cells_in(s)) for s in (FREE, BLOCKED, UNKNOWN)}
     return (
@@ -251,7 +400,7 @@ def sensor_text(turn: TurnInput) -> str:
             unknown=counts[UNKNOWN],
             cells=window_cells(window),
             frontier=frontier_text(window),
-            drawing=draw(window, turn.goal),
+            drawing=draw(window, turn.goal) if drawing else "  (left out: prompt budget)",
         )
         .strip()
     )

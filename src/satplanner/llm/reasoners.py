@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import statistics
 import threading
 import time
 from dataclasses import dataclass, field
@@ -52,7 +53,7 @@ from satplanner.failure import FailureKind
 from satplanner.llm.cache import ReplayMissError, ResponseCache
 from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError, api_key
 from satplanner.llm.local_server import LocalModelServer
-from satplanner.llm.options import LLMReasonerOptions
+from satplanner.llm.options import UNKEYED, LLMReasonerOptions
 from satplanner.llm.parsing import (
     DECISION_SCHEMA,
     SUMMARY_SCHEMA,
@@ -62,7 +63,15 @@ from satplanner.llm.parsing import (
     parse_decision,
     parse_summary,
 )
-from satplanner.llm.prompt_manager import PROMPT_VERSION, Prompt, decision_prompt, summary_prompt
+from satplanner.llm.prompt_manager import (
+    PROMPT_VERSION,
+    Prompt,
+    PromptBudget,
+    decision_prompt,
+    estimate_tokens,
+    summary_prompt,
+    summary_template_text,
+)
 from satplanner.world.hexgrid import Offset, distance, neighbor
 
 log = logging.getLogger("satplanner.llm")
@@ -91,9 +100,15 @@ class _Stats:
     """``hybrid`` only: turns decided by ``rule`` without asking the model."""
     prompt_s: float = 0.0
     """Time spent compiling prompts (the Prompt Manager's overhead)."""
+    call_latencies_s: list[float] = field(default_factory=list)
+    """Each call's latency (for the median and the 95th percentile)."""
+    trimmed: int = 0
+    """Prompts trimmed to fit the token budget (least useful parts first)."""
 
     def add(self, prompt: Prompt, reply: ChatReply) -> None:
         self.calls += 1
+        self.call_latencies_s.append(round(reply.latency_s, 4))
+        self.trimmed += prompt.trimmed > 0
         self.cached += reply.cached
         self.prompt_tokens += reply.prompt_tokens or 0
         self.completion_tokens += reply.completion_tokens or 0
@@ -114,9 +129,13 @@ class _Trial:
     map_size: tuple[int, int]
     rule: RuleReasoner | None
     """``hybrid`` (and its replay): the private ``rule`` reasoner that takes the fast steps."""
+    started: float = field(default_factory=time.perf_counter)
     stats: _Stats = field(default_factory=_Stats)
     turns_summarized: int = 0
     """``stats.llm_turns`` at the last model-written summary."""
+    max_window: int = 6
+    window_fixed: bool = False
+    """The agent's window bound and AOW switch, as the last decision turn gave them (the summary prompt states them)."""
 
 
 class LLMReasoner(Reasoner):
@@ -124,6 +143,7 @@ class LLMReasoner(Reasoner):
 
     name: ClassVar[str] = "llm"
     is_llm: ClassVar[bool] = True
+    unkeyed_options: ClassVar[frozenset[str]] = UNKEYED
     prompt_version: ClassVar[str] = PROMPT_VERSION
     Options: ClassVar[type] = LLMReasonerOptions
     hybrid: ClassVar[bool] = False
@@ -190,7 +210,7 @@ class LLMReasoner(Reasoner):
         o = self.options
         model, base_url = o.model, o.base_url or None
         if o.local_model:
-            self._server = LocalModelServer(o.local_model, threads=o.local_threads or None)
+            self._server = LocalModelServer(o.local_model, n_ctx=o.context, threads=o.local_threads or None)
             self._server.start()
             model, base_url = model or self._server.model_name, self._server.base_url
         cache = ResponseCache(o.llm_cache, read_only=self.replay) if o.llm_cache else None
@@ -200,10 +220,14 @@ class LLMReasoner(Reasoner):
             model=model,
             base_url=base_url,
             max_retries=o.max_retries,
-            timeout_s=o.timeout,
+            timeout_s=o.timeout or (600.0 if o.local_model else 60.0),
+            summary_timeout_s=o.summary_timeout or None,
+            local=bool(o.local_model),
+            prefix_cache=o.prefix_cache if o.local_model else None,
             temperature=o.temperature,
             max_tokens=o.max_tokens or None,
             structured=o.structured,
+            family=o.family,
         )
         self._client = LLMClient(options, cache=cache, replay=self.replay)
         return self._client
@@ -211,10 +235,15 @@ class LLMReasoner(Reasoner):
     def end_trial(self) -> dict[str, Any]:
         s = self.stats
         rule = self._t.rule
+        latencies = s.call_latencies_s
         out: dict[str, Any] = {
             "model": self._client.options.model if self._client else self.options.model,
             "prompt_version": PROMPT_VERSION,
             **dataclasses.asdict(s),
+            "latency_median_s": statistics.median(latencies) if latencies else None,
+            "latency_p95_s": percentile(latencies, 95),
+            "wall_s": time.perf_counter() - self._t.started,
+            "cost_usd": cost_usd(s.prompt_tokens, s.completion_tokens, self.options.price_in, self.options.price_out),
         }
         if rule is not None:
             out["rule"] = rule.end_trial()
@@ -238,12 +267,13 @@ class LLMReasoner(Reasoner):
             fast = rule.decide(turn)
             if is_fast(turn, fast, replanned=rule.replans != replans):
                 self.stats.rule_turns += 1
-                return dataclasses.replace(fast, rationale=f"fast thinking (rule): {fast.rationale}", delegated=True)
+                return dataclasses.replace(fast, rationale=f"[rule, fast turn] {fast.rationale}", delegated=True)
         return self._ask_model(turn)
 
     def _ask_model(self, turn: TurnInput) -> Decision:
         t0 = time.perf_counter()
-        prompt = decision_prompt(turn)
+        self._t.max_window, self._t.window_fixed = turn.max_window, turn.window_fixed
+        prompt = decision_prompt(turn, self.budget())
         self.stats.prompt_s += time.perf_counter() - t0
         self.stats.llm_turns += 1
         label = f"{self._t.label} turn {turn.turn} attempt {len(turn.feedback) + 1}"
@@ -261,10 +291,42 @@ class LLMReasoner(Reasoner):
             )
         return to_decision(answer, turn, extra={"llm": {**record, "parsed": _answer_dict(answer)}})
 
-    def _send(self, prompt: Prompt, schema: dict[str, Any], label: str) -> ChatReply:
-        """One request; endpoint failures become :class:`ReasonerUnavailable` (the trial ends with the reason)."""
+    def budget(self) -> PromptBudget:
+        """The prompt's token budget: ``prompt_budget``, or the local context minus the answer cap, else 32,000.
+
+        Counted with the local server's tokenizer when the estimate comes near the budget.
+        """
+        o = self.options
+        client = self.client()
+        if o.prompt_budget > 0:
+            tokens = o.prompt_budget
+        elif o.local_model:
+            tokens = o.context - (client.answer_cap() or 0) - 64
+        else:
+            tokens = 32_000
+        server = self._server
+        if server is None:
+            return PromptBudget(tokens)
+
+        def count(text: str) -> int:
+            estimate = estimate_tokens(text)
+            exact = None if estimate <= 0.8 * tokens else server.count_tokens(text)
+            return estimate if exact is None else exact
+
+        return PromptBudget(tokens, count)
+
+    def _send(self, prompt: Prompt, schema: dict[str, Any], label: str, kind: str = "decision") -> ChatReply:
+        """One request; endpoint failures become :class:`ReasonerUnavailable` (the trial ends with the reason).
+
+        The trial's calls are bounded (``max_calls``): past it the trial ends as ``llm-call-limit``.
+        """
+        if self.stats.calls >= self.options.max_calls:
+            raise ReasonerUnavailable(
+                FailureKind.LLM_CALL_LIMIT,
+                reason=f"llm-call-limit: {self.options.max_calls} model calls in this trial (option max_calls)",
+            )
         try:
-            reply = self.client().chat(prompt.messages(), schema, label)
+            reply = self.client().chat(prompt.messages(), schema, label, kind)
         except LLMUnavailableError as exc:
             log.warning("%s: %s", label, exc)  # the failure reason stays the bare 'llm-unavailable'
             raise ReasonerUnavailable(FailureKind.LLM_UNAVAILABLE, str(exc)) from None
@@ -292,9 +354,9 @@ class LLMReasoner(Reasoner):
         if not self.options.model_summary or t.stats.llm_turns == t.turns_summarized:
             return request.draft  # hybrid: the model was not asked since the last summary, nothing of its own to add
         t.turns_summarized = t.stats.llm_turns
-        prompt = summary_prompt(request, t.start, t.map_size)
+        prompt = summary_prompt(request, t.start, t.map_size, 1 if t.window_fixed else t.max_window)
         try:
-            reply = self._send(prompt, SUMMARY_SCHEMA, f"{t.label} summary after turn {request.turn}")
+            reply = self._send(prompt, SUMMARY_SCHEMA, f"{t.label} summary after turn {request.turn}", "summary")
         except ReasonerUnavailable:
             self.stats.summary_failures += 1
             return request.draft  # the next decision request reports the outage
@@ -379,15 +441,15 @@ def merge_summary(request: SummaryRequest, fields: dict[str, Any], author: str) 
     draft = request.draft
     patterns = list(draft.verified_patterns)
     hypotheses = list(draft.hypotheses)
-    text = str(fields.get("verified_patterns") or "").strip()
+    text = _own_words(fields.get("verified_patterns"))
     if text:
-        patterns.append(ObstaclePattern((), (), f"model: {text[:300]}"))
-    text = str(fields.get("hypotheses") or "").strip()
+        patterns.append(ObstaclePattern((), (), f"model: {text}"))
+    text = _own_words(fields.get("hypotheses"))
     if text:
-        hypotheses.append(Hypothesis((), f"model: {text[:300]}"))
+        hypotheses.append(Hypothesis((), f"model: {text}"))
     points = list(draft.key_decision_points)
     raw_points = fields.get("key_decision_points")
-    for raw in raw_points[:8] if isinstance(raw_points, list) else []:
+    for raw in raw_points[:4] if isinstance(raw_points, list) else []:
         c = parse_cell(raw)
         if c is not None:
             points.append(DecisionPoint(request.turn, c, "model", "marked as a key decision point by the model"))
@@ -398,6 +460,14 @@ def merge_summary(request: SummaryRequest, fields: dict[str, Any], author: str) 
         key_decision_points=tuple(points),
         author=author,
     )
+
+
+def _own_words(value: Any) -> str:
+    """The model's text, or '' when it is empty or the summary request's own wording (never stored as a fact)."""
+    text = str(value or "").strip()
+    if len(text) < 3 or text.lower().strip(" .;:") in summary_template_text():
+        return ""
+    return text[:200]
 
 
 def _record(prompt: Prompt, reply: ChatReply) -> dict[str, Any]:
@@ -426,6 +496,24 @@ def _answer_dict(answer: Answer) -> dict[str, Any]:
         "obstacles": [list(c) for c in answer.obstacles],
         "unreachable": answer.unreachable,
     }
+
+
+def percentile(values: list[float], q: float) -> float | None:
+    """The ``q``-th percentile (linear interpolation, like numpy's default); None for no values."""
+    if not values:
+        return None
+    ordered = sorted(values)
+    rank = (len(ordered) - 1) * q / 100
+    low = int(rank)
+    high = min(low + 1, len(ordered) - 1)
+    return ordered[low] + (ordered[high] - ordered[low]) * (rank - low)
+
+
+def cost_usd(prompt_tokens: int, completion_tokens: int, price_in: float, price_out: float) -> float | None:
+    """Cost in USD at the given prices per million tokens (None when no price was given)."""
+    if price_in <= 0 and price_out <= 0:
+        return None
+    return (prompt_tokens * price_in + completion_tokens * price_out) / 1e6
 
 
 def _only_model(cache: ResponseCache) -> str:

@@ -106,6 +106,15 @@ class SATPlanner(Planner):
             explored=sorted(out.shown),
         )
 
+    def config(self) -> dict[str, object]:
+        """The configuration that keys stored results: the reasoner's options that change no decision are left out."""
+        config = super().config()
+        unkeyed = reasoner_class(self.options.reasoner.name).unkeyed_options
+        pairs = config.get("reasoner_options")
+        if unkeyed and isinstance(pairs, list):
+            config["reasoner_options"] = [p for p in pairs if p[0] not in unkeyed]
+        return config
+
     def prompt_version(self) -> str | None:
         """The Prompt Manager's version when the reasoner prompts a model (part of a stored result's key)."""
         version = getattr(reasoner_class(self.options.reasoner.name), "prompt_version", None)
