@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "faults"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # figure_checks, shared by the figure tests
 from fault_table import ROWS_ENV, write_if_complete
 
 

@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from figure_checks import assert_real_figure
 from satplanner.world.hardmaps import HARD_MAPS
 from satplanner.world.mapio import write_map
 
@@ -35,7 +36,7 @@ def test_plan_json_has_the_common_and_the_agent_fields_and_render_draws_the_trac
     png = tmp_path / "u.png"
     drawn = cli("render", "--trace", str(trace), "--out", str(png))
     assert drawn.returncode == 0, drawn.stderr
-    assert png.stat().st_size > 10_000
+    assert_real_figure(png)
 
 
 def test_agent_options_are_planner_options_and_the_old_flags_are_refused_with_the_spec(tmp_path) -> None:

@@ -124,6 +124,10 @@ def test_aow_records_changes_with_reasons_and_clamps() -> None:
     assert [(c.turn, c.new_size, c.reason) for c in aow.changes] == [(3, 4, "wall ahead"), (5, 1, "past the wall")]
 
 
+SUMMARY_KEYS = ("current_position", "destination", "global_obstacles", "path_history", "verified_patterns",
+                "hypotheses", "key_decision_points")  # fmt: skip
+
+
 def test_memory_summary_has_the_seven_fields_and_replaces_older_turns() -> None:
     hexmap = wall_world()
     memory = Memory(destination=(10, 2), summary_interval=3)
@@ -139,18 +143,22 @@ def test_memory_summary_has_the_seven_fields_and_replaces_older_turns() -> None:
     memory.context.replace_with(draft)
     assert memory.view(pos).recent == ()
     d = draft.to_dict()
-    for key in (
-        "current_position",
-        "destination",
-        "global_obstacles",
-        "path_history",
-        "verified_patterns",
-        "hypotheses",
-        "key_decision_points",
-    ):
-        assert key in d
-    assert d["destination"] == [10, 2] and len(d["path_history"]) == 3
+    fields = {k: d[k] for k in SUMMARY_KEYS}
+    assert fields == {
+        "current_position": [10, 9],
+        "destination": [10, 2],
+        "global_obstacles": [],  # the wall (row 7) was never inside a size-1 window
+        "path_history": [[10, 10], [10, 9], [10, 9]],
+        "verified_patterns": [],
+        "hypotheses": [],
+        "key_decision_points": [],
+    }
     assert memory.view(pos).known_blocked() == set(draft.global_obstacles)
+    memory.record_turn(TurnRecord(3, (10, 8), disc_window(scanned(hexmap, [(10, 8)]), (10, 8), 1), (), "wall"))
+    later = memory.draft_summary(3, (10, 8)).to_dict()
+    assert later["global_obstacles"] == sorted([list(c) for c in disc_window(scanned(hexmap, [(10, 8)]), (10, 8), 1)
+                                               .cells_in(BLOCKED)])  # fmt: skip
+    assert later["global_obstacles"] and all(c[1] == 7 for c in later["global_obstacles"])
 
 
 def test_local_memory_retrieval_is_thresholded_by_distance() -> None:

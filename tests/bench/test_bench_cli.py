@@ -6,7 +6,11 @@ import json
 import sqlite3
 from pathlib import Path
 
+import pytest
 from benchutil import bench_json, invoke
+
+from figure_checks import assert_real_figure
+from satplanner.world.dataset import write_dataset
 
 REQUIRED = ("planner", "trials", "success_rate", "path_length", "search_space", "weighted_search_space")
 
@@ -54,5 +58,34 @@ def test_figures_from_a_stored_run(small_dataset: Path, tmp_path: Path) -> None:
     bench_json("--scen", str(small_dataset), "--planner", "astar,dijkstra", "--db", str(db), "--workers", "1")
     invoke("figures", "--scen", str(small_dataset), "--planner", "astar,dijkstra", "--db", str(db), "--out", str(out))
     for name in ("fig4-panel", "search-space-scatter"):
-        for suffix in (".png", ".svg"):
-            assert (out / f"{name}{suffix}").stat().st_size > 10_000
+        assert_real_figure(out / f"{name}.png")
+    assert_real_figure(out / "search-space-scatter.svg", ("astar", "dijkstra"))
+
+
+def test_bench_table2_runs_the_ablations_and_table_rebuilds_them(tmp_path: Path) -> None:
+    write_dataset(tmp_path / "data", maps=1, pairs=4, seed=1)
+    db = tmp_path / "t2.sqlite"
+    rows = bench_json("--table2", "--scen", str(tmp_path / "data"), "--db", str(db), "--workers", "1")
+    assert [(r["planner"], (r["paper"] or {}).get("method")) for r in rows] == [
+        ("satplanner", "SATPlanner"),
+        ("satplanner:memory=false", "no memory"),
+        ("satplanner:aow=false", "no AOW"),
+        ("satplanner:self_check=false", "no self-check"),
+    ]
+    assert all(r["trials"] == 4 for r in rows) and rows[0]["success_rate"] == 1.0
+    assert json.loads(invoke("table", str(db), "--table2", "--json")) == rows
+
+
+@pytest.mark.slow
+def test_experiment_complexity_fits_and_draws_the_exponents(tmp_path: Path) -> None:
+    out = tmp_path / "cx"
+    fits = json.loads(invoke("experiment", "complexity", "--planner", "astar", "--seeds", "1", "--max-length", "20",
+                             "--out", str(out), "--json", "--quiet"))  # fmt: skip
+    (wall,) = [f for f in fits if f["scenario"] == "wall"]
+    assert wall["planner"] == "astar" and wall["against"] == "h*w" and wall["n"] >= 4
+    assert 0.6 < wall["exponent"] < 1.3 and wall["low"] <= wall["exponent"] <= wall["high"]
+    assert wall["verdict"] == "agrees" and "p = 1" in wall["paper_claim"]
+    stored = json.loads((out / "complexity.json").read_text())
+    assert stored["fits"] == fits and {m["planner"] for m in stored["measurements"]} == {"astar"}
+    assert_real_figure(out / "complexity.png")
+    assert_real_figure(out / "complexity.svg", ("astar",))

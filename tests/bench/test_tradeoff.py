@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from benchutil import invoke
 
+from figure_checks import assert_real_figure
 from satplanner.bench.paper import TABLE_I, TABLE_II
 from satplanner.bench.specs import PlannerSpec, resolve
 from satplanner.bench.tradeoff import (
@@ -83,7 +84,7 @@ def test_cli_writes_figure_and_json(small_dataset: Path, tmp_path: Path) -> None
         assert p.source == "ours" and p.solved == p.trials == 20
         assert p.path_ratio >= 1.0  # nothing beats the optimum on the same trials
         assert p.trail_share is not None and 0 < p.trail_share <= 1  # every turn shows the robot's neighbours
-    assert (out / "tradeoff.png").stat().st_size > 10_000
+    assert_real_figure(out / "tradeoff.png")
     assert json.loads((out / "tradeoff.json").read_text()) == json.loads(text)
 
 

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from figure_checks import assert_real_figure
+
 ROOT = Path(__file__).resolve().parents[2]
 MAP = "type hex-odd-r\nheight 3\nwidth 4\nmap\n....\n.@@.\n....\n"
 
@@ -111,7 +113,8 @@ def test_dataset_then_render(tmp_path: Path) -> None:
         "--planner", "astar,dijkstra", "--shade", "astar", "--out", str(png),
     )  # fmt: skip
     assert out.returncode == 0, out.stderr
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert_real_figure(png)
 
 
 def test_render_rejects_unknown_format(small_map: Path, tmp_path: Path) -> None:

@@ -47,10 +47,10 @@ def test_special_files_are_refused_without_reading_them(tmp_path: Path) -> None:
     os.mkfifo(fifo)
     fifo_scen = tmp_path / "pipe.scen"
     os.mkfifo(fifo_scen)
-    cases = [
-        (["plan", str(fifo), "--start", "0,0", "--goal", "1,0"], "not a regular file"),
+    cases = [  # /dev/zero first: without the check it fails fast (the FIFOs would hang until the timeout)
         (["plan", "/dev/zero", "--start", "0,0", "--goal", "1,0"], "not a regular file"),
         (["plan", str(tmp_path), "--start", "0,0", "--goal", "1,0"], "not a regular file"),
+        (["plan", str(fifo), "--start", "0,0", "--goal", "1,0"], "not a regular file"),
         (["bench", "--scen", str(fifo_scen), "--planner", "astar", "--db", str(tmp_path / "r.sqlite")], "regular"),
     ]
     for args, cause in cases:

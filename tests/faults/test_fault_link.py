@@ -168,6 +168,7 @@ def test_controller_datagrams_replayed_to_the_robot_run_nothing(servers, links) 
     recorded = list(link.recorded["up"])
     for data in recorded:  # into the same session
         link.inject("up", data)
+    assert wait_for(lambda: server.refusals["replay"] >= len(recorded), 5)  # each one refused as a replay
     assert controller.execute(PATH[2]).ok
     client.close()
     for data in recorded:  # after it ended

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from figure_checks import assert_real_figure
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import make_reasoner
 from satplanner.agent.trace import TraceView, TraceWriter, read_trace
@@ -513,7 +514,7 @@ def test_a_traced_turn_is_drawn_beside_its_prompt_and_answer(serve, tmp_path: Pa
     assert "proposal 1 by llm: parse" in text and "empty answer" in text
     assert "Your cell: (1, 3)" in text and '"moves": [[' in text and "proposal 2 by llm: accepted" in text
     out = render_llm_turn(tmp_path / "t.jsonl", 0, tmp_path / "turn.png")
-    assert out.stat().st_size > 10_000
+    assert_real_figure(out)
     with pytest.raises(InputError, match="--turn 999"):
         render_llm_turn(tmp_path / "t.jsonl", 999, tmp_path / "x.png")
 

@@ -34,6 +34,10 @@ from satplanner.world.pathcheck import path_problem
 RANDOM_PROBLEMS = 100
 DETERMINISM_PROBLEMS = 20
 """Random problems solved a second time (plus every hard map) for the determinism check."""
+SOLVED_AT_LEAST = {"search-based": 1.0, "proposed": 1.0, "sample-based": 0.9, "other": 0.4}
+"""Least share of the reachable problems each family must solve. Measured on this suite: A*, Dijkstra,
+D* Lite, SATPlanner 106/106; RRT* 104, BIT* 103; RL 82, DWA 76, APF 60 — so a planner that solves
+one problem in a hundred fails here."""
 SMALL = GeneratorConfig(width=20, height=20, walls=3, l_shapes=2, u_shapes=1, clusters=2, min_distance=5)
 PLANNERS = planner_names()
 
@@ -96,7 +100,9 @@ def test_returned_paths_are_valid_and_their_length_is_the_move_count(name: str) 
 def test_solves_problems_and_search_based_planners_solve_every_reachable_one(name: str) -> None:
     reachable = [pid for pid, _ in random_problems() + hard_problems()]
     failed = [pid for pid in reachable if not solved(name)[pid].success]
-    assert len(failed) < len(reachable), "never succeeds"
+    floor = SOLVED_AT_LEAST.get(planner_class(name).family, SOLVED_AT_LEAST["other"])
+    solved_share = 1 - len(failed) / len(reachable)
+    assert solved_share >= floor, f"solves {solved_share:.0%} of the reachable problems, below {floor:.0%}"
     if planner_class(name).family == "search-based":
         assert not failed, {pid: solved(name)[pid].failure_reason for pid in failed}
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from figure_checks import assert_real_figure
 from satplanner.cli.main import app
 from satplanner.errors import InputError
 from satplanner.robot.protocol import KEY_ENV
@@ -48,7 +49,7 @@ def test_simulate_writes_the_trajectory_and_plot(tmp_path: Path) -> None:
     rows = list(csv.DictReader(out.read_text().splitlines()))
     assert {r["series"] for r in rows} == {"path", "predicted", "robot"}
     assert [(int(r["cell_x"]), int(r["cell_y"])) for r in rows if r["series"] == "path"][-1] == (2, 2)
-    assert plot.stat().st_size > 10_000
+    assert_real_figure(plot)
 
 
 @pytest.mark.parametrize(
