@@ -18,7 +18,9 @@ from typing import Any
 from rich.markup import escape
 from rich.table import Table
 
+from satplanner.agent.reasoner import reasoner_class, reasoner_names
 from satplanner.bench.ablation import ablation_of
+from satplanner.bench.llm_usage import LLMUsage, llm_usage, usage_cells, usage_headers
 from satplanner.bench.metrics import MeanCI, PlannerMetrics, summarize
 from satplanner.bench.paper import PAPER_ORDER, TABLE_I, TABLE_II, PaperRow
 from satplanner.bench.specs import SpecKey
@@ -45,6 +47,8 @@ class TableRow:
     metrics: PlannerMetrics
     paper: PaperRow | None
     ablation: str | None = None
+    llm: LLMUsage | None = None
+    """An LLM row's attribution and usage (:mod:`satplanner.bench.llm_usage`); None for other planners."""
 
     def to_dict(self, dataset_hash: str) -> dict[str, Any]:
         """JSON row: the metrics' fields (``planner`` is the spec label) plus key, family and the paper's row."""
@@ -68,6 +72,8 @@ class TableRow:
         }
         if self.ablation is not None:
             extra["ablation"] = self.ablation
+        if self.llm is not None:
+            extra["llm"] = self.llm.to_dict()
         return {**self.metrics.to_dict(), **extra}
 
 
@@ -85,8 +91,12 @@ class BenchTable:
         return [r.to_dict(self.dataset_hash) for r in self.rows]
 
 
-def compute_table(db: ResultsDB, run: RunInfo) -> BenchTable:
-    """The table of a recorded run from its stored trials (specs with no stored trial are left out)."""
+def compute_table(db: ResultsDB, run: RunInfo, price_in: float = 0.0, price_out: float = 0.0) -> BenchTable:
+    """The table of a recorded run from its stored trials (specs with no stored trial are left out).
+
+    LLM rows also get their attribution and usage, costed at ``price_in`` / ``price_out`` (USD per
+    million tokens) when given, else at the prices stored with the trials.
+    """
     records = [r for k in run.keys for r in db.records(k, run.dataset_hash)]
     by_label = {m.planner: m for m in summarize(records)}
     rows = []
@@ -95,10 +105,20 @@ def compute_table(db: ResultsDB, run: RunInfo) -> BenchTable:
             continue
         ablation = ablation_of(key.spec) if run.kind == "table2" else None
         paper = TABLE_II.get(ablation or "") if run.kind == "table2" else TABLE_I.get(key.spec.name)
-        rows.append(TableRow(key, by_label[key.label], paper, ablation))
+        usage = None
+        if key.network_bound or _prompts_a_model(key):
+            details = [o["details"] for o in db.outcomes(key, run.dataset_hash)]
+            usage = llm_usage(details, price_in, price_out)
+        rows.append(TableRow(key, by_label[key.label], paper, ablation, usage))
     if run.kind == "table1":
         rows.sort(key=_table1_order)
     return BenchTable(run.kind, run.dataset_hash, db.dataset_trials(run.dataset_hash), rows)
+
+
+def _prompts_a_model(key: SpecKey) -> bool:
+    """True for a spec whose reasoner is an LLM reasoner (``replay`` included, which sends nothing)."""
+    name = key.config.get("reasoner")
+    return isinstance(name, str) and name in reasoner_names() and reasoner_class(name).is_llm
 
 
 def _table1_order(row: TableRow) -> tuple[int, int]:
@@ -170,6 +190,8 @@ def _cells(t: BenchTable, row: TableRow) -> tuple[list[str], list[str]]:
         )
     else:
         ours = [_success(m), _mean(m.path_length), _mean(m.search_space), _ms(m.wall_time_s)]
+    if row.llm is not None and row.llm.fallback_share > 0:
+        ours[0] += f" · rule fallback {100 * row.llm.fallback_share:.0f}%"  # whose success it is
         paper = [_pct(p.success_rate), _num(p.path_length), _num(p.search_space)] if p else ["—"] * 3
     return ours, paper
 
@@ -230,6 +252,32 @@ def _caption(t: BenchTable) -> str:
     return "\n".join(lines)
 
 
+def llm_rich_table(t: BenchTable) -> Table | None:
+    """The LLM rows' attribution and usage, for the terminal (None when the table has no LLM row)."""
+    rows = [r for r in t.rows if r.llm is not None]
+    if not rows:
+        return None
+    table = Table(title="LLM rows: who decided, calls, tokens, latency, cost", header_style="bold")
+    table.add_column("Planner", style="bold")
+    for h in usage_headers():
+        table.add_column(h, justify="right")
+    for r in rows:
+        assert r.llm is not None
+        table.add_row(r.key.label, *usage_cells(r.llm))
+    return table
+
+
+def llm_markdown(t: BenchTable) -> str:
+    """The LLM rows' attribution and usage as Markdown ('' when the table has no LLM row)."""
+    rows = [r for r in t.rows if r.llm is not None]
+    if not rows:
+        return ""
+    header = ["Planner", *usage_headers()]
+    lines = ["", "**LLM rows**", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join([f"`{r.key.label}`", *usage_cells(r.llm)]) + " |" for r in rows if r.llm]
+    return "\n".join(lines) + "\n"
+
+
 def markdown_table(t: BenchTable) -> str:
     """The table as GitHub Markdown, with the same columns and caption."""
     ours, paper = _headers(t.kind)
@@ -244,7 +292,7 @@ def markdown_table(t: BenchTable) -> str:
         lines.append("| " + " | ".join(cells) + " |")
         previous = row
     lines += ["", *(_caption(t).splitlines())]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines) + "\n" + llm_markdown(t)
 
 
 def csv_table(t: BenchTable) -> str:

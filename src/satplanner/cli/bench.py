@@ -23,6 +23,7 @@ from satplanner.bench.tables import (
     BenchTable,
     compute_table,
     csv_table,
+    llm_rich_table,
     markdown_table,
     rich_table,
     trial_rows,
@@ -45,7 +46,11 @@ def emit(table: BenchTable, as_json: bool, markdown: Path | None, summary_csv: P
     if as_json:
         typer.echo(json.dumps(table.to_json(), indent=1))
     else:
-        _out_console().print(rich_table(table))
+        console = _out_console()
+        console.print(rich_table(table))
+        usage = llm_rich_table(table)
+        if usage is not None:
+            console.print(usage)
 
 
 def export_trials(rows_of: list[dict[str, object]], csv: Path | None, parquet: Path | None) -> None:
@@ -93,7 +98,10 @@ def bench(
         ),
     ] = None,
     table2: Annotated[bool, typer.Option("--table2", help="Table II: SATPlanner and its three ablations.")] = False,
-    reasoner: Annotated[str, typer.Option(help="Reasoner for --table2.")] = DEFAULT_REASONER,
+    reasoner: Annotated[
+        str,
+        typer.Option(help="Reasoner spec for --table2 with its options: rule, llm(model=o1,...), replay(llm_cache=F)."),
+    ] = DEFAULT_REASONER,
     db: Annotated[Path | None, typer.Option(help="Results database (SQLite); default beside the dataset.")] = None,
     workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
     dask_scheduler: Annotated[
@@ -163,11 +171,17 @@ def table(
     summary_csv: SummaryCsvOut = None,
     csv: CsvOut = None,
     parquet: ParquetOut = None,
+    price_in: Annotated[
+        float, typer.Option(min=0, help="LLM rows: your price in USD per million prompt tokens (for the cost).")
+    ] = 0.0,
+    price_out: Annotated[
+        float, typer.Option(min=0, help="LLM rows: your price in USD per million completion tokens.")
+    ] = 0.0,
 ) -> None:
     """Rebuild a run's Table I or II from the database, without running anything; export its trials."""
     with ResultsDB(db, create=False) as store:
         info = store.run(run, "table2" if table2 else None)
-        result = compute_table(store, info)
+        result = compute_table(store, info, price_in, price_out)
         rows = trial_rows(store, info) if csv or parquet else []
     emit(result, as_json, markdown, summary_csv)
     export_trials(rows, csv, parquet)
