@@ -32,6 +32,7 @@ def test_small_work_stays_in_process_and_large_work_starts_workers(small_dataset
     assert local.pool is None  # 20 A* trials: far less than a worker's start-up
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(runner, "POOL_WORTH_S", 0.0)  # any work left is worth a worker
+        mp.setattr(runner, "MIN_TIMED_S", 0.0)
         pooled, local = _run(small_dataset, tmp_path, 2, "pooled")
     assert local.pool is not None
     assert pooled == alone  # the same trials, the same outcomes, wherever they ran

@@ -18,6 +18,7 @@ import multiprocessing
 import os
 import queue
 import signal
+import statistics
 import threading
 import time
 from collections import deque
@@ -175,6 +176,10 @@ worker needs about 1-4 s on a loaded 2-core machine before its first result (int
 imports, compiled search code), so less work than this finishes sooner in the thread already running."""
 
 
+MIN_TIMED_S = 0.2
+"""In-thread seconds measured before the rate is trusted (one short unit is too noisy on a loaded machine)."""
+
+
 class _LocalRun:
     """CPU-bound units on this machine: at once in a thread of this process, plus ``workers - 1``
     processes once the work left would outlast their start-up (both take units from one queue).
@@ -196,7 +201,8 @@ class _LocalRun:
         self.pool: ProcessPoolExecutor | None = None
         self.in_pool = 0
         self.seconds = 0.0
-        self.timed = 0
+        self.rates: list[float] = []
+        """Seconds per trial of each timed unit."""
         self.thread = threading.Thread(target=self._work, name="satplanner-bench", daemon=True)
         self.thread.start()
 
@@ -219,15 +225,22 @@ class _LocalRun:
             except BaseException as exc:  # reported to the caller's thread like a pool's exception
                 future.set_exception(exc)
             if warm:
-                self.seconds += time.perf_counter() - t0
-                self.timed += len(unit.trials)
+                elapsed = time.perf_counter() - t0
+                self.seconds += elapsed
+                self.rates.append(elapsed / max(1, len(unit.trials)))
             self.done.put((unit, future))
-            if self.pool is None and self.workers > 1 and self.timed and self._seconds_left() > POOL_WORTH_S:
+            if (
+                self.pool is None
+                and self.workers > 1
+                and self.seconds >= MIN_TIMED_S
+                and self._seconds_left() > POOL_WORTH_S
+            ):
                 self._start_pool()
 
     def _seconds_left(self) -> float:
-        """In-thread seconds the units not yet taken would need, at the rate measured so far."""
-        return self.seconds / self.timed * self.left
+        """In-thread seconds the units not yet taken would need, at the median rate of the timed units
+        (a median, so one unit that paid a one-off cost, such as loading compiled code, does not count)."""
+        return statistics.median(self.rates) * self.left
 
     def _start_pool(self) -> None:
         ctx = multiprocessing.get_context("forkserver")
@@ -257,10 +270,11 @@ class _LocalRun:
         self.done.put((unit, future))
 
     def close(self, abort: bool) -> None:
-        """Stop taking units; on abort terminate the pool's processes at once."""
+        """Stop taking units and stop the pool's processes at once: on abort nobody stores what they
+        would finish, and after a complete run they are idle (waiting would only wait for late starters)."""
         self.stop.set()
         if self.pool is not None:
-            _shutdown(self.pool, abort)
+            _shutdown(self.pool, True)
         if not abort:
             self.thread.join()
 
