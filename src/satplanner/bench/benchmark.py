@@ -143,7 +143,7 @@ class Benchmark:
         ``progress`` draws one bar per spec on ``console`` (stderr by default). Ctrl-C keeps
         every finished trial (rerunning resumes) and re-raises ``KeyboardInterrupt``.
         """
-        console = console or Console(stderr=True, highlight=False, emoji=False)
+        console = console or Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
         with ResultsDB(self.db_path) as store:
             source = ", ".join(str(f) for f in self.files[:3]) + (" ..." if len(self.files) > 3 else "")
             store.register(self.keys, self.dataset_hash, len(self.trials), source)

@@ -117,7 +117,7 @@ def bench(
     parquet: ParquetOut = None,
 ) -> None:
     """Run every planner on every trial (resuming what the database holds) and print Table I or II."""
-    err = Console(stderr=True, highlight=False, emoji=False)
+    err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     if table2:
         if planner:
             raise InputError("--table2 runs SATPlanner's ablations; do not combine it with --planner")

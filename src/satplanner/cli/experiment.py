@@ -48,7 +48,7 @@ def complexity(
     specs = parse_spec_list(planner) if planner else default_complexity_specs()
     lengths = tuple(n for n in SPARSE_LENGTHS if n <= max_length) or (max_length,)
     envs = environments(lengths, WALL_WIDTHS, seeds, density)
-    err = Console(stderr=True, emoji=False)
+    err = Console(stderr=True, emoji=False, soft_wrap=True)
     with Progress(console=err, disable=quiet) as bar:
         task = bar.add_task("complexity", total=len(specs) * len(envs))
         measurements = measure(specs, envs, lambda: bar.advance(task))
@@ -108,7 +108,7 @@ def tradeoff(
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
     bench = Benchmark(specs, [*(scen or []), *(scenarios or [])], db, kind="tradeoff", workers=workers)
     keys, trials, dhash = bench.keys, bench.trials, bench.dataset_hash
-    err = Console(stderr=True, highlight=False, emoji=False)
+    err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     report = run_benchmark(bench, quiet, err)
     with ResultsDB(bench.db_path) as store:
         reference = store.outcomes(keys[0], dhash)
@@ -157,7 +157,7 @@ def agent(
 
     files = [*(scen or []), *(scenarios or [])]
     bench = Benchmark(agent_specs(max_steps, ablations), files, db, kind="agent", workers=workers)
-    err = Console(stderr=True, highlight=False, emoji=False)
+    err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     report = run_benchmark(bench, quiet, err)
     with ResultsDB(bench.db_path) as store:
         stored = [(k.label, store.outcomes(k, bench.dataset_hash)) for k in bench.keys]
@@ -272,7 +272,7 @@ def scale(
     from satplanner.bench.store import ResultsDB
 
     sizes, moves = (sc.QUICK_SIZES, sc.QUICK_MOVES_SERIES) if quick else (sc.SIZES, sc.MOVES_SERIES)
-    err = Console(stderr=True, highlight=False)
+    err = Console(stderr=True, highlight=False, soft_wrap=True)
     with ResultsDB(db or default_db()) as store:
         rows = sc.run(sc.default_specs(), sizes, moves, store, progress=(lambda _: None) if quiet else err.print)
     summary = sc.summary(rows)

@@ -33,7 +33,7 @@ from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import read_map
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False)
-err_console = Console(stderr=True, emoji=False)
+err_console = Console(stderr=True, emoji=False, soft_wrap=True)
 """Errors on stderr; user text in them is escaped (no markup) and ``:name:`` is never an emoji."""
 
 
