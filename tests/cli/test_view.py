@@ -110,5 +110,7 @@ def test_stepping_through_an_llm_trace_in_a_real_browser(browser, map_file: Path
     assert not folded.is_displayed()
     summaries[0].click()
     assert folded.is_displayed() and "OBSERVATION" in folded.text
+    browser.get((tmp_path / "llm.html").as_uri() + "#turn=3")  # a turn to open at
+    assert text("turn-number") == "3"
     shot = Path(os.environ.get("SATPLANNER_VIEW_SCREENSHOT", tmp_path / "view.png"))
     assert browser.save_screenshot(str(shot)) and shot.stat().st_size > 10_000
