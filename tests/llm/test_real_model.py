@@ -3,8 +3,10 @@
 The model decides about as well as chance, so this checks the plumbing, not planning:
 a real llama.cpp HTTP server started and stopped by the run, grammar-constrained JSON
 answers, parsing, Self-Check rejecting the model's illegal moves and falling back to
-``rule``, a valid executed path and a clean exit. CI fetches the model with
-``scripts/fetch_test_model.sh``; without the file the test is skipped, saying so.
+``rule`` (``fallback=rule``), the attribution reporting those turns as ``rule``'s, a valid
+executed path and a clean exit. CI fetches the model with
+``scripts/fetch_test_model.sh`` into the user cache (or ``$SATPLANNER_MODELS``), where the test
+looks; without the file the test is skipped, saying so.
 """
 
 from __future__ import annotations
@@ -24,7 +26,17 @@ from satplanner.world.mapio import write_map
 from satplanner.world.pathcheck import path_problem
 
 ROOT = Path(__file__).resolve().parents[2]
-MODEL = ROOT / ".cache" / "models" / "SmolLM2-135M-Instruct.Q4_1.gguf"
+
+
+def models_dir() -> Path:
+    """Where ``scripts/fetch_test_model.sh`` puts the model by default: $SATPLANNER_MODELS, else the user cache."""
+    if os.environ.get("SATPLANNER_MODELS"):
+        return Path(os.environ["SATPLANNER_MODELS"])
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return cache / "satplanner" / "models"
+
+
+MODEL = models_dir() / "SmolLM2-135M-Instruct.Q4_1.gguf"
 
 pytestmark = pytest.mark.skipif(
     not MODEL.is_file(), reason=f"real-model test: {MODEL} is absent (run scripts/fetch_test_model.sh)"
@@ -55,7 +67,7 @@ def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
     env.pop("OPENAI_API_KEY", None)  # a local server needs no key
     args = [
         "plan", str(map_file), "--start", "1,1", "--goal", "3,1", "--trace", str(trace), "--json", "--planner",
-        f'satplanner:max_retries=0,max_steps=8,reasoner=llm(local_model="{MODEL}",timeout=120,max_tokens=256)',
+        f'satplanner:max_retries=0,max_steps=8,reasoner=llm(local_model="{MODEL}",timeout=120,max_tokens=256,fallback=rule)',
     ]  # fmt: skip
     out = subprocess.run(
         [sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, timeout=300
@@ -85,3 +97,15 @@ def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
     assert all(v["reason"] for a in rejected for v in a["verdicts"])
     sc = result["self_check"]
     assert sc["rejections"] == len(rejected) and sc["fallbacks"] <= result["turns"]
+
+    # attribution: a turn whose answer Self-Check rejected is reported as rule's fallback, never as the model's
+    turns = [r for r in read_trace(trace) if r["kind"] == "turn"]
+    for t in turns:
+        model_rejected = all(a["verdicts"] for a in t["attempts"] if a["reasoner"] == "llm")
+        assert t["decided_by"] == ("rule_fallback" if model_rejected else "model_first"), t["decided_by"]
+    decisions = result["attribution"]["decisions"]
+    assert decisions["rule_fallback"] == sc["fallbacks"]
+    assert decisions["model_first"] == len(llm) - len(rejected)
+    assert result["reasoner_is_llm"] is (sc["fallbacks"] == 0)
+    if decisions["model_first"] == 0:  # the usual case for a 135M model: every move was rule's, and it says so
+        assert result["decided_by"] == "rule" and result["attribution"]["model_move_share"] == 0.0
