@@ -4,8 +4,9 @@ The fenced ``bash``/``sh`` blocks of each page are its commands; each page's com
 order as one bash script (``set -e``, so one failure fails the page) in a fresh folder, with
 ``satplanner`` and ``python`` being this checkout's. Where the real thing is slow, a small
 dataset stands in: the default dataset folder holds 2 maps x 5 pairs (under the default's stamp),
-so ``satplanner bench`` runs every planner on 10 trials instead of 1,000, and ``data/`` holds what
-the README's ``satplanner dataset --out data`` writes (the pages build on it). Usage synopses with
+so ``satplanner bench`` runs every planner on 10 trials instead of 1,000, and ``data/`` holds the
+first 2 of the 100 maps the README's ``satplanner dataset --out data`` writes (the same files: the
+pages build on them; the README's own run of that command writes all 100). Usage synopses with
 placeholders are ``text`` blocks and are not run. Only the commands in :data:`SKIP` are left
 out, each for the reason given there; a skip entry that matches nothing fails the test, so the
 list cannot go stale.
@@ -97,7 +98,7 @@ def workdir(tmp_path: Path) -> dict[str, str]:
     default = data / "default"
     write_dataset(default, 2, 5, 0, DEFAULT_CONFIG)
     (default / "GENERATOR").write_text(describe(100, 10, 0, DEFAULT_CONFIG), encoding="utf-8")  # stands in for it
-    write_dataset(tmp_path / "work" / "data", 100, 10, 0, DEFAULT_CONFIG)  # where the README's "Using it" starts
+    write_dataset(tmp_path / "work" / "data", 2, 10, 0, DEFAULT_CONFIG)  # the first 2 maps of README's data/
     for folder in ("scripts", "examples"):
         (tmp_path / "work" / folder).symlink_to(ROOT / folder)
     return {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "PYTHONPATH": str(ROOT / "src"),
