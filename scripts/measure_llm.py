@@ -13,22 +13,22 @@ counted with that model's real tokenizer (llama.cpp's ``/tokenize``; SmolLM2's B
 close to, but not the same as, OpenAI's).
 
     PYTHONPATH=src python scripts/measure_llm.py [--trials N] [--scen FILES...] [--tokenizer FILE.gguf]
+    PYTHONPATH=src python scripts/measure_llm.py --prefix-cache FILE.gguf [--calls N]
 
 Sections: (1) calls, tokens and characters per trial for ``llm`` and ``hybrid``;
 (2) prompt size per decision turn at disc windows of size 1, 2 and 3; (3) the Prompt
-Manager's and Self-Check's time per turn.
+Manager's and Self-Check's time per turn; (4, alone, with a real model) calls per second
+with llama.cpp's prompt-prefix cache on and off, on the same decision prompts.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import os
 import queue
 import statistics
 import time
-import urllib.request
 from pathlib import Path
 from typing import Any
 
@@ -181,7 +181,7 @@ def prompt_sizes(trials: list[Trial], tokenizer: str | None) -> None:
 
 
 class _tokenizer:
-    """Counts tokens with a GGUF model's tokenizer through the embedded llama.cpp server."""
+    """Counts tokens with a GGUF model's own tokenizer, through the embedded llama.cpp server."""
 
     def __init__(self, model: str) -> None:
         from satplanner.llm.local_server import LocalModelServer
@@ -190,14 +190,67 @@ class _tokenizer:
         self.server.start()
 
     def __call__(self, text: str) -> int:
-        url = self.server.base_url.removesuffix("/v1") + "/tokenize"
-        body = json.dumps({"content": text}).encode()
-        request = urllib.request.Request(url, body, {"Content-Type": "application/json"})
-        with urllib.request.urlopen(request, timeout=60) as response:
-            return len(json.loads(response.read())["tokens"])
+        count = self.server.count_tokens(text)
+        if count is None:
+            raise RuntimeError("the local server's /tokenize did not answer")
+        return count
 
     def close(self) -> None:
         self.server.stop()
+
+
+# --- (4) llama.cpp's prompt-prefix cache on a real small model ------------------------------------------
+
+
+class _PromptRecorder(Reasoner):
+    """``rule``'s decisions; keeps the decision prompt of every turn (the requests a model would get)."""
+
+    name = "rule"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.rule = make_reasoner("rule")
+        self.prompts: list[Any] = []
+
+    def begin_trial(self, start: Any, goal: Any, map_size: Any) -> None:
+        self.rule.begin_trial(start, goal, map_size)
+
+    def decide(self, turn: TurnInput) -> Decision:
+        self.prompts.append(decision_prompt(turn))
+        return self.rule.decide(turn)
+
+
+def prefix_cache(trials: list[Trial], model: str, calls: int) -> None:
+    """Calls per second of SmolLM2 on the same decision prompts with llama.cpp's ``cache_prompt`` on and off."""
+    from satplanner.llm.client import ClientOptions, LLMClient
+    from satplanner.llm.local_server import LocalModelServer
+    from satplanner.llm.parsing import DECISION_SCHEMA
+
+    recorder = _PromptRecorder()
+    agent = Agent(recorder, make_reasoner("rule"), AgentConfig())
+    for t in trials:
+        agent.run(t.hexmap, t.start, t.goal)
+        if len(recorder.prompts) >= calls:
+            break
+    prompts = recorder.prompts[:calls]
+    print(f"\n(4) llama.cpp prompt-prefix cache, {Path(model).name}, {len(prompts)} consecutive decision prompts "
+          "of one trial (same system prompt, different observations), answers capped at 48 tokens")  # fmt: skip
+    with LocalModelServer(model) as server:
+        for on in (False, True):
+            options = ClientOptions(
+                model=server.model_name, base_url=server.base_url, max_retries=0, timeout_s=600.0,
+                local=True, prefix_cache=on, max_tokens=48,
+            )  # fmt: skip
+            client = LLMClient(options)
+            client.chat(prompts[0].messages(), DECISION_SCHEMA, "warm-up")  # loads the weights' pages either way
+            t0 = time.perf_counter()
+            latencies = [
+                client.chat(p.messages(), DECISION_SCHEMA, f"call {i}").latency_s for i, p in enumerate(prompts)
+            ]
+            wall = time.perf_counter() - t0
+            client.close()
+            print(f"    cache_prompt={str(on).lower():<5}: {len(prompts) / wall:.3f} calls/s, "
+                  f"median {statistics.median(latencies):.2f} s per call")  # fmt: skip
 
 
 def main() -> None:
@@ -206,8 +259,13 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=0, help="use only the first N trials (0 = all)")
     parser.add_argument("--window-trials", type=int, default=0, help="trials for sections 2-3 (0 = same as --trials)")
     parser.add_argument("--tokenizer", help="a .gguf whose tokenizer also counts the prompts of section 2")
+    parser.add_argument("--prefix-cache", metavar="FILE.gguf", help="only section 4: llama.cpp's prefix cache")
+    parser.add_argument("--calls", type=int, default=12, help="section 4: model calls per setting")
     args = parser.parse_args()
     trials = trials_of(args.scen, args.trials)
+    if args.prefix_cache:
+        prefix_cache(trials, args.prefix_cache, args.calls)
+        return
     print(f"{len(trials)} trials" + (" (a subset of the dataset)" if args.trials else ""))
     report_calls(calls_per_trial(trials))
     prompt_sizes(trials[: args.window_trials] if args.window_trials else trials, args.tokenizer)

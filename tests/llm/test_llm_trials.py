@@ -142,6 +142,22 @@ def test_reasoning_content_is_recorded(serve, tmp_path: Path) -> None:
     assert llm["reasoning"].startswith("The goal is east")
 
 
+def test_a_local_r1_distill_thinks_before_its_json_and_the_thinking_is_kept(serve, tmp_path: Path) -> None:
+    inner = greedy()
+
+    def thinker(request: Request) -> Reply:
+        reply = inner(request)
+        reply.content = "<think>East is blocked; I step round it.</think>\n" + (reply.content or "")
+        return reply
+
+    server = serve(thinker)
+    result = plan(server.url, model="deepseek-r1:7b", trace=tmp_path / "t.jsonl")
+    assert result.success and result.details["attribution"]["decided_by"] == "model"
+    assert all("response_format" not in r.body for r in server.requests)  # no grammar that forbids thinking
+    llm = turns(tmp_path / "t.jsonl")[0]["attempts"][0]["decision"]["extra"]["llm"]
+    assert llm["reasoning"] == "East is blocked; I step round it." and llm["answer"].startswith("{")
+
+
 # --- answers Self-Check must reject ----------------------------------------------------------------
 
 
