@@ -140,3 +140,16 @@ def test_key_value_settings_use_the_option_rule() -> None:
     }
     with pytest.raises(InputError, match="bad generator setting 'width'"):
         parse_assignments(["width"], "generator setting")
+
+
+def test_a_reasoner_is_written_the_same_way_alone_as_inside_a_planner_spec() -> None:
+    from satplanner.bench.ablation import ablation_of, ablation_specs
+
+    specs = ablation_specs("llm(model=o1)")  # bench --table2 --reasoner 'llm(model=o1)'
+    assert [s.label for s in specs][:2] == [
+        "satplanner:reasoner=llm(model=o1)",
+        "satplanner:memory=false,reasoner=llm(model=o1)",
+    ]
+    assert [ablation_of(s) for s in specs] == ["full", "no-memory", "no-aow", "no-self-check"]
+    with pytest.raises(InputError, match="bad reasoner spec 'a b': expected NAME or NAME"):
+        make_planner("satplanner", reasoner="a b")

@@ -88,6 +88,18 @@ def parse_specs(texts: str | Iterable[str]) -> list[Spec]:
     return [spec for text in texts if text.strip() for spec in _Parser(text).specs()]
 
 
+def parse_value_spec(text: str, what: str = "reasoner spec") -> Spec:
+    """A spec written as an option value: ``NAME`` or ``NAME(KEY=VALUE,...)`` (e.g. ``llm(model=o1)``)."""
+    parser = _Parser(text, what)
+    value = parser.value()
+    parser.end()
+    if isinstance(value, Spec):
+        return value
+    if not _NAME.fullmatch(value):
+        raise parser.fail("expected NAME or NAME(KEY=VALUE,...)")
+    return Spec(value)
+
+
 def parse_assignments(pairs: Iterable[str], what: str = "option") -> dict[str, Any]:
     """``KEY=VALUE`` strings (a repeatable CLI option) as a dict, read with the spec grammar's option rule."""
     out: dict[str, Any] = {}
@@ -360,7 +372,7 @@ def _typed_value(value: Any, kind: Any, field: dataclasses.Field[Any], what: str
     """``value`` (text, a typed value or a spec) as the field's declared type."""
     kind_name = field.metadata.get("registry")
     if kind_name is not None:
-        spec = value if isinstance(value, Spec) else parse_spec(str(value)) if isinstance(value, str) else None
+        spec = value if isinstance(value, Spec) else parse_value_spec(value) if isinstance(value, str) else None
         if spec is None:
             raise InputError(f"{what} expects a {kind_name} spec such as NAME(KEY=VALUE,...), got {value!r}")
         cls = registry(kind_name).get(spec.name)
