@@ -75,8 +75,8 @@ def test_the_canonical_label_keeps_only_non_defaults_in_field_order() -> None:
 
 
 def test_every_spelling_of_one_configuration_has_one_key() -> None:
-    a = resolve(PlannerSpec.parse("satplanner:reasoner=llm(model=o1,timeout=60),memory=false"))
-    b = resolve(PlannerSpec.of("satplanner", memory=False, reasoner=Spec("llm", (("model", "o1"),))))
+    a = resolve(PlannerSpec.parse("satplanner:reasoner=llm(timeout=30,model=o1),memory=no"))
+    b = resolve(PlannerSpec.of("satplanner", memory=False, reasoner=Spec("llm", (("model", "o1"), ("timeout", 30)))))
     assert a.config_hash == b.config_hash and a.spec == b.spec
 
 

@@ -8,7 +8,7 @@ a Table II can be rebuilt from stored specs alone.
 from __future__ import annotations
 
 from satplanner.bench.specs import PlannerSpec
-from satplanner.spec import Spec, parse_spec
+from satplanner.spec import Spec
 
 AGENT = "satplanner"
 """The registered name of the agent whose modules are ablated."""
@@ -28,8 +28,6 @@ def ablation_specs(reasoner: str | Spec, agent: str = AGENT) -> list[PlannerSpec
     ``reasoner`` is a reasoner spec, with its options as in a planner spec: ``rule``, or
     ``llm(model=o1,llm_cache=o1.sqlite,fallback=none)``, or ``replay(llm_cache=o1.sqlite)``.
     """
-    if isinstance(reasoner, str):
-        reasoner = dict(parse_spec(f"{agent}:reasoner={reasoner}").options)["reasoner"]
     return [PlannerSpec.of(agent, reasoner=reasoner, **off) for off in ABLATIONS.values()]
 
 
