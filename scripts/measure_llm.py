@@ -38,6 +38,7 @@ from satplanner.agent.selfcheck import verify
 from satplanner.agent.window import DISC, WindowRequest
 from satplanner.llm.prompt_manager import PROMPT_VERSION, decision_prompt
 from satplanner.llm.scripted_server import FakeLLMServer, queued, rule_oracle
+from satplanner.sim.grid import on_grid
 from satplanner.world.dataset import ensure_default_dataset
 from satplanner.world.scenario import Trial, load_trials
 
@@ -54,8 +55,8 @@ def trials_of(scen: list[str] | None, limit: int) -> list[Trial]:
 def calls_per_trial(trials: list[Trial]) -> dict[str, list[dict[str, Any]]]:
     """Run every trial with ``llm`` and ``hybrid`` against the rule oracle; per-trial statistics."""
     os.environ.setdefault("OPENAI_API_KEY", "sk-measure-not-a-real-key")
-    rule_paths = {t.trial_id: Agent(make_reasoner("rule"), make_reasoner("rule")).run(t.hexmap, t.start, t.goal).path
-                  for t in trials}  # fmt: skip
+    rule = Agent(make_reasoner("rule"), make_reasoner("rule"))
+    rule_paths = {t.trial_id: rule.run(*on_grid(t.hexmap, t.start, t.goal)).path for t in trials}
     out: dict[str, list[dict[str, Any]]] = {}
     for kind in ("llm", "hybrid"):
         answers: queue.Queue[str] = queue.Queue()
@@ -65,7 +66,7 @@ def calls_per_trial(trials: list[Trial]) -> dict[str, list[dict[str, Any]]]:
             rows = []
             for t in trials:
                 t0 = time.perf_counter()
-                res = agent.run(t.hexmap, t.start, t.goal)
+                res = agent.run(*on_grid(t.hexmap, t.start, t.goal))
                 stats = res.reasoner
                 same = res.path == rule_paths[t.trial_id]
                 rows.append({
@@ -158,7 +159,7 @@ def prompt_sizes(trials: list[Trial], tokenizer: str | None) -> None:
         probe = WindowProbe(k)
         agent = Agent(probe, make_reasoner("rule"), AgentConfig())
         for t in trials:
-            agent.run(t.hexmap, t.start, t.goal)
+            agent.run(*on_grid(t.hexmap, t.start, t.goal))
         total = [sum(p) for p in probe.prompts]
         parts = [statistics.mean(p[i] for p in probe.prompts) for i in range(3)]
         real = ""

@@ -25,6 +25,8 @@ class FailureKind(StrEnum):
     """A local policy stopped making progress toward the goal (a local minimum)."""
     COLLISION = "collision"
     """A move ran into an obstacle."""
+    STOPPED = "stopped"
+    """The robot could not go on: its link was lost, it safe-stopped, a roll landed on the wrong face."""
     INVALID_PATH = "invalid-path"
     """The returned path failed the independent path check (the benchmark turns a success into this)."""
     SELF_CHECK_EXHAUSTED = "self-check-exhausted"

@@ -15,6 +15,7 @@ from satplanner.agent.window import FRONTIER, WindowRequest
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.planners import Problem, make_planner
+from satplanner.sim.grid import on_grid
 from satplanner.sim.sensors import FREE
 from satplanner.world.dataset import DEFAULT_CONFIG, generate_map
 from satplanner.world.graphsearch import bfs_distances
@@ -27,7 +28,7 @@ from satplanner.world.pathcheck import path_problem
 def run(hexmap: HexMap, start, goal, reasoner: Reasoner | None = None, trace=None, **config):
     rule = RuleReasoner()
     agent = Agent(reasoner or rule, rule, AgentConfig(**config))
-    return agent.run(hexmap, start, goal, trace=trace)
+    return agent.run(*on_grid(hexmap, start, goal, agent.config.lidar_range), trace=trace)
 
 
 def wall_map(x0: int = 2, x1: int = 16) -> HexMap:

@@ -38,6 +38,7 @@ from satplanner.llm.scripted_server import (
 )
 from satplanner.llm.turn_view import render_llm_turn, turn_text
 from satplanner.planners import PlanResult, Problem, make_planner
+from satplanner.sim.grid import on_grid
 from satplanner.spec import Spec
 from satplanner.world.hexgrid import direction_between
 from satplanner.world.hexmap import HexMap
@@ -491,7 +492,7 @@ def test_hybrid_makes_fewer_calls_than_llm_on_the_same_trial(serve) -> None:
         server = serve(queued(answers))
         reasoner = rule_oracle(kind, answers, **dict(options(server.url)))
         agent = Agent(reasoner, make_reasoner("rule"), AgentConfig())
-        out = agent.run(wall_map(), (8, 12), (8, 2))
+        out = agent.run(*on_grid(wall_map(), (8, 12), (8, 2)))
         reasoner.close()
         assert out.success and out.self_check["rejections"] == 0
         counts[kind] = (out.reasoner["calls"], out.path)
@@ -503,11 +504,11 @@ def test_rule_oracle_answers_make_the_llm_path_equal_to_rule(serve) -> None:
     answers: queue.Queue[str] = queue.Queue()
     server = serve(queued(answers))
     reasoner = rule_oracle("llm", answers, **dict(options(server.url)))
-    llm_out = Agent(reasoner, make_reasoner("rule"), AgentConfig()).run(wall_map(), (8, 12), (8, 2))
+    llm_out = Agent(reasoner, make_reasoner("rule"), AgentConfig()).run(*on_grid(wall_map(), (8, 12), (8, 2)))
     reasoner.close()
     # An LLM's answer cannot ask for the look budget, so the model's path is rule's without it.
     rule = make_reasoner("rule")
-    rule_out = Agent(rule, rule, AgentConfig(lookahead=0)).run(wall_map(), (8, 12), (8, 2))
+    rule_out = Agent(rule, rule, AgentConfig(lookahead=0)).run(*on_grid(wall_map(), (8, 12), (8, 2)))
     assert llm_out.path == rule_out.path and llm_out.shown == rule_out.shown
     assert llm_out.window["frontier_turns"] > 0  # the frontier decisions went through the model path too
 
@@ -516,7 +517,7 @@ def test_trace_writer_is_closed_and_reusable(serve, tmp_path: Path) -> None:
     server = serve(greedy())
     trace = TraceWriter(tmp_path / "t.jsonl")
     reasoner = make_reasoner("llm", **dict(options(server.url)))
-    Agent(reasoner, make_reasoner("rule"), AgentConfig()).run(small_map(), START, GOAL, trace=trace)
+    Agent(reasoner, make_reasoner("rule"), AgentConfig()).run(*on_grid(small_map(), START, GOAL), trace=trace)
     reasoner.close()
     trace.close()
     assert read_trace(tmp_path / "t.jsonl")[-1]["kind"] == "result"

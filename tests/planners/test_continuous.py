@@ -7,11 +7,20 @@ from hypothesis import given
 from hypothesis import strategies as st
 from realtime_maps import open_problem
 
+from satplanner.planners.base import Problem
 from satplanner.planners.continuous import SUBSTEP, PlaneRobot, substeps
+from satplanner.sim.grid import GridExecutor
 from satplanner.sim.watchdog import ProgressWatchdog
 from satplanner.world.hexgrid import center, direction_between, point_to_cell, points_to_cells
 
 coord = st.floats(-50, 50, allow_nan=False)
+
+
+def plane_robot(problem: Problem, lidar_range: int) -> PlaneRobot:
+    """A point robot at the problem's start, moving through the grid simulator of its map."""
+    executor = GridExecutor(problem.hexmap, lidar_range)
+    executor.start(problem.start)
+    return PlaneRobot(executor, problem.navigation())
 
 
 @given(st.lists(st.tuples(coord, coord), min_size=1, max_size=20))
@@ -30,7 +39,7 @@ def test_substeps_are_short_and_end_on_the_points(points: list[tuple[float, floa
 
 def test_a_jump_across_cells_is_filled_with_neighbour_moves() -> None:
     """Teleporting the robot several cells in one piece still yields a contiguous path of free cells."""
-    robot = PlaneRobot(open_problem(), lidar_range=3)
+    robot = plane_robot(open_problem(), lidar_range=3)
     robot.position = center((3, 10))
     assert robot._enter((7, 12))
     assert all(direction_between(a, b) is not None for a, b in zip(robot.cells, robot.cells[1:], strict=False))
@@ -48,7 +57,7 @@ def test_watchdog_counts_steps_without_progress() -> None:
 def test_following_into_a_wall_stops_before_it_with_free_contiguous_cells() -> None:
     problem = open_problem()
     wall = problem.hexmap.with_blocked([(9, y) for y in range(20)])
-    robot = PlaneRobot(type(problem)(wall, problem.start, problem.goal), lidar_range=3)
+    robot = plane_robot(type(problem)(wall, problem.start, problem.goal), lidar_range=3)
     assert not robot.follow(np.array([center((14, 6))]))
     assert robot.collision_cell is not None and not wall.is_free(robot.collision_cell)
     assert all(wall.is_free(c) for c in robot.cells)

@@ -12,7 +12,8 @@ import pytest
 from satplanner.errors import InputError
 from satplanner.planners import Problem, make_planner
 from satplanner.planners.dstar_lite import DStarLite, navigate
-from satplanner.sim.sensors import BeliefMap, Lidar
+from satplanner.sim.grid import on_grid
+from satplanner.sim.sensors import BeliefMap
 from satplanner.world.dataset import DEFAULT_CONFIG, GeneratorConfig, generate_map, sample_pairs
 from satplanner.world.graphsearch import best_first
 from satplanner.world.hardmaps import HARD_MAPS, far_gap_wall, unreachable
@@ -65,7 +66,7 @@ def test_every_plan_is_a_shortest_path_on_the_known_map_and_moves_never_oscillat
         assert path_problem(known, cells, here, goal) is None
         assert len(cells) == len(oracle)
 
-    nav = navigate(hexmap, start, goal, Lidar(6), max_steps=4 * hexmap.width * hexmap.height, on_replan=check)
+    nav = navigate(*on_grid(hexmap, start, goal, 6), max_steps=4 * hexmap.width * hexmap.height, on_replan=check)
     assert nav.reached == (best_first(hexmap, start, goal, None).path is not None)
     if nav.reached:
         assert path_problem(hexmap, nav.path, start, goal) is None

@@ -16,6 +16,7 @@ from satplanner.robot.calibration import gait_model
 from satplanner.robot.commands import CableCommand, StepOutcome
 from satplanner.robot.controller import Controller, ControllerOptions, polyline_distance, roll_path
 from satplanner.robot.groundmap import HexGroundMap
+from satplanner.sim.executor import MoveStatus
 from satplanner.world.hexgrid import neighbor, neighbors
 
 RIGID = gait_model(rigid=True)
@@ -124,8 +125,8 @@ def test_broken_paths_and_order_are_refused() -> None:
     with pytest.raises(RuntimeError):
         c.execute((1, 0))
     c.start((0, 0))
-    with pytest.raises(InputError, match="neighbouring"):
-        c.execute((5, 5))
+    report = c.execute((5, 5))  # the Executor port's rule: refused, not raised, nothing rolled
+    assert report.status is MoveStatus.REFUSED and report.position == (0, 0) and not c.sent
 
 
 class LandsElsewhere(KinematicActuators):

@@ -13,6 +13,14 @@ Each turn:
    attributed to the model or to ``rule`` (:mod:`satplanner.agent.attribution`).
 6. **Controller**: the moves go to the executor one at a time; each new scan updates the belief.
 
+The agent is given an :class:`~satplanner.sim.executor.Executor` and the
+:class:`~satplanner.sim.executor.NavigationProblem` (start, goal, map size), never the map: the
+scans come from wherever the robot really is, and a move that ends elsewhere than intended (slip)
+is followed by a new decision from the cell the robot reports. A move into a cell the belief held
+free but the robot found blocked marks that cell blocked (a new obstacle, not a failure); a move
+into a cell the agent knew was blocked (possible only without Self-Check) is a collision and ends
+the trial, as is a move the executor refused (not a neighbour) or could not carry out (stopped).
+
 The trial ends at the goal, when the goal is declared unreachable (with the reason), or on
 a budget (moves, or turns). Ablations: ``memory=False`` gives the reasoner no memory,
 ``aow=False`` fixes the window at size 1, ``self_check=False`` executes decisions unverified.
@@ -49,11 +57,9 @@ from satplanner.agent.window import (
 )
 from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
-from satplanner.sim.grid import GridExecutor
-from satplanner.sim.sensors import BeliefMap
+from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
+from satplanner.sim.sensors import BLOCKED, BeliefMap
 from satplanner.world.hexgrid import Offset
-from satplanner.world.hexmap import HexMap
-from satplanner.world.mapio import format_map
 
 
 @dataclass(frozen=True)
@@ -93,12 +99,12 @@ class AgentConfig:
             return 1
         return self.max_window if self.max_window > 0 else self.lidar_range
 
-    def move_budget(self, hexmap: HexMap) -> int:
-        return self.max_steps if self.max_steps > 0 else 4 * hexmap.width * hexmap.height
+    def move_budget(self, map_size: tuple[int, int]) -> int:
+        return self.max_steps if self.max_steps > 0 else 4 * map_size[0] * map_size[1]
 
 
 @dataclass
-class TrialOutcome:
+class AgentOutcome:
     """What one trial of the agent produced (cells are odd-r offset)."""
 
     success: bool
@@ -140,30 +146,26 @@ class Agent:
         self.fallback = fallback
         self.config = config or AgentConfig()
 
-    def run(
-        self, hexmap: HexMap, start: Offset, goal: Offset, seed: int = 0, trace: TraceWriter | None = None
-    ) -> TrialOutcome:
-        """Plan and execute one trial on the hidden ``hexmap``; the agent learns it only through the LiDAR."""
-        return _Trial(self, hexmap, start, goal, seed, trace).run()
+    def run(self, executor: Executor, problem: NavigationProblem, trace: TraceWriter | None = None) -> AgentOutcome:
+        """Drive the started ``executor`` from ``problem.start`` to ``problem.goal``, learning the world from scans."""
+        return _Episode(self, executor, problem, trace).run()
 
 
-class _Trial:
-    """The state of one trial (kept apart from :class:`Agent`, which is reused across trials)."""
+class _Episode:
+    """The state of one run (kept apart from :class:`Agent`, which is reused across runs)."""
 
-    def __init__(
-        self, agent: Agent, hexmap: HexMap, start: Offset, goal: Offset, seed: int, trace: TraceWriter | None
-    ) -> None:
+    def __init__(self, agent: Agent, executor: Executor, problem: NavigationProblem, trace: TraceWriter | None) -> None:
         cfg = agent.config
         self.agent, self.cfg, self.trace = agent, cfg, trace
-        self.start, self.goal = start, goal
-        self.map_size = (hexmap.width, hexmap.height)
-        self.controller = GridExecutor(hexmap, goal, cfg.lidar_range, seed)
-        self.belief = BeliefMap(hexmap.width, hexmap.height)
+        self.start, self.goal = problem.start, problem.goal
+        self.map_size = problem.map_size
+        self.executor = executor
+        self.belief = BeliefMap(*problem.map_size)
         self.aow = AdaptiveObservationWindow(cfg.window_bound())
-        self.memory = Memory(goal, cfg.summary_interval, cfg.relevance_threshold)
+        self.memory = Memory(self.goal, cfg.summary_interval, cfg.relevance_threshold)
         self.check = SelfCheck(cfg.max_retries, cfg.self_check)
-        self.budget = cfg.move_budget(hexmap)
-        self.path = [start]
+        self.budget = cfg.move_budget(problem.map_size)
+        self.path = [self.start]
         self.decision_times: list[float] = []
         self.attribution = Attribution()
         self.fallback = agent.fallback if agent.fallback is not agent.reasoner else None
@@ -171,15 +173,9 @@ class _Trial:
             trace.write(
                 "trial",
                 {
-                    "map": {
-                        "name": hexmap.name,
-                        "width": hexmap.width,
-                        "height": hexmap.height,
-                        "digest": hexmap.digest,
-                    },
-                    "map_text": format_map(hexmap),
-                    "start": list(start),
-                    "goal": list(goal),
+                    **trace.world_record(problem.map_size),
+                    "start": list(self.start),
+                    "goal": list(self.goal),
                     "reasoner": agent.reasoner.name,
                     "is_llm": agent.reasoner.is_llm,
                     "fallback": None if agent.fallback is None else agent.fallback.name,
@@ -187,19 +183,18 @@ class _Trial:
                 },
             )
 
-    def run(self) -> TrialOutcome:
+    def run(self) -> AgentOutcome:
         reasoner = self.agent.reasoner
         reasoner.begin_trial(self.start, self.goal, self.map_size)
         if self.fallback is not None:
             self.fallback.begin_trial(self.start, self.goal, self.map_size)
-        self.controller.start(self.start)
-        self.belief.update(self.controller.scan())
+        self.belief.update(self.executor.observe())
         self.memory.record_position(self.start)
         failure = self._loop()
         stats = reasoner.end_trial()
         if self.fallback is not None:
             self.fallback.end_trial()
-        outcome = TrialOutcome(
+        outcome = AgentOutcome(
             success=failure is None,
             path=self.path,
             failure_reason=None if failure is None else failure.reason,
@@ -236,7 +231,7 @@ class _Trial:
         """Turns until the goal (None) or a failure (its kind and reason)."""
         turn_budget = self.budget + 16 * self.aow.max_size
         for turn in range(turn_budget):
-            position = self.controller.position
+            position = self.executor.position
             if position == self.goal:
                 return None
             if len(self.path) - 1 >= self.budget:
@@ -244,7 +239,7 @@ class _Trial:
             failure = self._turn(turn, position)
             if failure is not None:
                 return failure
-        if self.controller.position == self.goal:
+        if self.executor.position == self.goal:
             return None
         return Failure(FailureKind.BUDGET, f"budget: {turn_budget} turns")
 
@@ -291,21 +286,29 @@ class _Trial:
         return failure
 
     def _execute(self, decision: Decision) -> tuple[list[dict[str, Any]], Failure | None]:
-        """Send the moves to the controller; a refused move ends the trial (the path would break)."""
+        """Send the moves to the executor (module docstring: which outcomes end the run)."""
         if decision.unreachable is not None:
-            self.controller.declare_unreachable(decision.unreachable)
             return [], Failure(FailureKind.UNREACHABLE, f"unreachable: {decision.unreachable}")
         reports = []
         for target in decision.moves:
-            report = self.controller.execute(target)
-            reports.append({"target": list(target), "ok": report.ok, "position": list(report.position)})
-            if not report.ok:
-                why = report.info.get("error", "collision with an obstacle")
+            known_blocked = self.belief.get(target) == BLOCKED
+            report = self.executor.move(target)
+            reports.append(report.to_dict())
+            status = report.status
+            if status is MoveStatus.COLLIDED and not known_blocked:
+                self.belief.mark_blocked(target)  # the world differs from the belief: re-decide
+                break
+            if status is MoveStatus.COLLIDED:
+                why = "collision with an obstacle"
                 return reports, Failure(FailureKind.COLLISION, f"collision: move to {target} refused ({why})")
+            if status is MoveStatus.REFUSED:
+                return reports, Failure(FailureKind.COLLISION, f"collision: move to {target} refused ({report.reason})")
+            if status is MoveStatus.STOPPED:
+                return reports, Failure(FailureKind.STOPPED, f"stopped: {report.reason}")
             self.path.append(report.position)
             self.memory.record_position(report.position)
-            self.belief.update(report.info["scan"])
-            if report.position == self.goal:
+            self.belief.update(self.executor.observe())
+            if status is MoveStatus.OFF_TARGET or report.position == self.goal:
                 break
         return reports, None
 
@@ -350,7 +353,7 @@ class _Trial:
     def _maybe_summarize(self, turn: int) -> None:
         if not (self.cfg.memory and self.memory.context.due()):
             return
-        position = self.controller.position
+        position = self.executor.position
         request = SummaryRequest(
             turn, position, self.goal, self.memory.view(position), self.memory.draft_summary(turn, position)
         )

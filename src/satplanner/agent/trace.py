@@ -2,9 +2,9 @@
 
 Lines, each with a ``kind`` (:class:`TraceView` reads them back):
 
-* ``trial`` — first line: map (name, size, digest, and the hidden map itself as ``.map``
-  text, for drawing only — the agent never reads it), start, goal, reasoner (and whether
-  it is an LLM), the agent's configuration;
+* ``trial`` — first line: map (size; when the writer was given the world: its name, digest and
+  the hidden map itself as ``.map`` text, for drawing only — the agent never reads it), start,
+  goal, reasoner (and whether it is an LLM), the agent's configuration;
 * ``turn`` — one per turn: the position, the window shown (size, mode, cells with states,
   frontier traces), the memory shown (summary turn, recent turns, retrieved entries), every
   attempt (the reasoner's decision, Self-Check's verdicts), the moves executed with their
@@ -28,14 +28,18 @@ from satplanner.errors import InputError
 from satplanner.sim.sensors import BLOCKED
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
-from satplanner.world.mapio import parse_map
+from satplanner.world.mapio import format_map, parse_map
 
 
 class TraceWriter:
-    """Appends JSONL records to a file (one trial per file, or several trials one after another)."""
+    """Appends JSONL records to a file (one trial per file, or several trials one after another).
 
-    def __init__(self, path: str | Path) -> None:
+    ``world`` is the hidden map, when the caller holds it (the grid simulator), written for drawing.
+    """
+
+    def __init__(self, path: str | Path, world: HexMap | None = None) -> None:
         self.path = Path(path)
+        self.world = world
         try:
             self._file: IO[str] | None = self.path.open("w", encoding="utf-8")
         except OSError as exc:
@@ -45,6 +49,16 @@ class TraceWriter:
         """Write one line ``{"kind": kind, **record}``."""
         assert self._file is not None, "trace already closed"
         self._file.write(json.dumps({"kind": kind, **record}, separators=(",", ":")) + "\n")
+
+    def world_record(self, map_size: tuple[int, int]) -> dict[str, Any]:
+        """The ``trial`` record's map fields: the size, and the map itself when the writer holds it."""
+        if self.world is None:
+            return {"map": {"width": map_size[0], "height": map_size[1]}}
+        w = self.world
+        return {
+            "map": {"name": w.name, "width": w.width, "height": w.height, "digest": w.digest},
+            "map_text": format_map(w),
+        }
 
     def close(self) -> None:
         if self._file is not None:
@@ -86,6 +100,8 @@ class TraceView:
         self.result: dict[str, Any] | None = results[-1] if results else None
         if not self.turns:
             raise InputError("the trace has no turns", path)
+        if "map_text" not in self.header:
+            raise InputError("the trace holds no map to draw on (the world was on the robot)", path)
         self.hexmap: HexMap = parse_map(self.header["map_text"], path)
         self.start: Offset = tuple(self.header["start"])  # type: ignore[assignment]
         self.goal: Offset = tuple(self.header["goal"])  # type: ignore[assignment]
@@ -117,5 +133,10 @@ class TraceView:
                 shown.add((x, y))
                 if s == BLOCKED:
                     blocked.add((x, y))
-        path = [self.start] + [tuple(m["position"]) for rec in self.turns[:turn] for m in rec["moves"] if m["ok"]]
+        path = [self.start] + [tuple(m["position"]) for rec in self.turns[:turn] for m in rec["moves"] if _arrived(m)]
         return shown, blocked, path  # type: ignore[return-value]
+
+
+def _arrived(move: dict[str, Any]) -> bool:
+    """True when the robot moved on this move (to its target or, slipping, to another cell)."""
+    return bool(move["ok"]) or move.get("status") == "off-target"

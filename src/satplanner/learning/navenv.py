@@ -1,9 +1,10 @@
 """The RL agent's environment: HexNavEnv seen through the context encoder, with the local-planner give-up rules.
 
-Training and inference run through this one class, so the agent is evaluated under exactly the
-observation, budget and stuck rule it was trained with. Without a fixed problem, each episode draws
-a trial from a pool of generated trials (:func:`satplanner.world.problemsets.generated_trials`, seeds
-disjoint from the benchmark's).
+Training runs through this class and inference through an executor with the same observation
+(:func:`satplanner.sim.env.observation`) and the same give-up rules (:class:`GiveUpRules`), so the
+agent is evaluated under exactly the observation, budget and stuck rule it was trained with.
+Without a fixed problem, each episode draws a trial from a pool of generated trials
+(:func:`satplanner.world.problemsets.generated_trials`, seeds disjoint from the benchmark's).
 """
 
 from __future__ import annotations
@@ -19,6 +20,23 @@ from satplanner.sim.env import DEFAULT_LIDAR_RANGE, HexNavEnv, RewardConfig
 from satplanner.sim.watchdog import ProgressWatchdog
 from satplanner.world.hexgrid import distance
 from satplanner.world.scenario import Trial
+
+
+class GiveUpRules:
+    """The episode's end short of the goal: "stuck" (no approach for ``patience`` moves) or "budget" (``max_steps``)."""
+
+    def __init__(self, max_steps: int, patience: int, distance: int) -> None:
+        """Rules for an episode starting at hex ``distance`` from the goal."""
+        self.max_steps = max_steps
+        self.watchdog = ProgressWatchdog(patience)
+        self.watchdog.update(distance)
+
+    def after_move(self, distance: int, steps: int, arrived: bool) -> str | None:
+        """After move number ``steps`` at hex ``distance`` from the goal: why the episode is truncated, or None."""
+        stuck = self.watchdog.update(distance)
+        if arrived or not (stuck or steps >= self.max_steps):
+            return None
+        return "stuck" if stuck else "budget"
 
 
 class ContextNavEnv(gym.Env[np.ndarray, np.int64]):
@@ -47,7 +65,7 @@ class ContextNavEnv(gym.Env[np.ndarray, np.int64]):
         self.patience = patience
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(self.encoder.size,), dtype=np.float32)
         self.action_space = spaces.Discrete(6)
-        self.watchdog = ProgressWatchdog(patience)
+        self.rules = GiveUpRules(max_steps, patience, 0)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -60,18 +78,15 @@ class ContextNavEnv(gym.Env[np.ndarray, np.int64]):
             p = self.pool[int(self.np_random.integers(len(self.pool)))]
             options = {"hexmap": p.hexmap, "start": p.start, "goal": p.goal}
         obs, info = self.nav.reset(options=options)
-        self.watchdog = ProgressWatchdog(self.patience)
-        self.watchdog.update(distance(self.nav.position, self.nav.goal))
+        self.rules = GiveUpRules(self.max_steps, self.patience, distance(self.nav.position, self.nav.goal))
         return self.encoder.reset(obs), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One move of the underlying HexNavEnv, then the stuck and budget rules."""
         obs, reward, terminated, _, info = self.nav.step(action)
         features = self.encoder.encode(obs, int(action), info["collision"])
-        stuck = self.watchdog.update(distance(self.nav.position, self.nav.goal))
+        truncation = self.rules.after_move(distance(self.nav.position, self.nav.goal), self.nav.steps, terminated)
         info["is_success"] = terminated
-        truncated = False
-        if not terminated and (stuck or self.nav.steps >= self.max_steps):
-            truncated = True
-            info["truncation"] = "stuck" if stuck else "budget"
-        return features, reward, terminated, truncated, info
+        if truncation is not None:
+            info["truncation"] = truncation
+        return features, reward, terminated, truncation is not None, info

@@ -24,8 +24,9 @@ import numpy as np
 import numpy.typing as npt
 
 from satplanner.errors import InputError
-from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.planners.continuous import HEX_CIRCUMRADIUS, LocalPlannerOptions, PlaneRobot, run_local_planner
+from satplanner.sim.executor import Executor, NavigationProblem
 
 MIN_RHO = 1e-3
 """Floor of the obstacle-surface distance, so the repulsion stays finite on contact."""
@@ -86,14 +87,13 @@ class APFPolicy:
         return (p + step)[None, :]
 
 
-class APF(Planner):
+class APF(OnlinePlanner):
     """Artificial Potential Field on the unknown map (see the module docstring)."""
 
     name = "apf"
     family = "real-time"
-    knows_map = False
     Options = APFOptions
 
-    def _plan(self, problem: Problem) -> PlanResult:
+    def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
         opts: APFOptions = self.options
-        return run_local_planner(self.name, problem, opts, APFPolicy(opts))
+        return run_local_planner(self.name, executor, problem, opts, APFPolicy(opts))

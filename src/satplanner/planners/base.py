@@ -6,17 +6,24 @@ configuration can be hashed into the results database) and then solves any numbe
 problems. Every planner returns the same :class:`PlanResult`; a failed one says why twice,
 as a typed :class:`~satplanner.failure.FailureKind` (OMPL's ``PlannerStatus`` is the model)
 and as a reason in words.
+
+An :class:`OnlinePlanner` (the planners that sense: SATPlanner, D* Lite, DWA, APF, RL) does not
+read the map: it drives an :class:`~satplanner.sim.executor.Executor` that senses and moves the
+robot. :meth:`OnlinePlanner.drive` runs it on any executor (the kinematic or MuJoCo robot, a
+robot on the LAN); :meth:`Planner.plan` runs it on the grid simulator of the problem's map.
 """
 
 from __future__ import annotations
 
 import time
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from satplanner.failure import FailureKind
+from satplanner.sim.executor import Executor, NavigationProblem
+from satplanner.sim.grid import on_grid
 from satplanner.spec import Configurable, NoOptions, config_dict
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
@@ -37,6 +44,10 @@ class Problem:
     def __post_init__(self) -> None:
         self.hexmap.check_cell(self.start, "start")
         self.hexmap.check_cell(self.goal, "goal")
+
+    def navigation(self) -> NavigationProblem:
+        """What an online planner is told: start, goal and the map's size, not the map."""
+        return NavigationProblem(self.start, self.goal, (self.hexmap.width, self.hexmap.height))
 
 
 @dataclass
@@ -112,6 +123,10 @@ class Planner(ABC, Configurable):
         The first call runs :meth:`load` first and reports its time apart (``load_time_s``), so
         ``wall_time_s`` is the warm time of the search itself.
         """
+        return self._timed(lambda: self._plan(problem))
+
+    def _timed(self, solve: Callable[[], PlanResult]) -> PlanResult:
+        """Run ``solve`` after the one-off :meth:`load`, timing both apart (see :meth:`plan`)."""
         load_s = 0.0
         if not getattr(self, "_loaded", False):
             t0 = time.perf_counter()
@@ -119,7 +134,7 @@ class Planner(ABC, Configurable):
             self._loaded = True
             load_s = time.perf_counter() - t0
         t0 = time.perf_counter()
-        result = self._plan(problem)
+        result = solve()
         result.wall_time_s = time.perf_counter() - t0
         result.load_time_s = load_s
         if not result.success and result.failure_kind is None:
@@ -138,3 +153,36 @@ class Planner(ABC, Configurable):
     @abstractmethod
     def _plan(self, problem: Problem) -> PlanResult:
         """Planner-specific solve; ``wall_time_s`` is filled in by :meth:`plan`."""
+
+
+class OnlinePlanner(Planner):
+    """A planner that senses and moves through an :class:`~satplanner.sim.executor.Executor` (module docstring)."""
+
+    knows_map = False
+
+    @property
+    def lidar_range(self) -> int:
+        """The LiDAR range (cells) this planner senses with: the executor it drives must have it."""
+        return int(self.options.lidar_range)
+
+    def drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
+        """Navigate ``executor``'s robot from ``problem.start`` to ``problem.goal``; timed as :meth:`plan` is."""
+        if executor.lidar_range != self.lidar_range:
+            raise InputError(
+                f"planner {self.name!r} senses with LiDAR range {self.lidar_range}, "
+                f"the executor's LiDAR has range {executor.lidar_range}"
+            )
+
+        def solve() -> PlanResult:
+            executor.start(problem.start)
+            return self._drive(executor, problem)
+
+        return self._timed(solve)
+
+    def _plan(self, problem: Problem) -> PlanResult:
+        """On a known problem, the robot is the grid simulator of its (hidden) map."""
+        return self._drive(*on_grid(problem.hexmap, problem.start, problem.goal, self.lidar_range))
+
+    @abstractmethod
+    def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
+        """Planner-specific navigation on a started ``executor``; ``wall_time_s`` is filled in by the caller."""

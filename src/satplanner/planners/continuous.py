@@ -2,20 +2,22 @@
 
 The robot is a point moving in the Euclidean plane of cell centres (``hexgrid.center``: neighbouring
 centres one unit apart). It knows the map's bounds but not its contents: it senses with the same
-LiDAR as every unknown-map planner, from the cell that contains it, each time it enters a new cell,
-and remembers the centres of the obstacle cells it has sensed (plus the cells just beyond the map
-edge within range, since the bounds are known). A local policy sees only those remembered obstacles.
+LiDAR as every unknown-map planner, through the executor (:mod:`satplanner.sim.executor`), from the
+cell that contains it, each time it enters a new cell, and remembers the centres of the obstacle
+cells it has sensed (plus the cells just beyond the map edge within range, since the bounds are
+known). A local policy sees only those remembered obstacles.
 
-Motion is checked against the *true* map: the trajectory is followed in sub-steps of at most
-``SUBSTEP`` cell widths, mapped to the cells it passes through (``hexgrid.point_to_cell``), and
-entering a blocked or off-map cell ends the run with a collision. The cells visited, with
+Motion goes through the executor: the trajectory is followed in sub-steps of at most ``SUBSTEP``
+cell widths, mapped to the cells it passes through (``hexgrid.point_to_cell``); each new cell is
+one move of the executor, and a move the world refuses (a blocked or off-map cell) ends the run
+with a collision. A move that ends in another cell (slip) puts the point at that cell's centre. The cells visited, with
 consecutive repeats removed, form the reported path (on success; a failed run reports no path, only
 its number of ``moves`` in ``details``, like every planner); if a sub-step ever jumps between two cells
 that are not neighbours, the hex line between them is inserted, so the path is always contiguous
 (an inserted blocked cell is a collision too).
 
 :func:`run_local_planner` is the loop common to both planners: command, move, goal test, progress
-watchdog (``stuck``) and step budget (``budget``).
+watchdog (``stuck``) and step budget (``budget``); a :class:`LocalPolicy` is the part each defines.
 """
 
 from __future__ import annotations
@@ -29,12 +31,12 @@ import numpy.typing as npt
 
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
-from satplanner.planners.base import PlanResult, Problem
+from satplanner.planners.base import PlanResult
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
-from satplanner.sim.sensors import BLOCKED, Lidar
+from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
+from satplanner.sim.sensors import BLOCKED, Lidar, Scan
 from satplanner.sim.watchdog import ProgressWatchdog
 from satplanner.world.hexgrid import SQRT3, Offset, center, direction_between, line, points_to_cells
-from satplanner.world.hexmap import HexMap
 
 SUBSTEP = 0.02
 """Longest straight piece (cell widths) when following a trajectory through the cells."""
@@ -68,8 +70,8 @@ class LocalPlannerOptions:
 class SensedObstacles:
     """Centres of the obstacle cells sensed so far (odd-r offset cells -> plane points), without repeats."""
 
-    def __init__(self, hexmap: HexMap, lidar_range: int) -> None:
-        self.hexmap = hexmap
+    def __init__(self, map_size: tuple[int, int], lidar_range: int) -> None:
+        self.map_size = map_size
         self.lidar = Lidar(lidar_range)
         self.cells: set[Offset] = set()
         self.observed: set[Offset] = set()
@@ -77,10 +79,10 @@ class SensedObstacles:
         self._points: list[tuple[float, float]] = []
         self._array = np.zeros((0, 2))
 
-    def sense(self, cell: Offset) -> None:
-        """Scan from odd-r offset ``cell`` and remember new obstacles, including the map edge just beyond."""
-        xs, ys, codes = self.lidar.cast(self.hexmap, cell)
-        w, h = self.hexmap.width, self.hexmap.height
+    def sense(self, scan: Scan) -> None:
+        """Remember the new obstacles of ``scan``, and the map edge just beyond within its range."""
+        xs, ys, codes = self.lidar.codes(scan)
+        w, h = self.map_size
         inside = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
         edge = ~inside & (xs >= -1) & (xs <= w) & (ys >= -1) & (ys <= h)
         seen = codes != 0
@@ -104,14 +106,14 @@ class SensedObstacles:
 class PlaneRobot:
     """A point robot on the unknown map: position in the plane, the cells it visited, what it sensed."""
 
-    def __init__(self, problem: Problem, lidar_range: int) -> None:
-        self.hexmap = problem.hexmap
+    def __init__(self, executor: Executor, problem: NavigationProblem) -> None:
+        self.executor = executor
         self.goal_cell = problem.goal
         self.goal = center(problem.goal)
         self.position = center(problem.start)
         self.cells: list[Offset] = [problem.start]
-        self.obstacles = SensedObstacles(problem.hexmap, lidar_range)
-        self.obstacles.sense(problem.start)
+        self.obstacles = SensedObstacles(problem.map_size, executor.lidar_range)
+        self.obstacles.sense(executor.observe())
         self.travelled = 0.0
         self.collision_cell: Offset | None = None
 
@@ -133,7 +135,7 @@ class PlaneRobot:
 
         Stops early on reaching the goal cell, and on a collision stays at the last point before
         it. Each segment is cut into sub-steps of at most :data:`SUBSTEP`; every cell entered is
-        checked against the true map and sensed from.
+        a move of the executor and sensed from.
         """
         if self._stays_inside(points):
             return True
@@ -143,14 +145,18 @@ class PlaneRobot:
         prev = np.vstack([self.cell, cells[:-1]])
         stop = len(fine)
         ok = True
+        slipped = False
         for i in np.flatnonzero((cells != prev).any(axis=1)):
-            if not self._enter((int(cells[i, 0]), int(cells[i, 1]))):
+            entered = self._enter((int(cells[i, 0]), int(cells[i, 1])))
+            if entered is None:
                 stop, ok = int(i), False
                 break
-            if self.at_goal:
-                stop = int(i) + 1
+            if self.at_goal or not entered:
+                stop, slipped = int(i) + 1, not entered
                 break
-        if stop:
+        if slipped:
+            self.position = center(self.cell)
+        elif stop:
             self.position = (float(fine[stop - 1, 0]), float(fine[stop - 1, 1]))
             self.travelled += float(steps[:stop].sum())
         return ok
@@ -174,17 +180,23 @@ class PlaneRobot:
         self.travelled += length
         return True
 
-    def _enter(self, cell: Offset) -> bool:
-        """Record a move into odd-r offset ``cell`` (filling a non-neighbour jump with the hex line)."""
+    def _enter(self, cell: Offset) -> bool | None:
+        """Move into odd-r offset ``cell`` (filling a non-neighbour jump with the hex line).
+
+        True when the robot arrived, False when it ended in another cell (slip), None on a collision.
+        """
         if cell == self.cell:
             return True
         steps = [cell] if direction_between(self.cell, cell) is not None else line(self.cell, cell)[1:]
         for c in steps:
-            if not self.hexmap.is_free(c):
+            report = self.executor.move(c)
+            if report.status not in (MoveStatus.REACHED, MoveStatus.OFF_TARGET):
                 self.collision_cell = c
+                return None
+            self.cells.append(report.position)
+            self.obstacles.sense(self.executor.observe())
+            if not report.ok:
                 return False
-            self.cells.append(c)
-            self.obstacles.sense(c)
         return True
 
 
@@ -210,9 +222,11 @@ class LocalPolicy(Protocol):
         ...
 
 
-def run_local_planner(name: str, problem: Problem, opts: LocalPlannerOptions, policy: LocalPolicy) -> PlanResult:
-    """Drive ``policy`` on ``problem`` until the goal, a collision, the stuck rule or the step budget."""
-    robot = PlaneRobot(problem, opts.lidar_range)
+def run_local_planner(
+    name: str, executor: Executor, problem: NavigationProblem, opts: LocalPlannerOptions, policy: LocalPolicy
+) -> PlanResult:
+    """Drive ``policy`` through ``executor`` until the goal, a collision, the stuck rule or the step budget."""
+    robot = PlaneRobot(executor, problem)
     watchdog = ProgressWatchdog(opts.patience, opts.min_gain)
     watchdog.update(robot.distance_to_goal())
     kind: FailureKind | None = FailureKind.BUDGET

@@ -2,11 +2,12 @@
 
 The classical answer to navigation in unknown terrain, which the paper leaves out. The
 robot knows only the map's size. Under the *free-space assumption* every cell it has not
-seen blocked is taken as free; it senses with the same LiDAR as SATPlanner
-(:class:`satplanner.sim.sensors.Lidar`, range :data:`satplanner.sim.env.DEFAULT_LIDAR_RANGE` by
-default), moves one cell along its current shortest path, and when a scan reveals new
-obstacles it raises the costs of their edges and repairs the search incrementally
-instead of planning from scratch.
+seen blocked is taken as free; it senses with the same LiDAR as SATPlanner, through the
+executor that moves it (:mod:`satplanner.sim.executor`; range
+:data:`satplanner.sim.env.DEFAULT_LIDAR_RANGE` by default), moves one cell along its current
+shortest path, and when a scan reveals new obstacles (or the robot bumps into one the scan
+missed) it raises the costs of their edges and repairs the search incrementally instead of
+planning from scratch. A move that ends in another cell (slip) continues from there.
 
 The search runs backwards from the goal: ``g`` and ``rhs`` are goal distances, the
 priority queue holds the locally inconsistent cells keyed by
@@ -32,11 +33,11 @@ import numpy as np
 
 from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
-from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
-from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap, Lidar
+from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
+from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap
 from satplanner.world.hexgrid import OFFSET_STEPS, Offset
-from satplanner.world.hexmap import HexMap
 
 INF = math.inf
 Key = tuple[float, float]
@@ -230,26 +231,28 @@ class Navigation:
 
 
 def navigate(
-    hexmap: HexMap,
-    start: Offset,
-    goal: Offset,
-    lidar: Lidar,
+    executor: Executor,
+    problem: NavigationProblem,
     max_steps: int,
     on_replan: Callable[[DStarLite, BeliefMap], None] | None = None,
 ) -> Navigation:
-    """Drive the robot from ``start`` to ``goal`` on the hidden ``hexmap``, sensing and repairing.
+    """Drive the started ``executor``'s robot from ``problem.start`` to ``problem.goal``, sensing and repairing.
 
-    ``hexmap`` is read only through ``lidar`` scans. ``on_replan`` is called after the
-    first search and after every repair (the regression tests check each plan there).
+    ``on_replan`` is called after the first search and after every repair (the regression
+    tests check each plan there).
     """
-    search = DStarLite(hexmap.width, hexmap.height, start, goal)
-    belief = BeliefMap(hexmap.width, hexmap.height)
-    w = hexmap.width
+    start, goal = problem.start, problem.goal
+    w, h = problem.map_size
+    search = DStarLite(w, h, start, goal)
+    belief = BeliefMap(w, h)
     pos, path, replans = start, [start], 0
 
-    def sense() -> bool:
-        scan = lidar.scan(hexmap, pos)
+    def sense(bumped: Offset | None = None) -> bool:
+        scan = executor.observe()
         new = [y * w + x for x, y in scan.blocked if belief.state[y, x] != BLOCKED]
+        if bumped is not None:
+            belief.mark_blocked(bumped)
+            new.append(bumped[1] * w + bumped[0])
         belief.update(scan)
         search.block(new)
         return bool(new)
@@ -267,10 +270,16 @@ def navigate(
         if len(path) - 1 >= max_steps:
             failure = Failure(FailureKind.BUDGET, f"budget: {max_steps} moves without reaching the goal")
             break
-        pos = (nxt % w, nxt // w)
-        search.move_to(nxt)
-        path.append(pos)
-        if sense():
+        report = executor.move((nxt % w, nxt // w))
+        if report.status in (MoveStatus.REFUSED, MoveStatus.STOPPED):
+            failure = Failure(FailureKind.STOPPED, f"stopped: {report.reason}")
+            break
+        bumped = report.target if report.status is MoveStatus.COLLIDED else None
+        if bumped is None:
+            pos = report.position
+            search.move_to(pos[1] * w + pos[0])
+            path.append(pos)
+        if sense(bumped):
             replans += 1
             search.compute_shortest_path()
             if on_replan:
@@ -294,18 +303,17 @@ class DStarLiteOptions:
             raise InputError(f"option 'max_steps' must be an integer >= 0, got {self.max_steps!r}")
 
 
-class DStarLitePlanner(Planner):
+class DStarLitePlanner(OnlinePlanner):
     """D* Lite with the free-space assumption and LiDAR sensing, on an unknown map."""
 
     name = "dstar-lite"
     family = "search-based"
-    knows_map = False
     Options = DStarLiteOptions
 
-    def _plan(self, problem: Problem) -> PlanResult:
-        hexmap = problem.hexmap
-        max_steps = self.options.max_steps or 4 * hexmap.width * hexmap.height
-        nav = navigate(hexmap, problem.start, problem.goal, Lidar(self.options.lidar_range), max_steps)
+    def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
+        w, h = problem.map_size
+        max_steps = self.options.max_steps or 4 * w * h
+        nav = navigate(executor, problem, max_steps)
         search = nav.search
         return PlanResult(
             planner=self.name,
@@ -322,5 +330,5 @@ class DStarLitePlanner(Planner):
                 "moves": len(nav.path) - 1,
                 "lidar_range": self.options.lidar_range,
             },
-            explored=[(u % hexmap.width, u // hexmap.width) for u in search.expanded],
+            explored=[(u % w, u // w) for u in search.expanded],
         )

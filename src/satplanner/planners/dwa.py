@@ -33,8 +33,9 @@ import numpy as np
 import numpy.typing as npt
 
 from satplanner.errors import InputError
-from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.planners.continuous import HEX_CIRCUMRADIUS, LocalPlannerOptions, PlaneRobot, run_local_planner
+from satplanner.sim.executor import Executor, NavigationProblem
 from satplanner.world.hexgrid import center
 
 ARC_RESOLUTION = 0.05
@@ -87,7 +88,7 @@ class DWAOptions(LocalPlannerOptions):
 class DWAPolicy:
     """The dynamic window and its objective; keeps the robot's yaw and current velocities."""
 
-    def __init__(self, opts: DWAOptions, problem: Problem) -> None:
+    def __init__(self, opts: DWAOptions, problem: NavigationProblem) -> None:
         self.o = opts
         (sx, sy), (gx, gy) = center(problem.start), center(problem.goal)
         self.yaw = math.atan2(gy - sy, gx - sx)  # the robot starts at rest, facing the goal
@@ -171,14 +172,13 @@ class DWAPolicy:
         return np.where(hit.any(axis=1), first * v * o.dt, np.inf)
 
 
-class DWA(Planner):
+class DWA(OnlinePlanner):
     """Dynamic Window Approach on the unknown map (see the module docstring)."""
 
     name = "dwa"
     family = "real-time"
-    knows_map = False
     Options = DWAOptions
 
-    def _plan(self, problem: Problem) -> PlanResult:
+    def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
         opts: DWAOptions = self.options
-        return run_local_planner(self.name, problem, opts, DWAPolicy(opts, problem))
+        return run_local_planner(self.name, executor, problem, opts, DWAPolicy(opts, problem))

@@ -5,10 +5,11 @@ the benchmark) picks one of the six neighbour moves from its LiDAR scan, the goa
 position and its recent motion (:mod:`satplanner.learning.features`). Inference is numpy only
 (:class:`~satplanner.learning.policy.NumpyPolicy`) and deterministic (argmax).
 
-The agent runs in :class:`~satplanner.learning.navenv.ContextNavEnv`, the environment it was trained
-in: a move into an obstacle is refused and just counts (the episode goes on; the policy sees the
-refusal), so failures are "stuck" (no step closer to the goal for ``patience`` moves) or "budget"
-(``max_steps`` moves). The path is every cell the robot occupied, in order, revisits included
+The agent drives an executor with the observation and the give-up rules of
+:class:`~satplanner.learning.navenv.ContextNavEnv`, the environment it was trained in: a move into
+an obstacle is refused and just counts (the episode goes on; the policy sees the refusal), so
+failures are "stuck" (no step closer to the goal for ``patience`` moves) or "budget" (``max_steps``
+moves). The path is every cell the robot occupied, in order, revisits included
 (reported on success only; ``details["moves"]`` counts the moves made either way).
 Search space = distinct cells the LiDAR observed (seen free or blocked), as for SATPlanner.
 """
@@ -20,10 +21,14 @@ from functools import lru_cache
 
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
-from satplanner.learning.navenv import ContextNavEnv
+from satplanner.learning.features import ContextEncoder
+from satplanner.learning.navenv import GiveUpRules
 from satplanner.learning.policy import NumpyPolicy
-from satplanner.planners.base import Planner, PlanResult, Problem
-from satplanner.world.hexgrid import Offset
+from satplanner.planners.base import OnlinePlanner, PlanResult
+from satplanner.sim.env import observation
+from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
+from satplanner.sim.sensors import Lidar
+from satplanner.world.hexgrid import Offset, distance, neighbor
 
 
 @dataclass(frozen=True)
@@ -48,41 +53,53 @@ def load_policy(path: str) -> NumpyPolicy:
     return NumpyPolicy.load(path or None)
 
 
-class RL(Planner):
+class RL(OnlinePlanner):
     """Deterministic rollout of the trained PPO policy on the unknown map."""
 
     name = "rl"
     family = "learning-based"
-    knows_map = False
     Options = RLOptions
 
-    def _plan(self, problem: Problem) -> PlanResult:
+    @property
+    def lidar_range(self) -> int:
+        """The range the policy was trained with."""
+        return int(load_policy(self.options.policy).meta["lidar_range"])
+
+    def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
         opts: RLOptions = self.options
         policy = load_policy(opts.policy)
-        env = ContextNavEnv(
-            lidar_range=int(policy.meta["lidar_range"]),
-            history=int(policy.meta["history"]),
-            max_steps=opts.max_steps,
-            patience=opts.patience,
-        )
-        features, info = env.reset(
-            seed=problem.seed, options={"hexmap": problem.hexmap, "start": problem.start, "goal": problem.goal}
-        )
-        path: list[Offset] = [problem.start]
+        lidar = Lidar(self.lidar_range)
+        encoder = ContextEncoder(self.lidar_range, int(policy.meta["history"]))
+        goal, position = problem.goal, problem.start
+        scan = executor.observe()
+        features = encoder.reset(observation(lidar.codes(scan)[2], position, goal))
+        rules = GiveUpRules(opts.max_steps, opts.patience, distance(position, goal))
+        path: list[Offset] = [position]
         observed: set[Offset] = set()
         kind: FailureKind | None = None
-        collisions = 0
+        reason: str | None = None
+        collisions = steps = 0
         while True:
-            observed.update(info["scan"].free, info["scan"].blocked)
-            action = policy.act(features)
-            features, _, terminated, truncated, info = env.step(action)
-            if info["collision"]:
+            observed.update(scan.free, scan.blocked)
+            action = int(policy.act(features))
+            report = executor.move(neighbor(position, action))
+            if report.status is MoveStatus.STOPPED:
+                kind, reason = FailureKind.STOPPED, f"stopped: {report.reason}"
+                break
+            steps += 1
+            collided = report.status is MoveStatus.COLLIDED
+            if collided:
                 collisions += 1
             else:
-                path.append(info["position"])
-            if terminated or truncated:
-                observed.update(info["scan"].free, info["scan"].blocked)
-                kind = None if terminated else FailureKind(info["truncation"])
+                position = report.position
+                path.append(position)
+            scan = executor.observe()
+            features = encoder.encode(observation(lidar.codes(scan)[2], position, goal), action, collided)
+            truncation = rules.after_move(distance(position, goal), steps, position == goal)
+            if position == goal or truncation is not None:
+                kind = None if truncation is None else FailureKind(truncation)
+                reason = None if kind is None else kind.value
+                observed.update(scan.free, scan.blocked)
                 break
         cells = sorted(observed)
         return PlanResult(
@@ -90,8 +107,8 @@ class RL(Planner):
             success=kind is None,
             path=path if kind is None else [],
             search_space=len(cells),
-            failure_reason=None if kind is None else kind.value,
+            failure_reason=reason,
             failure_kind=kind,
-            details={"moves": len(path) - 1, "moves_tried": info["steps"], "collisions": collisions},
+            details={"moves": len(path) - 1, "moves_tried": steps, "collisions": collisions},
             explored=cells,
         )

@@ -1,8 +1,8 @@
 """SATPlanner (paper, Section IV): the agent planning in an unknown map, as a planner.
 
-The map is hidden: the agent learns it only through its LiDAR while the simulated
-Controller moves the robot (:mod:`satplanner.agent`). The path is the path the robot
-actually executed, start to goal.
+The map is hidden: the agent learns it only through the LiDAR scans of the executor that
+moves the robot (:mod:`satplanner.agent`; on ``plan`` and ``bench``, the grid simulator).
+The path is the path the robot actually executed, start to goal.
 
 **Search space** = the number of distinct cells whose state was put in front of the
 reasoner: the union of all observation windows of the trial (the window's content is
@@ -26,10 +26,11 @@ import threading
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
-from satplanner.agent.agent import Agent, AgentConfig, TrialOutcome
+from satplanner.agent.agent import Agent, AgentConfig, AgentOutcome
 from satplanner.agent.reasoner import Reasoner, make_reasoner, reasoner_class
 from satplanner.agent.trace import TraceWriter
-from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.planners.base import OnlinePlanner, PlanResult, Problem
+from satplanner.sim.executor import Executor, NavigationProblem
 from satplanner.spec import Spec
 
 
@@ -41,12 +42,11 @@ class SATPlannerOptions(AgentConfig):
     """The reasoner and its options, e.g. ``rule`` or ``llm(model=o1,llm_cache=o1.sqlite)``."""
 
 
-class SATPlanner(Planner):
+class SATPlanner(OnlinePlanner):
     """The SATPlanner agent behind the common planner interface."""
 
     name = "satplanner"
     family = "proposed"
-    knows_map = False
     Options = SATPlannerOptions
 
     def __init__(self, **options: object) -> None:
@@ -58,7 +58,7 @@ class SATPlanner(Planner):
         self._local = threading.local()
 
     @property
-    def last_outcome(self) -> TrialOutcome | None:
+    def last_outcome(self) -> AgentOutcome | None:
         """This thread's last trial's full outcome (per-turn decision times, cells shown), for evaluation scripts."""
         return getattr(self._local, "last_outcome", None)
 
@@ -79,10 +79,18 @@ class SATPlanner(Planner):
         return self._agent
 
     def _plan(self, problem: Problem) -> PlanResult:
-        agent = self.agent()
-        trace = TraceWriter(self.trace_path) if self.trace_path is not None else None
+        self._local.world = problem.hexmap  # for the trace's drawing only; the agent never sees it
         try:
-            out = agent.run(problem.hexmap, problem.start, problem.goal, problem.seed, trace)
+            return super()._plan(problem)
+        finally:
+            self._local.world = None
+
+    def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
+        agent = self.agent()
+        world = getattr(self._local, "world", None)
+        trace = TraceWriter(self.trace_path, world) if self.trace_path is not None else None
+        try:
+            out = agent.run(executor, problem, trace)
         finally:
             if trace is not None:
                 trace.close()

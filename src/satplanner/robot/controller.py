@@ -7,7 +7,10 @@ then the smallest mean deviation from the straight line between the two cells. E
 becomes one :class:`~satplanner.robot.commands.CableCommand`; the actuators report the face
 on the ground after it, and a tip that lands elsewhere stops the run.
 
-It implements :class:`satplanner.sim.executor.Executor`, so any planner's path can be rolled.
+Each move is answered with the Executor port's :class:`~satplanner.sim.executor.MoveReport`, under
+its rules (a target that is not a neighbour is refused, never raised); the executors of
+:mod:`satplanner.robot.executors` put a world and a LiDAR around it. :meth:`Controller.reanchor`
+closes the loop: the next move is planned from a measured pose instead of the prediction.
 Metrics (:meth:`Controller.finish`): rolls per hex move, the mean / maximum deviation of the
 predicted centre track from the hex path and, when the robot reports where it is, the mean /
 maximum distance between its centre and the prediction after each tip; all in strut lengths.
@@ -25,8 +28,9 @@ from satplanner.errors import InputError
 from satplanner.robot.actuators import Actuators
 from satplanner.robot.commands import CableCommand
 from satplanner.robot.groundmap import HexGroundMap, MappingSpec
-from satplanner.robot.kinematics import RobotState, Roll, RollingModel
-from satplanner.sim.executor import Executor, MoveReport
+from satplanner.robot.kinematics import PlanarFrame, RobotState, Roll, RollingModel
+from satplanner.robot.model import Face
+from satplanner.sim.executor import MoveReport, MoveStatus, refusal
 from satplanner.world.hexgrid import Offset, direction_between
 
 
@@ -82,7 +86,7 @@ class _Candidate:
     state: RobotState
 
 
-class Controller(Executor):
+class Controller:
     """Rolls the tensegrity along a hex path through ``actuators``.
 
     ``mapping`` fixes where cells lie on the ground, or says how to fit it to the robot's two-roll
@@ -112,10 +116,11 @@ class Controller(Executor):
         self.sent: list[CableCommand] = []
         """Every command the actuators carried out, in order."""
         self.stopped: str | None = None
+        self._candidates: dict[Face, list[_Candidate]] = {}
         self.reported: list[tuple[np.ndarray, np.ndarray]] = []
         """(reported, predicted) ground centre (x, y) after each tip whose outcome carried a centre."""
 
-    # --- Executor ----------------------------------------------------------------------------
+    # --- moves -----------------------------------------------------------------------------
 
     def start(self, start: Offset) -> None:
         """Anchor the controller on the robot as it rests now, standing on cell ``start``."""
@@ -130,14 +135,24 @@ class Controller(Executor):
         self.track = [self.state.pose.centre.copy()]
         self.track_moves = [0]
 
+    def reanchor(self, state: RobotState, cell: Offset) -> None:
+        """Closed loop: the robot was measured at ``state`` in ``cell``; plan the next move from there."""
+        if self.state is None:
+            raise RuntimeError("Controller.start() must come before reanchor()")
+        self.state = state
+        if cell != self.cell:
+            self.path.append(cell)
+        self.cell = cell
+
     def execute(self, target: Offset) -> MoveReport:
         """Roll from the current cell to the neighbouring cell ``target``."""
         if self.state is None or self.cell is None or self.mapping is None:
             raise RuntimeError("Controller.start() must come before execute()")
         if self.stopped is not None:
-            return self._report(target, False, {"error": f"stopped: {self.stopped}"})
-        if direction_between(self.cell, target) is None:
-            raise InputError(f"move from {self.cell} to {target} is not to a neighbouring cell")
+            return self._report(target, MoveStatus.STOPPED, f"stopped: {self.stopped}")
+        refused = refusal(self.cell, target)
+        if refused is not None:
+            return refused
         move = len(self.moves)
         plan = self.plan_move(self.state, self.cell, target)
         tips = [tip for roll in plan.rolls for tip in roll.tips]
@@ -158,19 +173,19 @@ class Controller(Executor):
                 if command.last and self._robot_finished(move):  # only the answer was lost: believe the robot
                     self.sent.append(command)
                     self._arrive(self.model.tip(state, tip.hinge), target, plan)
-                    return self._report(target, True, {"rolls": len(plan.rolls), "confirmed_by_robot": True,
-                                                       "arrival_error": plan.arrival_error / self.length})  # fmt: skip
-                return self._report(target, False, {"error": self.stopped, "tips_done": step})
+                    info = {"confirmed_by_robot": True, "arrival_error": plan.arrival_error / self.length}
+                    return self._report(target, MoveStatus.REACHED, "", info, len(plan.rolls))
+                return self._report(target, MoveStatus.STOPPED, self.stopped, {"tips_done": step})
             self.sent.append(command)
             if outcome.face != tip.onto:
                 self.stopped = f"tip {step} of move {move} landed on {outcome.face} instead of {tip.onto}"
-                return self._report(target, False, {"error": self.stopped, "tips_done": step})
+                return self._report(target, MoveStatus.STOPPED, self.stopped, {"tips_done": step})
             state = self.model.tip(state, tip.hinge)
             if outcome.centre is not None:
                 self.reported.append((np.array(outcome.centre[:2]), state.footprint))
         self._arrive(state, target, plan)
-        info = {"rolls": len(plan.rolls), "arrival_error": plan.arrival_error / self.length}
-        return self._report(target, True, info)
+        info = {"arrival_error": plan.arrival_error / self.length}
+        return self._report(target, MoveStatus.REACHED, "", info, len(plan.rolls))
 
     def _robot_finished(self, move: int) -> bool:
         """Whether the robot says it completed ``move`` (its own count, asked after a failure)."""
@@ -191,7 +206,7 @@ class Controller(Executor):
     def finish(self) -> dict[str, Any]:
         """Execution metrics (strut lengths): rolls per move, deviation of the predicted track."""
         done = [m for m in self.moves if m.ok]
-        rolls = sum(int(m.info["rolls"]) for m in done)
+        rolls = sum(m.rolls for m in done)
         deviation = self.deviation()
         tracking = self.tracking_errors()
         return {
@@ -234,7 +249,19 @@ class Controller(Executor):
         return MovePlan(chosen.rolls, chosen.state, track, float(np.linalg.norm(chosen.state.footprint - b)))
 
     def _reachable(self, state: RobotState) -> list[_Candidate]:
-        """Every non-reversing roll sequence of 1..depth rolls from ``state``, with its end state."""
+        """Every non-reversing roll sequence of 1..depth rolls from ``state``, with its end state.
+
+        Computed once per face from ``rest(face)`` and moved to the robot's pose (:class:`PlanarFrame`,
+        as the model's tips are), so planning a move costs array products, not 45 roll predictions.
+        """
+        frame = PlanarFrame.of(self.model, state)
+        if frame is None:
+            return self._enumerate(state)
+        if state.face not in self._candidates:
+            self._candidates[state.face] = self._enumerate(self.model.rest(state.face))
+        return [_Candidate(c.rolls, frame.state(c.state)) for c in self._candidates[state.face]]
+
+    def _enumerate(self, state: RobotState) -> list[_Candidate]:
         out: list[_Candidate] = []
         frontier = [_Candidate([], state)]
         for _ in range(self.options.depth):
@@ -274,9 +301,11 @@ class Controller(Executor):
         """Distance between the reported and the predicted centre after each tip, in strut lengths."""
         return np.array([np.linalg.norm(r - p) for r, p in self.reported]) / self.length
 
-    def _report(self, target: Offset, ok: bool, info: dict[str, Any]) -> MoveReport:
+    def _report(
+        self, target: Offset, status: MoveStatus, reason: str, info: dict[str, Any] | None = None, rolls: int = 0
+    ) -> MoveReport:
         assert self.cell is not None
-        report = MoveReport(target=target, position=self.cell, ok=ok, info=info)
+        report = MoveReport(target, status, self.cell, reason, rolls, info or {})
         self.moves.append(report)
         return report
 

@@ -126,6 +126,41 @@ def _similarity(source: np.ndarray, target: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class PlanarFrame:
+    """A turn about the vertical and a shift on the ground: where a resting robot lies relative to ``rest(face)``."""
+
+    rotation: np.ndarray
+    """(3, 3) rotation about z."""
+    shift: np.ndarray
+    """(3,) ground shift (z = 0)."""
+
+    @classmethod
+    def of(cls, model: RollingModel, state: RobotState) -> PlanarFrame | None:
+        """The frame of ``state``; None when it is not ``rest(face)`` turned and shifted on the ground."""
+        reference = model.rest(state.face).pose
+        turn = state.pose.rotation @ reference.rotation.T
+        if abs(turn[2, 2] - 1.0) > 1e-9:
+            return None
+        rotation = _rotation_about_z(float(np.arctan2(turn[1, 0], turn[0, 0])))
+        shift = state.pose.translation - rotation @ reference.translation
+        if abs(shift[2]) > 1e-9:
+            return None
+        shift[2] = 0.0
+        return cls(rotation, shift)
+
+    def points(self, points: np.ndarray) -> np.ndarray:
+        """Ground points (n, 2) or (n, 3) moved into this frame."""
+        d = points.shape[1]
+        out: np.ndarray = points @ self.rotation[:d, :d].T + self.shift[:d]
+        return out
+
+    def state(self, state: RobotState) -> RobotState:
+        """A state computed from ``rest(face)`` moved into this frame."""
+        pose = Pose(self.rotation @ state.pose.rotation, self.rotation @ state.pose.translation + self.shift)
+        return RobotState(state.face, pose)
+
+
+@dataclass(frozen=True)
 class RollingModel:
     """Rolling of a :class:`Tensegrity` on flat ground: rigid, or with measured slip.
 
@@ -144,14 +179,23 @@ class RollingModel:
         ``heading`` (radians, counter-clockwise) turns the body about the vertical; at 0 the
         face's first node points along +x from the face centroid.
         """
-        nodes = self.robot.nodes
-        normal = self.robot.outward_normal(face)
-        centroid = nodes[list(face)].mean(axis=0)
-        body = _frame(nodes[face[0]] - centroid, normal)
-        ground = _frame(np.array([1.0, 0.0, 0.0]), Z_DOWN)
-        rotation = _rotation_about_z(heading) @ ground @ body.T
-        placed = nodes @ rotation.T
-        return Pose(rotation, np.array([xy[0], xy[1], -placed[face[0], 2]]))
+        upright, height = self._upright(face)
+        return Pose(_rotation_about_z(heading) @ upright, np.array([xy[0], xy[1], height]))
+
+    def _upright(self, face: Face) -> tuple[np.ndarray, float]:
+        """The rotation putting ``face`` on the ground at heading 0, and the centre's height (cached per face)."""
+        cache = self._uprights
+        if face not in cache:
+            nodes = self.robot.nodes
+            centroid = nodes[list(face)].mean(axis=0)
+            body = _frame(nodes[face[0]] - centroid, self.robot.outward_normal(face))
+            rotation = _frame(np.array([1.0, 0.0, 0.0]), Z_DOWN) @ body.T
+            cache[face] = (rotation, float(-(nodes @ rotation.T)[face[0], 2]))
+        return cache[face]
+
+    @cached_property
+    def _uprights(self) -> dict[Face, tuple[np.ndarray, float]]:
+        return {}
 
     def rest(self, face: Face, xy: tuple[float, float] = (0.0, 0.0), heading: float = 0.0) -> RobotState:
         """The robot resting on ``face`` (see :meth:`resting_pose`)."""
@@ -170,8 +214,39 @@ class RollingModel:
         heading = float(np.arctan2(h[0, 1] - h[1, 0], h[0, 0] + h[1, 1]))
         return self.rest(face, (float(centre[0]), float(centre[1])), heading)
 
+    @cached_property
+    def _canonical(self) -> dict[tuple[Face, Edge, int], tuple[RobotState, np.ndarray | None]]:
+        """Tips (and arcs) from ``rest(face)``, computed once: see :meth:`tip`."""
+        return {}
+
+    def _from_rest(self, state: RobotState, hinge: Edge, samples: int) -> tuple[RobotState, np.ndarray] | None:
+        """:meth:`tip` and :meth:`tip_arc` of a resting ``state``, moved from the cached tip of ``rest(face)``.
+
+        None when ``state`` is not a resting pose on its face (turned about the vertical and shifted).
+        """
+        frame = PlanarFrame.of(self, state)
+        if frame is None:
+            return None
+        key = (state.face, hinge, samples)
+        cached = self._canonical.get(key)
+        if cached is None or cached[1] is None:
+            rest = self.rest(state.face)
+            cached = (self._tip(rest, hinge), self._tip_arc(rest, hinge, samples))
+            self._canonical[key] = cached
+        assert cached[1] is not None
+        return frame.state(cached[0]), frame.points(cached[1])
+
     def tip(self, state: RobotState, hinge: Edge) -> RobotState:
-        """Tip the robot over the ground edge ``hinge`` of its face onto the neighbouring face."""
+        """Tip the robot over the ground edge ``hinge`` of its face onto the neighbouring face.
+
+        Tipping commutes with turning and shifting the robot on flat ground (the slip is defined in
+        the hinge's frame), so a tip from a resting pose is the cached tip from ``rest(face)`` moved
+        there (:class:`PlanarFrame`): planning and simulating rolls then cost array products.
+        """
+        moved = self._from_rest(state, hinge, 1)
+        return moved[0] if moved is not None else self._tip(state, hinge)
+
+    def _tip(self, state: RobotState, hinge: Edge) -> RobotState:
         rigid = self.rigid_tip(state, hinge)
         if self.slip is None:
             return rigid
@@ -210,8 +285,12 @@ class RollingModel:
         """Centre positions along the tip over ``hinge`` (``samples`` + 1 points, both ends included).
 
         The rigid rotation about the hinge; with slip, its ground track is turned and scaled so
-        that the arc ends exactly at :meth:`tip`'s centre.
+        that the arc ends exactly at :meth:`tip`'s centre (cached like :meth:`tip`).
         """
+        moved = self._from_rest(state, hinge, samples)
+        return moved[1] if moved is not None else self._tip_arc(state, hinge, samples)
+
+    def _tip_arc(self, state: RobotState, hinge: Edge, samples: int) -> np.ndarray:
         rigid = self.rigid_tip(state, hinge)
         ground = state.pose.apply(self.robot.nodes)
         pivot = ground[hinge[0]]
@@ -225,7 +304,7 @@ class RollingModel:
         ):
             axis = -axis
         start = state.pose.centre
-        track = _similarity(rigid.pose.centre[:2] - start[:2], self.tip(state, hinge).pose.centre[:2] - start[:2])
+        track = _similarity(rigid.pose.centre[:2] - start[:2], self._tip(state, hinge).pose.centre[:2] - start[:2])
         points = []
         for u in np.linspace(0.0, 1.0, samples + 1):
             p = pivot + _axis_angle(axis, u * angle) @ (start - pivot)

@@ -193,13 +193,7 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
             self.last_scan = scan_from_codes(self.position, xs, ys, self.last_codes)
             if self.belief is not None:
                 self.belief.update(self.last_scan)
-        px, py = center(self.position)
-        gx, gy = center(self.goal)
-        return {
-            "scan": self.last_codes.copy(),
-            "goal": np.array([gx - px, gy - py], dtype=np.float32),
-            "position": np.array(self.position, dtype=np.int64),
-        }
+        return observation(self.last_codes, self.position, self.goal)
 
     def _info(self, collision: bool) -> dict[str, Any]:
         return {
@@ -210,3 +204,18 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
             "steps": self.steps,
             "collisions": self.collisions,
         }
+
+
+def observation(codes: np.ndarray, position: Offset, goal: Offset) -> dict[str, np.ndarray]:
+    """The environment's observation from a scan's per-slot ``codes`` (see the module docstring).
+
+    Agents trained on this environment (the RL navigator) build the same observation from a scan
+    that came through an executor (:meth:`satplanner.sim.sensors.Lidar.codes`).
+    """
+    px, py = center(position)
+    gx, gy = center(goal)
+    return {
+        "scan": codes.copy(),
+        "goal": np.array([gx - px, gy - py], dtype=np.float32),
+        "position": np.array(position, dtype=np.int64),
+    }

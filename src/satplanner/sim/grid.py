@@ -1,60 +1,81 @@
-"""The Controller hand-off in simulation: an :class:`~satplanner.sim.executor.Executor` that steps HexNav-v0.
+"""The in-process grid simulator: an :class:`~satplanner.sim.executor.Executor` on a hidden hex map.
 
-The agent emits one move to a neighbouring cell at a time; this controller turns it into
-the environment's action (the direction index), steps the Gymnasium environment and hands
-back the new LiDAR scan with the report. The tensegrity Controller implements the same
-interface on the robot. A target that is not a neighbour cannot be rolled to: it is
-refused without stepping (the path would break).
+The robot occupies one cell; a move to a free neighbour arrives exactly there, a move into an
+obstacle or off the map is refused by the world (``COLLIDED``, the robot stays), and the LiDAR
+(:class:`~satplanner.sim.sensors.Lidar`) scans from the robot's cell. This is the benchmark's
+executor: no rolls, no slip, no time. A scan is computed once per cell the robot stands in.
+
+``seen`` optionally gives the LiDAR a different map from the one the robot moves in, to model
+obstacles the sensor misses (glass, a door closed since the scan): the agent then meets a
+blocked cell its belief holds free.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from satplanner.sim.env import HexNavEnv
-from satplanner.sim.executor import Executor, MoveReport
-from satplanner.sim.sensors import Scan
-from satplanner.world.hexgrid import Offset, direction_between
+from satplanner.sim.env import DEFAULT_LIDAR_RANGE
+from satplanner.sim.executor import Executor, MoveReport, MoveStatus, NavigationProblem, refusal
+from satplanner.sim.sensors import Lidar, Scan
+from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
 
 
 class GridExecutor(Executor):
-    """Moves the robot in a :class:`~satplanner.sim.env.HexNavEnv` on a hidden map (odd-r offset cells)."""
+    """Moves the robot cell by cell on ``hexmap`` (odd-r offset cells), sensing with a LiDAR of ``lidar_range``."""
 
-    def __init__(self, hexmap: HexMap, goal: Offset, lidar_range: int, seed: int = 0) -> None:
-        self.env = HexNavEnv(hexmap, goal=goal, lidar_range=lidar_range)
-        self.goal = goal
-        self.seed = seed
+    def __init__(self, hexmap: HexMap, lidar_range: int = DEFAULT_LIDAR_RANGE, seen: HexMap | None = None) -> None:
+        if seen is not None and (seen.width, seen.height) != (hexmap.width, hexmap.height):
+            raise ValueError("the LiDAR's map must have the world's size")
+        self.hexmap = hexmap
+        self.seen = seen if seen is not None else hexmap
+        self.lidar = Lidar(lidar_range)
+        self.lidar_range = lidar_range
+        self._position: Offset | None = None
+        self._scan: Scan | None = None
         self.moves = 0
+        self.collisions = 0
         self.refused = 0
 
     def start(self, start: Offset) -> None:
-        self.env.reset(seed=self.seed, options={"start": start})
-        self.moves = self.refused = 0
+        self.hexmap.check_cell(start, "start")
+        self._position = (int(start[0]), int(start[1]))
+        self._scan = None
+        self.moves = self.collisions = self.refused = 0
 
     @property
     def position(self) -> Offset:
-        return self.env.position
+        if self._position is None:
+            raise RuntimeError("GridExecutor.start() must come before use")
+        return self._position
 
-    def scan(self) -> Scan:
-        """The LiDAR scan from the robot's current cell."""
-        assert self.env.last_scan is not None, "call start() first"
-        return self.env.last_scan
+    def observe(self) -> Scan:
+        if self._scan is None:
+            self._scan = self.lidar.scan(self.seen, self.position)
+        return self._scan
 
-    def execute(self, target: Offset) -> MoveReport:
-        d = direction_between(self.env.position, target)
-        if d is None:
+    def move(self, target: Offset) -> MoveReport:
+        position = self.position
+        refused = refusal(position, target)
+        if refused is not None:
             self.refused += 1
-            return MoveReport(target, self.env.position, False, {"error": "not a neighbour of the robot's cell"})
-        _, _, _, _, info = self.env.step(d)
+            return refused
         self.moves += 1
-        if info["collision"]:
-            self.refused += 1
-        return MoveReport(target, self.env.position, not info["collision"], {"scan": info["scan"]})
-
-    def declare_unreachable(self, reason: str) -> None:
-        """End the episode in the environment with the agent's declaration."""
-        self.env.declare_unreachable(reason)
+        if not self.hexmap.is_free(target):
+            self.collisions += 1
+            return MoveReport(target, MoveStatus.COLLIDED, position, "the cell is blocked")
+        self._position = (int(target[0]), int(target[1]))
+        self._scan = None
+        return MoveReport(self._position, MoveStatus.REACHED, self._position)
 
     def finish(self) -> dict[str, Any]:
-        return {"moves": self.moves, "refused": self.refused, "collisions": self.env.collisions}
+        return {"moves": self.moves, "collisions": self.collisions, "refused": self.refused}
+
+
+def on_grid(
+    hexmap: HexMap, start: Offset, goal: Offset, lidar_range: int = DEFAULT_LIDAR_RANGE
+) -> tuple[GridExecutor, NavigationProblem]:
+    """A grid executor started at ``start`` on the hidden ``hexmap``, and the problem an agent is told."""
+    executor = GridExecutor(hexmap, lidar_range)
+    executor.start(start)
+    return executor, NavigationProblem(start, goal, (hexmap.width, hexmap.height))

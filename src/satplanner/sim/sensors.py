@@ -80,11 +80,7 @@ class Lidar:
         Slots are in :attr:`RayTable.deltas` order around ``origin`` (odd-r offset); off-map
         slots read UNKNOWN (the map edge is known to the agent anyway).
         """
-        x0, y0 = origin
-        q0 = x0 - (y0 - (y0 & 1)) // 2
-        q = q0 + self.table.deltas[:, 0]
-        r = y0 + self.table.deltas[:, 1]
-        xs = q + (r - (r & 1)) // 2
+        xs, r = self.slots(origin)
         inside = (xs >= 0) & (xs < hexmap.width) & (r >= 0) & (r < hexmap.height)
         # Opaque = blocked or off the map; the extra last slot is the table's "no cell" padding.
         opaque = np.ones(len(xs) + 1, dtype=bool)
@@ -95,6 +91,27 @@ class Lidar:
         seen = inside & (clear_a | clear_b)
         codes = np.where(seen, np.where(opaque[:-1], BLOCKED, FREE), UNKNOWN).astype(np.int8)
         return xs, r, codes
+
+    def slots(self, origin: Offset) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+        """Odd-r offset ``xs``, ``ys`` of every disc slot around ``origin`` (:attr:`RayTable.deltas` order)."""
+        x0, y0 = origin
+        q0 = x0 - (y0 - (y0 & 1)) // 2
+        q = q0 + self.table.deltas[:, 0]
+        r = y0 + self.table.deltas[:, 1]
+        return q + (r - (r & 1)) // 2, r
+
+    def codes(self, scan: Scan) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int8]]:
+        """The per-slot output of :meth:`cast` rebuilt from a :class:`Scan` (its exact inverse).
+
+        Agents that need the disc as an array (the RL policy's input, the local planners' map
+        edge) get it this way from a scan that came through an executor.
+        """
+        xs, ys = self.slots(scan.origin)
+        index = {(x, y): i for i, (x, y) in enumerate(zip(xs.tolist(), ys.tolist(), strict=True))}
+        codes = np.zeros(len(xs), dtype=np.int8)
+        codes[[index[c] for c in scan.free]] = FREE
+        codes[[index[c] for c in scan.blocked]] = BLOCKED
+        return xs, ys, codes
 
     def scan(self, hexmap: HexMap, origin: Offset) -> Scan:
         """Scan the true map from ``origin``: the cells seen free and seen blocked."""
@@ -117,11 +134,14 @@ def scan_from_codes(
 class BeliefMap:
     """What the agent knows: every cell free, blocked or unknown (``state[y, x]``).
 
-    The map's size is known in advance (its bounds), its contents are not.
+    The map's size is known in advance (its bounds), its contents are not. A cell the robot
+    bumped into (:meth:`mark_blocked`) stays blocked whatever later scans say: the sensor missed it.
     """
 
     def __init__(self, width: int, height: int) -> None:
         self.state: npt.NDArray[np.int8] = np.zeros((height, width), dtype=np.int8)
+        self.bumped: set[Offset] = set()
+        """Cells found blocked by moving into them, not by the LiDAR."""
 
     @property
     def width(self) -> int:
@@ -135,6 +155,7 @@ class BeliefMap:
         """Record a scan; returns how many cells were newly learnt.
 
         Touches only the scanned cells (no whole-map count), so a move costs the same on any map size.
+        Cells the robot bumped into stay blocked.
         """
         learnt = 0
         for cells, code in ((scan.free, FREE), (scan.blocked, BLOCKED)):
@@ -143,7 +164,14 @@ class BeliefMap:
                 where = (np.array(ys), np.array(xs))
                 learnt += int(np.count_nonzero(self.state[where] == UNKNOWN))
                 self.state[where] = code
+        for x, y in self.bumped:
+            self.state[y, x] = BLOCKED
         return learnt
+
+    def mark_blocked(self, cell: Offset) -> None:
+        """The robot found ``cell`` blocked by trying to enter it: blocked from now on."""
+        self.bumped.add(cell)
+        self.state[cell[1], cell[0]] = BLOCKED
 
     def get(self, cell: Offset) -> int:
         """State of odd-r offset ``cell``; off-map cells read as BLOCKED."""
