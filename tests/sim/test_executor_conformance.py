@@ -10,7 +10,12 @@ from collections.abc import Callable
 
 import pytest
 
+from satplanner.robot.actuators import KinematicActuators
+from satplanner.robot.calibration import gait_model
 from satplanner.robot.executors import robot_executor
+from satplanner.robot.onboard import Onboard
+from satplanner.robot.remote import RemoteExecutor
+from satplanner.robot.server import RobotServer
 from satplanner.sim import check_executor
 from satplanner.sim.executor import Executor, MoveReport, MoveStatus
 from satplanner.sim.grid import GridExecutor
@@ -19,17 +24,37 @@ from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
 
 Factory = Callable[[HexMap, Offset], Executor]
+KEY = bytes.fromhex("636f6e666f726d616e63652d6b657931")
+SERVERS: list[RobotServer] = []
+"""Robots serving the remote executors of this module (stopped after each test)."""
+
+
+def remote(world: HexMap, start: Offset) -> RemoteExecutor:
+    """A kinematic robot serving ``world`` on loopback (``robot serve --world`` in-process), driven over the link."""
+    model = gait_model()
+    robot = KinematicActuators(model, model.rest(model.robot.equilateral_faces[0]))
+    server = RobotServer(robot, KEY)
+    Onboard(world, start, robot, model).attach(server)
+    SERVERS.append(server.start())
+    return RemoteExecutor(server.address, KEY)
+
+
 EXECUTORS: dict[str, Factory] = {
     "grid": lambda world, start: GridExecutor(world),
     "kinematic": lambda world, start: robot_executor(world, "kinematic"),
     "mujoco": lambda world, start: robot_executor(world, "mujoco"),
+    "remote": remote,
 }
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "mujoco" else n for n in EXECUTORS])
 def test_every_executor_meets_the_contract(name: str) -> None:
-    stats = check_executor(EXECUTORS[name])
-    assert stats  # every executor reports what it did
+    try:
+        stats = check_executor(EXECUTORS[name])
+    finally:
+        while SERVERS:
+            SERVERS.pop().stop()
+    assert stats  # each executor reports what it did (check_executor checked it is JSON-safe)
 
 
 class RaisesOnFarMoves(GridExecutor):

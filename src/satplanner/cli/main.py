@@ -22,6 +22,7 @@ from satplanner.cli.catalog import planners
 from satplanner.cli.experiment import experiment_app
 from satplanner.cli.figures import figures
 from satplanner.cli.maps import export_plan, map_app, path_app
+from satplanner.cli.navigate import navigate
 from satplanner.cli.robot import app as robot_app
 from satplanner.cli.robot import execution_summary
 from satplanner.cli.view import view
@@ -297,6 +298,7 @@ register_bench(app)
 app.add_typer(experiment_app, name="experiment")
 app.command()(figures)
 app.add_typer(robot_app, name="robot")
+app.command()(navigate)
 app.add_typer(map_app, name="map")
 app.add_typer(path_app, name="path")
 app.command()(view)

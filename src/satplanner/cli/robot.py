@@ -112,8 +112,13 @@ def serve(
     key_file: KeyFileOption = None,
     step_time: Annotated[float, typer.Option(help="Kinematic backend: wall seconds each command takes.")] = 0.0,
     link_timeout: Annotated[float, typer.Option(help="Seconds of silence before the robot stops safely.")] = 2.0,
+    world: Annotated[Path | None, typer.Option(help="A .map the robot stands in: it answers where and scan.")] = None,
+    start: Annotated[str | None, typer.Option(help="With --world: the robot's cell X,Y.")] = None,
 ) -> None:
-    """Serve a simulated robot on the LAN protocol (key: --key-file or $SATPLANNER_ROBOT_KEY)."""
+    """Serve a simulated robot on the LAN protocol (key: --key-file or $SATPLANNER_ROBOT_KEY).
+
+    With --world and --start the robot carries the world and its LiDAR, for ``satplanner navigate``.
+    """
     import logging
     import signal
 
@@ -136,9 +141,24 @@ def serve(
         robot = KinematicActuators(model, model.rest(model.robot.equilateral_faces[0]), step_time=step_time)
     else:
         robot = make_robot(backend, model)
+    if (world is None) != (start is None):
+        raise InputError("--world and --start go together")
+    onboard = None
+    if world is not None and start is not None:
+        from satplanner.robot.onboard import Onboard
+        from satplanner.world.hexgrid import parse_cell
+        from satplanner.world.mapio import read_map
+
+        try:
+            cell = parse_cell(start)
+        except ValueError as exc:
+            raise InputError(f"bad --start: {exc}") from None
+        onboard = Onboard(read_map(world), cell, robot, model)
     timings = Timings(link_timeout=link_timeout)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     server = RobotServer(robot, key, address_arg(bind, "--bind"), timings)
+    if onboard is not None:
+        onboard.attach(server)
     signal.signal(signal.SIGTERM, lambda *_: server.stop())
     signal.signal(signal.SIGINT, lambda *_: server.stop())
     host, port = server.address

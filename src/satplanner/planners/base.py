@@ -167,14 +167,14 @@ class OnlinePlanner(Planner):
 
     def drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
         """Navigate ``executor``'s robot from ``problem.start`` to ``problem.goal``; timed as :meth:`plan` is."""
-        if executor.lidar_range != self.lidar_range:
-            raise InputError(
-                f"planner {self.name!r} senses with LiDAR range {self.lidar_range}, "
-                f"the executor's LiDAR has range {executor.lidar_range}"
-            )
 
         def solve() -> PlanResult:
             executor.start(problem.start)
+            if executor.lidar_range != self.lidar_range:
+                raise InputError(
+                    f"planner {self.name!r} senses with LiDAR range {self.lidar_range}, "
+                    f"the executor's LiDAR has range {executor.lidar_range}"
+                )
             return self._drive(executor, problem)
 
         return self._timed(solve)

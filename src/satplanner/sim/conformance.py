@@ -58,8 +58,8 @@ def check_executor(make: Callable[[HexMap, Offset], Executor]) -> dict[str, obje
 
 
 def _check(executor: Executor) -> dict[str, object]:
-    lidar = Lidar(executor.lidar_range)
     executor.start(CHECK_START)
+    lidar = Lidar(executor.lidar_range)
     _expect(executor.position == CHECK_START, f"after start() the robot is at {executor.position}, not {CHECK_START}")
     _check_scan(executor, lidar)
     _check_stays(executor, executor.move((3, 2)), MoveStatus.REFUSED, "a move two cells away")

@@ -109,7 +109,7 @@ class Executor(ABC):
     """Senses from and moves the robot, one neighbouring cell at a time (see the module docstring)."""
 
     lidar_range: int
-    """Range of the LiDAR behind :meth:`observe`, in cells."""
+    """Range of the LiDAR behind :meth:`observe`, in cells (known once started: a remote robot says it)."""
 
     @abstractmethod
     def start(self, start: Offset) -> None:

@@ -15,7 +15,7 @@ disc's occupancy and one ``any`` over the table (``scripts/bench_lidar.py`` time
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -61,6 +61,8 @@ class Scan:
     origin: Offset
     free: tuple[Offset, ...]
     blocked: tuple[Offset, ...]
+    codes: npt.NDArray[np.int8] | None = field(default=None, compare=False, repr=False)
+    """The per-slot codes it was built from (:meth:`Lidar.cast`), when it was: saves rebuilding them."""
 
 
 class Lidar:
@@ -107,6 +109,8 @@ class Lidar:
         edge) get it this way from a scan that came through an executor.
         """
         xs, ys = self.slots(scan.origin)
+        if scan.codes is not None and len(scan.codes) == len(xs):
+            return xs, ys, scan.codes
         index = {(x, y): i for i, (x, y) in enumerate(zip(xs.tolist(), ys.tolist(), strict=True))}
         codes = np.zeros(len(xs), dtype=np.int8)
         codes[[index[c] for c in scan.free]] = FREE
@@ -128,6 +132,7 @@ def scan_from_codes(
         origin,
         tuple(zip(xs[free].tolist(), ys[free].tolist(), strict=True)),
         tuple(zip(xs[blocked].tolist(), ys[blocked].tolist(), strict=True)),
+        codes,
     )
 
 
