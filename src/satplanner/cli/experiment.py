@@ -286,3 +286,40 @@ def scale(
     console = Console(highlight=False, width=None if sys.stdout.isatty() else 160)
     sc.print_summary(console, rows, summary)
     console.print("wrote " + ", ".join(str(p) for p in [*figures, out / "scale.json"]))
+
+
+@experiment_app.command("robot-loop")
+def robot_loop(
+    width: Annotated[int, typer.Option(min=4, help="Serpentine corridor width (cells).")] = 30,
+    turns: Annotated[int, typer.Option(min=0, help="Walls the path doubles back around.")] = 9,
+    planner: Annotated[str, typer.Option(help="Sensing planner spec.")] = "satplanner",
+    backend: Annotated[str, typer.Option(help="Robot executor: kinematic or mujoco.")] = "mujoco",
+    out: Annotated[Path, typer.Option(help="Figure (.png/.svg).")] = Path("robot-loop.png"),
+) -> None:
+    """A long navigation on the robot executor (closed loop) against the same cells rolled open loop."""
+    from satplanner.errors import InputError
+    from satplanner.planners.base import OnlinePlanner
+    from satplanner.robot.loop_experiment import plot_loop, run_loop_experiment, serpentine
+    from satplanner.robot.simulation import BACKENDS
+
+    if backend not in BACKENDS:
+        raise InputError(f"unknown --backend {backend!r} (choose from {', '.join(BACKENDS)})")
+    chosen = PlannerSpec.parse(planner).build()
+    if not isinstance(chosen, OnlinePlanner):
+        raise InputError(f"--planner {chosen.name!r} reads the whole map; robot-loop needs a sensing planner")
+    world, start, goal = serpentine(width, turns)
+    result, closed, open_run = run_loop_experiment(world, start, goal, chosen, backend)
+    plot_loop(world, closed, open_run, open_run.metrics["mapping"], out)
+    m = closed.metrics
+    report = {
+        "world": world.name, "start": list(start), "goal": list(goal), "planner": chosen.name, "backend": backend,
+        "success": result.success, "moves": len(closed.cells) - 1, "rolls": m["rolls"],
+        "closed_loop": {"off_target_moves": len(closed.off_target), "max_deviation_L": closed.max_deviation,
+                        "mean_deviation_L": closed.mean_deviation, "corrections": m["corrections"],
+                        "realtime_factor": m.get("realtime_factor"), "robot_time_s": m.get("robot_time_s"),
+                        "wall_time_s": m["wall_time_s"]},
+        "open_loop": {"off_target_moves": len(open_run.off_target), "max_deviation_L": open_run.max_deviation,
+                      "mean_deviation_L": open_run.mean_deviation, "wall_time_s": open_run.metrics["wall_time_s"]},
+        "figure": str(out),
+    }  # fmt: skip
+    typer.echo(json.dumps(report, indent=1))

@@ -21,6 +21,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
+from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.sim.executor import Executor, NavigationProblem
 from satplanner.sim.grid import on_grid

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import random
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -23,11 +24,13 @@ PHYSICS_SLIP: tuple[TipSlip, TipSlip] = (TipSlip(-0.0004, 0.2187, -19.0723), Tip
 """Measured by ``scripts/robot_calibrate.py`` (default parameters, 40 rolls, seed 0; spread < 0.01°, 1e-4 L)."""
 
 
+@lru_cache(maxsize=8)
 def gait_model(params: RobotParams | None = None, rigid: bool = False) -> RollingModel:
     """The rolling model the Controller predicts with: calibrated slip, or ideal rigid rolling.
 
     The stored calibration belongs to the default parameters; other parameters are calibrated
-    on the spot in MuJoCo (about ten seconds).
+    on the spot in MuJoCo (about ten seconds). One model per setting and process (it is
+    immutable, and its cached tips are what make planning a move cheap).
     """
     robot = Tensegrity(params or RobotParams())
     if rigid:

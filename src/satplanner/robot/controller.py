@@ -116,7 +116,8 @@ class Controller:
         self.sent: list[CableCommand] = []
         """Every command the actuators carried out, in order."""
         self.stopped: str | None = None
-        self._candidates: dict[Face, list[_Candidate]] = {}
+        self._candidates: dict[Face, tuple[list[_Candidate], np.ndarray]] = {}
+        self._tracks: dict[tuple[Face, int], np.ndarray] = {}
         self.reported: list[tuple[np.ndarray, np.ndarray]] = []
         """(reported, predicted) ground centre (x, y) after each tip whose outcome carried a centre."""
 
@@ -233,35 +234,53 @@ class Controller:
         return self.model.robot.params.strut_length
 
     def plan_move(self, state: RobotState, source: Offset, target: Offset) -> MovePlan:
-        """The roll sequence for the hex move ``source`` → ``target`` from ``state`` (module docstring)."""
+        """The roll sequence for the hex move ``source`` → ``target`` from ``state`` (module docstring).
+
+        The candidates are computed once per face from ``rest(face)`` and moved to the robot's pose
+        (:class:`PlanarFrame`, as the model's tips are), so planning a move costs a few array
+        products, not 45 roll predictions.
+        """
         assert self.mapping is not None
         a, b = self.mapping.ground(source), self.mapping.ground(target)
-        candidates = self._reachable(state)
-        errors = [float(np.linalg.norm(c.state.footprint - b)) for c in candidates]
-        best = min(errors)
-        near = [c for c, e in zip(candidates, errors, strict=True) if e <= best + self.options.near * self.length]
-        fewest = min(len(c.rolls) for c in near)
-        plans = []
-        for c in (c for c in near if len(c.rolls) == fewest):
-            track = self.predict(state, c.rolls)
-            plans.append((float(segment_distance(track[:, :2], a, b).mean()), c, track))
-        _, chosen, track = min(plans, key=lambda p: p[0])
-        return MovePlan(chosen.rolls, chosen.state, track, float(np.linalg.norm(chosen.state.footprint - b)))
-
-    def _reachable(self, state: RobotState) -> list[_Candidate]:
-        """Every non-reversing roll sequence of 1..depth rolls from ``state``, with its end state.
-
-        Computed once per face from ``rest(face)`` and moved to the robot's pose (:class:`PlanarFrame`,
-        as the model's tips are), so planning a move costs array products, not 45 roll predictions.
-        """
         frame = PlanarFrame.of(self.model, state)
-        if frame is None:
-            return self._enumerate(state)
-        if state.face not in self._candidates:
-            self._candidates[state.face] = self._enumerate(self.model.rest(state.face))
-        return [_Candidate(c.rolls, frame.state(c.state)) for c in self._candidates[state.face]]
+        if frame is None:  # not a resting pose: predict every candidate from it
+            candidates = self._enumerate(state)
+            ends = np.array([c.state.footprint for c in candidates])
+        else:
+            candidates, ends = self._from_rest(state.face)
+            ends = frame.points(ends)
+        errors = np.linalg.norm(ends - b, axis=1)
+        best = float(errors.min())
+        near = [i for i, e in enumerate(errors.tolist()) if e <= best + self.options.near * self.length]
+        fewest = min(len(candidates[i].rolls) for i in near)
+        plans = []
+        for i in (i for i in near if len(candidates[i].rolls) == fewest):
+            if frame is None:
+                track = self.predict(state, candidates[i].rolls)
+            else:
+                track = frame.points(self._track(state.face, i))
+            plans.append((float(segment_distance(track[:, :2], a, b).mean()), i, track))
+        _, chosen, track = min(plans, key=lambda p: p[0])
+        c = candidates[chosen]
+        end = c.state if frame is None else frame.state(c.state)
+        return MovePlan(c.rolls, end, track, float(errors[chosen]))
+
+    def _from_rest(self, face: Face) -> tuple[list[_Candidate], np.ndarray]:
+        """The candidates from ``rest(face)`` and their end footprints (n, 2), computed once per face."""
+        if face not in self._candidates:
+            candidates = self._enumerate(self.model.rest(face))
+            self._candidates[face] = (candidates, np.array([c.state.footprint for c in candidates]))
+        return self._candidates[face]
+
+    def _track(self, face: Face, index: int) -> np.ndarray:
+        """The predicted centre track of candidate ``index`` from ``rest(face)`` (cached)."""
+        key = (face, index)
+        if key not in self._tracks:
+            self._tracks[key] = self.predict(self.model.rest(face), self._from_rest(face)[0][index].rolls)
+        return self._tracks[key]
 
     def _enumerate(self, state: RobotState) -> list[_Candidate]:
+        """Every non-reversing roll sequence of 1..depth rolls from ``state``, with its end state."""
         out: list[_Candidate] = []
         frontier = [_Candidate([], state)]
         for _ in range(self.options.depth):

@@ -10,7 +10,10 @@ roll that slipped into another cell is reported ``OFF_TARGET`` with the cell it 
 Closed loop: before each move the Controller is re-anchored on the measured pose
 (:meth:`~satplanner.robot.controller.Controller.reanchor`), so it plans the rolls from where the
 robot really is, heading included, and drift does not accumulate (open loop is the Controller
-alone trusting its prediction, as ``robot simulate`` rolls a path).
+alone trusting its prediction, as ``robot simulate`` rolls a path). The gait's footprints form a
+slightly twisted lattice, so now and then no roll sequence ends inside the target hexagon; when
+the robot is then measured in a neighbour of the target, it rolls on from there toward the
+target (up to ``corrections`` times) before the move is reported.
 
 A move into a blocked cell or off the world is ``COLLIDED`` without rolling (the robot's own
 sensing refuses it). Backends: ``kinematic`` (the calibrated kinematic model; its measured pose
@@ -51,8 +54,12 @@ class RobotExecutor(Executor):
         backend: str,
         lidar_range: int = DEFAULT_LIDAR_RANGE,
         options: ControllerOptions | None = None,
+        corrections: int = 2,
     ) -> None:
         self.world = world
+        self.corrections = corrections
+        """Extra roll sequences toward the target when the robot was measured in a neighbouring cell instead."""
+        self.corrected = 0
         self.actuators = actuators
         self.model = model
         self.backend = backend
@@ -100,13 +107,23 @@ class RobotExecutor(Executor):
             return MoveReport(target, MoveStatus.STOPPED, cell, f"stopped: {self.controller.stopped}")
         if not self.world.is_free(target):
             return MoveReport(target, MoveStatus.COLLIDED, cell, "the cell is blocked")
-        measured = self.actuators.observe()
-        if measured is not None:
-            self.controller.reanchor(measured, cell)
         trace_from = len(self.actuators.trace)
-        rolled = self.controller.execute(target)
+        rolls, here = 0, cell
+        for _ in range(1 + self.corrections):
+            measured = self.actuators.observe()
+            if measured is not None:
+                self.controller.reanchor(measured, here)
+            rolled = self.controller.execute(target)
+            rolls += rolled.rolls
+            t0 = time.perf_counter()
+            here = self.measured_cell()
+            self.overhead_s += time.perf_counter() - t0
+            if rolled.status is not MoveStatus.REACHED or here == target or refusal(here, target) is not None:
+                break
+            self.corrected += 1  # slipped into a neighbour of the target: roll on from there
+        rolled = MoveReport(rolled.target, rolled.status, rolled.position, rolled.reason, rolls, rolled.info)
         t0 = time.perf_counter()
-        reached = self.measured_cell()
+        reached = here
         self._cell, self._scan = reached, None
         mapping = self.controller.mapping
         assert mapping is not None
@@ -143,6 +160,7 @@ class RobotExecutor(Executor):
             "mean_deviation": float(np.mean(self.deviations)) if self.deviations else None,
             "max_deviation": max(self.deviations, default=None),
             "off_target": [list(r.position) for r in done if r.status is MoveStatus.OFF_TARGET],
+            "corrections": self.corrected,
             "collided": sum(r.status is MoveStatus.COLLIDED for r in self.reports),
             "stopped": self.controller.stopped,
             "overhead_ms_per_move": 1000 * self.overhead_s / len(done) if done else None,

@@ -365,9 +365,16 @@ class RollingModel:
         return Roll(first, self.make_tip(first.onto, second_hinge))
 
     def rolls(self, face: Face) -> tuple[Roll, Roll, Roll]:
-        """The three two-step rolls from equilateral ``face``."""
-        a, b, c = face_edges(face)
-        return self.two_step_roll(face, a), self.two_step_roll(face, b), self.two_step_roll(face, c)
+        """The three two-step rolls from equilateral ``face`` (cached per face)."""
+        cache = self._rolls
+        if face not in cache:
+            a, b, c = face_edges(face)
+            cache[face] = (self.two_step_roll(face, a), self.two_step_roll(face, b), self.two_step_roll(face, c))
+        return cache[face]
+
+    @cached_property
+    def _rolls(self) -> dict[Face, tuple[Roll, Roll, Roll]]:
+        return {}
 
     def roll(self, state: RobotState, roll: Roll) -> RobotState:
         """The state after both tips of ``roll``."""
