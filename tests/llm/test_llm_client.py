@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -224,6 +225,8 @@ def test_replay_answers_only_from_the_cache(serve, tmp_path: Path) -> None:
     with pytest.raises(ReplayMissError, match="trial t7 turn 3"):
         replay.chat([*MESSAGES, {"role": "user", "content": "new"}], DECISION_SCHEMA, "trial t7 turn 3")
     replay.close()
+    with pytest.raises(InputError, match=re.escape("replay needs a response cache: replay(llm_cache=PATH)")):
+        LLMClient(fast_options(server.url), replay=True)
 
 
 def test_cache_is_in_wal_mode(tmp_path: Path) -> None:

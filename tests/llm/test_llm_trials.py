@@ -483,6 +483,8 @@ def test_replay_miss_names_the_turn(serve, tmp_path: Path) -> None:
     planner.close()  # type: ignore[attr-defined]
     assert not result.success and result.failure_kind is FailureKind.REPLAY_MISS
     assert result.failure_reason.startswith("replay-miss") and "turn 0 attempt 1" in result.failure_reason
+    assert f"the cache {cache} holds no answer" in result.failure_reason  # names the cache the user gave
+    assert "record it first with reasoner=llm(llm_cache=PATH" in result.failure_reason
 
 
 def test_hybrid_makes_fewer_calls_than_llm_on_the_same_trial(serve) -> None:
