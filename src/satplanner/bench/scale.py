@@ -61,7 +61,7 @@ def default_specs() -> list[PlannerSpec]:
         PlannerSpec.of("astar-hex"),
         PlannerSpec.of("dijkstra"),
         PlannerSpec.of("dstar-lite", max_steps=BUDGET),
-        PlannerSpec.of("satplanner", reasoner="rule", step_budget=BUDGET),
+        PlannerSpec.of("satplanner", reasoner="rule", max_steps=BUDGET),
     ]
 
 
