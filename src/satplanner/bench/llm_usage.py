@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from satplanner.agent.attribution import SOURCES
+from satplanner.llm.reasoners import percentile
 
 SOURCE_WORDS = {
     "model_first": "model",
@@ -88,7 +89,7 @@ def llm_usage(details: list[dict[str, Any]], price_in: float = 0.0, price_out: f
         reasoning_tokens=mean("reasoning_tokens"),
         resends=mean("retries"),
         latency_median_s=statistics.median(latencies) if latencies else None,
-        latency_p95_s=latencies[min(len(latencies) - 1, round(0.95 * (len(latencies) - 1)))] if latencies else None,
+        latency_p95_s=percentile(latencies, 95),
         wall_s=mean("wall_s"),
         cost_usd=cost,
     )
