@@ -72,7 +72,7 @@ def render_trace(trace: str | Path, out: str | Path, panels: int = 6, max_frames
     cols = min(3, len(turns))
     rows = math.ceil(len(turns) / cols)
     aspect = view.hexmap.height * SQRT3 / 2 / max(view.hexmap.width, 1)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.2 * rows * aspect + 0.6), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, (4.2 * aspect + 0.5) * rows + 0.6), squeeze=False)
     for ax, turn in zip(axes.ravel(), turns, strict=False):
         draw_turn(ax, view, turn)
     for ax in axes.ravel()[len(turns) :]:
