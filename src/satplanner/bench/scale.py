@@ -3,12 +3,13 @@
 Seeded maps from 64² to 1024² of three kinds — ``random`` obstacles (25%), a perfect ``maze``,
 ``rooms`` joined by one-cell doors — each with a *short* pair (10–20 moves), a *fixed* pair
 (100 moves, the same length on every size) and a *long* pair (about as many moves as the map is
-wide); on the largest random map a *moves* series (20 … 1,500 optimal moves from a corner) measures
-cost against path length. astar, astar-hex, dijkstra, dstar-lite and satplanner (rule) solve every pair in
-this process, timed in CPU seconds; D* Lite and SATPlanner are run a second time under
-``tracemalloc`` for their peak memory. On the same queries, in the same run, a C-implemented
-peer (scipy's ``breadth_first_order`` over the whole map, from the start) and networkx's A*
-(same hex heuristic, maps up to :data:`NETWORKX_MAX_CELLS`) give ratios for astar-hex.
+wide); on the largest random map a *moves* series (20 … 1,500 optimal moves from a corner)
+measures cost against path length. astar, astar-hex, dijkstra, dstar-lite and satplanner (rule)
+solve the pairs in this process, timed in CPU seconds (D* Lite and SATPlanner on the random and
+rooms maps: see :data:`UNKNOWN_MAP_KINDS`), and those two a second time under ``tracemalloc`` for
+their peak memory. On the same queries, in the same run, a C-implemented peer (scipy's
+``breadth_first_order`` over the whole map, from the start) and networkx's A* (same hex
+heuristic, maps up to :data:`NETWORKX_MAX_CELLS`) give ratios for astar-hex.
 
 Every trial is stored in the results database (dataset hash from the experiment's settings),
 so an interrupted run resumes where it stopped and a finished one only reprints.
@@ -52,6 +53,10 @@ NETWORKX_MAX_CELLS = 256 * 256
 BUDGET = 20_000
 """Move budget of the unknown-map planners (a cap, so a wandering trial cannot run for minutes)."""
 MEMORY_PLANNERS = ("dstar-lite", "satplanner")
+"""The unknown-map planners: their peak memory is measured, and they run on :data:`UNKNOWN_MAP_KINDS` only."""
+UNKNOWN_MAP_KINDS = ("random", "rooms")
+"""In a perfect maze the free-space assumption is wrong almost everywhere: D* Lite's repairs sweep the
+whole map at every new wall (minutes per trial from 256² on), which measures the maze, not the code."""
 
 
 def default_specs() -> list[PlannerSpec]:
@@ -192,11 +197,14 @@ def run(
     ids = trial_ids(sizes, moves)
     db.register(keys, dhash, len(ids), "experiment scale")
     done = {key: db.done_trials(key, dhash) for key in keys}
+    wanted = {
+        key: {i for i in ids if key.spec.name not in MEMORY_PLANNERS or i.startswith(UNKNOWN_MAP_KINDS)} for key in keys
+    }
     planners: dict[SpecKey, Planner] = {}
-    if any(set(ids) - d for d in done.values()):
+    if any(wanted[k] - done[k] for k in keys):
         for trial in trials(sizes, moves, seed):
             for key in keys:
-                if trial.trial_id in done[key]:
+                if trial.trial_id in done[key] or trial.trial_id not in wanted[key]:
                     continue
                 planner = planners.get(key)
                 if planner is None:

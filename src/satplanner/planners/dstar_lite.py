@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from array import array
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -38,6 +39,7 @@ from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
 from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap
 from satplanner.world.hexgrid import OFFSET_STEPS, Offset
+from satplanner.world.hexmap import CellList
 
 INF = math.inf
 Key = tuple[float, float]
@@ -53,10 +55,10 @@ class DStarLite:
     def __init__(self, width: int, height: int, start: Offset, goal: Offset) -> None:
         self.width, self.height = width, height
         self.blocked: set[int] = set()
-        # g and rhs are dicts defaulting to infinity, and neighbours are computed from coordinates:
-        # the state grows with the cells the search touches, not with the map's area.
-        self.g: _Infinite = _Infinite()
-        self.rhs: _Infinite = _Infinite()
+        # g and rhs are flat arrays of doubles (8 bytes a cell, filled by one memset, no Python object per
+        # cell) and neighbours are computed from coordinates: setting up costs no per-cell Python work.
+        self.g = array("d", [INF]) * (width * height)
+        self.rhs = array("d", [INF]) * (width * height)
         self.start = start[1] * width + start[0]
         self.goal = goal[1] * width + goal[0]
         self.last = self.start
@@ -66,8 +68,9 @@ class DStarLite:
         """The open list: cell -> its current key; heap entries that disagree are stale."""
         self.expansions = 0
         self.pushes = 0
-        self.expanded: dict[int, None] = {}
-        """Distinct expanded cells, in first-expansion order (for drawing)."""
+        self.expanded = array("q")
+        """Distinct expanded cells, in first-expansion order (for drawing): 8 bytes each, no Python objects."""
+        self._was_expanded = bytearray(width * height)
         self.rhs[self.goal] = 0
         self._push(self.goal, (self.h(self.start, self.goal), 0))
 
@@ -148,7 +151,9 @@ class DStarLite:
                 self._push(u, k_new)
                 continue
             self.expansions += 1
-            self.expanded[u] = None
+            if not self._was_expanded[u]:
+                self._was_expanded[u] = 1
+                self.expanded.append(u)
             if g[u] > rhs[u]:
                 g[u] = rhs[u]
                 del self.key_of[u]
@@ -209,13 +214,6 @@ class DStarLite:
             u = self.best_successor(u)[1]
             path.append(u)
         return path
-
-
-class _Infinite(dict[int, float]):
-    """A goal-distance table: cells never assigned read as infinity (only touched cells are stored)."""
-
-    def __missing__(self, key: int) -> float:
-        return INF
 
 
 @dataclass
@@ -330,5 +328,5 @@ class DStarLitePlanner(OnlinePlanner):
                 "moves": len(nav.path) - 1,
                 "lidar_range": self.options.lidar_range,
             },
-            explored=[(u % w, u // w) for u in search.expanded],
+            explored=CellList(np.frombuffer(search.expanded, dtype=np.int64), w),
         )
