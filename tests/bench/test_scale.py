@@ -42,8 +42,10 @@ def test_run_stores_every_trial_and_a_rerun_measures_nothing(tmp_path: Path, mon
     specs = [PlannerSpec.of("astar-hex"), PlannerSpec.of("dstar-lite", max_steps=scale.BUDGET)]
     with ResultsDB(tmp_path / "r.sqlite") as db:
         rows = scale.run(specs, (64,), (20,), db)
-    trials = list(scale.trials((64,), (20,)))
-    assert len(rows) == 2 * len(trials)
+    ids = scale.trial_ids((64,), (20,))
+    assert ids == [t.trial_id for t in scale.trials((64,), (20,))]
+    unknown_map = [i for i in ids if i.startswith(scale.UNKNOWN_MAP_KINDS)]  # D* Lite skips the maze
+    assert len(unknown_map) < len(ids) and len(rows) == len(ids) + len(unknown_map)
     assert all(r.success for r in rows)
     hexrows = [r for r in rows if r.planner == "astar-hex"]
     assert all(r.scipy_bfs_s is not None and r.networkx_s is not None for r in hexrows)
