@@ -71,8 +71,8 @@ class RobotExecutor(Executor):
         self.reports: list[MoveReport] = []
         self.deviations: list[float] = []
         """Per carried-out move: the largest distance of the measured centre from the move's segment (L)."""
-        self.overhead_s = 0.0
-        """Wall time spent in this executor's own bookkeeping (LiDAR, measuring), excluding the rolls."""
+        self.busy_s = 0.0
+        """Wall time spent inside :meth:`observe` and :meth:`move` (LiDAR, gait planning, the simulated robot)."""
 
     def start(self, start: Offset) -> None:
         self.world.check_cell(start, "start")
@@ -91,12 +91,14 @@ class RobotExecutor(Executor):
         if self._scan is None:
             t0 = time.perf_counter()
             self._scan = self.lidar.scan(self.world, self.position)
-            self.overhead_s += time.perf_counter() - t0
+            self.busy_s += time.perf_counter() - t0
         return self._scan
 
     def move(self, target: Offset) -> MoveReport:
+        t0 = time.perf_counter()
         report = self._move(self.position, (int(target[0]), int(target[1])))
         self.reports.append(report)
+        self.busy_s += time.perf_counter() - t0
         return report
 
     def _move(self, cell: Offset, target: Offset) -> MoveReport:
@@ -115,14 +117,11 @@ class RobotExecutor(Executor):
                 self.controller.reanchor(measured, here)
             rolled = self.controller.execute(target)
             rolls += rolled.rolls
-            t0 = time.perf_counter()
             here = self.measured_cell()
-            self.overhead_s += time.perf_counter() - t0
             if rolled.status is not MoveStatus.REACHED or here == target or refusal(here, target) is not None:
                 break
             self.corrected += 1  # slipped into a neighbour of the target: roll on from there
         rolled = MoveReport(rolled.target, rolled.status, rolled.position, rolled.reason, rolls, rolled.info)
-        t0 = time.perf_counter()
         reached = here
         self._cell, self._scan = reached, None
         mapping = self.controller.mapping
@@ -131,7 +130,6 @@ class RobotExecutor(Executor):
         if len(trace):
             gap = segment_distance(trace, mapping.ground(cell), mapping.ground(target)).max()
             self.deviations.append(float(gap) / self.controller.length)
-        self.overhead_s += time.perf_counter() - t0
         if rolled.status is MoveStatus.STOPPED:
             return MoveReport(target, MoveStatus.STOPPED, reached, rolled.reason, rolled.rolls, rolled.info)
         status = MoveStatus.REACHED if reached == target else MoveStatus.OFF_TARGET
@@ -163,7 +161,7 @@ class RobotExecutor(Executor):
             "corrections": self.corrected,
             "collided": sum(r.status is MoveStatus.COLLIDED for r in self.reports),
             "stopped": self.controller.stopped,
-            "overhead_ms_per_move": 1000 * self.overhead_s / len(done) if done else None,
+            "executor_ms_per_move": 1000 * self.busy_s / len(done) if done else None,
             "units": "strut lengths",
         }
         if self.backend == "mujoco":
