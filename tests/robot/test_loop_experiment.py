@@ -20,6 +20,6 @@ def test_closed_loop_navigation_and_open_loop_replay(tmp_path: Path) -> None:
     assert result.success and closed.cells == result.path and open_run.cells == closed.cells
     assert closed.off_target == [] and closed.metrics["rolls"] == 2 * (len(closed.cells) - 1)
     assert 0 < closed.max_deviation < 0.5  # strut lengths: the centre stays inside the cells' corridor
-    assert closed.metrics["executor_ms_per_move"] > 0
+    assert closed.metrics["executor_cpu_ms_per_move"] > 0
     plot_loop(world, closed, open_run, open_run.metrics["mapping"], tmp_path / "loop.png")
     assert (tmp_path / "loop.png").stat().st_size > 10_000

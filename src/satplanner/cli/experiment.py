@@ -317,7 +317,7 @@ def robot_loop(
         "closed_loop": {"off_target_moves": len(closed.off_target), "max_deviation_L": closed.max_deviation,
                         "mean_deviation_L": closed.mean_deviation, "corrections": m["corrections"],
                         "realtime_factor": m.get("realtime_factor"), "robot_time_s": m.get("robot_time_s"),
-                        "executor_ms_per_move": m["executor_ms_per_move"],
+                        "executor_cpu_ms_per_move": m["executor_cpu_ms_per_move"],
                         "wall_time_s": m["wall_time_s"]},
         "open_loop": {"off_target_moves": len(open_run.off_target), "max_deviation_L": open_run.max_deviation,
                       "mean_deviation_L": open_run.mean_deviation, "wall_time_s": open_run.metrics["wall_time_s"]},

@@ -72,7 +72,7 @@ class RobotExecutor(Executor):
         self.deviations: list[float] = []
         """Per carried-out move: the largest distance of the measured centre from the move's segment (L)."""
         self.busy_s = 0.0
-        """Wall time spent inside :meth:`observe` and :meth:`move` (LiDAR, gait planning, the simulated robot)."""
+        """CPU time spent inside :meth:`observe` and :meth:`move` (LiDAR, gait planning, the simulated robot)."""
 
     def start(self, start: Offset) -> None:
         self.world.check_cell(start, "start")
@@ -89,16 +89,16 @@ class RobotExecutor(Executor):
 
     def observe(self) -> Scan:
         if self._scan is None:
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             self._scan = self.lidar.scan(self.world, self.position)
-            self.busy_s += time.perf_counter() - t0
+            self.busy_s += time.process_time() - t0
         return self._scan
 
     def move(self, target: Offset) -> MoveReport:
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         report = self._move(self.position, (int(target[0]), int(target[1])))
         self.reports.append(report)
-        self.busy_s += time.perf_counter() - t0
+        self.busy_s += time.process_time() - t0
         return report
 
     def _move(self, cell: Offset, target: Offset) -> MoveReport:
@@ -161,7 +161,7 @@ class RobotExecutor(Executor):
             "corrections": self.corrected,
             "collided": sum(r.status is MoveStatus.COLLIDED for r in self.reports),
             "stopped": self.controller.stopped,
-            "executor_ms_per_move": 1000 * self.busy_s / len(done) if done else None,
+            "executor_cpu_ms_per_move": 1000 * self.busy_s / len(done) if done else None,
             "units": "strut lengths",
         }
         if self.backend == "mujoco":
