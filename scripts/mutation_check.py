@@ -82,8 +82,9 @@ MUTANTS = [
     # results database
     Mutant("no-integrity-check", PKG + "bench/store.py", '        if problems != ["ok"]:', "        if False:",
            ("tests/faults/test_fault_db.py", "-k", "bit_flipped or index")),
-    Mutant("foreign-schema", PKG + "bench/store.py", '        if tables and "trials" not in tables:',
-           "        if False:", ("tests/faults/test_fault_db.py", "-k", "foreign")),
+    Mutant("foreign-schema", PKG + "bench/store.py",
+           """tables = {row[0] for row in self.conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}""",
+           "tables: set[str] = set()", ("tests/faults/test_fault_db.py", "-k", "foreign")),
     Mutant("no-primary-key", PKG + "bench/store.py",
            "    failure_kind TEXT,\n    PRIMARY KEY (planner, config_hash, prompt_version, dataset_hash, trial_id)",
            "    failure_kind TEXT", ("tests/bench/test_store.py",)),

@@ -82,7 +82,8 @@ def test_bit_flipped_copies_are_refused_or_read_exactly(good_db, tmp_path: Path)
         else:
             assert result.exit_code == 0 and result.output == expected, result.output[:300]
     assert refused >= 10  # 200 flips in a 40 kB file nearly always hit the structure
-    record("db-bitflips", copies, f"{refused} refused with one line, the rest read exactly; no wrong table")
+    record("db-bitflips", copies, "200 bits each: refused with one line (at least 10 of 12), or read exactly; "
+           "never a wrong table")  # fmt: skip
 
 
 def test_truncated_and_emptied_databases_are_refused(good_db, tmp_path: Path) -> None:

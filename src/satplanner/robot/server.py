@@ -267,9 +267,8 @@ class RobotServer:
             return self._refuse("malformed", address)
         with self.lock:
             session = self.session
-            if session is not None and session.nonce == nonce and session.address == address:  # welcome lost
-                session.last_heard = time.monotonic()
-                return self._welcome(session)
+            if session is not None and session.nonce == nonce and session.address == address:
+                return self._welcome(session)  # its welcome was lost; not a sign of life (it may be a replay)
             if nonce in self.recent_nonces:
                 return self._refuse("replay", address)
             if session is not None:  # the nonce is not used up: its retransmission may get in later
