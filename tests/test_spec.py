@@ -106,7 +106,10 @@ def test_a_list_on_the_command_line_is_split_by_the_same_parser() -> None:
     ("text", "words"),
     [
         ("satplanner:step_budget=8", "option 'step_budget' is now called 'max_steps': write max_steps=8"),
-        ("satplanner:reasoner_options=model=o1", "reasoner=NAME(KEY=VALUE,...)"),
+        (
+            "satplanner:reasoner=hybrid,reasoner_options=model=o1;llm_cache=c",
+            "write reasoner=hybrid(model=o1,llm_cache=c)",
+        ),
         ("satplanner:reasoner=llm(model=o1,colour=blue)", "reasoner 'llm' has no option 'colour'"),
         ("satplanner:reasoner=gpt", "unknown reasoner 'gpt'"),
         ("satplanner:memory=maybe", "planner 'satplanner' option 'memory' expects bool, got 'maybe'"),

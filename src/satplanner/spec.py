@@ -310,9 +310,7 @@ def make_options(options_cls: type, values: Mapping[str, Any], owner: str) -> An
             )
         nested = key.removesuffix("_options")
         if key != nested and nested in fields and "registry" in fields[nested].metadata:
-            raise InputError(
-                f"{owner} has no option {key!r}: the {nested}'s options go in parentheses, {nested}=NAME(KEY=VALUE,...)"
-            )
+            raise InputError(f"{owner} has no option {key!r}: {_nested_hint(nested, values, fields[nested], value)}")
         if key not in fields:
             raise InputError(f"{owner} has no option {key!r}; known: {', '.join(fields) or 'none'}")
         typed[key] = _typed_value(value, hints[key], fields[key], f"{owner} option {key!r}")
@@ -320,6 +318,17 @@ def make_options(options_cls: type, values: Mapping[str, Any], owner: str) -> An
         return options_cls(**typed)
     except InputError as exc:
         raise InputError(f"{owner}: {exc.cause}") from None
+
+
+def _nested_hint(key: str, values: Mapping[str, Any], field: dataclasses.Field[Any], options: Any) -> str:
+    """How a former ``KEY_options=K=V;K=V`` is written now: ``KEY=NAME(K=V,K=V)``."""
+    name = values.get(key, field.default)
+    name = name.name if isinstance(name, Spec) else str(name)
+    if isinstance(options, str):
+        inner = options.replace(";", ",")
+    else:
+        inner = ",".join(f"{k}={format_value(v)}" for k, v in options)
+    return f"the {key}'s options go in parentheses: write {key}={name}({inner})"
 
 
 def non_defaults(options: Any) -> tuple[tuple[str, Any], ...]:

@@ -399,7 +399,7 @@ def test_an_unparseable_answer_is_a_parse_rejection_with_its_extra_kept(tmp_path
 def test_reasoner_options_are_checked_against_the_reasoner_when_the_planner_is_built() -> None:
     with pytest.raises(InputError, match="reasoner 'rule' has no option 'temperature'; known: none"):
         make_planner("satplanner:reasoner=rule(temperature=0)")
-    with pytest.raises(InputError, match=r"reasoner=NAME\(KEY=VALUE,...\)"):
+    with pytest.raises(InputError, match=r"write reasoner=rule\(temperature=0\)"):
         make_planner("satplanner", reasoner_options="temperature=0")
 
 
