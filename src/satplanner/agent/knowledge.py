@@ -73,14 +73,11 @@ def optimistic_astar(
     w = map_size[0]
     s, t = start[1] * w + start[0], goal[1] * w + goal[0]
     ws.stamp += 1
-    found = _kernel()(ws.grid, w, map_size[1], s, t, ws.stamp, ws.seen, ws.g, ws.parent, ws.pos, *ws.heap)
-    if not found:
+    length = _kernel()(ws.grid, w, map_size[1], s, t, ws.stamp, ws.seen, ws.g, ws.parent, ws.pos, *ws.heap)
+    if length == 0:
         return None
-    chain = [t]
-    parent = ws.parent
-    while chain[-1] != s:
-        chain.append(int(parent[chain[-1]]))
-    return [(u % w, u // w) for u in reversed(chain)]
+    ys, xs = np.divmod(ws.pos[length - 1 :: -1], w)
+    return list(zip(xs.tolist(), ys.tolist(), strict=True))
 
 
 class _Workspace:
@@ -122,7 +119,7 @@ def _workspace(map_size: tuple[int, int]) -> _Workspace:
     return ws
 
 
-def _kernel() -> Callable[..., bool]:
+def _kernel() -> Callable[..., int]:
     return compiled_kernel(_optimistic_kernel)
 
 
@@ -131,7 +128,7 @@ _STEPS = OFFSET_STEPS
 
 
 def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, he, hc, hn):  # type: ignore[no-untyped-def]
-    """The search of :func:`optimistic_astar` over flat indices; True when ``t`` is reached.
+    """The search of :func:`optimistic_astar` over flat indices; the path's length (0: none), path in ``pos``.
 
     ``seen[v] == stamp``: ``v`` is open or reached in this call (``g``, ``parent``, ``pos`` valid);
     ``-stamp``: closed. The open list is an indexed binary heap with decrease-key, keyed by
@@ -188,8 +185,14 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, 
                 i = j
             hf[i], hh[i], he[i], hc[i], hn[i] = kf, kh, ke, kc, kn
             pos[kn] = i
-        if u == t:
-            return True
+        if u == t:  # the path, goal first, into pos (no longer needed by the search)
+            n = 0
+            while u != s:
+                pos[n] = u
+                n += 1
+                u = parent[u]
+            pos[n] = s
+            return n + 1
         seen[u] = -stamp
         gu = g[u] + 1
         uy = u // w
@@ -267,4 +270,4 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, 
                 i = p
             hf[i], hh[i], he[i], hc[i], hn[i] = kf, kh, ke, kc, v
             pos[v] = i
-    return False
+    return 0
