@@ -33,15 +33,21 @@ def plot_tradeoff(points: list[TradeoffPoint], floor: float | None, out_stem: Pa
         if planner == "dstar-lite":  # one sweep: join it, and draw it again at half its cells
             ax.plot(xs, ys, "-", color=colour, lw=1, alpha=0.6)
             ax.plot([0.5 * x for x in xs], ys, ":", color=colour, lw=1.2, label="dstar-lite at half its cells")
-        knob = sorted((p for p in series if p.on_knob), key=lambda p: p.cells_ratio)
+        knob = sorted((p for p in series if p.on_knob), key=lambda p: -p.path_ratio)  # the look budget's curve
         if knob:
             ax.plot([p.cells_ratio for p in knob], [p.path_ratio for p in knob], "-", color=colour, lw=1, alpha=0.6)
         ax.scatter(xs, ys, s=42, color=colour, zorder=3, label=f"{planner} (ours, this dataset)")
-        for p in series:
-            left = planner != "dstar-lite"  # SATPlanner's points crowd D* Lite's first ones: label them leftward
+        if planner == "dstar-lite":
+            for p in series:
+                ax.annotate(p.detail, (p.cells_ratio, p.path_ratio), xytext=(5, 4), textcoords="offset points",
+                            fontsize=7.5, color=colour)  # fmt: skip
+            continue
+        # SATPlanner's points sit close together: label them left and right in turn, without the default range.
+        for i, p in enumerate(sorted(series, key=lambda p: -p.path_ratio)):
+            left = i % 2 == 0
             ax.annotate(
-                p.detail, (p.cells_ratio, p.path_ratio), xytext=(-6 if left else 5, 4), textcoords="offset points",
-                fontsize=7.5, color=colour, ha="right" if left else "left",
+                p.detail.split(" (")[0], (p.cells_ratio, p.path_ratio), xytext=(-6 if left else 6, 0),
+                textcoords="offset points", fontsize=7, color=colour, ha="right" if left else "left", va="center",
             )  # fmt: skip
     for p in (p for p in points if p.source == "paper"):
         ax.scatter([p.cells_ratio], [p.path_ratio], s=60, facecolors="none", edgecolors="black", zorder=3)
@@ -50,7 +56,7 @@ def plot_tradeoff(points: list[TradeoffPoint], floor: float | None, out_stem: Pa
     x0 = min(0.3, *(p.cells_ratio * 0.8 for p in points))
     ax.add_patch(Rectangle((x0, 0.995), TARGET_CELLS - x0, TARGET_PATH - 0.995, color="tab:green", alpha=0.15, lw=0))
     target = f"target box of the default point\n(≤ {TARGET_CELLS} × cells, ≤ {TARGET_PATH} × path)"
-    ax.annotate(target, (x0 * 1.02, TARGET_PATH + 0.004), fontsize=7.5, color="darkgreen", va="bottom")
+    ax.annotate(target, (x0 * 1.02, 1.0), fontsize=7.5, color="darkgreen", va="bottom")
     ax.axhline(1.0, color="grey", lw=0.8, ls=":")
     if floor is not None:
         ax.axvline(floor, color="tab:green", lw=0.9, ls="--")
