@@ -82,7 +82,7 @@ def complexity(
 def tradeoff(
     planner: Annotated[
         list[str] | None,
-        typer.Option(help="Planner specs (default: SATPlanner over its look budget, and D* Lite at LiDAR ranges 1-20)."),
+        typer.Option(help="Planner specs (default: SATPlanner over its look budget, D* Lite at LiDAR ranges 1-20)."),
     ] = None,
     scenarios: ScenArgs = None,
     scen: ScenOpt = None,
