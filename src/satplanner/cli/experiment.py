@@ -324,3 +324,24 @@ def robot_loop(
         "figure": str(out),
     }  # fmt: skip
     typer.echo(json.dumps(report, indent=1))
+
+
+@experiment_app.command("robot-link")
+def robot_link(
+    trials: Annotated[int, typer.Option(min=1, help="Navigations, one relay seed each.")] = 20,
+    loss: Annotated[float, typer.Option(min=0.0, max=0.9, help="Per-datagram loss (both directions).")] = 0.2,
+    duplicate: Annotated[float, typer.Option(min=0.0, max=0.9, help="Per-datagram duplication.")] = 0.2,
+    reorder: Annotated[float, typer.Option(min=0.0, max=0.9, help="Per-datagram reordering.")] = 0.2,
+    planner: Annotated[str, typer.Option(help="Sensing planner spec.")] = "satplanner",
+) -> None:
+    """Navigations over a lossy, duplicating, reordering loopback link; commands counted on both sides."""
+    import secrets
+
+    from satplanner.robot.faultlink import Faults
+    from satplanner.robot.loop_experiment import navigate_over_faulty_link
+
+    chosen = PlannerSpec.parse(planner).build()
+    rows = navigate_over_faulty_link(trials, Faults(loss, duplicate, reorder), chosen, secrets.token_bytes(16))  # type: ignore[arg-type]
+    ok = [r for r in rows if r["success"] and r["commands_sent"] == r["commands_executed"] == 2 * r["rolls_reported"]
+          and r["executed_twice"] == 0]  # fmt: skip
+    typer.echo(json.dumps({"completed_exactly_once": f"{len(ok)}/{len(rows)}", "trials": rows}, indent=1))

@@ -175,3 +175,46 @@ def plot_loop(world: HexMap, closed: LoopRun, open_run: LoopRun, mapping: dict[s
     fig.tight_layout()
     fig.savefig(out, dpi=130)
     plt.close(fig)
+
+
+def navigate_over_faulty_link(trials: int, faults: Any, planner: OnlinePlanner, key: bytes) -> list[dict[str, Any]]:
+    """``trials`` navigations across a serpentine through a lossy relay (:class:`~satplanner.robot.faultlink.Faults`).
+
+    Each trial is a fresh kinematic robot serving the world on loopback, reached through a
+    :class:`~satplanner.robot.faultlink.FaultyLink` with its own seed. Both sides are counted:
+    the cable commands the robot carried out (its own record) and those the Controller sent, and
+    the rolls the agent's reports add up to — a double or a missing roll shows as a difference.
+    """
+    from satplanner.robot.actuators import KinematicActuators
+    from satplanner.robot.faultlink import FaultyLink
+    from satplanner.robot.onboard import Onboard
+    from satplanner.robot.remote import RemoteExecutor
+    from satplanner.robot.server import RobotServer
+
+    world, start, goal = serpentine(10, 1)
+    model = gait_model()
+    rows = []
+    for seed in range(trials):
+        robot = KinematicActuators(model, model.rest(model.robot.equilateral_faces[0]))
+        server = RobotServer(robot, key)
+        Onboard(world, start, robot, model).attach(server)
+        server.start()
+        link = FaultyLink(server.address, faults, seed=seed)
+        executor = RemoteExecutor(link.address, key, reconnect_for=0.0)
+        try:
+            t0 = time.perf_counter()
+            result = planner.drive(executor, NavigationProblem(start, goal, (world.width, world.height)))
+            wall = time.perf_counter() - t0
+            stats = executor.finish()
+        finally:
+            link.stop()
+            server.stop()
+        executed = [e for e in server.executed if not e.aborted]
+        ids = [(e.sid, e.id) for e in executed]
+        rows.append({
+            "seed": seed, "success": result.success, "moves": stats["moves"], "rolls_reported": stats["rolls"],
+            "commands_sent": stats["link"]["cable_commands"], "commands_executed": len(executed),
+            "executed_twice": len(ids) - len(set(ids)), "retransmissions": stats["link"]["retransmissions"],
+            "faults": dict(link.counts), "wall_time_s": wall,
+        })  # fmt: skip
+    return rows
