@@ -4,8 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from typer.testing import CliRunner
+
+from satplanner.cli.main import app
+from satplanner.errors import InputError
 from satplanner.planners import make_planner
-from satplanner.robot.loop_experiment import plot_loop, run_loop_experiment, serpentine
+from satplanner.robot.faultlink import Faults
+from satplanner.robot.loop_experiment import navigate_over_faulty_link, plot_loop, run_loop_experiment, serpentine
 
 
 def test_serpentine_is_one_long_way_round() -> None:
@@ -23,3 +28,21 @@ def test_closed_loop_navigation_and_open_loop_replay(tmp_path: Path) -> None:
     assert closed.metrics["executor_cpu_ms_per_move"] > 0
     plot_loop(world, closed, open_run, open_run.metrics["mapping"], tmp_path / "loop.png")
     assert (tmp_path / "loop.png").stat().st_size > 10_000
+
+
+def test_over_a_lossy_link_every_command_runs_exactly_once() -> None:
+    rows = navigate_over_faulty_link(1, Faults(loss=0.2, duplicate=0.2, reorder=0.2), make_planner("dstar-lite"),
+                                     bytes.fromhex("6c6f6f702d6c696e6b2d746573742d31"))  # type: ignore[arg-type]  # fmt: skip
+    (row,) = rows
+    assert row["success"] and row["executed_twice"] == 0
+    assert row["commands_sent"] == row["commands_executed"] == 2 * row["rolls_reported"]
+    assert row["faults"].get("up:lost", 0) + row["faults"].get("down:lost", 0) > 0  # the link really lost datagrams
+
+
+def test_robot_loop_refuses_an_unknown_backend_and_a_map_reading_planner() -> None:
+    """The CLI's main() prints these as one line and exits 2 (tests/cli checks that path for every InputError)."""
+    runner = CliRunner()
+    bad = runner.invoke(app, ["experiment", "robot-loop", "--backend", "lego"])
+    assert isinstance(bad.exception, InputError) and "unknown --backend 'lego'" in str(bad.exception)
+    known = runner.invoke(app, ["experiment", "robot-loop", "--planner", "astar"])
+    assert isinstance(known.exception, InputError) and "sensing planner" in str(known.exception)

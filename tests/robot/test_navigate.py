@@ -160,3 +160,18 @@ def test_navigate_bad_input(tmp_path: Path) -> None:
         stop(server)
     assert off_map.returncode == 2 and "off the robot's 20x12 world" in err
     assert known.returncode == 2 and "sensing planner" in err2
+
+
+@pytest.mark.slow
+def test_navigate_a_mujoco_robot(tmp_path: Path) -> None:
+    """A short navigation on the physics robot: the cells come from its measured centre."""
+    server, address = serve(world_file(tmp_path), "127.0.0.1:0", "--backend", "mujoco")
+    try:
+        p = satplanner("navigate", "--robot", f"{address[0]}:{address[1]}", "--goal", "4,6", "--json",
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+        out, err = p.communicate(timeout=600)
+    finally:
+        stop(server)
+    assert p.returncode == 0, err
+    report = json.loads(out)
+    assert report["success"] and report["path"][-1] == [4, 6] and report["execution"]["off_target"] == []
