@@ -71,7 +71,7 @@ def main() -> None:
         ("dijkstra", "shortest_path (bidirectional BFS)", lambda p: len(nx.shortest_path(g, *p)) - 1),
     ]
     print(f"map {args.size}x{args.size}, obstacle density {args.density}, {len(pairs)} problems")
-    print(f"one-off numba compile/cache load + neighbour table: {warmup * 1000:.0f} ms")
+    print(f"one-off numba import and compile/cache load: {warmup * 1000:.0f} ms")
     for name, peer, fn in peers:
         t_ours, l_ours = mean_time(ours(name), pairs)
         t_nx, l_nx = mean_time(fn, pairs)
