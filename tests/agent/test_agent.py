@@ -3,6 +3,8 @@ completeness on hard maps and unreachable goals, the trace."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -412,3 +414,18 @@ def test_one_planner_shared_by_threads_gives_the_sequential_results() -> None:
     with ThreadPoolExecutor(3) as pool:
         shared = [(r.path, r.search_space) for r in pool.map(planner.plan, problems)]
     assert shared == alone
+
+
+def test_asking_to_look_along_a_new_plan_is_progress_but_dropping_the_look_is_a_stall() -> None:
+    rule = RuleReasoner()
+    fake = Scripted(stall)
+    run(wall_map(), (13, 16), (13, 2), reasoner=fake, max_steps=1)
+    first = fake.inputs[0]
+    looked = dataclasses.replace(first, window=dataclasses.replace(first.window, plan=((13, 15),)))
+    drop = Decision((), WindowRequest(looked.window.size, looked.window.mode), "thinking")
+    again = Decision((), WindowRequest(looked.window.size, looked.window.mode, plan=((13, 15),)), "same look")
+    new = Decision((), WindowRequest(looked.window.size, looked.window.mode, plan=((12, 15), (12, 14))), "new plan")
+    assert STALL in {v.check for v in verify(drop, looked)}
+    assert STALL in {v.check for v in verify(again, looked)}
+    assert STALL not in {v.check for v in verify(new, looked)}
+    assert rule.looks_along_plan and not Reasoner.looks_along_plan  # only reasoners that can ask get a budget
