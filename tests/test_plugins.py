@@ -98,8 +98,12 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return target
 
 
-def satplanner(site: Path, *args: str) -> subprocess.CompletedProcess[str]:
+def satplanner(site: Path, *args: str, pool_now: bool = False) -> subprocess.CompletedProcess[str]:
+    """The CLI with the plugin site on the path; ``pool_now`` starts bench's worker processes at once
+    (small runs otherwise stay in the main process, and this checks that the workers load plugins)."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(SRC), str(site)])}
+    if pool_now:
+        env["SATPLANNER_POOL_AFTER_S"] = "0"
     cmd = [sys.executable, "-m", "satplanner", *args]
     return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
 
@@ -125,7 +129,7 @@ def test_a_plugin_planner_and_reasoner_run_in_two_worker_processes(site: Path, t
     db = tmp_path / "r.sqlite"
     specs = "toy-bfs:detour=1000,satplanner:reasoner=toy-rule,astar"
     out = satplanner(site, "bench", "--scen", str(tmp_path / "data"), "--planner", specs, "--workers", "2",
-                     "--db", str(db), "--json", "-q")  # fmt: skip
+                     "--db", str(db), "--json", "-q", pool_now=True)  # fmt: skip
     assert out.returncode == 0, out.stderr
     rows = {r["planner"]: r for r in json.loads(out.stdout)}
     assert set(rows) == {"toy-bfs:detour=1000", "satplanner:reasoner=toy-rule", "astar"}

@@ -170,10 +170,11 @@ class Runner:
             yield u, client.submit(run_unit, u.spec, u.trials, pure=False)
 
 
-POOL_WORTH_S = 3.0
+POOL_WORTH_S = float(os.environ.get("SATPLANNER_POOL_AFTER_S", "3.0"))
 """Seconds of CPU-bound work left above which more worker processes are started: a forkserver
 worker needs about 1-4 s on a loaded 2-core machine before its first result (interpreter,
-imports, compiled search code), so less work than this finishes sooner in the thread already running."""
+imports, compiled search code), so less work than this finishes sooner in the thread already running.
+``$SATPLANNER_POOL_AFTER_S`` overrides it; 0 runs every unit on worker processes from the start."""
 
 
 MIN_TIMED_S = 0.2
@@ -204,7 +205,10 @@ class _LocalRun:
         self.rates: list[float] = []
         """Seconds per trial of each timed unit."""
         self.thread = threading.Thread(target=self._work, name="satplanner-bench", daemon=True)
-        self.thread.start()
+        if workers > 1 and POOL_WORTH_S <= 0:
+            self._start_pool()  # every unit on worker processes, none in this one
+        else:
+            self.thread.start()
 
     def _take(self) -> WorkUnit | None:
         with self.lock:
@@ -275,7 +279,7 @@ class _LocalRun:
         self.stop.set()
         if self.pool is not None:
             _shutdown(self.pool, True)
-        if not abort:
+        if not abort and self.thread.is_alive():
             self.thread.join()
 
 

@@ -190,9 +190,9 @@ def _cells(t: BenchTable, row: TableRow) -> tuple[list[str], list[str]]:
         )
     else:
         ours = [_success(m), _mean(m.path_length), _mean(m.search_space), _ms(m.wall_time_s)]
+        paper = [_pct(p.success_rate), _num(p.path_length), _num(p.search_space)] if p else ["—"] * 3
     if row.llm is not None and row.llm.fallback_share > 0:
         ours[0] += f" · rule fallback {100 * row.llm.fallback_share:.0f}%"  # whose success it is
-        paper = [_pct(p.success_rate), _num(p.path_length), _num(p.search_space)] if p else ["—"] * 3
     return ours, paper
 
 
