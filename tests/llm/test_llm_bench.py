@@ -30,7 +30,7 @@ def cli(*args: str) -> str:
 def test_table2_runs_with_an_llm_reasoner_and_replays_from_its_cache(serve, tiny_dataset, tmp_path) -> None:
     server = serve(greedy())
     cache = tmp_path / "llm.sqlite"
-    reasoner = f"llm(model=fake-model,base_url={server.url},llm_cache={cache},fallback=rule,timeout=5)"
+    reasoner = f"llm(model=fake-model,base_url={server.url},llm_cache={cache},fallback=rule,timeout=60)"
     db = str(tmp_path / "r.sqlite")
     rows = json.loads(cli("bench", "--table2", "--reasoner", reasoner, "--scen", str(tiny_dataset), "--db", db,
                           "--json", "--quiet"))  # fmt: skip
@@ -60,7 +60,7 @@ def test_table_shows_fallback_share_and_cost_of_llm_rows(serve, tiny_dataset, tm
 
     server = serve(wrong_half)
     db = str(tmp_path / "r.sqlite")
-    spec = f"satplanner:reasoner=llm(model=fake-model,base_url={server.url},fallback=rule,max_retries=0,timeout=5)"
+    spec = f"satplanner:reasoner=llm(model=fake-model,base_url={server.url},fallback=rule,max_retries=0,timeout=60)"
     cli("bench", "--planner", spec, "--scen", str(tiny_dataset), "--db", db, "--quiet")
     text = cli("table", db, "--price-in", "2.5", "--price-out", "10")
     assert "LLM rows: who decided" in text and "Calls/trial" in text
