@@ -12,6 +12,10 @@ class, so a Python user and the CLI run the same thing. Resume semantics: for ev
 trials already stored under its key (planner, config hash, prompt version, dataset hash) are
 skipped and only the rest are dispatched, so a run over a finished database dispatches
 nothing and starts no worker. Each run writes ``<db stem>-logs/run-<id>.log`` beside the database.
+
+``executor`` says what the robot is: ``grid`` (default) or a simulated tensegrity, ``kinematic``
+or ``mujoco``, which only the planners that sense can drive (see :mod:`satplanner.bench.trial`);
+``limit`` keeps the first N trials in dataset order (a fixed subset, for the slow executors).
 """
 
 from __future__ import annotations
@@ -33,7 +37,7 @@ from satplanner.bench.runner import Runner, WorkUnit
 from satplanner.bench.specs import PlannerSpec, SpecKey, resolve
 from satplanner.bench.store import ResultsDB, RunInfo
 from satplanner.bench.tables import BenchTable, compute_table, trial_rows
-from satplanner.bench.trial import TrialOutcome
+from satplanner.bench.trial import TrialOutcome, check_executor
 from satplanner.errors import InputError
 from satplanner.world.dataset import dataset_hash, ensure_default_dataset
 from satplanner.world.scenario import Trial, load_trials
@@ -106,6 +110,7 @@ class Benchmark:
     ``db``: the SQLite results database (default :func:`default_db`). ``kind`` labels the run
     (``table1``, ``table2``, or an experiment's name). ``workers`` local processes (default: all
     cores), or ``dask_scheduler``; LLM-bound specs run in ``llm_concurrency`` threads.
+    ``executor``: the robot (module docstring); ``limit``: only the first N trials.
     """
 
     def __init__(
@@ -120,6 +125,8 @@ class Benchmark:
         dask_scheduler: str | None = None,
         llm_concurrency: int = 4,
         octile: bool = False,
+        executor: str = "grid",
+        limit: int | None = None,
     ) -> None:
         specs = [s if isinstance(s, PlannerSpec) else PlannerSpec.parse(s) for s in planners]
         if not specs:
@@ -127,10 +134,17 @@ class Benchmark:
         self.specs = list(dict.fromkeys(specs))
         self.files = scenario_files(scen)
         self.trials = trials if trials is not None else [t for f in self.files for t in load_trials(f, octile)]
+        if limit is not None:
+            if limit < 1:
+                raise InputError(f"--limit must be at least 1, got {limit}")
+            self.trials = self.trials[:limit]
+        self.executor = executor
         self.db_path = Path(db) if db is not None else default_db()
         self.kind = kind
         self.runner = Runner(workers, dask_scheduler, llm_concurrency)
-        self.keys = [resolve(s) for s in self.specs]
+        for s in self.specs:  # one clear refusal before anything runs
+            check_executor(s.build(), executor)
+        self.keys = [resolve(s, executor) for s in self.specs]
         for key in self.keys:  # before any trial runs: one clear error, not one per trial
             if key.network_bound:
                 key.spec.build().check_ready()
@@ -231,9 +245,9 @@ def pending_units(keys: list[SpecKey], trials: list[Trial], done: list[set[str]]
             if not todo:
                 continue
             if key.network_bound:
-                units += [WorkUnit(i, key.spec, (t,), True) for t in todo]
+                units += [WorkUnit(i, key.spec, (t,), True, key.executor) for t in todo]
             else:
-                units.append(WorkUnit(i, key.spec, todo))
+                units.append(WorkUnit(i, key.spec, todo, executor=key.executor))
     return units
 
 

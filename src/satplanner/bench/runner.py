@@ -43,6 +43,8 @@ class WorkUnit:
     spec: PlannerSpec
     trials: tuple[Trial, ...]
     network_bound: bool = False
+    executor: str = "grid"
+    """What the robot is (:data:`satplanner.bench.trial.EXECUTORS`): the grid simulator, or a simulated robot."""
 
 
 Closer = Callable[[bool], None]
@@ -56,19 +58,22 @@ class WorkerCrash(SatplannerError):
 _PLANNERS: dict[PlannerSpec, Planner] = {}
 
 
-def run_unit(spec: PlannerSpec, trials: tuple[Trial, ...], warm_up: bool = True) -> list[TrialOutcome]:
-    """Run ``spec`` on ``trials`` (in whatever process this is); the planner is built once per process.
+def run_unit(
+    spec: PlannerSpec, trials: tuple[Trial, ...], warm_up: bool = True, executor: str = "grid"
+) -> list[TrialOutcome]:
+    """Run ``spec`` on ``trials`` through ``executor`` (in whatever process this is); one planner per process.
 
     A newly built planner first solves the unit's first trial once, untimed and discarded
     (``warm_up``), so one-off costs (numba compilation, model loading) are not charged to
-    whichever trial happens to come first; network-bound units skip it.
+    whichever trial happens to come first; network-bound units skip it. The warm-up always runs
+    on the grid simulator: the planner's one-off costs are the same, a simulated robot's are not.
     """
     planner = _PLANNERS.get(spec)
     if planner is None:
         planner = _PLANNERS[spec] = spec.build()
         if warm_up and trials:
             run_trial(planner, trials[0])
-    return [run_trial(planner, t) for t in trials]
+    return [run_trial(planner, t, executor) for t in trials]
 
 
 def _init_worker(parent: int) -> None:
@@ -151,7 +156,7 @@ class Runner:
         if net:
             threads = ThreadPoolExecutor(self.llm_concurrency, thread_name_prefix="satplanner-llm")
             closers.append(lambda abort: threads.shutdown(wait=not abort, cancel_futures=True))
-            yield from ((u, threads.submit(run_unit, u.spec, u.trials, False)) for u in net)
+            yield from ((u, threads.submit(run_unit, u.spec, u.trials, False, u.executor)) for u in net)
         if cpu and self.dask_scheduler:
             yield from self._submit_dask(cpu, closers)
 
@@ -167,7 +172,7 @@ class Runner:
             raise SatplannerError(f"cannot reach the Dask scheduler {self.dask_scheduler}: {exc}") from None
         closers.append(lambda abort: client.close())  # type: ignore[no-untyped-call]
         for u in units:
-            yield u, client.submit(run_unit, u.spec, u.trials, pure=False)
+            yield u, client.submit(run_unit, u.spec, u.trials, True, u.executor, pure=False)
 
 
 POOL_WORTH_S = float(os.environ.get("SATPLANNER_POOL_AFTER_S", "3.0"))
@@ -225,7 +230,7 @@ class _LocalRun:
             future: Future[list[TrialOutcome]] = Future()
             t0 = time.perf_counter()
             try:
-                future.set_result(run_unit(unit.spec, unit.trials))
+                future.set_result(run_unit(unit.spec, unit.trials, executor=unit.executor))
             except BaseException as exc:  # reported to the caller's thread like a pool's exception
                 future.set_exception(exc)
             if warm:
@@ -265,7 +270,7 @@ class _LocalRun:
             while self.in_pool < 2 * (self.workers - 1) and (unit := self._take()) is not None:
                 with self.lock:
                     self.in_pool += 1
-                future = pool.submit(run_unit, unit.spec, unit.trials)
+                future = pool.submit(run_unit, unit.spec, unit.trials, True, unit.executor)
                 future.add_done_callback(lambda f, u=unit: self._returned(u, f))
 
     def _returned(self, unit: WorkUnit, future: Future[list[TrialOutcome]]) -> None:

@@ -13,6 +13,10 @@ the hash covers the planner's full :meth:`~satplanner.planners.base.Planner.conf
 typed configuration, not the text, so any spelling of one configuration has one key), and
 the prompt version comes from the planner (attribute ``prompt_version``, or a
 ``prompt_version`` entry of its config), else ``"-"``.
+
+A spec run on a simulated robot rather than the grid simulator (``bench --executor kinematic``)
+has ``"executor"`` added to the hashed configuration, so its trials are stored apart; on the
+grid (the default) nothing is added, so a grid result keeps the key it always had.
 """
 
 from __future__ import annotations
@@ -73,17 +77,22 @@ class SpecKey:
     config_hash: str = ""
     prompt_version: str = "-"
     network_bound: bool = False
+    executor: str = "grid"
+    """What the robot was (grid, kinematic, mujoco); part of ``config`` (and the hash) unless ``grid``."""
 
     @property
     def label(self) -> str:
-        """The spec's label (see :class:`PlannerSpec`)."""
-        return self.spec.label
+        """The spec's label (see :class:`PlannerSpec`), with ``@executor`` on a simulated robot."""
+        return self.spec.label if self.executor == "grid" else f"{self.spec.label}@{self.executor}"
 
 
-def resolve(spec: PlannerSpec) -> SpecKey:
-    """Instantiate ``spec`` once to read its configuration, family, prompt version and network needs."""
+def resolve(spec: PlannerSpec, executor: str = "grid") -> SpecKey:
+    """Instantiate ``spec`` once to read its configuration, family, prompt version and network needs.
+
+    ``executor`` other than ``grid`` enters the hashed configuration (module docstring).
+    """
     planner = spec.build()
-    config = planner.config()
+    config = planner.config() if executor == "grid" else {**planner.config(), "executor": executor}
     canonical = json.dumps(config, sort_keys=True, default=str)
     return SpecKey(
         spec=spec,
@@ -92,6 +101,7 @@ def resolve(spec: PlannerSpec) -> SpecKey:
         config_hash=hashlib.sha256(canonical.encode()).hexdigest()[:16],
         prompt_version=prompt_version(planner, config),
         network_bound=is_network_bound(planner, config),
+        executor=executor,
     )
 
 

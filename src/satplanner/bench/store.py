@@ -258,6 +258,7 @@ class ResultsDB:
                 "config_hash": k.config_hash,
                 "prompt_version": k.prompt_version,
                 "network_bound": k.network_bound,
+                **({} if k.executor == "grid" else {"executor": k.executor}),  # grid runs read as they always did
             }
             for k in keys
         ]
@@ -384,8 +385,9 @@ class ResultsDB:
         row = self.conn.execute("SELECT config FROM configs WHERE config_hash=?", (entry["config_hash"],)).fetchone()
         config = json.loads(row[0]) if row else {}
         return SpecKey(
-            spec, entry["family"], config, entry["config_hash"], entry["prompt_version"], entry["network_bound"]
-        )
+            spec, entry["family"], config, entry["config_hash"], entry["prompt_version"], entry["network_bound"],
+            entry.get("executor", "grid"),
+        )  # fmt: skip
 
 
 _TRIAL_COLUMNS = frozenset(

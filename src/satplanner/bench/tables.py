@@ -20,6 +20,7 @@ from rich.table import Table
 
 from satplanner.agent.reasoner import reasoner_class, reasoner_names
 from satplanner.bench.ablation import ablation_of
+from satplanner.bench.execution import ExecutionStats, execution_cells, execution_headers, execution_stats
 from satplanner.bench.llm_usage import LLMUsage, llm_usage, usage_cells, usage_headers
 from satplanner.bench.metrics import MeanCI, PlannerMetrics, summarize
 from satplanner.bench.paper import PAPER_ORDER, TABLE_I, TABLE_II, PaperRow
@@ -49,6 +50,8 @@ class TableRow:
     ablation: str | None = None
     llm: LLMUsage | None = None
     """An LLM row's attribution and usage (:mod:`satplanner.bench.llm_usage`); None for other planners."""
+    execution: ExecutionStats | None = None
+    """A robot row's execution figures (:mod:`satplanner.bench.execution`); None on the grid simulator."""
 
     def to_dict(self, dataset_hash: str) -> dict[str, Any]:
         """JSON row: the metrics' fields (``planner`` is the spec label) plus key, family and the paper's row."""
@@ -74,6 +77,9 @@ class TableRow:
             extra["ablation"] = self.ablation
         if self.llm is not None:
             extra["llm"] = self.llm.to_dict()
+        if self.key.executor != "grid":
+            extra["executor"] = self.key.executor
+            extra["execution"] = None if self.execution is None else self.execution.to_dict()
         return {**self.metrics.to_dict(), **extra}
 
 
@@ -85,6 +91,11 @@ class BenchTable:
     dataset_hash: str
     dataset_trials: int
     rows: list[TableRow]
+
+    @property
+    def on_robot(self) -> bool:
+        """True when some row ran on a simulated robot: the table then has the execution columns."""
+        return any(r.key.executor != "grid" for r in self.rows)
 
     def to_json(self) -> list[dict[str, Any]]:
         """The ``--json`` output: one object per planner spec."""
@@ -109,7 +120,10 @@ def compute_table(db: ResultsDB, run: RunInfo, price_in: float = 0.0, price_out:
         if key.network_bound or _prompts_a_model(key):
             details = [o["details"] for o in db.outcomes(key, run.dataset_hash)]
             usage = llm_usage(details, price_in, price_out)
-        rows.append(TableRow(key, by_label[key.label], paper, ablation, usage))
+        execution = None
+        if key.executor != "grid":
+            execution = execution_stats([o["details"] for o in db.outcomes(key, run.dataset_hash)])
+        rows.append(TableRow(key, by_label[key.label], paper, ablation, usage, execution))
     if run.kind == "table1":
         rows.sort(key=_table1_order)
     return BenchTable(run.kind, run.dataset_hash, db.dataset_trials(run.dataset_hash), rows)
@@ -193,14 +207,18 @@ def _cells(t: BenchTable, row: TableRow) -> tuple[list[str], list[str]]:
         paper = [_pct(p.success_rate), _num(p.path_length), _num(p.search_space)] if p else ["—"] * 3
     if row.llm is not None and row.llm.fallback_share > 0:
         ours[0] += f" · rule fallback {100 * row.llm.fallback_share:.0f}%"  # whose success it is
+    if t.on_robot:
+        ours += execution_cells(row.execution)
     return ours, paper
 
 
-def _headers(kind: str) -> tuple[list[str], list[str]]:
-    if kind == "table1":
+def _headers(t: BenchTable) -> tuple[list[str], list[str]]:
+    robot = execution_headers() if t.on_robot else []
+    if t.kind == "table1":
         ours = ["Success [95% CI]", "Path length", "Search space", "Weighted SS", "Common path", "ms/trial"]
-        return ours, ["Success", "Path length", "Search space", "Weighted SS"]
-    return ["Success [95% CI]", "Path length", "Search space", "ms/trial"], ["Success", "Path length", "Search space"]
+        return ours + robot, ["Success", "Path length", "Search space", "Weighted SS"]
+    ours = ["Success [95% CI]", "Path length", "Search space", "ms/trial"]
+    return ours + robot, ["Success", "Path length", "Search space"]
 
 
 def _first_column(t: BenchTable, row: TableRow, previous: TableRow | None) -> list[str]:
@@ -220,7 +238,7 @@ def _title(t: BenchTable) -> str:
 
 def rich_table(t: BenchTable) -> Table:
     """The table for the terminal; the paper's numbers in their own column group on the right."""
-    ours, paper = _headers(t.kind)
+    ours, paper = _headers(t)
     table = Table(title=_title(t), caption=_caption(t), header_style="bold", caption_justify="left")
     table.add_column("Family" if t.kind == "table1" else "Ablation", style="dim")
     table.add_column("Planner", style="bold")
@@ -246,6 +264,11 @@ def _caption(t: BenchTable) -> str:
             "Common path = mean length on the trials every listed planner solved; '/' = not applicable"
         )
     lines = [first + ".", "Columns 'paper:' are the paper's published numbers (its own dataset and LLM), not ours."]
+    if t.on_robot:
+        lines.append(
+            "Rows NAME@EXECUTOR ran on a simulated robot: rolls per move, the measured centre's deviation from "
+            "the hex path (L = strut lengths), moves that arrived in another cell than intended."
+        )
     failures = [f"{r.key.label}: {_failures(r.metrics)}" for r in t.rows if r.metrics.failure_kinds]
     if failures:
         lines.append("Failures by kind — " + "; ".join(failures))
@@ -280,7 +303,7 @@ def llm_markdown(t: BenchTable) -> str:
 
 def markdown_table(t: BenchTable) -> str:
     """The table as GitHub Markdown, with the same columns and caption."""
-    ours, paper = _headers(t.kind)
+    ours, paper = _headers(t)
     first = ["Family" if t.kind == "table1" else "Ablation", "Planner"]
     header = first + ours + [f"paper: {h}" for h in paper]
     lines = [f"**{_title(t)}**", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]

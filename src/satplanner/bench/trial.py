@@ -4,6 +4,13 @@ Every returned path goes through :func:`satplanner.world.pathcheck.path_problem`
 fails it counts as a failure of kind ``invalid-path`` and carries a warning. An exception
 inside a planner is caught and reported as the trial's ``error``, and so is a transient failure
 (an LLM endpoint that stayed down): such a trial is *not* stored, so a rerun retries it.
+
+The robot a trial runs on is its *executor* (:data:`EXECUTORS`): ``grid``, the in-process grid
+simulator behind :meth:`~satplanner.planners.base.Planner.plan` (every planner; the default), or a
+simulated tensegrity (``kinematic``, ``mujoco``: :func:`satplanner.robot.executors.robot_executor`)
+that a planner which senses drives move by move. A robot trial's ``details["execution"]`` holds
+the executor's statistics (rolls, deviation from the hex path in strut lengths, off-target
+arrivals, CPU time per move).
 """
 
 from __future__ import annotations
@@ -15,8 +22,11 @@ import zlib
 from dataclasses import dataclass, field
 from typing import Any
 
+from satplanner.errors import InputError
 from satplanner.failure import FailureKind
-from satplanner.planners.base import Planner, Problem
+from satplanner.planners.base import OnlinePlanner, Planner, PlanResult, Problem
+from satplanner.robot.executors import robot_executor
+from satplanner.sim.executor import NavigationProblem
 from satplanner.world.pathcheck import path_problem
 from satplanner.world.scenario import Trial
 
@@ -44,12 +54,46 @@ def trial_seed(trial_id: str) -> int:
     return zlib.crc32(trial_id.encode())
 
 
-def run_trial(planner: Planner, trial: Trial) -> TrialOutcome:
-    """Solve ``trial`` with ``planner`` and check the result; never raises for planner errors."""
+EXECUTORS = ("grid", "kinematic", "mujoco")
+"""What a trial's robot can be: the grid simulator (default), the kinematic or the MuJoCo tensegrity."""
+
+
+def check_executor(planner: Planner, executor: str) -> None:
+    """Raise :class:`InputError` when ``planner`` cannot run on ``executor`` (unknown name, a known-map planner).
+
+    A planner that reads the whole map in advance (A*, RRT*, ...) is refused on a robot rather
+    than rolling its finished path: the comparison is of planners that sense from where the robot is.
+    """
+    if executor not in EXECUTORS:
+        raise InputError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
+    if executor != "grid" and (planner.knows_map or not isinstance(planner, OnlinePlanner)):
+        raise InputError(
+            f"planner {planner.name!r} knows the map in advance; executor {executor!r} runs only planners "
+            "that sense (satplanner, dstar-lite, dwa, apf, rl)"
+        )
+
+
+def _solve(planner: Planner, trial: Trial, problem: Problem, executor: str) -> PlanResult:
+    """``planner.plan`` on the grid, or the planner driving a fresh simulated robot on the trial's map."""
+    if executor == "grid":
+        return planner.plan(problem)
+    assert isinstance(planner, OnlinePlanner)  # check_executor refused the others before any trial ran
+    robot = robot_executor(trial.hexmap, executor, planner.lidar_range)
+    try:
+        size = (trial.hexmap.width, trial.hexmap.height)
+        result = planner.drive(robot, NavigationProblem(trial.start, trial.goal, size))
+    finally:
+        stats = robot.finish()
+    result.details = {**result.details, "execution": stats}
+    return result
+
+
+def run_trial(planner: Planner, trial: Trial, executor: str = "grid") -> TrialOutcome:
+    """Solve ``trial`` with ``planner`` on ``executor`` and check the result; never raises for planner errors."""
     problem = Problem(trial.hexmap, trial.start, trial.goal, seed=trial_seed(trial.trial_id))
     t0 = time.perf_counter()
     try:
-        result = planner.plan(problem)
+        result = _solve(planner, trial, problem, executor)
     except Exception as exc:  # a planner bug or an outage: report, do not store
         return TrialOutcome(
             trial.trial_id,

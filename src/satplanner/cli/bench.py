@@ -109,6 +109,16 @@ def bench(
     ] = None,
     llm_concurrency: Annotated[int, typer.Option(min=1, help="Concurrent trials of LLM-bound configurations.")] = 4,
     octile: Annotated[bool, typer.Option(help="Read MovingAI 'type octile' maps as hex-odd-r.")] = False,
+    executor: Annotated[
+        str,
+        typer.Option(
+            help="The robot: grid (the grid simulator, every planner), kinematic or mujoco (a simulated "
+            "tensegrity that only planners which sense can drive; adds execution columns)."
+        ),
+    ] = "grid",
+    limit: Annotated[
+        int | None, typer.Option(help="Only the first N trials in dataset order (a fixed subset).")
+    ] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     as_json: JsonFlag = False,
     markdown: MarkdownOut = None,
@@ -116,7 +126,10 @@ def bench(
     csv: CsvOut = None,
     parquet: ParquetOut = None,
 ) -> None:
-    """Run every planner on every trial (resuming what the database holds) and print Table I or II."""
+    """Run every planner on every trial (resuming what the database holds) and print Table I or II.
+
+    With --executor kinematic|mujoco and no --planner, the planners that sense are run.
+    """
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     if table2:
         if planner:
@@ -128,10 +141,13 @@ def bench(
         specs, notes = default_specs()
         for note in notes:
             err.print(f"[yellow]warning:[/] {escape(note)}")
+        if executor != "grid":  # a known-map planner cannot drive a robot: the default set is the sensing one
+            specs = [s for s in specs if not s.build().knows_map]
     path = db or default_db()
     bench_ = Benchmark(
         specs, [*(scen or []), *(scenarios or [])], path, kind="table2" if table2 else "table1", workers=workers,
-        dask_scheduler=dask_scheduler, llm_concurrency=llm_concurrency, octile=octile,
+        dask_scheduler=dask_scheduler, llm_concurrency=llm_concurrency, octile=octile, executor=executor,
+        limit=limit,
     )  # fmt: skip
     report = run_benchmark(bench_, quiet, err)
     emit(bench_.table(), as_json, markdown, summary_csv)
