@@ -29,7 +29,7 @@ PAGES = ["README.md", *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").
 SHELLS = {"bash", "sh", "shell"}
 
 SKIP = {
-    "satplanner experiment scale --out docs/figures": "the figure's full run (~11 min); --quick runs in tests/bench/test_scale.py",
+    "satplanner experiment scale --out docs/figures": "full figure run (~11 min); --quick is tested",
     "python3 -m venv .venv && .venv/bin/pip install -e . &&": "installs into a new venv: what .ci/run itself does",
     "python3 -m venv .venv && .venv/bin/pip install -e '.[test]'": "installs and runs the whole suite: this is .ci/run",
     "export OPENAI_API_KEY=": "an API key of the reader's own",
