@@ -41,7 +41,8 @@ SKIP = {
     "base_url=http://127.0.0.1:11434/v1": "an Ollama server on the reader's machine",
     "reasoner=hybrid(model=gpt-4o": "calls OpenAI's gpt-4o (API key, paid)",
     "--trace rec.jsonl --turn 7": "draws the trace of the paid o1 run above",
-    "scripts/measure_llm.py --trials 200": "about an hour of LLM-path trials (the figures it reports)",
+    "scripts/measure_llm.py --trials 40 --window-trials 5": "40 LLM-path trials and the SmolLM2 tokenizer (minutes)",
+    "scripts/measure_llm.py --trials 40 --calls 4": "real SmolLM2 calls with and without the prefix cache (minutes)",
 }
 
 
