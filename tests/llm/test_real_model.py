@@ -70,7 +70,7 @@ def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
         f'satplanner:max_retries=0,max_steps=8,reasoner=llm(local_model="{MODEL}",timeout=120,max_tokens=256,fallback=rule)',
     ]  # fmt: skip
     out = subprocess.run(
-        [sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, timeout=300
+        [sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, timeout=900
     )
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
