@@ -35,6 +35,8 @@ SKIP = {
     "export OPENAI_API_KEY=": "an API key of the reader's own",
     "reasoner=llm(model=o1": "calls OpenAI's o1 (API key, paid)",
     "reasoner=replay(llm_cache=o1.sqlite)": "replays the o1 recording made by the command before it",
+    "--table2 --reasoner 'llm(model=o1": "Table II with OpenAI's o1 (API key, paid)",
+    "--table2 --reasoner 'replay(llm_cache=o1.sqlite)'": "replays the o1 Table II recorded by the command before it",
     "local_model=$HOME/models/": "a multi-GB GGUF model on the reader's disk",
     "reasoner=hybrid(model=o1": "calls OpenAI's o1 (API key, paid)",
     "model=deepseek-reasoner": "calls DeepSeek (API key, paid)",
