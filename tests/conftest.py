@@ -1,4 +1,5 @@
-"""Suite-wide hooks: the fault suite's rows are gathered across workers and written to docs/faults.md."""
+"""Suite-wide hooks and fixtures: the fault suite's rows are gathered across workers and written to docs/faults.md;
+``serve`` starts scripted OpenAI-compatible servers for the LLM and fault tests."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import os
 import shutil
 import sys
 import tempfile
+from collections.abc import Iterator
+from contextlib import ExitStack
 from pathlib import Path
 
 import pytest
@@ -13,6 +16,19 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent / "faults"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # figure_checks, shared by the figure tests
 from fault_table import ROWS_ENV, write_if_complete
+
+from satplanner.llm.scripted_server import FakeLLMServer, Responder
+
+
+@pytest.fixture
+def serve() -> Iterator[object]:
+    """``serve(responder, **kwargs)`` starts a :class:`FakeLLMServer`; all are stopped after the test."""
+    with ExitStack() as servers:
+
+        def start(responder: Responder, **kwargs: object) -> FakeLLMServer:
+            return servers.enter_context(FakeLLMServer(responder, **kwargs))  # type: ignore[arg-type]
+
+        yield start
 
 
 def pytest_configure(config: pytest.Config) -> None:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +18,7 @@ from fault_table import record
 from satplanner.llm.cache import ResponseCache
 from satplanner.llm.client import LLMBadResponseError, LLMClient, LLMUnavailableError
 from satplanner.llm.parsing import MAX_ANSWER_CHARS, ParseFailure, parse_decision, parse_summary
-from satplanner.llm.scripted_server import SECRET, FakeLLMServer, Reply, Request, fast_options, greedy
+from satplanner.llm.scripted_server import SECRET, Reply, Request, fast_options, greedy
 from satplanner.planners import Problem, make_planner
 from satplanner.spec import Spec
 from satplanner.world.hexmap import HexMap
@@ -55,20 +54,6 @@ BAD_SHAPES: dict[str, bytes] = {
 def _api_key(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("OPENAI_API_KEY", SECRET)
     monkeypatch.delenv("OPENAI_BASE_URL", raising=False)
-
-
-@pytest.fixture
-def serve() -> Iterator[object]:
-    servers: list[FakeLLMServer] = []
-
-    def start(responder, **kwargs) -> FakeLLMServer:
-        server = FakeLLMServer(responder, **kwargs).start()
-        servers.append(server)
-        return server
-
-    yield start
-    for server in servers:
-        server.stop()
 
 
 def open_map(width: int = 12) -> HexMap:
