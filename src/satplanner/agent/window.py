@@ -30,7 +30,8 @@ module only builds what is shown and keeps the books.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
 from typing import Any
 
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
@@ -149,24 +150,31 @@ class ObservationWindow:
     """The planned cells the reasoner asked to look along (see :attr:`WindowRequest.plan`)."""
     lookahead: tuple[Offset, ...] = ()
     """The planned cells shown: a prefix of :attr:`plan`, ending at its first blocked or unseen cell if any."""
-    _index: dict[Offset, int] = field(default_factory=dict, compare=False, repr=False)
-    _by_state: dict[int, tuple[Offset, ...]] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if len(self.cells) != len(self.states):
             raise ValueError("an observation window needs one state per cell")
-        self._index.update({c: s for c, s in zip(self.cells, self.states, strict=True)})
+
+    @cached_property
+    def _index(self) -> dict[Offset, int]:
+        """State by cell, built on the first lookup (a window is built every turn, not always looked up)."""
+        return dict(zip(self.cells, self.states, strict=True))
+
+    @cached_property
+    def _by_state(self) -> dict[int, tuple[Offset, ...]]:
+        """Cells by state, in window order (built once: memory asks for a window's obstacles every turn)."""
+        out: dict[int, list[Offset]] = {UNKNOWN: [], FREE: [], BLOCKED: []}
+        for c, s in zip(self.cells, self.states, strict=True):
+            out.setdefault(s, []).append(c)
+        return {s: tuple(cells) for s, cells in out.items()}
 
     def state(self, cell: Offset) -> int | None:
         """Shown state of ``cell``, or None when the cell is not in the window."""
         return self._index.get(cell)
 
-    def cells_in(self, state: int) -> list[Offset]:
-        """The window's cells shown with ``state`` (computed once per state: memory asks every turn)."""
-        cells = self._by_state.get(state)
-        if cells is None:
-            cells = self._by_state[state] = tuple(c for c, s in zip(self.cells, self.states, strict=True) if s == state)
-        return list(cells)
+    def cells_in(self, state: int) -> tuple[Offset, ...]:
+        """The window's cells shown with ``state``, in window order."""
+        return self._by_state.get(state, ())
 
     def __len__(self) -> int:
         return len(self.cells)
@@ -263,9 +271,21 @@ class AdaptiveObservationWindow:
 def disc_window(belief: BeliefMap, center: Offset, size: int) -> ObservationWindow:
     """Every on-map cell within hex distance ``size`` of ``center``, centre first (odd-r offset)."""
     w, h = belief.width, belief.height
-    cells = tuple((x, y) for x, y in disc(center, size) if 0 <= x < w and 0 <= y < h)
-    state = belief.state
-    return ObservationWindow(center, size, DISC, cells, tuple(int(state[y, x]) for x, y in cells))
+    x0, y0 = center
+    cells = tuple((x, y) for dx, dy in _disc_steps(size, y0 & 1) if 0 <= (x := x0 + dx) < w and 0 <= (y := y0 + dy) < h)
+    item = belief.state.item
+    return ObservationWindow(center, size, DISC, cells, tuple([item(y, x) for x, y in cells]))
+
+
+@lru_cache(maxsize=64)
+def _disc_steps(size: int, parity: int) -> tuple[Offset, ...]:
+    """Odd-r offset steps from a cell of row parity ``parity`` to every cell of its disc, in :func:`disc` order.
+
+    Built once per size and parity: windows are built every turn, and :func:`disc`'s coordinate conversions
+    would cost more than the window itself.
+    """
+    origin = (0, parity)
+    return tuple((x, y - parity) for x, y in disc(origin, size))
 
 
 def frontier_window(
@@ -303,17 +323,19 @@ def with_lookahead(window: ObservationWindow, belief: BeliefMap, plan: tuple[Off
     A blocked cell ends the look because the plan is void beyond it; an unseen one because the
     sensors know nothing there (the reasoner assumes it free anyway). Off-map cells end it too.
     """
-    order: dict[Offset, int] = dict(zip(window.cells, window.states, strict=True))
+    index, item = window._index, belief.state.item
+    added: dict[Offset, int] = {}
     shown: list[Offset] = []
     for cell in plan:
         if not (0 <= cell[0] < belief.width and 0 <= cell[1] < belief.height):
             break
-        code = int(belief.state[cell[1], cell[0]])
-        order.setdefault(cell, code)
+        code = item(cell[1], cell[0])
+        if cell not in index:
+            added.setdefault(cell, code)
         shown.append(cell)
         if code != FREE:
             break
-    cells, states = tuple(order), tuple(order.values())
+    cells, states = window.cells + tuple(added), window.states + tuple(added.values())
     w = window
     return ObservationWindow(w.center, w.size, w.mode, cells, states, w.frontier, plan, tuple(shown))
 

@@ -8,9 +8,11 @@ visible when *either* of the two oppositely nudged lines (``hexgrid.LINE_NUDGE``
 negation, Red Blob Games' epsilon trick) is clear; this makes visibility symmetric
 between two free cells.
 
-Ray casting is vectorised: the lines from the origin to every cell of the disc are
+Ray casting uses tables: the lines from the origin to every cell of the disc are
 precomputed once per range as index tables into the disc, so a scan is one gather of the
-disc's occupancy and one ``any`` over the table (``scripts/bench_lidar.py`` times it).
+disc's occupancy and one ``any`` over the table, done by one compiled kernel (a scan is a few
+hundred array elements: numpy's per-call overhead would cost more than the work;
+``scripts/bench_lidar.py`` times it).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from functools import lru_cache
 import numpy as np
 import numpy.typing as npt
 
+from satplanner.world.graphsearch import compiled_kernel
 from satplanner.world.hexgrid import LINE_NUDGE, Offset, axial_distance, axial_line, iter_disc_axial
 from satplanner.world.hexmap import HexMap
 
@@ -63,6 +66,8 @@ class Scan:
     blocked: tuple[Offset, ...]
     codes: npt.NDArray[np.int8] | None = field(default=None, compare=False, repr=False)
     """The per-slot codes it was built from (:meth:`Lidar.cast`), when it was: saves rebuilding them."""
+    slots: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]] | None = field(default=None, compare=False, repr=False)
+    """The cells ``(xs, ys)`` of those slots, when it was built from codes: the belief learns a scan from them."""
 
 
 class Lidar:
@@ -82,17 +87,9 @@ class Lidar:
         Slots are in :attr:`RayTable.deltas` order around ``origin`` (odd-r offset); off-map
         slots read UNKNOWN (the map edge is known to the agent anyway).
         """
-        xs, r = self.slots(origin)
-        inside = (xs >= 0) & (xs < hexmap.width) & (r >= 0) & (r < hexmap.height)
-        # Opaque = blocked or off the map; the extra last slot is the table's "no cell" padding.
-        opaque = np.ones(len(xs) + 1, dtype=bool)
-        opaque[:-1][inside] = hexmap.blocked[r[inside], xs[inside]]
-        opaque[-1] = False
-        clear_a = ~opaque[self.table.between[0]].any(axis=1)
-        clear_b = ~opaque[self.table.between[1]].any(axis=1)
-        seen = inside & (clear_a | clear_b)
-        codes = np.where(seen, np.where(opaque[:-1], BLOCKED, FREE), UNKNOWN).astype(np.int8)
-        return xs, r, codes
+        t = self.table
+        xs, ys, codes = compiled_kernel(_cast_kernel)(origin[0], origin[1], t.deltas, *t.between, hexmap.blocked)
+        return xs, ys, codes
 
     def slots(self, origin: Offset) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
         """Odd-r offset ``xs``, ``ys`` of every disc slot around ``origin`` (:attr:`RayTable.deltas` order)."""
@@ -133,7 +130,42 @@ def scan_from_codes(
         tuple(zip(xs[free].tolist(), ys[free].tolist(), strict=True)),
         tuple(zip(xs[blocked].tolist(), ys[blocked].tolist(), strict=True)),
         codes,
+        (xs, ys),
     )
+
+
+def _cast_kernel(x0, y0, deltas, between_a, between_b, blocked):  # type: ignore[no-untyped-def]
+    """:meth:`Lidar.cast` over the slots of the disc around odd-r offset ``(x0, y0)``: ``(xs, ys, codes)``.
+
+    A slot is seen when it is on the map and either nudged line to it is clear (no opaque cell
+    strictly between: blocked or off the map; index ``n`` of the tables is padding, never opaque).
+    """
+    n = deltas.shape[0]
+    h, w = blocked.shape
+    q0 = x0 - (y0 - (y0 & 1)) // 2
+    xs = np.empty(n, np.int64)
+    ys = np.empty(n, np.int64)
+    opaque = np.empty(n + 1, np.bool_)
+    for i in range(n):
+        r = y0 + deltas[i, 1]
+        x = q0 + deltas[i, 0] + (r - (r & 1)) // 2
+        xs[i], ys[i] = x, r
+        opaque[i] = not (0 <= x < w and 0 <= r < h) or blocked[r, x]
+    opaque[n] = False
+    codes = np.zeros(n, np.int8)
+    for i in range(n):
+        if not (0 <= xs[i] < w and 0 <= ys[i] < h):
+            continue  # off the map: UNKNOWN
+        for between in (between_a, between_b):
+            clear = True
+            for j in range(between.shape[1]):
+                if opaque[between[i, j]]:
+                    clear = False
+                    break
+            if clear:
+                codes[i] = BLOCKED if opaque[i] else FREE
+                break
+    return xs, ys, codes
 
 
 class BeliefMap:
@@ -162,13 +194,8 @@ class BeliefMap:
         Touches only the scanned cells (no whole-map count), so a move costs the same on any map size.
         Cells the robot bumped into stay blocked.
         """
-        learnt = 0
-        for cells, code in ((scan.free, FREE), (scan.blocked, BLOCKED)):
-            if cells:
-                xs, ys = zip(*cells, strict=True)
-                where = (np.array(ys), np.array(xs))
-                learnt += int(np.count_nonzero(self.state[where] == UNKNOWN))
-                self.state[where] = code
+        xs, ys, codes = _scan_arrays(scan)
+        learnt = int(compiled_kernel(_learn_kernel)(self.state, xs, ys, codes))
         for x, y in self.bumped:
             self.state[y, x] = BLOCKED
         return learnt
@@ -193,3 +220,24 @@ class BeliefMap:
     def optimistic_map(self) -> HexMap:
         """The free-space assumption: unknown cells treated as free (for D* Lite-style planning)."""
         return HexMap(self.state == BLOCKED)
+
+
+def _scan_arrays(scan: Scan) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int8]]:
+    """``(xs, ys, codes)`` of a scan's seen cells (its slots when it has them, else its free and blocked cells)."""
+    if scan.codes is not None and scan.slots is not None:
+        return scan.slots[0], scan.slots[1], scan.codes
+    cells = scan.free + scan.blocked
+    xy = np.array(cells, dtype=np.int64).reshape(-1, 2)
+    codes = np.array([FREE] * len(scan.free) + [BLOCKED] * len(scan.blocked), dtype=np.int8)
+    return xy[:, 0].copy(), xy[:, 1].copy(), codes
+
+
+def _learn_kernel(state, xs, ys, codes):  # type: ignore[no-untyped-def]
+    """Write every seen slot's code into ``state``; returns how many of those cells were UNKNOWN."""
+    learnt = 0
+    for i in range(codes.shape[0]):
+        if codes[i] != UNKNOWN:
+            if state[ys[i], xs[i]] == UNKNOWN:
+                learnt += 1
+            state[ys[i], xs[i]] = codes[i]
+    return learnt
