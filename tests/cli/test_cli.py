@@ -139,3 +139,20 @@ def test_dataset_for_map_writes_a_loadable_scenario_and_refuses_an_impossible_on
     assert len((tmp_path / "s" / "open.map.scen").read_text().splitlines()) == 1 + 4
     far = run("dataset", "--for-map", str(tmp_path / "open.map"), "--out", str(tmp_path / "t"), "-g", "min_distance=50")
     assert far.returncode == 2 and "at least 50 moves apart" in far.stderr and "Traceback" not in far.stderr
+
+
+def test_dataset_for_map_refuses_to_overwrite_a_scenario_unless_forced(tmp_path: Path) -> None:
+    (tmp_path / "open.map").write_text("type hex-odd-r\nheight 6\nwidth 6\nmap\n" + "......\n" * 6)
+    args = ("dataset", "--for-map", str(tmp_path / "open.map"), "--out", str(tmp_path / "s"), "-g", "min_distance=3")
+    assert run(*args, "--pairs", "4").returncode == 0
+    scen = tmp_path / "s" / "open.map.scen"
+    first = scen.read_text()
+    again = run(*args, "--pairs", "2", "--seed", "1")
+    assert again.returncode == 2 and "Traceback" not in again.stderr
+    assert again.stderr.strip().splitlines() == [
+        f"error: {scen}: already exists; not overwritten (--force overwrites it)"
+    ]
+    assert scen.read_text() == first
+    forced = run(*args, "--pairs", "2", "--seed", "1", "--force")
+    assert forced.returncode == 0, forced.stderr
+    assert len(scen.read_text().splitlines()) == 1 + 2

@@ -18,10 +18,10 @@ import threading
 import time
 
 import pytest
+from fault_robot import FAST, KEY, KEY_HEX, MODEL, START, free_port, satplanner
 from fault_table import record
 from typer.testing import CliRunner
 
-from conftest import FAST, KEY, KEY_HEX, MODEL, START, free_port, satplanner
 from satplanner.cli.main import app
 from satplanner.robot.actuators import Actuators
 from satplanner.robot.client import RobotClient

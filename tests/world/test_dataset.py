@@ -5,7 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from satplanner.errors import InputError
 from satplanner.world.dataset import dataset_hash, generator_config, write_dataset, write_pairs_for_map
 from satplanner.world.graphsearch import bfs_distances
 from satplanner.world.hexgrid import neighbors
@@ -60,11 +62,6 @@ def test_generator_settings_override_the_defaults() -> None:
 
 
 def test_impossible_settings_are_a_clear_error(tmp_path: Path) -> None:
-    import pytest
-
-    from satplanner.errors import InputError
-    from satplanner.world.dataset import generator_config
-
     with pytest.raises(InputError, match="no map in 20 draws holds 10 connected start-goal pairs at least 30 moves"):
         write_dataset(tmp_path, maps=1, cfg=generator_config(["width=5", "min_distance=30"]))
     with pytest.raises(InputError, match="expects int"):
@@ -81,5 +78,28 @@ def test_pairs_for_any_map_are_seeded_and_far_enough_apart(tmp_path: Path) -> No
     trials = load_trials(a)
     assert len(trials) == 7 and all(t.optimal_length >= 12 for t in trials)
     assert (tmp_path / "a" / "hex-4-000.map").read_text() == source.read_text()
-    in_place = write_pairs_for_map(source, tmp_path / "src", pairs=3, seed=2)  # beside the map: the map is kept
-    assert in_place == tmp_path / "src" / "hex-4-000.map.scen" and len(load_trials(in_place)) == 3
+    (tmp_path / "lone").mkdir()
+    lone = tmp_path / "lone" / "hex-4-000.map"
+    lone.write_text(source.read_text())
+    in_place = write_pairs_for_map(lone, tmp_path / "lone", pairs=3, seed=2)  # beside the map: the map is kept
+    assert in_place == tmp_path / "lone" / "hex-4-000.map.scen" and len(load_trials(in_place)) == 3
+    assert lone.read_text() == source.read_text()
+
+
+def test_pairs_for_a_map_never_replace_a_scenario_or_another_map_unless_forced(tmp_path: Path) -> None:
+    write_dataset(tmp_path / "src", maps=1, pairs=2, seed=4)
+    source = tmp_path / "src" / "hex-4-000.map"
+    scen = tmp_path / "src" / "hex-4-000.map.scen"
+    dataset_scen = scen.read_text()
+    with pytest.raises(InputError, match="already exists; not overwritten"):
+        write_pairs_for_map(source, tmp_path / "src", pairs=3, seed=2)  # the dataset's own scenario file
+    assert scen.read_text() == dataset_scen
+    assert len(load_trials(write_pairs_for_map(source, tmp_path / "src", pairs=3, seed=2, force=True))) == 3
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "hex-4-000.map").write_text("type hex-odd-r\nheight 2\nwidth 2\nmap\n..\n..\n")
+    with pytest.raises(InputError, match="another map of that name"):
+        write_pairs_for_map(source, other, pairs=3, seed=2)
+    assert not (other / "hex-4-000.map.scen").exists()
+    write_pairs_for_map(source, other, pairs=3, seed=2, force=True)
+    assert (other / "hex-4-000.map").read_text() == source.read_text()

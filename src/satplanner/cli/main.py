@@ -207,16 +207,20 @@ def dataset(
         Path | None,
         typer.Option("--for-map", metavar="MAP", help="Instead: PAIRS seeded start-goal pairs on this .map file."),
     ] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="With --for-map: overwrite an existing MAP.scen (and map copy) in OUT.")
+    ] = False,
 ) -> None:
     """Write the paper's evaluation set: MAPS random maps x PAIRS start-goal pairs (.map + .scen).
 
-    With --for-map MAP: PAIRS start-goal pairs on MAP instead (drawn like the dataset's; -g min_distance=N applies).
+    With --for-map MAP: PAIRS start-goal pairs on MAP instead (drawn like the dataset's; -g min_distance=N applies),
+    written to OUT/<MAP name>.scen; an existing one is refused unless --force.
     """
     from satplanner.world.dataset import dataset_hash, generator_config, write_dataset, write_pairs_for_map
 
     cfg = generator_config(generator or [])
     if for_map is not None:
-        scen = write_pairs_for_map(for_map, out, pairs, seed, cfg)
+        scen = write_pairs_for_map(for_map, out, pairs, seed, cfg, force)
         n = len(scen.read_text(encoding="utf-8").splitlines()) - 1
         typer.echo(f"wrote {n} trials on {for_map.name} to {scen} (dataset sha256 {dataset_hash([scen])[:16]})")
         return

@@ -35,8 +35,6 @@ CREATE TABLE IF NOT EXISTS responses (
 class ReplayMissError(SatplannerError):
     """Replay asked for an answer the cache does not hold."""
 
-    failure_reason = "replay-miss"
-
 
 def canonical_json(value: Any) -> str:
     """Deterministic JSON text (sorted keys, no spaces): the same request always hashes the same."""

@@ -131,8 +131,6 @@ class LLMError(SatplannerError):
 class LLMUnavailableError(LLMError):
     """The endpoint could not be reached or kept failing after the SDK's retries."""
 
-    failure_reason = "llm-unavailable"
-
 
 class LLMBadResponseError(LLMUnavailableError):
     """The endpoint answered, but not with a chat completion (not JSON, no choices, content not text).

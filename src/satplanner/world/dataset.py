@@ -199,13 +199,28 @@ def write_dataset(
 
 
 def write_pairs_for_map(
-    map_path: str | Path, out: str | Path, pairs: int = 10, seed: int = 0, cfg: GeneratorConfig = DEFAULT_CONFIG
+    map_path: str | Path,
+    out: str | Path,
+    pairs: int = 10,
+    seed: int = 0,
+    cfg: GeneratorConfig = DEFAULT_CONFIG,
+    force: bool = False,
 ) -> Path:
     """Seeded start–goal pairs on any ``.map``, drawn like the dataset's (:func:`sample_pairs`: largest free
     component, at least ``cfg.min_distance`` apart). Writes ``out/<map name>.scen`` (and a copy of the map into
-    ``out`` when it lives elsewhere, so the scenario file finds it); returns the scenario file."""
+    ``out`` when it lives elsewhere, so the scenario file finds it); returns the scenario file.
+
+    An existing scenario file, or another map of the same name in ``out``, is an :class:`InputError` unless
+    ``force``: a second draw with other arguments would otherwise replace trials that results may refer to."""
     source, root = Path(map_path), Path(out)
     hexmap = read_map(source)
+    name = source.name
+    scen, copy = root / f"{name}.scen", root / name
+    if not force:
+        if scen.exists():
+            raise InputError("already exists; not overwritten (--force overwrites it)", scen)
+        if copy.exists() and copy.resolve() != source.resolve() and copy.read_bytes() != format_map(hexmap).encode():
+            raise InputError("another map of that name is already there; not overwritten (--force overwrites it)", copy)
     root.mkdir(parents=True, exist_ok=True)
     try:
         problems = sample_pairs(np.random.default_rng(seed), hexmap, pairs, cfg)
@@ -213,11 +228,9 @@ def write_pairs_for_map(
         raise InputError(
             f"cannot draw {pairs} pairs at least {cfg.min_distance} moves apart in the largest free component", source
         ) from None
-    name = source.name
-    if (root / name).resolve() != source.resolve():
-        (root / name).write_text(format_map(hexmap), encoding="utf-8")
+    if copy.resolve() != source.resolve():
+        copy.write_text(format_map(hexmap), encoding="utf-8")
     entries = [ScenarioEntry(0, name, hexmap.width, hexmap.height, s, t, n) for s, t, n in problems]
-    scen = root / f"{name}.scen"
     scen.write_text(format_scen(entries), encoding="utf-8")
     return scen
 
