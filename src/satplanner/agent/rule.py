@@ -153,8 +153,13 @@ def blocking_contact(turn: TurnInput, blocked: set[Offset]) -> Offset | None:
     pos, goal = turn.position, turn.goal
     here = distance(pos, goal)
     w, h = turn.map_size
-    toward = [n for n in neighbors(pos) if distance(n, goal) < here and 0 <= n[0] < w and 0 <= n[1] < h]
-    if not toward or any(turn.window.state(n) != BLOCKED for n in toward):
+    toward = []
+    for n in neighbors(pos):
+        if distance(n, goal) < here and 0 <= n[0] < w and 0 <= n[1] < h:
+            if turn.window.state(n) != BLOCKED:
+                return None  # a move toward the goal is open
+            toward.append(n)
+    if not toward:
         return None
     explored = explored_obstacles(turn)
     toward.sort(key=lambda n: euclid(n, goal))

@@ -162,9 +162,11 @@ def _check_claims(decision: Decision, turn: TurnInput) -> list[Verdict]:
     return out
 
 
-def _unique(reasons: list[str]) -> tuple[str, ...]:
-    """The reasons once each, in first-seen order (a model repeating one mistake is told once)."""
-    return tuple(dict.fromkeys(reasons))
+def _with_feedback(turn: TurnInput, reasons: list[str]) -> TurnInput:
+    """``turn`` with Self-Check's ``reasons`` once each, in first-seen order (a model repeating one mistake is
+    told once); ``turn`` itself when that is what it holds already (the first attempt: no copy)."""
+    feedback = tuple(dict.fromkeys(reasons))
+    return turn if feedback == turn.feedback else dataclasses.replace(turn, feedback=feedback)
 
 
 def _same_window(decision: Decision, turn: TurnInput) -> bool:
@@ -201,14 +203,14 @@ class SelfCheck:
         attempts: list[Attempt] = []
         feedback: list[str] = []
         for n in range(1, self.max_retries + 2):
-            attempt = self._attempt(reasoner, dataclasses.replace(turn, feedback=_unique(feedback)))
+            attempt = self._attempt(reasoner, _with_feedback(turn, feedback))
             attempts.append(attempt)
             if attempt.accepted:
                 return self._accepted(reasoner, attempt, tuple(attempts), n)
             feedback += [v.reason for v in attempt.verdicts]
         if fallback is not None and fallback is not reasoner:
             self.fallbacks += 1
-            attempt = self._attempt(fallback, dataclasses.replace(turn, feedback=_unique(feedback)))
+            attempt = self._attempt(fallback, _with_feedback(turn, feedback))
             attempts.append(attempt)
             if attempt.accepted:
                 return CheckedDecision(attempt.decision, tuple(attempts), True, source_of(False, False, 0, True))

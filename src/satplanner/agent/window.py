@@ -31,7 +31,7 @@ module only builds what is shown and keeps the books.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import lru_cache
 from typing import Any
 
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
@@ -155,26 +155,30 @@ class ObservationWindow:
         if len(self.cells) != len(self.states):
             raise ValueError("an observation window needs one state per cell")
 
-    @cached_property
-    def _index(self) -> dict[Offset, int]:
-        """State by cell, built on the first lookup (a window is built every turn, not always looked up)."""
-        return dict(zip(self.cells, self.states, strict=True))
-
-    @cached_property
-    def _by_state(self) -> dict[int, tuple[Offset, ...]]:
-        """Cells by state, in window order (built once: memory asks for a window's obstacles every turn)."""
-        out: dict[int, list[Offset]] = {UNKNOWN: [], FREE: [], BLOCKED: []}
-        for c, s in zip(self.cells, self.states, strict=True):
-            out.setdefault(s, []).append(c)
-        return {s: tuple(cells) for s, cells in out.items()}
-
     def state(self, cell: Offset) -> int | None:
         """Shown state of ``cell``, or None when the cell is not in the window."""
-        return self._index.get(cell)
+        return self._index().get(cell)
 
     def cells_in(self, state: int) -> tuple[Offset, ...]:
         """The window's cells shown with ``state``, in window order."""
-        return self._by_state.get(state, ())
+        by_state: dict[int, tuple[Offset, ...]] | None = self.__dict__.get("_by_state_cache")
+        if by_state is None:
+            lists: dict[int, list[Offset]] = {UNKNOWN: [], FREE: [], BLOCKED: []}
+            for c, s in zip(self.cells, self.states, strict=True):
+                lists.setdefault(s, []).append(c)
+            by_state = self.__dict__["_by_state_cache"] = {s: tuple(cells) for s, cells in lists.items()}
+        return by_state.get(state, ())
+
+    def _index(self) -> dict[Offset, int]:
+        """State by cell, built on the first lookup and kept in the instance's ``__dict__``.
+
+        (A window is built every turn and not always looked up; ``functools.cached_property`` would do the
+        same, but takes a lock on every read in Python 3.11.)
+        """
+        index: dict[Offset, int] | None = self.__dict__.get("_index_cache")
+        if index is None:
+            index = self.__dict__["_index_cache"] = dict(zip(self.cells, self.states, strict=True))
+        return index
 
     def __len__(self) -> int:
         return len(self.cells)
@@ -323,7 +327,7 @@ def with_lookahead(window: ObservationWindow, belief: BeliefMap, plan: tuple[Off
     A blocked cell ends the look because the plan is void beyond it; an unseen one because the
     sensors know nothing there (the reasoner assumes it free anyway). Off-map cells end it too.
     """
-    index, item = window._index, belief.state.item
+    index, item = window._index(), belief.state.item
     added: dict[Offset, int] = {}
     shown: list[Offset] = []
     for cell in plan:

@@ -114,8 +114,10 @@ def axial_distance(a: Axial, b: Axial) -> int:
 
 
 def distance(a: Offset, b: Offset) -> int:
-    """Hex (move-count) distance between two odd-r offset cells."""
-    return axial_distance(offset_to_axial(a), offset_to_axial(b))
+    """Hex (move-count) distance between two odd-r offset cells (the conversions inlined: agents call it often)."""
+    (ax, ay), (bx, by) = a, b
+    dq, dr = ax - (ay - (ay & 1)) // 2 - bx + (by - (by & 1)) // 2, ay - by
+    return (abs(dq) + abs(dr) + abs(dq + dr)) // 2
 
 
 # --- lines, rings, discs -------------------------------------------------------------------
