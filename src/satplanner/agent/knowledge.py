@@ -15,21 +15,26 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Set
 
 import numpy as np
 
+from satplanner.agent.memory import KnownObstacles, added_obstacles
 from satplanner.agent.reasoner import TurnInput
 from satplanner.sim.sensors import BLOCKED
 from satplanner.world.graphsearch import compiled_kernel
 from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
 
 
-def known_obstacles(turn: TurnInput) -> set[Offset]:
-    """Every obstacle cell the reasoner has been shown: memory plus the current window."""
-    blocked = turn.memory.known_blocked() if turn.memory is not None else set()
-    blocked.update(turn.window.cells_in(BLOCKED))
-    return blocked
+def known_obstacles(turn: TurnInput) -> Set[Offset]:
+    """Every obstacle cell the reasoner has been shown: memory plus the current window (an immutable set)."""
+    shown = turn.window.cells_in(BLOCKED)
+    if turn.memory is None:
+        return frozenset(shown)
+    known = turn.memory.known_blocked()
+    if isinstance(known, KnownObstacles):
+        return known.with_cells(shown)
+    return known | frozenset(shown)
 
 
 def explored_obstacles(turn: TurnInput) -> set[Offset]:
@@ -54,7 +59,7 @@ def euclid(a: Offset, b: Offset) -> float:
 
 
 def optimistic_astar(
-    start: Offset, goal: Offset, blocked: set[Offset], map_size: tuple[int, int]
+    start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int]
 ) -> list[Offset] | None:
     """A* from ``start`` to ``goal`` (odd-r offset) on the map's bounds with ``blocked`` cells removed.
 
@@ -87,7 +92,7 @@ class _Workspace:
         n = width * height
         self.width, self.height = width, height
         self.grid = np.zeros(n, np.bool_)
-        self.marked: set[Offset] = set()
+        self.marked: Set[Offset] = frozenset()
         self.seen = np.zeros(n, np.int64)
         self.g = np.zeros(n, np.int64)
         self.parent = np.zeros(n, np.int64)
@@ -96,16 +101,24 @@ class _Workspace:
         """The open list's columns: ``g + h``, ``h``, ``e``, ``x * height + y`` (the key) and the flat index."""
         self.stamp = 0
 
-    def sync(self, blocked: set[Offset]) -> None:
-        """Make the grid hold exactly the on-map cells of ``blocked`` (touching only the changes)."""
+    def sync(self, blocked: Set[Offset]) -> None:
+        """Make the grid hold exactly the on-map cells of ``blocked`` (touching only the changes).
+
+        A later snapshot of the obstacles it holds costs only the cells added since
+        (:func:`~satplanner.agent.memory.added_obstacles`); any other set is compared in full.
+        """
+        added = added_obstacles(self.marked, blocked)
+        if added is None:
+            self._mark([c for c in self.marked if c not in blocked], False)
+            added = [c for c in blocked if c not in self.marked]
+        self._mark(added, True)
+        self.marked = blocked if isinstance(blocked, (frozenset, KnownObstacles)) else frozenset(blocked)
+
+    def _mark(self, cells: list[Offset], value: bool) -> None:
         w, h, grid = self.width, self.height, self.grid
-        removed, added = self.marked - blocked, blocked - self.marked
-        for cells, value in ((removed, False), (added, True)):
-            for x, y in cells:
-                if 0 <= x < w and 0 <= y < h:
-                    grid[y * w + x] = value
-        self.marked -= removed
-        self.marked |= added
+        for x, y in cells:
+            if 0 <= x < w and 0 <= y < h:
+                grid[y * w + x] = value
 
 
 _local = threading.local()

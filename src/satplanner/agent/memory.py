@@ -20,14 +20,16 @@ a reasoner that uses memory sees no cell that is not already counted in the sear
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import bisect
+from collections.abc import Iterable, Iterator, Set
 from dataclasses import dataclass, field
 from functools import lru_cache
+from itertools import islice
 from typing import Any
 
 from satplanner.agent.window import ObservationWindow
 from satplanner.sim.sensors import BLOCKED, FREE
-from satplanner.world.hexgrid import Offset, axial_distance, distance, iter_disc_axial, offset_to_axial
+from satplanner.world.hexgrid import Offset, axial_distance, distance, iter_disc_axial
 
 DEFAULT_SUMMARY_INTERVAL = 10
 """Turns between two state summaries."""
@@ -165,6 +167,84 @@ class RetrievedMemory:
         return {"relevance": round(self.relevance, 4), **self.entry.to_dict()}
 
 
+class ObstacleLog:
+    """The obstacle cells Memory holds, each once, in the order they were first recorded; it only grows.
+
+    Because it only grows, a :class:`KnownObstacles` snapshot of it is a length, taken in O(1), and
+    what one snapshot holds beyond an older one is a slice: the agent's per-turn obstacle set and
+    everything computed from it (the plan's validity, the planner's obstacle grid) cost the cells
+    that are new, not a copy of every obstacle seen in the trial.
+    """
+
+    def __init__(self, cells: Iterable[Offset] = ()) -> None:
+        self.cells: list[Offset] = []
+        self.order: dict[Offset, int] = {}
+        """Position of each cell in :attr:`cells`."""
+        self.sorted: list[Offset] = []
+        """The same cells in sorted order (the state summary's global obstacle list)."""
+        self.add(cells)
+
+    def add(self, cells: Iterable[Offset]) -> None:
+        """Append the cells not held yet."""
+        order = self.order
+        for cell in cells:
+            if cell not in order:
+                order[cell] = len(self.cells)
+                self.cells.append(cell)
+                bisect.insort(self.sorted, cell)
+
+    def snapshot(self) -> KnownObstacles:
+        """The cells held now, as an immutable set (later additions are not in it)."""
+        return KnownObstacles(self, len(self.cells))
+
+
+class KnownObstacles(Set[Offset]):
+    """An immutable set of obstacle cells: the first ``n`` cells of an :class:`ObstacleLog`, plus ``extra`` ones.
+
+    Used as a ``frozenset`` (membership, iteration, size, comparisons); :func:`added_obstacles` tells
+    what a later set holds beyond an earlier one of the same log by the log's slice between them.
+    """
+
+    __slots__ = ("extra", "log", "n")
+
+    def __init__(self, log: ObstacleLog, n: int, extra: frozenset[Offset] = frozenset()) -> None:
+        self.log, self.n, self.extra = log, n, extra
+
+    def __contains__(self, cell: object) -> bool:
+        i = self.log.order.get(cell)  # type: ignore[call-overload]
+        return (i is not None and i < self.n) or cell in self.extra
+
+    def __len__(self) -> int:
+        return self.n + len(self.extra)
+
+    def __iter__(self) -> Iterator[Offset]:
+        yield from islice(self.log.cells, self.n)
+        yield from self.extra
+
+    def __hash__(self) -> int:
+        return self._hash()
+
+    def with_cells(self, cells: Iterable[Offset]) -> KnownObstacles:
+        """This set plus ``cells`` (itself when it holds them all already)."""
+        new = frozenset(c for c in cells if c not in self)
+        return KnownObstacles(self.log, self.n, self.extra | new) if new else self
+
+
+def added_obstacles(older: Set[Offset], newer: Set[Offset]) -> list[Offset] | None:
+    """The cells of ``newer`` not in ``older`` when ``newer`` contains ``older``; None when it does not.
+
+    Two snapshots of one log cost the cells between them; other sets are compared in full.
+    """
+    if isinstance(older, KnownObstacles) and isinstance(newer, KnownObstacles) and older.log is newer.log:
+        if older.n > newer.n or any(c not in newer for c in older.extra):
+            return None
+        logged = [c for c in older.log.cells[older.n : newer.n] if c not in older.extra]
+        return logged + [c for c in newer.extra if c not in older]
+    if not older <= newer:
+        return None
+    return [c for c in newer if c not in older]
+
+
 @dataclass(frozen=True)
 class MemoryView:
     """The memory shown to the reasoner in one turn (plain data, read-only)."""
@@ -174,15 +254,20 @@ class MemoryView:
     """Turns since the last summary, oldest first."""
     retrieved: tuple[RetrievedMemory, ...]
     """Local memories relevant to the current position, most relevant first."""
+    known: KnownObstacles | None = field(default=None, compare=False, repr=False)
+    """:meth:`known_blocked`, when the :class:`Memory` that made the view keeps it (it does, incrementally)."""
 
-    def known_blocked(self) -> set[Offset]:
-        """Every obstacle this view holds: the summary's global list plus the recent windows' blocked cells."""
+    def known_blocked(self) -> Set[Offset]:
+        """Every obstacle this view holds: the summary's global list, the recent windows' and the retrieved
+        memories' blocked cells (an immutable set)."""
+        if self.known is not None:
+            return self.known
         out = set(self.summary.global_obstacles) if self.summary else set()
         for rec in self.recent:
             out.update(rec.window.cells_in(BLOCKED))
         for r in self.retrieved:
             out |= r.entry.blocked
-        return out
+        return frozenset(out)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -225,18 +310,26 @@ class LocalMemoryDB:
 
     def retrieve(self, position: Offset) -> tuple[RetrievedMemory, ...]:
         """Entries at least :attr:`threshold` relevant to ``position``, best first (ties: cell order)."""
-        # Look up the cells near ``position`` (the index is the coordinate) instead of scanning every
-        # entry: a turn costs the same however many cells were visited.
-        entries = self.entries
-        q0, r0 = offset_to_axial(position)
-        hits = []
-        for dq, dr, rel in _relevant_deltas(self.threshold):
-            r = r0 + dr
-            entry = entries.get((q0 + dq + (r - (r & 1)) // 2, r))
+        # Look up the cells near ``position`` (the index is the coordinate) in the order retrieval ranks them,
+        # instead of scanning and sorting every entry: a turn costs the same however many cells were visited.
+        entries, x0, y0 = self.entries, position[0], position[1]
+        hits: list[RetrievedMemory] = []
+        for dx, dy, rel in _ranked_steps(self.threshold, y0 & 1):
+            entry = entries.get((x0 + dx, y0 + dy))
             if entry is not None:
                 hits.append(RetrievedMemory(entry, rel))
-        hits.sort(key=lambda r: (-r.relevance, r.entry.cell))
-        return tuple(hits[: self.max_entries])
+                if len(hits) == self.max_entries:
+                    break
+        return tuple(hits)
+
+
+@lru_cache(maxsize=16)
+def _ranked_steps(threshold: float, parity: int) -> tuple[tuple[int, int, float], ...]:
+    """Odd-r offset steps from a cell of row parity ``parity`` to every cell at least ``threshold`` relevant,
+    with that relevance, in retrieval order: most relevant first, then by cell (the same order as the
+    cells themselves, since all are shifted by one position)."""
+    steps = [(q + (parity + r - ((parity + r) & 1)) // 2, r, rel) for q, r, rel in _relevant_deltas(threshold)]
+    return tuple(sorted(steps, key=lambda s: (-s[2], s[0], s[1])))
 
 
 @lru_cache(maxsize=8)
@@ -299,6 +392,14 @@ class Memory:
         self.patterns: dict[frozenset[Offset], ObstaclePattern] = {}
         self.hypotheses: dict[tuple[Offset, ...], Hypothesis] = {}
         self.decision_points: list[DecisionPoint] = []
+        self.log = ObstacleLog()
+        """The summary's global obstacles plus the recent windows' blocked cells (see :meth:`_follow_summary`)."""
+        self._complete = True
+        """True while the log holds every window's blocked cells (each summary was Memory's own draft)."""
+        self._summary: StateSummary | None = None
+        """The context's summary the log was last brought up to date with."""
+        self._draft: tuple[StateSummary, int] | None = None
+        """The last draft summary and the log's length when it was drafted."""
 
     # --- writing -------------------------------------------------------------------------
 
@@ -308,8 +409,10 @@ class Memory:
 
     def record_turn(self, record: TurnRecord) -> None:
         """Add a finished turn to the context and its window to the local memory database."""
+        self._follow_summary()
         self.context.add(record)
         self.db.store(record.turn, record.window)
+        self.log.add(record.window.cells_in(BLOCKED))
 
     def add_pattern(self, pattern: ObstaclePattern) -> None:
         """A verified obstacle pattern (same cells: the newer description wins)."""
@@ -325,20 +428,44 @@ class Memory:
 
     def view(self, position: Offset) -> MemoryView:
         """What the reasoner is shown this turn."""
-        return MemoryView(self.context.summary, tuple(self.context.recent), self.db.retrieve(position))
+        self._follow_summary()
+        retrieved = self.db.retrieve(position)
+        known = self.log.snapshot()
+        if not self._complete:  # a summary dropped obstacles that local memories still hold
+            known = known.with_cells(c for r in retrieved for c in r.entry.blocked)
+        return MemoryView(self.context.summary, tuple(self.context.recent), retrieved, known)
+
+    def _follow_summary(self) -> None:
+        """Bring the log up to date with the context's summary when it changed since the last call.
+
+        The log holds the summary's global obstacles plus the recent windows' blocked cells. Memory's own
+        draft holds the log as it was drafted, so installing it unchanged changes nothing; any other
+        summary (a model's) replaces the log, and from then on local memories may hold obstacles it does not.
+        """
+        summary = self.context.summary
+        if summary is self._summary:
+            return
+        self._summary = summary
+        draft = self._draft
+        if summary is not None and draft is not None and draft[0] is summary and draft[1] == len(self.log.cells):
+            return
+        self.log = ObstacleLog(summary.global_obstacles if summary is not None else ())
+        for rec in self.context.recent:
+            self.log.add(rec.window.cells_in(BLOCKED))
+        self._complete = False
 
     def draft_summary(self, turn: int, position: Offset) -> StateSummary:
         """The deterministic seven-field summary of everything the context holds."""
-        obstacles = set(self.context.summary.global_obstacles) if self.context.summary else set()
-        for rec in self.context.recent:
-            obstacles.update(rec.window.cells_in(BLOCKED))
-        return StateSummary(
+        self._follow_summary()
+        draft = StateSummary(
             turn=turn,
             current_position=position,
             destination=self.destination,
-            global_obstacles=tuple(sorted(obstacles)),
+            global_obstacles=tuple(self.log.sorted),
             path_history=tuple(self.path),
             verified_patterns=tuple(self.patterns.values()),
             hypotheses=tuple(self.hypotheses.values()),
             key_decision_points=tuple(self.decision_points),
         )
+        self._draft = (draft, len(self.log.cells))
+        return draft

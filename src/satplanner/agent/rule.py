@@ -29,10 +29,12 @@ The known obstacles and the optimistic path are :mod:`satplanner.agent.knowledge
 from __future__ import annotations
 
 import threading
+from collections.abc import Set
 from dataclasses import dataclass, field
 from typing import Any
 
 from satplanner.agent.knowledge import euclid, explored_obstacles, known_obstacles, optimistic_astar
+from satplanner.agent.memory import added_obstacles
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
 from satplanner.agent.window import (
     DISC,
@@ -114,22 +116,24 @@ class RuleReasoner(Reasoner):
     # --- planning on the knowledge -------------------------------------------------------
 
     def optimistic_path(
-        self, start: Offset, goal: Offset, blocked: set[Offset], map_size: tuple[int, int]
+        self, start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int]
     ) -> list[Offset] | None:
         """Shortest path treating unshown cells as free; reuses the last plan while it stays valid.
 
         The last plan is still a shortest path when the obstacles it was planned with are a
-        subset of ``blocked`` and none of the new ones lies on its remaining cells.
+        subset of ``blocked`` and none of the new ones lies on its remaining cells (it avoided
+        the old ones), so the check costs the obstacles shown since, not all of them.
         """
         cache = self._cache
-        plan = cache.plan
-        if cache.goal == goal and cache.map_size == map_size and start in plan and cache.planned_with <= blocked:
-            rest = plan[plan.index(start) :]
-            if blocked.isdisjoint(rest):
-                return rest
+        at = cache.index.get(start)
+        if cache.goal == goal and cache.map_size == map_size and at is not None:
+            new = added_obstacles(cache.planned_with, blocked)
+            if new is not None and all(cache.index.get(c, -1) < at for c in new):
+                return cache.plan[at:]
         cache.replans += 1
         path = optimistic_astar(start, goal, blocked, map_size)
-        cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), frozenset(blocked), goal, map_size
+        cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), blocked, goal, map_size
+        cache.index = {c: i for i, c in enumerate(cache.plan)}
         return path
 
 
@@ -138,13 +142,16 @@ class _PlanCache:
     """The last optimistic plan and what it was computed with (reused only while it is still a shortest path)."""
 
     plan: list[Offset] = field(default_factory=list)
-    planned_with: frozenset[Offset] = frozenset()
+    index: dict[Offset, int] = field(default_factory=dict)
+    """Position of each cell on :attr:`plan`."""
+    planned_with: Set[Offset] = frozenset()
+    """The (immutable) obstacle set the plan was computed with."""
     goal: Offset | None = None
     map_size: tuple[int, int] | None = None
     replans: int = 0
 
 
-def blocking_contact(turn: TurnInput, blocked: set[Offset]) -> Offset | None:
+def blocking_contact(turn: TurnInput, blocked: Set[Offset]) -> Offset | None:
     """The blocked neighbour to explore, when every move closer to the goal is blocked by a continuous obstacle.
 
     Continuous = the blocked cell has a blocked neighbour (in the window or in memory).
@@ -169,7 +176,7 @@ def blocking_contact(turn: TurnInput, blocked: set[Offset]) -> Offset | None:
     return None
 
 
-def component(cell: Offset, blocked: set[Offset]) -> set[Offset]:
+def component(cell: Offset, blocked: Set[Offset]) -> set[Offset]:
     """The obstacle ``cell`` belongs to, as far as it has been shown: its connected component in ``blocked``.
 
     An obstacle is remembered as this shape, not as the cells a trace passed, so touching it again

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Set
 from dataclasses import dataclass, replace
 from functools import cache
 from importlib import resources
@@ -250,7 +250,7 @@ def _signed(d: int) -> str:
 
 
 def memory_text(
-    view: MemoryView | None, position: Offset, obstacles: set[Offset] | None = None, detail: _Detail | None = None
+    view: MemoryView | None, position: Offset, obstacles: Set[Offset] | None = None, detail: _Detail | None = None
 ) -> str:
     """o_memory: the summary, every known obstacle, new patterns, recent turns, local memories ('' without memory)."""
     if view is None:
@@ -271,7 +271,7 @@ def memory_text(
     )
 
 
-def obstacle_text(obstacles: set[Offset], position: Offset, detail: _Detail) -> str:
+def obstacle_text(obstacles: Set[Offset], position: Offset, detail: _Detail) -> str:
     """Every obstacle cell shown so far, as runs per row (``y=3: x 2-5, 8``): the set ``rule`` plans on."""
     if not obstacles:
         return "Known obstacles: none seen yet."

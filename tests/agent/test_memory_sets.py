@@ -1,0 +1,84 @@
+"""Memory's incremental structures: the obstacle log and its snapshots, ranked local-memory retrieval.
+
+They replace per-turn copies and scans; each test checks them against the plain computation they replace.
+"""
+
+from __future__ import annotations
+
+import random
+
+from satplanner.agent.memory import (
+    KnownObstacles,
+    LocalMemoryDB,
+    Memory,
+    ObstacleLog,
+    StateSummary,
+    TurnRecord,
+    added_obstacles,
+)
+from satplanner.agent.window import ObservationWindow
+from satplanner.sim.sensors import BLOCKED, FREE
+
+
+def test_a_snapshot_keeps_its_cells_while_the_log_grows() -> None:
+    log = ObstacleLog([(1, 1), (2, 2)])
+    old = log.snapshot()
+    log.add([(3, 3), (1, 1)])
+    new = log.snapshot()
+    assert old == frozenset({(1, 1), (2, 2)}) and (3, 3) not in old
+    assert new == frozenset({(1, 1), (2, 2), (3, 3)}) and len(new) == 3
+    assert log.sorted == [(1, 1), (2, 2), (3, 3)]
+    assert added_obstacles(old, new) == [(3, 3)]
+    assert added_obstacles(new, old) is None  # old lacks (3, 3)
+
+
+def test_extra_cells_join_a_snapshot_without_touching_the_log() -> None:
+    log = ObstacleLog([(0, 0)])
+    base = log.snapshot()
+    more = base.with_cells([(0, 0), (5, 5)])
+    assert base.with_cells([(0, 0)]) is base
+    assert more == {(0, 0), (5, 5)} and (5, 5) not in log.order
+    log.add([(5, 5), (6, 6)])
+    later = log.snapshot()
+    assert added_obstacles(more, later) == [(6, 6)]  # (5, 5) was in ``more`` already
+    assert added_obstacles(later, more) is None
+
+
+def test_sets_of_different_logs_and_plain_sets_are_compared_in_full() -> None:
+    a = ObstacleLog([(1, 1)]).snapshot()
+    b = ObstacleLog([(1, 1), (2, 2)]).snapshot()
+    assert added_obstacles(a, b) == [(2, 2)]
+    assert added_obstacles(frozenset({(1, 1)}), frozenset({(1, 1), (4, 4)})) == [(4, 4)]
+    assert added_obstacles(b, frozenset({(1, 1)})) is None
+    assert isinstance(a, KnownObstacles)
+
+
+def test_ranked_retrieval_equals_sorting_every_entry() -> None:
+    rng = random.Random(3)
+    db = LocalMemoryDB(threshold=0.25, max_entries=8)
+    for turn in range(300):
+        cell = (rng.randrange(12), rng.randrange(12))
+        db.store(turn, ObservationWindow(cell, 1, "disc", (cell,), (FREE,)))
+    for position in [(x, y) for x in range(-1, 13) for y in range(-1, 13)]:
+        scored = [(db.relevance(e, position), e.cell) for e in db.entries.values()]
+        expected = sorted((s for s in scored if s[0] >= db.threshold), key=lambda s: (-s[0], s[1]))[:8]
+        assert [(r.relevance, r.entry.cell) for r in db.retrieve(position)] == expected
+
+
+def _window(center: tuple[int, int], blocked: list[tuple[int, int]]) -> ObservationWindow:
+    return ObservationWindow(center, 1, "disc", (center, *blocked), (FREE,) + (BLOCKED,) * len(blocked))
+
+
+def test_a_summary_that_drops_obstacles_is_followed_as_written() -> None:
+    """A model's summary replaces the obstacle list; local memories still hold what windows showed."""
+    memory = Memory(destination=(9, 9), summary_interval=2)
+    memory.record_turn(TurnRecord(0, (1, 1), _window((1, 1), [(2, 1), (0, 1)]), (), ""))
+    memory.record_turn(TurnRecord(1, (5, 5), _window((5, 5), [(6, 5)]), (), ""))
+    draft = memory.draft_summary(1, (5, 5))
+    assert draft.global_obstacles == ((0, 1), (2, 1), (6, 5))
+    written = StateSummary(1, (5, 5), (9, 9), ((6, 5),), (), (), (), (), author="model")
+    memory.context.replace_with(written)
+    memory.record_turn(TurnRecord(2, (5, 6), _window((5, 6), [(4, 6)]), (), ""))
+    assert memory.view((5, 6)).known_blocked() == {(6, 5), (4, 6)}  # (1, 1)'s memory is too far to be retrieved
+    assert memory.view((1, 1)).known_blocked() == {(6, 5), (4, 6), (2, 1), (0, 1)}
+    assert memory.draft_summary(2, (5, 6)).global_obstacles == ((4, 6), (6, 5))
