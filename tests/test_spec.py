@@ -95,6 +95,10 @@ def test_results_stored_before_the_grammar_keep_their_keys() -> None:
         "satplanner:reasoner=llm(model=o1,llm_cache=o1.sqlite)": "e69356a0ce818ea8",
     }
     assert {text: resolve(PlannerSpec.parse(text)).config_hash for text in stored} == stored
+    # Options added later that keep the decisions at their default are keyed only when set.
+    priced = resolve(PlannerSpec.parse("satplanner:unseen_cost=1.5"))
+    assert priced.config_hash != stored["satplanner"] and priced.config["unseen_cost"] == 1.5
+    assert "unseen_cost" not in resolve(PlannerSpec.parse("satplanner:unseen_cost=1")).config
 
 
 def test_a_list_on_the_command_line_is_split_by_the_same_parser() -> None:

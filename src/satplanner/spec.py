@@ -26,7 +26,9 @@ field of type :class:`Spec` with ``metadata={"registry": KIND}``; its value is c
 against that registry's class in the same way. A renamed option keeps its former name in
 ``metadata["formerly"]``: the former spelling is refused with the new one, and the
 configuration that results are keyed by (:func:`config_dict`) keeps the former name, so
-results stored before the rename keep their key.
+results stored before the rename keep their key. An option added later that leaves the
+planner's decisions as they were at its default has ``metadata["keyed_if_set"]``: it enters
+that configuration only when set to something else, so results stored before it keep theirs.
 """
 
 from __future__ import annotations
@@ -345,11 +347,14 @@ def config_dict(options: Any) -> dict[str, Any]:
     """Every option of an Options instance, JSON-ready: the configuration results are keyed by.
 
     A nested spec field ``F`` is written as ``F`` (the name) and ``F_options`` (``[key, text]``
-    pairs of its non-default options); a renamed field under its former name (module docstring).
+    pairs of its non-default options); a renamed field under its former name; a ``keyed_if_set``
+    field only when it differs from its default (module docstring).
     """
     out: dict[str, Any] = {}
     for f in dataclasses.fields(options):
         key, value = f.metadata.get("formerly", f.name), getattr(options, f.name)
+        if f.metadata.get("keyed_if_set") and value == f.default:
+            continue
         if isinstance(value, Spec):
             out[key] = value.name
             out[f"{key}_options"] = [[k, format_value(v)] for k, v in value.options]

@@ -320,9 +320,13 @@ def test_unreachable_goal_is_declared_with_a_reason_without_looping() -> None:
     assert result.details["turns"] < 200
 
 
-def test_complete_on_random_maps_success_iff_reachable() -> None:
-    """On random cluttered maps (often with walled-off goals) success equals BFS reachability."""
-    planner = make_planner("satplanner")
+@pytest.mark.parametrize("options", [{}, {"unseen_cost": 1.5, "look_past_unseen": True}])
+def test_complete_on_random_maps_success_iff_reachable(options: dict[str, object]) -> None:
+    """On random cluttered maps (often with walled-off goals) success equals BFS reachability.
+
+    Also with plans that price cells shown unseen and looks that go on past them: the price is finite,
+    so no real way is ruled out, and the unreachable proof is unchanged."""
+    planner = make_planner("satplanner", **options)
     rng = np.random.default_rng(11)
     for k in range(30):
         grid = rng.random((14, 16)) < 0.33
@@ -337,6 +341,20 @@ def test_complete_on_random_maps_success_iff_reachable() -> None:
             assert path_problem(hexmap, result.path, start, goal) is None
         else:
             assert result.failure_reason.startswith("unreachable:")
+
+
+def test_unseen_cost_below_one_is_refused() -> None:
+    with pytest.raises(InputError, match="unseen_cost must be >= 1"):
+        AgentConfig(unseen_cost=0.5)
+
+
+def test_unseen_cost_goes_round_a_wall_no_longer_than_the_free_space_plan(tmp_path) -> None:
+    trace = TraceWriter(tmp_path / "t.jsonl")
+    out = run(wall_map(), (13, 16), (13, 2), trace=trace, unseen_cost=1.5)
+    trace.close()
+    assert out.success and out.self_check["rejections"] == 0
+    plain = run(wall_map(), (13, 16), (13, 2))
+    assert len(out.path) <= len(plain.path)
 
 
 def test_deterministic() -> None:

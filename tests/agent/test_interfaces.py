@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from satplanner.agent.knowledge import optimistic_astar, weighted_optimistic_astar
 from satplanner.agent.memory import Memory, TurnRecord
 from satplanner.agent.reasoner import Decision, make_reasoner
 from satplanner.agent.window import (
@@ -109,6 +110,15 @@ def test_lookahead_stops_at_the_first_cell_the_sensors_have_not_seen() -> None:
     assert window.lookahead == plan[:3] and window.state(plan[2]) == UNKNOWN  # range 2: (10, 7) never seen
 
 
+def test_lookahead_past_unseen_cells_shows_them_unseen_and_stops_only_at_a_blocked_one() -> None:
+    belief = scanned(wall_world(row=6, x0=0, x1=20), [(10, 10)], rng=2)  # (10, 7) and beyond never seen
+    belief.mark_blocked((10, 6))  # a wall cell seen beyond the unseen ones (as from another standpoint)
+    plan = tuple((10, y) for y in range(9, 2, -1))
+    window = with_lookahead(disc_window(belief, (10, 10), 1), belief, plan, past_unseen=True)
+    assert window.lookahead == plan[:4]  # through the unseen (10, 7) on to the wall the LiDAR saw at (10, 6)
+    assert window.state((10, 7)) == UNKNOWN and window.state((10, 6)) == BLOCKED and window.state((10, 5)) is None
+
+
 def test_frontier_request_on_a_free_cell_falls_back_to_the_small_disc() -> None:
     belief = scanned(wall_world(), [(10, 10)])
     window = frontier_window(belief, (10, 10), 3, (11, 10))
@@ -174,3 +184,17 @@ def test_unknown_reasoner_is_an_input_error() -> None:
     with pytest.raises(InputError, match="unknown reasoner"):
         make_reasoner("no-such-reasoner")
     assert Decision((), WindowRequest(1), "wait").to_dict()["moves"] == []
+
+
+def test_weighted_optimistic_path_matches_the_unit_search_and_avoids_costly_cells_when_it_pays() -> None:
+    blocked = {(5, y) for y in range(2, 12)}
+    unit = optimistic_astar((2, 7), (9, 7), blocked, (15, 15))
+    same = weighted_optimistic_astar((2, 7), (9, 7), blocked, set(), 1.5, (15, 15))
+    assert unit is not None and same is not None and len(same) == len(unit)
+    shadow = {c for c in unit if c not in {(2, 7), (9, 7)}}  # every cell of the unit-cost way is shown unseen
+    around = weighted_optimistic_astar((2, 7), (9, 7), blocked, shadow, 1.5, (15, 15))
+    assert around is not None and around[0] == (2, 7) and around[-1] == (9, 7)
+    assert not shadow.intersection(around) and all(c not in blocked for c in around)
+    cheap = weighted_optimistic_astar((2, 7), (9, 7), blocked, shadow, 1.01, (15, 15))
+    assert cheap is not None and len(cheap) == len(unit)  # a small price only breaks ties: never a longer way
+    assert weighted_optimistic_astar((0, 0), (9, 7), blocked | {(1, 0), (0, 1)}, set(), 2.0, (15, 15)) is None

@@ -86,6 +86,11 @@ class AgentConfig:
     """Self-Check's retries of a rejected decision before the fallback rule reasoner decides."""
     lookahead: int = DEFAULT_LOOKAHEAD
     """Look budget: cells of its planned path the reasoner may have shown each turn, besides its window (0: none)."""
+    look_past_unseen: bool = field(default=False, metadata={"keyed_if_set": True})
+    """The look along the plan goes on past cells the LiDAR has not seen (shown as unseen), up to a blocked one."""
+    unseen_cost: float = field(default=1.0, metadata={"keyed_if_set": True})
+    """What the reasoner's plan pays for a move into a cell it was shown as not seen by the LiDAR (1: the
+    free-space assumption; more: walls' shadows are assumed to hide more wall, so plans prefer seen free cells)."""
 
     def __post_init__(self) -> None:
         if self.lidar_range < 1:
@@ -93,6 +98,8 @@ class AgentConfig:
         for key in ("max_window", "max_steps", "max_retries", "lookahead"):
             if getattr(self, key) < 0:
                 raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
+        if not self.unseen_cost >= 1.0:
+            raise InputError(f"option unseen_cost must be >= 1, got {self.unseen_cost}")
 
     def window_bound(self) -> int:
         if not self.aow:
@@ -161,7 +168,7 @@ class _Episode:
         self.map_size = problem.map_size
         self.executor = executor
         self.belief = BeliefMap(*problem.map_size)
-        self.aow = AdaptiveObservationWindow(cfg.window_bound())
+        self.aow = AdaptiveObservationWindow(cfg.window_bound(), cfg.look_past_unseen)
         self.memory = Memory(self.goal, cfg.summary_interval, cfg.relevance_threshold)
         self.check = SelfCheck(cfg.max_retries, cfg.self_check)
         self.budget = cfg.move_budget(problem.map_size)
@@ -259,6 +266,7 @@ class _Episode:
             max_steps=self.budget,
             max_window=self.aow.max_size,
             lookahead=self.cfg.lookahead if self.cfg.aow and self.agent.reasoner.looks_along_plan else 0,
+            unseen_cost=self.cfg.unseen_cost,
             window_fixed=not self.cfg.aow,
         )
         t1 = time.perf_counter()

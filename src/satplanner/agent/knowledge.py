@@ -13,6 +13,7 @@ an unknown map.
 
 from __future__ import annotations
 
+import heapq
 import math
 import threading
 from collections.abc import Callable, Set
@@ -23,7 +24,7 @@ from satplanner.agent.memory import KnownObstacles, added_obstacles
 from satplanner.agent.reasoner import TurnInput
 from satplanner.sim.sensors import BLOCKED
 from satplanner.world.graphsearch import compiled_kernel
-from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
+from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset, distance, neighbors
 
 
 def known_obstacles(turn: TurnInput) -> Set[Offset]:
@@ -83,6 +84,47 @@ def optimistic_astar(
         return None
     ys, xs = np.divmod(ws.pos[length - 1 :: -1], w)
     return list(zip(xs.tolist(), ys.tolist(), strict=True))
+
+
+def weighted_optimistic_astar(
+    start: Offset, goal: Offset, blocked: Set[Offset], costly: Set[Offset], cost: float, map_size: tuple[int, int]
+) -> list[Offset] | None:
+    """:func:`optimistic_astar` where a move into a cell of ``costly`` costs ``cost`` (>= 1) instead of 1.
+
+    Same heap key and ties (``(g + h, h, e, x * height + y)``, ``h`` the hex distance, still admissible
+    because no move costs less than 1). Plain ``heapq`` with lazy deletion: the compiled kernel is
+    unit-cost, and this variant runs only when an option asks for it (a few thousand cells per search).
+    """
+    if start in blocked or goal in blocked:
+        return None
+    w, hgt = map_size
+    g: dict[Offset, float] = {start: 0.0}
+    parent: dict[Offset, Offset] = {}
+    h0 = distance(start, goal)
+    heap: list[tuple[float, int, float, int, Offset]] = [(h0, h0, 0.0, start[0] * hgt + start[1], start)]
+    closed: set[Offset] = set()
+    while heap:
+        _, _, _, _, u = heapq.heappop(heap)
+        if u in closed:
+            continue
+        if u == goal:
+            path = [u]
+            while u != start:
+                u = parent[u]
+                path.append(u)
+            return path[::-1]
+        closed.add(u)
+        gu = g[u]
+        for v in neighbors(u):
+            if not (0 <= v[0] < w and 0 <= v[1] < hgt) or v in blocked or v in closed:
+                continue
+            gv = gu + (cost if v in costly else 1.0)
+            if gv >= g.get(v, math.inf):
+                continue
+            g[v], parent[v] = gv, u
+            h = distance(v, goal)
+            heapq.heappush(heap, (gv + h, h, euclid(v, goal), v[0] * hgt + v[1], v))
+    return None
 
 
 class _Workspace:

@@ -99,6 +99,8 @@ class TurnInput:
     """Largest window size the agent will build."""
     lookahead: int = 0
     """How many cells of its planned path the reasoner may ask to be shown each turn (0: none)."""
+    unseen_cost: float = 1.0
+    """What a planned move into a cell shown as not seen by the LiDAR costs (1: the free-space assumption)."""
     window_fixed: bool = False
     """True when the agent ignores window requests (the no-AOW ablation): the window stays a size-1 disc."""
 

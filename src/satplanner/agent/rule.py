@@ -33,7 +33,13 @@ from collections.abc import Set
 from dataclasses import dataclass, field
 from typing import Any
 
-from satplanner.agent.knowledge import euclid, explored_obstacles, known_obstacles, optimistic_astar
+from satplanner.agent.knowledge import (
+    euclid,
+    explored_obstacles,
+    known_obstacles,
+    optimistic_astar,
+    weighted_optimistic_astar,
+)
 from satplanner.agent.memory import added_obstacles
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
 from satplanner.agent.window import (
@@ -85,7 +91,8 @@ class RuleReasoner(Reasoner):
         if frontier is not None and not frontier.done and window.size < turn.max_window:
             return _explore_further(window, frontier)
         blocked = known_obstacles(turn)
-        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size)
+        costly = self._shown_unseen(window) if turn.unseen_cost > 1.0 else frozenset()
+        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size, costly, turn.unseen_cost)
         if path is None:
             return Decision(
                 (),
@@ -115,25 +122,54 @@ class RuleReasoner(Reasoner):
 
     # --- planning on the knowledge -------------------------------------------------------
 
+    def _shown_unseen(self, window: ObservationWindow) -> frozenset[Offset]:
+        """The cells last shown as not seen by the LiDAR in this trial (for ``unseen_cost``).
+
+        Kept by the reasoner across turns (Memory keeps obstacles, not unseen cells, and forgets the
+        recent windows at each summary): a cell leaves it only when a window shows it seen, so the set
+        changes only as the LiDAR learns, and the looks it causes end like the obstacle-caused ones.
+        """
+        cache = self._cache
+        unseen = set(cache.unseen)
+        for cell, state in zip(window.cells, window.states, strict=True):
+            if state == UNKNOWN:
+                unseen.add(cell)
+            else:
+                unseen.discard(cell)
+        cache.unseen = frozenset(unseen)
+        return cache.unseen
+
     def optimistic_path(
-        self, start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int]
+        self,
+        start: Offset,
+        goal: Offset,
+        blocked: Set[Offset],
+        map_size: tuple[int, int],
+        costly: frozenset[Offset] = frozenset(),
+        cost: float = 1.0,
     ) -> list[Offset] | None:
         """Shortest path treating unshown cells as free; reuses the last plan while it stays valid.
 
         The last plan is still a shortest path when the obstacles it was planned with are a
         subset of ``blocked`` and none of the new ones lies on its remaining cells (it avoided
-        the old ones), so the check costs the obstacles shown since, not all of them.
+        the old ones), so the check costs the obstacles shown since, not all of them. With
+        ``costly`` cells (shown as unseen by the LiDAR) costing ``cost`` per move into them,
+        it is reused only while those cells are the same ones.
         """
         cache = self._cache
         at = cache.index.get(start)
-        if cache.goal == goal and cache.map_size == map_size and at is not None:
+        if cache.goal == goal and cache.map_size == map_size and at is not None and cache.costly == costly:
             new = added_obstacles(cache.planned_with, blocked)
             if new is not None and all(cache.index.get(c, -1) < at for c in new):
                 return cache.plan[at:]
         cache.replans += 1
-        path = optimistic_astar(start, goal, blocked, map_size)
+        if costly:
+            path = weighted_optimistic_astar(start, goal, blocked, costly, cost, map_size)
+        else:
+            path = optimistic_astar(start, goal, blocked, map_size)
         cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), blocked, goal, map_size
         cache.index = {c: i for i, c in enumerate(cache.plan)}
+        cache.costly = costly
         return path
 
 
@@ -146,6 +182,10 @@ class _PlanCache:
     """Position of each cell on :attr:`plan`."""
     planned_with: Set[Offset] = frozenset()
     """The (immutable) obstacle set the plan was computed with."""
+    costly: frozenset[Offset] = frozenset()
+    """The cells priced above one move when the plan was computed (``unseen_cost``)."""
+    unseen: frozenset[Offset] = frozenset()
+    """The cells last shown as not seen by the LiDAR (kept only with ``unseen_cost`` above 1)."""
     goal: Offset | None = None
     map_size: tuple[int, int] | None = None
     replans: int = 0

@@ -222,10 +222,11 @@ class AdaptiveObservationWindow:
     know nothing new). :attr:`shown` is the union of every window's cells: the search space.
     """
 
-    def __init__(self, max_size: int) -> None:
+    def __init__(self, max_size: int, look_past_unseen: bool = False) -> None:
         if max_size < 1:
             raise ValueError("the largest window size must be at least 1")
         self.max_size = max_size
+        self.look_past_unseen = look_past_unseen
         self.request = WindowRequest(1, DISC, reason="start: open-space window")
         self.changes: list[WindowChange] = []
         self.sizes: list[int] = []
@@ -240,7 +241,7 @@ class AdaptiveObservationWindow:
         else:
             window = disc_window(belief, center, req.size)
         if req.plan:
-            window = with_lookahead(window, belief, req.plan)
+            window = with_lookahead(window, belief, req.plan, self.look_past_unseen)
         self.sizes.append(window.size)
         self.modes.append(window.mode)
         self.shown.update(window.cells)
@@ -321,11 +322,15 @@ def frontier_window(
     return ObservationWindow(center, size, FRONTIER, tuple(order), tuple(order.values()), frontier)
 
 
-def with_lookahead(window: ObservationWindow, belief: BeliefMap, plan: tuple[Offset, ...]) -> ObservationWindow:
+def with_lookahead(
+    window: ObservationWindow, belief: BeliefMap, plan: tuple[Offset, ...], past_unseen: bool = False
+) -> ObservationWindow:
     """``window`` plus the cells of ``plan`` in order, up to and including the first blocked or unseen one.
 
     A blocked cell ends the look because the plan is void beyond it; an unseen one because the
     sensors know nothing there (the reasoner assumes it free anyway). Off-map cells end it too.
+    With ``past_unseen`` an unseen cell is shown (as unseen) and the look goes on: a cell the
+    LiDAR saw blocked beyond it still voids the plan.
     """
     index, item = window._index(), belief.state.item
     added: dict[Offset, int] = {}
@@ -337,7 +342,7 @@ def with_lookahead(window: ObservationWindow, belief: BeliefMap, plan: tuple[Off
         if cell not in index:
             added.setdefault(cell, code)
         shown.append(cell)
-        if code != FREE:
+        if code == BLOCKED or (code != FREE and not past_unseen):
             break
     cells, states = window.cells + tuple(added), window.states + tuple(added.values())
     w = window

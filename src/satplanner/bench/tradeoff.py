@@ -50,10 +50,16 @@ TARGET_PATH = 1.30
 KNOB = "lookahead"
 """SATPlanner's option that trades cells for path: the look budget along its plan."""
 
-KNOB_SETTINGS: tuple[tuple[int, int | None], ...] = (
-    (0, None), (1, None), (2, None), (3, None), (4, None), (10, None), (20, 10), (40, 20)
+PRICE = "unseen_cost"
+"""The knob's second option: what the reasoner's plan pays for a move into a cell shown as not seen by the LiDAR."""
+
+KNOB_SETTINGS: tuple[tuple[int, int | None, float | None], ...] = (
+    (0, None, None), (1, None, None), (2, None, None), (3, None, None), (4, None, None), (10, None, None),
+    (20, 10, None), (40, 20, None),
+    (6, None, 1.5), (10, None, 1.5), (20, 10, 1.5), (40, 20, 1.5),
 )  # fmt: skip
-"""``(look budget, LiDAR range)`` of the knob sweep besides the default (None: the default range, 6).
+"""``(look budget, LiDAR range, price of an unseen cell)`` of the knob sweep besides the default (None: the
+default range, 6, and the free-space assumption, price 1).
 
 The longer budgets are worth more only with a longer LiDAR range (the look stops at the first unseen cell),
 and are compared with D* Lite at that range."""
@@ -66,8 +72,8 @@ def default_specs() -> list[PlannerSpec]:
     """SATPlanner (rule) by default, without the AOW, over the knob's :data:`KNOB_SETTINGS`; then D* Lite."""
     sat = PlannerSpec.of("satplanner", reasoner=DEFAULT_REASONER)
     knob = [
-        sat.with_options(**{KNOB: k}) if r is None else sat.with_options(**{KNOB: k, "lidar_range": r})
-        for k, r in KNOB_SETTINGS
+        sat.with_options(**{KNOB: k}, **({} if r is None else {"lidar_range": r}), **({} if c is None else {PRICE: c}))
+        for k, r, c in KNOB_SETTINGS
     ]
     return [
         sat,
@@ -100,6 +106,8 @@ class TradeoffPoint:
     """The LiDAR range the configuration sensed with (None: not an unknown-map planner)."""
     on_knob: bool = False
     """True for SATPlanner settings that differ from the default in the knob (and the LiDAR range) only."""
+    priced: bool = False
+    """True for knob settings that price cells shown unseen (:data:`PRICE` above 1): the knob's second curve."""
 
     @property
     def in_target(self) -> bool:
@@ -154,8 +162,9 @@ def tradeoff_point(
         trail_share=trail,
         lidar_range=lidar if isinstance(lidar, int) else None,
         on_knob=key.spec.name == "satplanner"
-        and {k for k, _ in key.spec.options} <= {KNOB, "lidar_range", "reasoner"}
+        and {k for k, _ in key.spec.options} <= {KNOB, PRICE, "lidar_range", "reasoner"}
         and dict(key.spec.options).get("reasoner", DEFAULT_REASONER) == DEFAULT_REASONER,
+        priced=float(key.config.get(PRICE, 1.0)) > 1.0,
     )
 
 

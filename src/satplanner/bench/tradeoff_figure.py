@@ -18,7 +18,8 @@ from satplanner.bench.tradeoff import TARGET_CELLS, TARGET_PATH, TradeoffPoint
 def plot_tradeoff(points: list[TradeoffPoint], floor: float | None, out_stem: Path) -> list[Path]:
     """One scatter (x log-scaled): our points filled; the paper's hollow; the default point's target box.
 
-    D* Lite's range sweep and SATPlanner's knob (the look budget) are each joined by a line, and D* Lite's
+    D* Lite's range sweep and SATPlanner's knob (the look budget; dashed: with cells shown unseen priced above
+    one move) are each joined by a line, and D* Lite's
     curve is drawn again at half its cells (dotted): the knob's curve beats D* Lite by a factor of two in
     cells where it lies below that one. ``floor`` (the window-1 footprint of the optimal paths, relative
     to A*) is drawn as a dashed line.
@@ -33,9 +34,11 @@ def plot_tradeoff(points: list[TradeoffPoint], floor: float | None, out_stem: Pa
         if planner == "dstar-lite":  # one sweep: join it, and draw it again at half its cells
             ax.plot(xs, ys, "-", color=colour, lw=1, alpha=0.6)
             ax.plot([0.5 * x for x in xs], ys, ":", color=colour, lw=1.2, label="dstar-lite at half its cells")
-        knob = sorted((p for p in series if p.on_knob), key=lambda p: -p.path_ratio)  # the look budget's curve
-        if knob:
-            ax.plot([p.cells_ratio for p in knob], [p.path_ratio for p in knob], "-", color=colour, lw=1, alpha=0.6)
+        for priced, style in ((False, "-"), (True, "--")):  # the look budget's curve, and with unseen cells priced
+            knob = sorted((p for p in series if p.on_knob and p.priced == priced), key=lambda p: -p.path_ratio)
+            if knob:
+                xk, yk = [p.cells_ratio for p in knob], [p.path_ratio for p in knob]
+                ax.plot(xk, yk, style, color=colour, lw=1, alpha=0.6)
         ax.scatter(xs, ys, s=42, color=colour, zorder=3, label=f"{planner} (ours, this dataset)")
         if planner == "dstar-lite":
             for p in series:
