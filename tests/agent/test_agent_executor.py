@@ -14,6 +14,7 @@ from satplanner.sim.executor import MoveReport, MoveStatus
 from satplanner.sim.grid import GridExecutor
 from satplanner.world.hexgrid import Offset, direction_between
 from satplanner.world.hexmap import HexMap
+from satplanner.world.pathcheck import path_problem
 
 ONLINE = ["satplanner", "dstar-lite", "dwa", "apf", "rl"]
 
@@ -91,3 +92,27 @@ def test_the_planner_and_the_executor_must_share_the_lidar_range() -> None:
     problem = corridor()
     with pytest.raises(Exception, match="LiDAR range"):
         make_planner("dstar-lite").drive(GridExecutor(problem.hexmap, 3), problem.navigation())
+
+
+class Stays(GridExecutor):
+    """Every third move leaves the robot in the cell it started from (a roll that tipped back)."""
+
+    def move(self, target: Offset) -> MoveReport:
+        before = self.position
+        report = super().move(target)
+        if report.ok and self.moves % 3 == 0:
+            self._position, self._scan = before, None
+            return MoveReport(target, MoveStatus.OFF_TARGET, before, f"arrived in {before}")
+        return report
+
+
+@pytest.mark.parametrize("name", ONLINE)
+def test_a_roll_that_leaves_the_robot_where_it_was_is_not_a_step(name: str) -> None:
+    problem = corridor()
+    executor = Stays(problem.hexmap)
+    result = make_planner(name).drive(executor, problem.navigation())
+    assert all(a != b for a, b in itertools.pairwise(result.path))  # the stays were rolls, not steps
+    if name in ("satplanner", "dstar-lite", "dwa"):  # apf's and rl's fixed local policies meet the stays in lock-step
+        assert result.success, result.failure_reason
+        assert path_problem(problem.hexmap, result.path, problem.start, problem.goal) is None
+        assert len(result.path) - 1 < executor.moves

@@ -16,7 +16,8 @@ Each turn:
 The agent is given an :class:`~satplanner.sim.executor.Executor` and the
 :class:`~satplanner.sim.executor.NavigationProblem` (start, goal, map size), never the map: the
 scans come from wherever the robot really is, and a move that ends elsewhere than intended (slip)
-is followed by a new decision from the cell the robot reports. A move into a cell the belief held
+is followed by a new decision from the cell the robot reports (a roll that left the robot where it
+was is not a step of the path: :func:`~satplanner.sim.executor.record_arrival`). A move into a cell the belief held
 free but the robot found blocked marks that cell blocked (a new obstacle, not a failure); a move
 into a cell the agent knew was blocked (possible only without Self-Check) is a collision and ends
 the trial, as is a move the executor refused (not a neighbour) or could not carry out (stopped).
@@ -57,7 +58,7 @@ from satplanner.agent.window import (
 )
 from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
-from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
+from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, BeliefMap
 from satplanner.world.hexgrid import Offset
 
@@ -313,9 +314,9 @@ class _Episode:
                 return reports, Failure(FailureKind.COLLISION, f"collision: move to {target} refused ({report.reason})")
             if status is MoveStatus.STOPPED:
                 return reports, Failure(FailureKind.STOPPED, f"stopped: {report.reason}")
-            self.path.append(report.position)
-            self.memory.record_position(report.position)
-            self.belief.update(self.executor.observe())
+            if record_arrival(self.path, report):
+                self.memory.record_position(report.position)
+                self.belief.update(self.executor.observe())
             if status is MoveStatus.OFF_TARGET or report.position == self.goal:
                 break
         return reports, None

@@ -33,7 +33,7 @@ from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.planners.base import PlanResult
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
-from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
+from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, Lidar, Scan
 from satplanner.sim.watchdog import ProgressWatchdog
 from satplanner.world.hexgrid import SQRT3, Offset, center, direction_between, line, points_to_cells
@@ -193,7 +193,7 @@ class PlaneRobot:
             if report.status not in (MoveStatus.REACHED, MoveStatus.OFF_TARGET):
                 self.collision_cell = c
                 return None
-            self.cells.append(report.position)
+            record_arrival(self.cells, report)
             self.obstacles.sense(self.executor.observe())
             if not report.ok:
                 return False

@@ -36,7 +36,7 @@ from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
 from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
-from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
+from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap
 from satplanner.world.hexgrid import OFFSET_STEPS, Offset
 from satplanner.world.hexmap import CellList
@@ -276,7 +276,7 @@ def navigate(
         if bumped is None:
             pos = report.position
             search.move_to(pos[1] * w + pos[0])
-            path.append(pos)
+            record_arrival(path, report)
         if sense(bumped):
             replans += 1
             search.compute_shortest_path()

@@ -26,7 +26,7 @@ from satplanner.learning.navenv import GiveUpRules
 from satplanner.learning.policy import NumpyPolicy
 from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.sim.env import observation
-from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem
+from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import Lidar
 from satplanner.world.hexgrid import Offset, distance, neighbor
 
@@ -92,7 +92,7 @@ class RL(OnlinePlanner):
                 collisions += 1
             else:
                 position = report.position
-                path.append(position)
+                record_arrival(path, report)
             scan = executor.observe()
             features = encoder.encode(observation(lidar.codes(scan)[2], position, goal), action, collided)
             truncation = rules.after_move(distance(position, goal), steps, position == goal)

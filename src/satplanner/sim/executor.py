@@ -95,6 +95,19 @@ class MoveReport:
         return out
 
 
+def record_arrival(path: list[Offset], report: MoveReport) -> bool:
+    """Append the cell ``report`` measured to ``path`` unless the robot is still in ``path[-1]``; True if it moved.
+
+    A roll that left the robot in the cell it started from (it tipped back, or its centre stayed
+    nearest the old cell) is an off-target arrival, counted by the executor, but not a step: the
+    path lists the cells the robot passed, so a stay would read as a move from a cell to itself.
+    """
+    if report.position == path[-1]:
+        return False
+    path.append(report.position)
+    return True
+
+
 def refusal(position: Offset, target: Offset) -> MoveReport | None:
     """The ``REFUSED`` report for a target that is not a neighbour of ``position``; None for a neighbour.
 
