@@ -225,7 +225,7 @@ def component(cell: Offset, blocked: Set[Offset]) -> set[Offset]:
     out, todo = {cell}, [cell]
     while todo:
         for m in neighbors(todo.pop()):
-            if m in blocked and m not in out:
+            if m not in out and m in blocked:
                 out.add(m)
                 todo.append(m)
     return out

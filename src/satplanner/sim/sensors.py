@@ -17,7 +17,7 @@ hundred array elements: numpy's per-call overhead would cost more than the work;
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -57,17 +57,64 @@ def ray_table(rng: int) -> RayTable:
     return RayTable(np.array(cells, dtype=np.int64).reshape(-1, 2), (tables[0], tables[1]))
 
 
-@dataclass(frozen=True)
 class Scan:
-    """One LiDAR scan: which cells (odd-r offset) were seen free and seen blocked."""
+    """One LiDAR scan: which cells (odd-r offset) were seen free and seen blocked.
 
-    origin: Offset
-    free: tuple[Offset, ...]
-    blocked: tuple[Offset, ...]
-    codes: npt.NDArray[np.int8] | None = field(default=None, compare=False, repr=False)
-    """The per-slot codes it was built from (:meth:`Lidar.cast`), when it was: saves rebuilding them."""
-    slots: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]] | None = field(default=None, compare=False, repr=False)
-    """The cells ``(xs, ys)`` of those slots, when it was built from codes: the belief learns a scan from them."""
+    Built either from the two cell lists, or from the per-slot output of :meth:`Lidar.cast`
+    (``codes`` and ``slots``, see :func:`scan_from_codes`); then the lists are made on first
+    use, because the agent's belief learns a scan from the slots and most scans are never
+    listed. Equal scans have the same origin and the same lists.
+    """
+
+    __slots__ = ("_blocked", "_free", "codes", "origin", "slots")
+
+    def __init__(
+        self,
+        origin: Offset,
+        free: tuple[Offset, ...] | None = None,
+        blocked: tuple[Offset, ...] | None = None,
+        codes: npt.NDArray[np.int8] | None = None,
+        slots: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]] | None = None,
+    ) -> None:
+        if (free is None or blocked is None) and (codes is None or slots is None):
+            raise ValueError("a scan needs its free and blocked cells, or its codes and slots")
+        self.origin = origin
+        self._free, self._blocked = free, blocked
+        self.codes = codes
+        """The per-slot codes it was built from (:meth:`Lidar.cast`), when it was: saves rebuilding them."""
+        self.slots = slots
+        """The cells ``(xs, ys)`` of those slots, when it was built from codes."""
+
+    @property
+    def free(self) -> tuple[Offset, ...]:
+        """Cells seen free, in slot order."""
+        if self._free is None:
+            self._free = self._listed(FREE)
+        return self._free
+
+    @property
+    def blocked(self) -> tuple[Offset, ...]:
+        """Cells seen blocked, in slot order."""
+        if self._blocked is None:
+            self._blocked = self._listed(BLOCKED)
+        return self._blocked
+
+    def _listed(self, code: int) -> tuple[Offset, ...]:
+        assert self.codes is not None and self.slots is not None  # the constructor checked it
+        xs, ys = self.slots
+        where = np.flatnonzero(self.codes == code)
+        return tuple(zip(xs[where].tolist(), ys[where].tolist(), strict=True))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Scan):
+            return NotImplemented
+        return (self.origin, self.free, self.blocked) == (other.origin, other.free, other.blocked)
+
+    def __hash__(self) -> int:
+        return hash((self.origin, self.free, self.blocked))
+
+    def __repr__(self) -> str:
+        return f"Scan(origin={self.origin!r}, free={self.free!r}, blocked={self.blocked!r})"
 
 
 class Lidar:
@@ -123,15 +170,7 @@ def scan_from_codes(
     origin: Offset, xs: npt.NDArray[np.int64], ys: npt.NDArray[np.int64], codes: npt.NDArray[np.int8]
 ) -> Scan:
     """Build a :class:`Scan` (absolute odd-r offset cells) from the per-slot output of :meth:`Lidar.cast`."""
-    free = np.flatnonzero(codes == FREE)
-    blocked = np.flatnonzero(codes == BLOCKED)
-    return Scan(
-        origin,
-        tuple(zip(xs[free].tolist(), ys[free].tolist(), strict=True)),
-        tuple(zip(xs[blocked].tolist(), ys[blocked].tolist(), strict=True)),
-        codes,
-        (xs, ys),
-    )
+    return Scan(origin, codes=codes, slots=(xs, ys))
 
 
 def _cast_kernel(x0, y0, deltas, between_a, between_b, blocked):  # type: ignore[no-untyped-def]
