@@ -38,19 +38,14 @@ def known_obstacles(turn: TurnInput) -> Set[Offset]:
     return known | frozenset(shown)
 
 
-def explored_obstacles(turn: TurnInput) -> set[Offset]:
+def explored_obstacles(turn: TurnInput) -> Set[Offset]:
     """Obstacle cells already explored by a frontier window (summary patterns and recent frontier windows)."""
-    out: set[Offset] = set()
     memory = turn.memory
     if memory is None:
-        return out
-    if memory.summary is not None:
-        for pattern in memory.summary.verified_patterns:
-            out.update(pattern.cells)
-    for rec in memory.recent:
-        if rec.window.frontier is not None:
-            out.update(rec.window.frontier.obstacle)
-    return out
+        return frozenset()
+    patterns = memory.summary.pattern_cells() if memory.summary is not None else frozenset()
+    recent = [c for rec in memory.recent if rec.window.frontier is not None for c in rec.window.frontier.obstacle]
+    return patterns.union(recent) if recent else patterns
 
 
 def euclid(a: Offset, b: Offset) -> float:

@@ -29,7 +29,7 @@ The known obstacles and the optimistic path are :mod:`satplanner.agent.knowledge
 from __future__ import annotations
 
 import threading
-from collections.abc import Set
+from collections.abc import Iterator, Set
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -211,24 +211,26 @@ def blocking_contact(turn: TurnInput, blocked: Set[Offset]) -> Offset | None:
     explored = explored_obstacles(turn)
     toward.sort(key=lambda n: euclid(n, goal))
     for n in toward:
-        if any(m in blocked for m in neighbors(n)) and explored.isdisjoint(component(n, blocked)):
+        if any(m in blocked for m in neighbors(n)) and not any(c in explored for c in component(n, blocked)):
             return n
     return None
 
 
-def component(cell: Offset, blocked: Set[Offset]) -> set[Offset]:
+def component(cell: Offset, blocked: Set[Offset]) -> Iterator[Offset]:
     """The obstacle ``cell`` belongs to, as far as it has been shown: its connected component in ``blocked``.
 
     An obstacle is remembered as this shape, not as the cells a trace passed, so touching it again
-    anywhere along it (walking along a wall) is recognised as the same obstacle.
+    anywhere along it (walking along a wall) is recognised as the same obstacle. The cells come as they
+    are found, so a caller looking for one explored cell stops at the first (a wall can be long).
     """
-    out, todo = {cell}, [cell]
+    found, todo = {cell}, [cell]
+    yield cell
     while todo:
         for m in neighbors(todo.pop()):
-            if m not in out and m in blocked:
-                out.add(m)
+            if m not in found and m in blocked:
+                found.add(m)
                 todo.append(m)
-    return out
+                yield m
 
 
 def _explore_further(window: ObservationWindow, frontier: Frontier) -> Decision:

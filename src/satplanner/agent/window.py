@@ -332,28 +332,28 @@ def with_lookahead(
     With ``past_unseen`` an unseen cell is shown (as unseen) and the look goes on: a cell the
     LiDAR saw blocked beyond it still voids the plan.
     """
-    index, item = window._index(), belief.state.item
+    index, item, w, h = window._index(), belief.state.item, belief.width, belief.height
     added: dict[Offset, int] = {}
     shown: list[Offset] = []
     for cell in plan:
-        if not (0 <= cell[0] < belief.width and 0 <= cell[1] < belief.height):
+        x, y = cell
+        if not (0 <= x < w and 0 <= y < h):
             break
-        code = item(cell[1], cell[0])
+        code = item(y, x)
         if cell not in index:
             added.setdefault(cell, code)
         shown.append(cell)
         if code == BLOCKED or (code != FREE and not past_unseen):
             break
     cells, states = window.cells + tuple(added), window.states + tuple(added.values())
-    w = window
-    return ObservationWindow(w.center, w.size, w.mode, cells, states, w.frontier, plan, tuple(shown))
+    return ObservationWindow(window.center, window.size, window.mode, cells, states, window.frontier, plan, tuple(shown))
 
 
 def _code(belief: BeliefMap, cell: Offset) -> int:
     """Belief code of ``cell``; off-map reads BLOCKED (the map edge is a known wall)."""
     x, y = cell
     if 0 <= x < belief.width and 0 <= y < belief.height:
-        return int(belief.state[y, x])
+        return int(belief.state.item(y, x))
     return BLOCKED
 
 

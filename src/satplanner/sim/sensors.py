@@ -216,16 +216,10 @@ class BeliefMap:
 
     def __init__(self, width: int, height: int) -> None:
         self.state: npt.NDArray[np.int8] = np.zeros((height, width), dtype=np.int8)
+        self.width, self.height = int(width), int(height)
+        """The map's size (the shape of :attr:`state`, kept as numbers: agents read it for every cell they look at)."""
         self.bumped: set[Offset] = set()
         """Cells found blocked by moving into them, not by the LiDAR."""
-
-    @property
-    def width(self) -> int:
-        return int(self.state.shape[1])
-
-    @property
-    def height(self) -> int:
-        return int(self.state.shape[0])
 
     def update(self, scan: Scan) -> int:
         """Record a scan; returns how many cells were newly learnt.
@@ -248,7 +242,7 @@ class BeliefMap:
         """State of odd-r offset ``cell``; off-map cells read as BLOCKED."""
         x, y = cell
         if 0 <= x < self.width and 0 <= y < self.height:
-            return int(self.state[y, x])
+            return int(self.state.item(y, x))
         return BLOCKED
 
     def known_blocked(self) -> npt.NDArray[np.bool_]:
