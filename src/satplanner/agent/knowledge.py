@@ -28,14 +28,22 @@ from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset, distance, neig
 
 
 def known_obstacles(turn: TurnInput) -> Set[Offset]:
-    """Every obstacle cell the reasoner has been shown: memory plus the current window (an immutable set)."""
+    """Every obstacle cell the reasoner has been shown: memory plus the current window (an immutable set).
+
+    The reasoner and Self-Check both ask in a turn: this thread's last answer is kept for its turn.
+    """
+    last: tuple[TurnInput, Set[Offset]] | None = getattr(_local, "known", None)
+    if last is not None and last[0] is turn:
+        return last[1]
     shown = turn.window.cells_in(BLOCKED)
+    known: Set[Offset]
     if turn.memory is None:
-        return frozenset(shown)
-    known = turn.memory.known_blocked()
-    if isinstance(known, KnownObstacles):
-        return known.with_cells(shown)
-    return known | frozenset(shown)
+        known = frozenset(shown)
+    else:
+        held = turn.memory.known_blocked()
+        known = held.with_cells(shown) if isinstance(held, KnownObstacles) else held | frozenset(shown)
+    _local.known = (turn, known)
+    return known
 
 
 def explored_obstacles(turn: TurnInput) -> Set[Offset]:

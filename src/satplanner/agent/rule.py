@@ -50,7 +50,7 @@ from satplanner.agent.window import (
     WindowRequest,
 )
 from satplanner.sim.sensors import BLOCKED, UNKNOWN
-from satplanner.world.hexgrid import DIRECTION_NAMES, Offset, direction_between, distance, neighbors
+from satplanner.world.hexgrid import DIRECTION_NAMES, Offset, direction_between, neighbors, neighbors_toward
 
 
 class RuleReasoner(Reasoner):
@@ -197,12 +197,11 @@ def blocking_contact(turn: TurnInput, blocked: Set[Offset]) -> Offset | None:
     Continuous = the blocked cell has a blocked neighbour (in the window or in memory).
     Obstacles already explored are not explored again. Odd-r offset cells.
     """
-    pos, goal = turn.position, turn.goal
-    here = distance(pos, goal)
+    goal = turn.goal
     w, h = turn.map_size
     toward = []
-    for n in neighbors(pos):
-        if distance(n, goal) < here and 0 <= n[0] < w and 0 <= n[1] < h:
+    for n in neighbors_toward(turn.position, goal):
+        if 0 <= n[0] < w and 0 <= n[1] < h:
             if turn.window.state(n) != BLOCKED:
                 return None  # a move toward the goal is open
             toward.append(n)

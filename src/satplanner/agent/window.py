@@ -346,7 +346,8 @@ def with_lookahead(
         if code == BLOCKED or (code != FREE and not past_unseen):
             break
     cells, states = window.cells + tuple(added), window.states + tuple(added.values())
-    return ObservationWindow(window.center, window.size, window.mode, cells, states, window.frontier, plan, tuple(shown))
+    w = window
+    return ObservationWindow(w.center, w.size, w.mode, cells, states, w.frontier, plan, tuple(shown))
 
 
 def _code(belief: BeliefMap, cell: Offset) -> int:

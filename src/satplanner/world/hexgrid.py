@@ -99,6 +99,23 @@ def neighbors(cell: Offset) -> list[Offset]:
     return [(x + dx, y + dy) for dx, dy in OFFSET_STEPS[y & 1]]
 
 
+def neighbors_toward(cell: Offset, goal: Offset) -> list[Offset]:
+    """The odd-r offset neighbours of ``cell`` strictly closer to ``goal`` in hex distance, in direction order.
+
+    Equal to filtering :func:`neighbors` by :func:`distance`, with the arithmetic inlined (agents ask every turn).
+    """
+    x, y = cell
+    gq, gr = goal[0] - (goal[1] - (goal[1] & 1)) // 2, goal[1]
+    out = []
+    here = distance(cell, goal)
+    for dx, dy in OFFSET_STEPS[y & 1]:
+        nx, ny = x + dx, y + dy
+        dq, dr = nx - (ny - (ny & 1)) // 2 - gq, ny - gr
+        if (abs(dq) + abs(dr) + abs(dq + dr)) // 2 < here:
+            out.append((nx, ny))
+    return out
+
+
 def direction_between(a: Offset, b: Offset) -> int | None:
     """Direction index of the move from offset ``a`` to offset ``b``, or None if not adjacent."""
     x, y = a
