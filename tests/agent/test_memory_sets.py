@@ -82,3 +82,18 @@ def test_a_summary_that_drops_obstacles_is_followed_as_written() -> None:
     assert memory.view((5, 6)).known_blocked() == {(6, 5), (4, 6)}  # (1, 1)'s memory is too far to be retrieved
     assert memory.view((1, 1)).known_blocked() == {(6, 5), (4, 6), (2, 1), (0, 1)}
     assert memory.draft_summary(2, (5, 6)).global_obstacles == ((4, 6), (6, 5))
+
+
+def test_a_recalled_plan_is_the_search_s_answer_and_not_shared() -> None:
+    from satplanner.agent.knowledge import optimistic_astar
+    from satplanner.agent.rule import _PlanCache
+
+    cache = _PlanCache()
+    blocked = frozenset({(3, 3), (3, 4), (4, 2)})
+    first = cache.recall((1, 1), (7, 6), blocked, (10, 10))
+    assert first == optimistic_astar((1, 1), (7, 6), blocked, (10, 10))
+    assert first is not None
+    first.clear()
+    again = cache.recall((1, 1), (7, 6), blocked, (10, 10))
+    assert again == optimistic_astar((1, 1), (7, 6), blocked, (10, 10)) and again
+    assert cache.recall((1, 1), (7, 6), frozenset({(7, 6)}), (10, 10)) is None  # the goal is blocked

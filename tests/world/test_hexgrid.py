@@ -123,3 +123,10 @@ def test_line_meets_is_the_drawn_line_against_the_cells(a: hg.Offset, b: hg.Offs
     cells = cells | set(list(on_line)[:1])  # often include a cell of the line itself
     assert hg.line_meets(a, b, cells) == (not cells.isdisjoint(on_line))
     assert hg.line_meets(a, b, cells - on_line) is False
+
+
+def test_neighbors_toward_are_the_neighbours_closer_to_the_goal() -> None:
+    for cell in [(x, y) for x in range(-2, 5) for y in range(-2, 5)]:
+        for goal in [(0, 0), (3, 1), (-2, 4), (4, 4), cell]:
+            expected = [n for n in hg.neighbors(cell) if hg.distance(n, goal) < hg.distance(cell, goal)]
+            assert hg.neighbors_toward(cell, goal) == expected

@@ -166,11 +166,15 @@ class RuleReasoner(Reasoner):
         if costly:
             path = weighted_optimistic_astar(start, goal, blocked, costly, cost, map_size)
         else:
-            path = optimistic_astar(start, goal, blocked, map_size)
+            path = cache.recall(start, goal, blocked, map_size)
         cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), blocked, goal, map_size
         cache.index = {c: i for i, c in enumerate(cache.plan)}
         cache.costly = costly
         return path
+
+
+RECALLED_PLANS = 64
+"""How many plans on small obstacle sets :meth:`_PlanCache.recall` keeps (oldest dropped first)."""
 
 
 @dataclass
@@ -189,6 +193,31 @@ class _PlanCache:
     goal: Offset | None = None
     map_size: tuple[int, int] | None = None
     replans: int = 0
+    recent: dict[tuple[Offset, Offset, tuple[int, int], frozenset[Offset]], list[Offset] | None] = field(
+        default_factory=dict
+    )
+    """The last plans computed on small obstacle sets, by what they were computed with (see :meth:`recall`)."""
+
+    def recall(
+        self, start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int]
+    ) -> list[Offset] | None:
+        """:func:`optimistic_astar`'s path, recalled when it was computed on the same obstacles from the same cell.
+
+        The search is a function of its inputs, so this changes nothing but its cost. Without Memory the
+        obstacles are the window's, and an agent that keeps re-deciding in place sees the same few sets
+        again and again; Memory's sets grow and never repeat, so they are not kept.
+        """
+        if not isinstance(blocked, frozenset):
+            return optimistic_astar(start, goal, blocked, map_size)
+        key = (start, goal, map_size, blocked)
+        if key in self.recent:
+            path = self.recent[key]
+            return None if path is None else list(path)
+        path = optimistic_astar(start, goal, blocked, map_size)
+        if len(self.recent) >= RECALLED_PLANS:
+            del self.recent[next(iter(self.recent))]
+        self.recent[key] = None if path is None else list(path)
+        return path
 
 
 def blocking_contact(turn: TurnInput, blocked: Set[Offset]) -> Offset | None:
