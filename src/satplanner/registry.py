@@ -12,10 +12,12 @@ same plugins as the command that started them.
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import EntryPoint, entry_points
-from typing import Any, Generic, TypeVar
+from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
 from satplanner.errors import InputError
+
+if TYPE_CHECKING:
+    from importlib.metadata import EntryPoint
 
 T = TypeVar("T")
 
@@ -41,6 +43,8 @@ class LazyRegistry(Generic[T]):
     def plugins(self) -> dict[str, EntryPoint]:
         """The entry points of :attr:`group` not shadowed by a built-in (read once per process)."""
         if self._plugins is None:
+            from importlib.metadata import entry_points  # deferred: it costs more than the CLI's help
+
             found: dict[str, EntryPoint] = {}
             for ep in entry_points(group=self.group) if self.group else ():
                 if ep.name in self.entries or ep.name in found:

@@ -10,7 +10,28 @@ checked trial), :mod:`~satplanner.bench.store` (the SQLite results database),
 and :mod:`~satplanner.bench.ablation`.
 """
 
-from satplanner.bench.benchmark import Benchmark, RunReport, default_db, scenario_files
-from satplanner.bench.specs import PlannerSpec
+from __future__ import annotations
 
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from satplanner.bench.benchmark import Benchmark, RunReport, default_db, scenario_files
+    from satplanner.bench.specs import PlannerSpec
+
+_EXPORTS = {
+    "Benchmark": "satplanner.bench.benchmark",
+    "RunReport": "satplanner.bench.benchmark",
+    "default_db": "satplanner.bench.benchmark",
+    "scenario_files": "satplanner.bench.benchmark",
+    "PlannerSpec": "satplanner.bench.specs",
+}
 __all__ = ["Benchmark", "PlannerSpec", "RunReport", "default_db", "scenario_files"]
+
+
+def __getattr__(name: str) -> Any:
+    """The exports, imported on first use (PEP 562): importing one light submodule, such as the specs the
+    command line's help needs, does not import the benchmark machinery with it."""
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(_EXPORTS[name]), name)

@@ -17,6 +17,9 @@ Two families of idealised environments, as in the paper:
 For each planner we fit ``log S = log c + p·log x`` by least squares (``x`` = optimal path
 length L on the sparse maps, h·w for the wall) and report p with its 95% confidence interval (Student's t on the slope).
 The x-axis is the problem's optimal length (BFS), the same for every planner.
+
+numpy and the planners are imported inside the functions that use them, so the command line can show
+the experiment's defaults (:data:`SPARSE_LENGTHS`, :data:`WALL_WIDTHS`) in its help without them.
 """
 
 from __future__ import annotations
@@ -24,14 +27,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from satplanner.bench.specs import PlannerSpec
-from satplanner.planners.base import Problem
-from satplanner.world.graphsearch import bfs_distances
-from satplanner.world.hexgrid import Offset
-from satplanner.world.hexmap import HexMap
+if TYPE_CHECKING:
+    from satplanner.bench.specs import PlannerSpec
+    from satplanner.planners.base import Problem
+    from satplanner.world.hexgrid import Offset
 
 SPARSE_LENGTHS: tuple[int, ...] = (10, 16, 25, 40, 64, 100, 160, 250, 420)
 WALL_WIDTHS: tuple[int, ...] = (2, 3, 4, 6, 8, 11, 16, 22)
@@ -93,6 +94,12 @@ def sparse_environment(length: int, heading: str, density: float, seed: int) -> 
     (``length/2`` moves NE then ``length/2`` E), the worst case of the Euclidean heuristic.
     A margin of ``length/2 + 5`` cells surrounds start and goal, room for A*'s search to spread.
     """
+    import numpy as np
+
+    from satplanner.planners.base import Problem
+    from satplanner.world.graphsearch import bfs_distances
+    from satplanner.world.hexmap import HexMap
+
     margin = length // 2 + 5
     if heading == "axis":
         dx, dy = length, 0
@@ -124,6 +131,12 @@ def wall_environment(w: int, aspect: int = 3) -> Environment:
     Start and goal sit ``h/2 + 3`` cells in front of and behind the wall, on its centre row;
     the map leaves ``h/2 + 6`` free rows above and below the wall for the detour.
     """
+    import numpy as np
+
+    from satplanner.planners.base import Problem
+    from satplanner.world.graphsearch import bfs_distances
+    from satplanner.world.hexmap import HexMap
+
     h = aspect * w
     gap = h // 2 + 3
     margin = h // 2 + 6
@@ -189,6 +202,8 @@ def measure(
 
 def fit_power(xs: list[float], ys: list[float]) -> tuple[float, float, float, float, float]:
     """Least-squares fit of ``log y = a + p log x``: (p, p_low, p_high, e^a, r²) with a 95% CI on p."""
+    import numpy as np
+
     lx, ly = np.log(np.asarray(xs, float)), np.log(np.asarray(ys, float))
     from scipy import stats  # deferred: scipy.stats costs ~1 s of import time for every CLI call
 

@@ -24,10 +24,10 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from satplanner.planners.base import Planner
-from satplanner.planners.registry import make_planner, planner_class, planner_names
+if TYPE_CHECKING:
+    from satplanner.planners.base import Planner
 from satplanner.spec import Spec, format_spec, parse_spec, parse_specs
 
 NETWORK_REASONERS = frozenset({"llm", "hybrid"})
@@ -50,6 +50,8 @@ class PlannerSpec(Spec):
     @classmethod
     def of(cls, name: str, **options: Any) -> PlannerSpec:
         """A spec from option values (text or typed), checked against the planner's Options."""
+        from satplanner.planners.registry import planner_class
+
         spec = planner_class(name).canonical_spec(options)
         return cls(spec.name, spec.options)
 
@@ -64,6 +66,8 @@ class PlannerSpec(Spec):
 
     def build(self) -> Planner:
         """A fresh planner instance with these options."""
+        from satplanner.planners.registry import make_planner
+
         return make_planner(self.name, **dict(self.options))
 
 
@@ -135,6 +139,8 @@ def default_specs() -> tuple[list[PlannerSpec], list[str]]:
     Returns the specs and a list of warnings for registered planners that could not be loaded
     (a missing optional dependency), which are left out rather than failing the whole run.
     """
+    from satplanner.planners.registry import planner_class, planner_names
+
     specs, warnings = [], []
     for name in planner_names():
         try:

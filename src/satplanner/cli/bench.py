@@ -2,6 +2,7 @@
 
 A thin layer over :class:`satplanner.bench.Benchmark`: parse options, build the benchmark, run
 what is not stored yet, print the table computed from the database, write the requested files.
+The benchmark modules are imported inside the commands: their ``--help`` pays only for typer.
 """
 
 from __future__ import annotations
@@ -9,36 +10,32 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
-from rich.markup import escape
 
-from satplanner.bench.ablation import ablation_specs
-from satplanner.bench.benchmark import Benchmark, RunReport, default_db
-from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, default_specs, parse_spec_list
-from satplanner.bench.store import ResultsDB
-from satplanner.bench.tables import (
-    BenchTable,
-    compute_table,
-    csv_table,
-    llm_rich_table,
-    markdown_table,
-    rich_table,
-    trial_rows,
-    write_trial_rows,
-)
+from satplanner.bench.specs import DEFAULT_REASONER
 from satplanner.errors import InputError
+
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    from satplanner.bench.benchmark import Benchmark, RunReport
+    from satplanner.bench.specs import PlannerSpec
+    from satplanner.bench.tables import BenchTable
 
 
 def _out_console() -> Console:
     """stdout console; wide when not a terminal so the table is not squeezed."""
+    from rich.console import Console
+
     return Console(width=None if sys.stdout.isatty() else 250, highlight=False, emoji=False)
 
 
 def emit(table: BenchTable, as_json: bool, markdown: Path | None, summary_csv: Path | None) -> None:
     """Print the table (or its JSON) on stdout and write the requested summary files."""
+    from satplanner.bench.tables import csv_table, llm_rich_table, markdown_table, rich_table
+
     if markdown:
         markdown.write_text(markdown_table(table), encoding="utf-8")
     if summary_csv:
@@ -55,6 +52,8 @@ def emit(table: BenchTable, as_json: bool, markdown: Path | None, summary_csv: P
 
 def export_trials(rows_of: list[dict[str, object]], csv: Path | None, parquet: Path | None) -> None:
     """Write the per-trial rows to ``csv`` and/or ``parquet``."""
+    from satplanner.bench.tables import write_trial_rows
+
     if csv:
         write_trial_rows(rows_of, csv)
     if parquet:
@@ -130,6 +129,13 @@ def bench(
 
     With --executor kinematic|mujoco and no --planner, the planners that sense are run.
     """
+    from rich.console import Console
+    from rich.markup import escape
+
+    from satplanner.bench.ablation import ablation_specs
+    from satplanner.bench.benchmark import Benchmark, default_db
+    from satplanner.bench.specs import default_specs, parse_spec_list
+
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     if table2:
         if planner:
@@ -158,6 +164,8 @@ def bench(
 
 def run_benchmark(bench_: Benchmark, quiet: bool, err: Console) -> RunReport:
     """Run ``bench_`` for the CLI: say where results go, Ctrl-C exits 130 keeping what finished, warnings."""
+    from rich.markup import escape
+
     err.print(f"results: {escape(str(bench_.db_path))} ({len(bench_.trials)} trials, {len(bench_.keys)} planner specs)")
     try:
         report = bench_.run(" ".join(sys.argv), progress=not quiet, console=err)
@@ -171,6 +179,8 @@ def run_benchmark(bench_: Benchmark, quiet: bool, err: Console) -> RunReport:
 
 def exit_on_errors(report: RunReport, err: Console) -> None:
     """Exit 1 naming the first trials that raised (they were not stored, so a rerun retries them)."""
+    from rich.markup import escape
+
     if report.errors:
         for e in report.errors[:10]:
             err.print(f"[red]error:[/] {escape(str(e))}")
@@ -195,15 +205,12 @@ def table(
     ] = 0.0,
 ) -> None:
     """Rebuild a run's Table I or II from the database, without running anything; export its trials."""
+    from satplanner.bench.store import ResultsDB
+    from satplanner.bench.tables import compute_table, trial_rows
+
     with ResultsDB(db, create=False) as store:
         info = store.run(run, "table2" if table2 else None)
         result = compute_table(store, info, price_in, price_out)
         rows = trial_rows(store, info) if csv or parquet else []
     emit(result, as_json, markdown, summary_csv)
     export_trials(rows, csv, parquet)
-
-
-def register(app: typer.Typer) -> None:
-    """Mount the benchmark commands on the main app."""
-    app.command()(bench)
-    app.command()(table)

@@ -4,16 +4,14 @@ from __future__ import annotations
 
 import json
 import sys
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
-from satplanner.agent.reasoner import REASONER_REGISTRY
 from satplanner.errors import SatplannerError
-from satplanner.planners.registry import PLANNER_REGISTRY
-from satplanner.registry import LazyRegistry
+
+if TYPE_CHECKING:
+    from satplanner.registry import LazyRegistry
 
 
 def catalog(registry: LazyRegistry[Any]) -> list[dict[str, Any]]:
@@ -42,6 +40,12 @@ def planners(
     as_json: Annotated[bool, typer.Option("--json", help="Print the catalogue as JSON.")] = False,
 ) -> None:
     """List every planner and reasoner (built-in and plugins) with its options, types, defaults and help."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from satplanner.agent.reasoner import REASONER_REGISTRY
+    from satplanner.planners.registry import PLANNER_REGISTRY
+
     entries = catalog(PLANNER_REGISTRY) + catalog(REASONER_REGISTRY)
     problems = PLANNER_REGISTRY.problems + REASONER_REGISTRY.problems
     if as_json:

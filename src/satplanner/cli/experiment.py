@@ -8,26 +8,25 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
-from rich.markup import escape
-from rich.progress import Progress
-from rich.table import Table
 
-from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS, claim_for, environments, fits, measure, verdict
-from satplanner.bench.specs import DEFAULT_REASONER, PlannerSpec, parse_spec_list
-from satplanner.bench.tradeoff import Dominance, TradeoffPoint
+from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS
+from satplanner.bench.specs import DEFAULT_REASONER
 from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmark
 from satplanner.errors import InputError
 
 if TYPE_CHECKING:
     from satplanner.bench.agent_eval import AgentRow
-from satplanner.planners.registry import planner_names
+    from satplanner.bench.specs import PlannerSpec
+    from satplanner.bench.tradeoff import Dominance, TradeoffPoint
 
 experiment_app = typer.Typer(no_args_is_help=True, help="Experiments of the paper beyond Table I.")
 
 
 def default_complexity_specs() -> list[PlannerSpec]:
     """SATPlanner with the rule reasoner (when registered), A* (Eq. 2) and A* with the hex heuristic."""
+    from satplanner.bench.specs import PlannerSpec
+    from satplanner.planners.registry import planner_names
+
     specs = [PlannerSpec.of("satplanner", reasoner=DEFAULT_REASONER)] if "satplanner" in planner_names() else []
     return [*specs, PlannerSpec.of("astar"), PlannerSpec.of("astar-hex")]
 
@@ -45,6 +44,13 @@ def complexity(
     as_json: Annotated[bool, typer.Option("--json", help="Print the fitted exponents as JSON.")] = False,
 ) -> None:
     """Fit search space ~ L^p on sparse maps and ~ (h·w)^p behind a wall; compare with the paper's claims."""
+    from rich.console import Console
+    from rich.progress import Progress
+    from rich.table import Table
+
+    from satplanner.bench.complexity import claim_for, environments, fits, measure, verdict
+    from satplanner.bench.specs import parse_spec_list
+
     specs = parse_spec_list(planner) if planner else default_complexity_specs()
     lengths = tuple(n for n in SPARSE_LENGTHS if n <= max_length) or (max_length,)
     envs = environments(lengths, WALL_WIDTHS, seeds, density)
@@ -93,7 +99,11 @@ def tradeoff(
     as_json: Annotated[bool, typer.Option("--json", help="Print {window1_floor, points, dominance} as JSON.")] = False,
 ) -> None:
     """Path against cells used, relative to A*: SATPlanner's look budget against D* Lite's LiDAR range."""
+    from rich.console import Console
+    from rich.markup import escape
+
     from satplanner.bench.benchmark import Benchmark
+    from satplanner.bench.specs import parse_spec_list
     from satplanner.bench.store import ResultsDB
     from satplanner.bench.tradeoff import (
         REFERENCE,
@@ -151,6 +161,8 @@ def agent(
     as_json: Annotated[bool, typer.Option("--json", help="Print the rows as a JSON list.")] = False,
 ) -> None:
     """SATPlanner (rule) and its ablations against A* on the full map, with a free-space navigation reference."""
+    from rich.console import Console
+
     from satplanner.bench.agent_eval import agent_rows, agent_specs, free_space_reference
     from satplanner.bench.benchmark import Benchmark
     from satplanner.bench.store import ResultsDB
@@ -205,6 +217,9 @@ def robot_physics(
 
 def _print_agent(rows: list[AgentRow], trials: int, max_steps: int) -> None:
     """The agent experiment's rows as a rich table on stdout."""
+    from rich.console import Console
+    from rich.table import Table
+
     table = Table(title=f"SATPlanner against A* on {trials} trials (SATPlanner move budget {max_steps or '4/cell'})")
     columns = ("Planner", "Success", "Path", "Search space", "Weighted", "Path / A*", "Space / A*", "Space / A*-hex",
                ">10% long", "Loop-erased / A*", "Decision ms", "Failures")  # fmt: skip
@@ -228,6 +243,9 @@ def _print_tradeoff(
     points: list[TradeoffPoint], floor: float | None, rows: list[Dominance], written: list[Path]
 ) -> None:
     """The trade-off points as a rich table on stdout, then the knob against D* Lite, the floor, the files written."""
+    from rich.console import Console
+    from rich.table import Table
+
     table = Table(title="Path against cells used, both / A* on the full map (paired over solved trials)")
     columns = ("Configuration", "Source", "Solved", "Cells used", "Cells / A*", "Path", "Path / A*", "Own trail")
     for col in (*columns, "Target"):
@@ -266,6 +284,8 @@ def scale(
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:
     """CPU time against map cells (64²-1024²) and moves, peak memory, and C / networkx peers on the same queries."""
+    from rich.console import Console
+
     from satplanner.bench import scale as sc
     from satplanner.bench.benchmark import default_db
     from satplanner.bench.scale_figure import plot_scale
@@ -297,7 +317,7 @@ def robot_loop(
     out: Annotated[Path, typer.Option(help="Figure (.png/.svg).")] = Path("robot-loop.png"),
 ) -> None:
     """A long navigation on the robot executor (closed loop) against the same cells rolled open loop."""
-    from satplanner.errors import InputError
+    from satplanner.bench.specs import PlannerSpec
     from satplanner.planners.base import OnlinePlanner
     from satplanner.robot.loop_experiment import plot_loop, run_loop_experiment, serpentine
     from satplanner.robot.simulation import BACKENDS
@@ -337,6 +357,7 @@ def robot_link(
     """Navigations over a lossy, duplicating, reordering loopback link; commands counted on both sides."""
     import secrets
 
+    from satplanner.bench.specs import PlannerSpec
     from satplanner.robot.faultlink import Faults
     from satplanner.robot.loop_experiment import navigate_over_faulty_link
 

@@ -3,19 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from satplanner.bench.benchmark import default_db, scenario_files
-from satplanner.bench.specs import PlannerSpec, default_specs, parse_spec_list
-from satplanner.bench.store import ResultsDB, RunInfo
-from satplanner.bench.tables import table1_position
-from satplanner.bench.trial import trial_seed
 from satplanner.errors import InputError
-from satplanner.planners.base import Problem
-from satplanner.planners.registry import planner_class
-from satplanner.world.scenario import load_trials
+
+if TYPE_CHECKING:
+    from satplanner.bench.specs import PlannerSpec
+    from satplanner.bench.store import RunInfo
 
 
 def figures(
@@ -32,6 +28,12 @@ def figures(
 ) -> None:
     """Draw fig4-panel (every planner on one map), fig5-steps (SATPlanner's turns, when it is among the
     planners) and search-space-scatter (from a stored run)."""
+    from satplanner.bench.benchmark import default_db, scenario_files
+    from satplanner.bench.store import ResultsDB
+    from satplanner.bench.trial import trial_seed
+    from satplanner.planners.base import Problem
+    from satplanner.world.scenario import load_trials
+
     typer.echo(f"figures: writing to {out}", err=True)
     db_path = db or default_db()
     stored = _stored_run(db_path, run)
@@ -63,6 +65,8 @@ def figures(
 
 def _stored_run(db_path: Path, run: int | None) -> RunInfo | None:
     """The run to draw: ``run``, else the latest Table I run; None when there is no database (and no ``run``)."""
+    from satplanner.bench.store import ResultsDB
+
     if not db_path.exists() and run is None:
         return None
     with ResultsDB(db_path, create=False) as store:
@@ -71,6 +75,10 @@ def _stored_run(db_path: Path, run: int | None) -> RunInfo | None:
 
 def _specs(planner: list[str] | None, run: RunInfo | None) -> list[PlannerSpec]:
     """The panel's planners in Table I order: ``--planner``, else the chosen run's, else every offline one."""
+    from satplanner.bench.specs import default_specs, parse_spec_list
+    from satplanner.bench.tables import table1_position
+    from satplanner.planners.registry import planner_class
+
     if planner:
         specs = parse_spec_list(planner)
     elif run is not None:

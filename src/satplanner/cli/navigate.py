@@ -17,14 +17,8 @@ from typing import Annotated, Any
 
 import typer
 
-from satplanner.bench.specs import PlannerSpec
 from satplanner.cli.robot import KeyFileOption, KeyOption, RobotOption, address_arg, read_key
 from satplanner.errors import InputError
-from satplanner.planners.base import OnlinePlanner
-from satplanner.robot.protocol import LinkError
-from satplanner.robot.remote import RemoteExecutor
-from satplanner.sim.executor import NavigationProblem
-from satplanner.world.hexgrid import parse_cell
 
 
 def navigate(
@@ -37,6 +31,13 @@ def navigate(
     as_json: Annotated[bool, typer.Option("--json", help="One JSON object: plan --json fields + execution.")] = False,
 ) -> None:
     """Navigate the robot at --robot to --goal, sensing and deciding one move at a time (exit 1 if it stopped)."""
+    from satplanner.bench.specs import PlannerSpec
+    from satplanner.planners.base import OnlinePlanner
+    from satplanner.robot.protocol import LinkError
+    from satplanner.robot.remote import RemoteExecutor
+    from satplanner.sim.executor import NavigationProblem
+    from satplanner.world.hexgrid import parse_cell
+
     try:
         target = parse_cell(goal)
     except ValueError as exc:

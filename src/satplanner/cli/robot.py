@@ -8,12 +8,14 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from satplanner.errors import InputError
-from satplanner.world.hexgrid import Offset, parse_path
+
+if TYPE_CHECKING:
+    from satplanner.world.hexgrid import Offset
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="The tensegrity robot: simulate, serve, drive.")
 
@@ -34,6 +36,8 @@ def address_arg(text: str, option: str) -> tuple[str, int]:
 
 def path_arg(text: str) -> list[Offset]:
     """Parse --path, naming the cause on failure."""
+    from satplanner.world.hexgrid import parse_path
+
     try:
         return parse_path(text)
     except ValueError as exc:
