@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from satplanner.bench.metrics import MeanCI, TrialRecord, summarize, wilson_interval
+from satplanner.bench.metrics import MeanCI, TrialRecord, student_t_quantile, summarize, wilson_interval
 from satplanner.bench.paper import TABLE_I
 from satplanner.failure import FailureKind
 
@@ -54,3 +54,18 @@ def test_confidence_intervals() -> None:
     lo, hi = wilson_interval(1000, 1000)
     assert hi == 1.0 and 0.99 < lo < 1.0
     assert MeanCI.of([]) is None
+
+
+@pytest.mark.parametrize("p", [0.5, 0.6, 0.9, 0.975, 0.995, 0.9995])
+def test_the_t_quantile_is_scipys(p: float) -> None:
+    """The hand-written Student's t quantile against scipy's, over the sum's range, its switch and the series."""
+    stats = pytest.importorskip("scipy.stats")
+    for df in [*range(1, 1100), 1999, 5000, 20_000, 10**5, 10**7]:
+        ours, theirs = student_t_quantile(p, df), float(stats.t.ppf(p, df))
+        assert ours == pytest.approx(theirs, rel=1e-12, abs=1e-15), df
+
+
+def test_the_t_quantile_refuses_what_it_does_not_compute() -> None:
+    for p, df in [(0.4, 3), (1.0, 3), (0.975, 0)]:
+        with pytest.raises(ValueError):
+            student_t_quantile(p, df)

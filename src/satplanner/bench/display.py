@@ -25,7 +25,6 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from satplanner.agent.progress import stderr_lines
 from satplanner.bench.specs import SpecKey
 from satplanner.bench.trial import TrialOutcome
 
@@ -81,6 +80,8 @@ class BenchProgress:
     def __enter__(self) -> BenchProgress:
         self.progress.__enter__()
         if self.plain and any(k.network_bound for k in self.keys):
+            from satplanner.agent.progress import stderr_lines  # the agent's turn lines only for LLM rows
+
             self._stack.enter_context(stderr_lines())
         return self
 

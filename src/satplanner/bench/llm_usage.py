@@ -17,7 +17,6 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from satplanner.agent.attribution import SOURCES
-from satplanner.llm.reasoners import percentile
 
 SOURCE_WORDS = {
     "model_first": "model",
@@ -64,6 +63,8 @@ def llm_usage(details: list[dict[str, Any]], price_in: float = 0.0, price_out: f
     stats = [d.get("reasoner_stats") or {} for d in details]
     if not any("calls" in s for s in stats):
         return None
+    from satplanner.llm.reasoners import percentile  # the LLM client only for rows that called a model
+
     n = len(details)
     decisions = dict.fromkeys(SOURCES, 0)
     for d in details:

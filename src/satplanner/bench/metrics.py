@@ -26,6 +26,7 @@ import math
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from statistics import NormalDist
 from typing import Any
 
 from satplanner.failure import FailureKind
@@ -63,11 +64,65 @@ class MeanCI:
         mean = math.fsum(values) / n
         if n == 1:
             return cls(mean, mean, mean, 1)
-        from scipy import stats  # deferred: scipy.stats costs ~1 s of import time for every CLI call
-
         var = math.fsum((v - mean) ** 2 for v in values) / (n - 1)
-        half = float(stats.t.ppf(0.975, n - 1)) * math.sqrt(var / n)
+        half = student_t_quantile(0.975, n - 1) * math.sqrt(var / n)
         return cls(mean, mean - half, mean + half, n)
+
+
+def student_t_quantile(p: float, df: int) -> float:
+    """The ``p``-quantile (``0.5 <= p < 1``) of Student's t distribution with ``df`` (a whole number) degrees
+    of freedom, within a relative 1e-12 (tests check it against ``scipy.stats.t.ppf``).
+
+    Written out rather than taken from scipy: ``scipy.stats`` costs about 0.25 s of CPU to import, more than
+    a whole ``satplanner bench`` run of a fast planner spends on its trials, all for one number per mean.
+    From :data:`T_SERIES_DF` degrees of freedom on, the Cornish-Fisher expansion of ``t`` in the normal
+    quantile (Abramowitz & Stegun 26.7.5, four terms) is within 3e-14 of it. Below, the central
+    probability ``P(|T| <= t)`` is a finite sum (A&S 26.7.3-4: positive terms, no cancellation) solved for
+    ``t`` by Newton's method from the expansion: the sum is concave in ``t >= 0``, so the iterates rise
+    monotonically to the root.
+    """
+    if not 0.5 <= p < 1 or df < 1:
+        raise ValueError(f"need 0.5 <= p < 1 and df >= 1, got p={p}, df={df}")
+    z = NormalDist().inv_cdf(p)
+    z2 = z * z
+    t = z * (
+        1
+        + (z2 + 1) / (4 * df)
+        + ((5 * z2 + 16) * z2 + 3) / (96 * df**2)
+        + (((3 * z2 + 19) * z2 + 17) * z2 - 15) / (384 * df**3)
+        + ((((79 * z2 + 776) * z2 + 1482) * z2 - 1920) * z2 - 945) / (92160 * df**4)
+    )
+    if df >= T_SERIES_DF:
+        return t
+    t = min(t, z)  # below the root (the expansion overshoots for few degrees of freedom)
+    target = 2 * p - 1
+    log_norm = math.lgamma((df + 1) / 2) - math.lgamma(df / 2) - 0.5 * math.log(df * math.pi)
+    for _ in range(100):
+        density = math.exp(log_norm - (df + 1) / 2 * math.log1p(t * t / df))
+        step = (target - _t_central(t, df)) / (2 * density)
+        if step <= 4e-16 * t:  # converged: what is left is the sum's rounding
+            break
+        t += step
+    return t
+
+
+T_SERIES_DF = 1000
+"""Degrees of freedom from which :func:`student_t_quantile` uses the Cornish-Fisher expansion."""
+
+
+def _t_central(t: float, df: int) -> float:
+    """``P(|T| <= t)`` for Student's t with whole ``df`` (Abramowitz & Stegun 26.7.3 and 26.7.4), ``t >= 0``."""
+    theta = math.atan(t / math.sqrt(df))
+    c2 = math.cos(theta) ** 2
+    total = term = 1.0
+    for k in range(2 + df % 2, df, 2):
+        term *= c2 * (k - 1) / k
+        total += term
+    if df % 2 == 0:
+        return math.sin(theta) * total
+    if df == 1:
+        return 2 * theta / math.pi
+    return 2 / math.pi * (theta + math.sin(theta) * math.cos(theta) * total)
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:

@@ -25,7 +25,6 @@ from typing import Any
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.planners.base import OnlinePlanner, Planner, PlanResult, Problem
-from satplanner.robot.executors import robot_executor
 from satplanner.sim.executor import NavigationProblem
 from satplanner.world.pathcheck import path_problem
 from satplanner.world.scenario import Trial
@@ -78,6 +77,8 @@ def _solve(planner: Planner, trial: Trial, problem: Problem, executor: str) -> P
     if executor == "grid":
         return planner.plan(problem)
     assert isinstance(planner, OnlinePlanner)  # check_executor refused the others before any trial ran
+    from satplanner.robot.executors import robot_executor  # the robot's gait model only for robot trials
+
     robot = robot_executor(trial.hexmap, executor, planner.lidar_range)
     try:
         size = (trial.hexmap.width, trial.hexmap.height)

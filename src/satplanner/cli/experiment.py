@@ -113,7 +113,7 @@ def tradeoff(
         tradeoff_point,
         window1_floor,
     )
-    from satplanner.sim.env import DEFAULT_LIDAR_RANGE
+    from satplanner.sim.sensors import DEFAULT_LIDAR_RANGE
 
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
     bench = Benchmark(specs, [*(scen or []), *(scenarios or [])], db, kind="tradeoff", workers=workers)

@@ -36,9 +36,8 @@ from satplanner.robot.calibration import gait_model
 from satplanner.robot.controller import Controller, ControllerOptions, segment_distance
 from satplanner.robot.kinematics import RollingModel
 from satplanner.robot.simulation import make_robot
-from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.executor import Executor, MoveReport, MoveStatus, refusal
-from satplanner.sim.sensors import Lidar, Scan
+from satplanner.sim.sensors import DEFAULT_LIDAR_RANGE, Lidar, Scan
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
 

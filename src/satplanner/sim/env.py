@@ -36,14 +36,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from satplanner.sim.sensors import BLOCKED, FREE, BeliefMap, Lidar, Scan, scan_from_codes
+from satplanner.sim.sensors import BLOCKED, DEFAULT_LIDAR_RANGE, FREE, BeliefMap, Lidar, Scan, scan_from_codes
 from satplanner.world.dataset import GeneratorConfig, generate_problems
 from satplanner.world.hexgrid import Offset, center, distance, neighbor
 from satplanner.world.hexmap import HexMap
 from satplanner.world.raster import HexRaster
 
-DEFAULT_LIDAR_RANGE = 6
-"""LiDAR range in cells shared by every unknown-map planner (SATPlanner, D* Lite, DWA, APF, RL)."""
 MAX_EXTENT = 100_000
 """Bound of the observation boxes: maps up to this many cells across."""
 _UNSEEN_FREE, _UNSEEN_BLOCKED = (205, 205, 205), (150, 150, 150)

@@ -14,9 +14,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.executor import Executor, MoveReport, MoveStatus, NavigationProblem, refusal
-from satplanner.sim.sensors import Lidar, Scan
+from satplanner.sim.sensors import DEFAULT_LIDAR_RANGE, Lidar, Scan
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
 

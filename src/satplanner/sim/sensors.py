@@ -117,6 +117,10 @@ class Scan:
         return f"Scan(origin={self.origin!r}, free={self.free!r}, blocked={self.blocked!r})"
 
 
+DEFAULT_LIDAR_RANGE = 6
+"""LiDAR range in cells shared by every unknown-map planner (SATPlanner, D* Lite, DWA, APF, RL)."""
+
+
 class Lidar:
     """A hex-grid LiDAR with range ``range`` (in cells) and occlusion."""
 
