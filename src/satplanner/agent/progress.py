@@ -13,9 +13,11 @@ import logging
 import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
 
-from satplanner.agent.selfcheck import Attempt
-from satplanner.agent.window import ObservationWindow
+if TYPE_CHECKING:  # type hints only: plan and bench import this module for every planner
+    from satplanner.agent.selfcheck import Attempt
+    from satplanner.agent.window import ObservationWindow
 
 LOGGER = logging.getLogger("satplanner.progress")
 
