@@ -168,6 +168,37 @@ def test_slipping_tip_stays_a_resting_state_and_the_arc_ends_there(face, heading
     assert SLIPPING.tip_arc(state, hinge, 6)[-1] == pytest.approx(after.pose.centre)
 
 
+@given(FACES, HEADINGS, st.floats(-3, 3), st.floats(-3, 3), st.integers(0, 2))
+def test_tips_placed_from_the_cache_are_the_tips_computed_from_the_state(face, heading, x, y, which) -> None:
+    # The cached tips of rest(face) moved onto the robot's pose (how the executors plan and roll
+    # cheaply) against the tip computed from the state itself; tip_with_arc is tip and tip_arc.
+    hinge = face_edges(face)[which]
+    if not SLIPPING.robot.is_equilateral(face) and hinge in SLIPPING.robot.gaps:
+        return
+    state = SLIPPING.rest(face, (x, y), heading)
+    tipped, arc = SLIPPING.tip_with_arc(state, hinge, 12)
+    direct = SLIPPING._tip(state, hinge)
+    assert tipped.face == direct.face
+    assert np.allclose(tipped.pose.rotation, direct.pose.rotation, atol=1e-12)
+    assert np.allclose(tipped.pose.translation, direct.pose.translation, atol=1e-12)
+    assert np.allclose(arc, SLIPPING._tip_arc(state, hinge, 12), atol=1e-12)
+    again = SLIPPING.tip(state, hinge)  # the remembered tip: the same values
+    assert np.array_equal(again.pose.rotation, tipped.pose.rotation) and again.face == tipped.face
+    assert np.array_equal(SLIPPING.tip_arc(state, hinge, 12), arc)
+
+
+def test_the_remembered_tip_answers_only_its_own_state_and_hinge() -> None:
+    face = SLIPPING.robot.equilateral_faces[0]
+    state = SLIPPING.rest(face, (0.5, -0.2), 0.3)
+    first, second = face_edges(face)[:2]
+    SLIPPING.tip(state, first)
+    other = SLIPPING.tip(state, second)  # same state, other hinge
+    assert np.allclose(other.pose.translation, SLIPPING._tip(state, second).pose.translation, atol=1e-12)
+    moved = SLIPPING.rest(face, (1.5, -0.2), 0.3)  # equal face, other pose
+    assert np.allclose(SLIPPING.tip(moved, second).pose.translation, SLIPPING._tip(moved, second).pose.translation)
+    assert not np.allclose(SLIPPING.tip(moved, second).pose.translation, other.pose.translation)
+
+
 @given(FACES, HEADINGS, st.floats(-3, 3), st.floats(-3, 3))
 def test_match_reads_a_resting_state_back(face, heading, x, y) -> None:
     state = RIGID.rest(face, (x, y), heading)

@@ -310,7 +310,7 @@ def scale(
 
 @experiment_app.command("robot-loop")
 def robot_loop(
-    width: Annotated[int, typer.Option(min=4, help="Serpentine corridor width (cells).")] = 30,
+    width: Annotated[int, typer.Option(min=4, help="Serpentine corridor width (cells).")] = 32,
     turns: Annotated[int, typer.Option(min=0, help="Walls the path doubles back around.")] = 9,
     planner: Annotated[str, typer.Option(help="Sensing planner spec.")] = "satplanner",
     backend: Annotated[str, typer.Option(help="Robot executor: kinematic or mujoco.")] = "mujoco",

@@ -12,16 +12,19 @@ from __future__ import annotations
 import threading
 import time
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from satplanner.robot.commands import CableCommand, StepOutcome
 from satplanner.robot.kinematics import RobotState, RollingModel
 from satplanner.robot.model import Face
 
 
-@dataclass(frozen=True)
-class TraceSample:
-    """One sample of the robot's centre trajectory (ground frame, metres, seconds of robot time)."""
+class TraceSample(NamedTuple):
+    """One sample of the robot's centre trajectory (ground frame, metres, seconds of robot time).
+
+    A named tuple, not a frozen dataclass: a simulated robot records a dozen per tip, and a named
+    tuple is built three times faster.
+    """
 
     time: float
     x: float
@@ -101,11 +104,11 @@ class KinematicActuators(Actuators):
         hinge = self.model.tip_for_cable(self.state.face, command.cable)
         if hinge is None:
             return self._outcome(False, command.contract_to, duration)
-        arc = self.model.tip_arc(self.state, hinge, self.samples)
-        for i, p in enumerate(arc[1:-1], start=1):
+        tipped, arc = self.model.tip_with_arc(self.state, hinge, self.samples)
+        for i, p in enumerate(arc[1:-1].tolist(), start=1):
             t = self.clock + contract * i / self.samples
-            self.trace.append(TraceSample(t, float(p[0]), float(p[1]), float(p[2])))
-        self.state = self.model.tip(self.state, hinge)
+            self.trace.append(TraceSample(t, p[0], p[1], p[2]))
+        self.state = tipped
         return self._outcome(True, command.contract_to, duration)
 
     def _outcome(self, lifted: bool, contracted_to: float, duration: float, aborted: bool = False) -> StepOutcome:

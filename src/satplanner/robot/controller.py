@@ -69,8 +69,10 @@ class MovePlan:
 def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance of each 2-D point (n, 2) to the segment from ``a`` to ``b``."""
     ab = b - a
-    t = np.clip(((points - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
-    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
+    t = np.minimum(np.maximum(((points - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0), 1.0)  # np.clip, cheaper
+    gap = points - (a + t[:, None] * ab)
+    out: np.ndarray = np.sqrt((gap * gap).sum(axis=1))  # np.linalg.norm(gap, axis=1), the same sums, cheaper
+    return out
 
 
 def polyline_distance(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
@@ -251,7 +253,8 @@ class Controller:
             ends = frame.points(ends)
         errors = np.linalg.norm(ends - b, axis=1)
         best = float(errors.min())
-        near = [i for i, e in enumerate(errors.tolist()) if e <= best + self.options.near * self.length]
+        limit = best + self.options.near * self.length
+        near = [i for i, e in enumerate(errors.tolist()) if e <= limit]
         fewest = min(len(candidates[i].rolls) for i in near)
         plans = []
         for i in (i for i in near if len(candidates[i].rolls) == fewest):

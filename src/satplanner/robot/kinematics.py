@@ -104,7 +104,9 @@ def _frame(x_axis: np.ndarray, z_axis: np.ndarray) -> np.ndarray:
     z = z_axis / np.linalg.norm(z_axis)
     x = x_axis - np.dot(x_axis, z) * z
     x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
+    (z0, z1, z2), (x0, x1, x2) = z.tolist(), x.tolist()
+    y = [z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0]  # np.cross(z, x), the same products, cheaper
+    return np.column_stack([x, y, z])
 
 
 def _rotation_about_z(angle: float) -> np.ndarray:
@@ -137,7 +139,7 @@ class PlanarFrame:
     @classmethod
     def of(cls, model: RollingModel, state: RobotState) -> PlanarFrame | None:
         """The frame of ``state``; None when it is not ``rest(face)`` turned and shifted on the ground."""
-        reference = model.rest(state.face).pose
+        reference = model.reference_pose(state.face)
         turn = state.pose.rotation @ reference.rotation.T
         if abs(turn[2, 2] - 1.0) > 1e-9:
             return None
@@ -201,6 +203,24 @@ class RollingModel:
         """The robot resting on ``face`` (see :meth:`resting_pose`)."""
         return RobotState(face, self.resting_pose(face, xy, heading))
 
+    def reference_pose(self, face: Face) -> Pose:
+        """``rest(face).pose``, computed once per face: the reference every :class:`PlanarFrame` is taken from.
+
+        Shared and read-only (its arrays cannot be written): callers get a fresh pose from :meth:`rest`.
+        """
+        cache = self._references
+        pose = cache.get(face)
+        if pose is None:
+            pose = self.resting_pose(face)
+            pose.rotation.setflags(write=False)
+            pose.translation.setflags(write=False)
+            cache[face] = pose
+        return pose
+
+    @cached_property
+    def _references(self) -> dict[Face, Pose]:
+        return {}
+
     def match(self, face: Face, nodes: np.ndarray) -> RobotState:
         """The resting state on ``face`` that best matches measured ground node positions (12, 3).
 
@@ -215,36 +235,61 @@ class RollingModel:
         return self.rest(face, (float(centre[0]), float(centre[1])), heading)
 
     @cached_property
-    def _canonical(self) -> dict[tuple[Face, Edge, int], tuple[RobotState, np.ndarray | None]]:
-        """Tips (and arcs) from ``rest(face)``, computed once: see :meth:`tip`."""
+    def _rest_tips(self) -> dict[tuple[Face, Edge], RobotState]:
+        """Tips from ``rest(face)``, computed once per (face, hinge): see :meth:`tip`."""
         return {}
 
-    def _from_rest(self, state: RobotState, hinge: Edge, samples: int) -> tuple[RobotState, np.ndarray] | None:
-        """:meth:`tip` and :meth:`tip_arc` of a resting ``state``, moved from the cached tip of ``rest(face)``.
+    @cached_property
+    def _rest_arcs(self) -> dict[tuple[Face, Edge, int], np.ndarray]:
+        """Arcs from ``rest(face)``, computed once per (face, hinge, samples): see :meth:`tip_arc`."""
+        return {}
 
-        None when ``state`` is not a resting pose on its face (turned about the vertical and shifted).
-        """
-        frame = PlanarFrame.of(self, state)
-        if frame is None:
-            return None
-        key = (state.face, hinge, samples)
-        cached = self._canonical.get(key)
-        if cached is None or cached[1] is None:
-            rest = self.rest(state.face)
-            cached = (self._tip(rest, hinge), self._tip_arc(rest, hinge, samples))
-            self._canonical[key] = cached
-        assert cached[1] is not None
-        return frame.state(cached[0]), frame.points(cached[1])
+    @cached_property
+    def _last_tip(self) -> list[tuple[RobotState, Edge, RobotState] | None]:
+        """The last tip placed on a resting state, in a one-slot list: see :meth:`tip`."""
+        return [None]
+
+    def _rest_tip(self, face: Face, hinge: Edge) -> RobotState:
+        key = (face, hinge)
+        tipped = self._rest_tips.get(key)
+        if tipped is None:
+            tipped = self._rest_tips[key] = self._tip(self.rest(face), hinge)
+        return tipped
+
+    def _rest_arc(self, face: Face, hinge: Edge, samples: int) -> np.ndarray:
+        key = (face, hinge, samples)
+        arc = self._rest_arcs.get(key)
+        if arc is None:
+            arc = self._rest_arcs[key] = self._tip_arc(self.rest(face), hinge, samples)
+        return arc
 
     def tip(self, state: RobotState, hinge: Edge) -> RobotState:
         """Tip the robot over the ground edge ``hinge`` of its face onto the neighbouring face.
 
         Tipping commutes with turning and shifting the robot on flat ground (the slip is defined in
         the hinge's frame), so a tip from a resting pose is the cached tip from ``rest(face)`` moved
-        there (:class:`PlanarFrame`): planning and simulating rolls then cost array products.
+        there (:class:`PlanarFrame`): planning and simulating rolls then cost array products. The
+        last tip placed is remembered: the Controller predicts, from the very state a simulated
+        robot reported, the tip that robot has just carried out.
         """
-        moved = self._from_rest(state, hinge, 1)
-        return moved[0] if moved is not None else self._tip(state, hinge)
+        last = self._last_tip[0]
+        if last is not None and last[0] is state and last[1] == hinge:
+            return last[2]
+        frame = PlanarFrame.of(self, state)
+        if frame is None:
+            return self._tip(state, hinge)
+        tipped = frame.state(self._rest_tip(state.face, hinge))
+        self._last_tip[0] = (state, hinge, tipped)
+        return tipped
+
+    def tip_with_arc(self, state: RobotState, hinge: Edge, samples: int) -> tuple[RobotState, np.ndarray]:
+        """:meth:`tip` and :meth:`tip_arc` at once (the same values), placing the cached tip on ``state`` once."""
+        frame = PlanarFrame.of(self, state)
+        if frame is None:
+            return self._tip(state, hinge), self._tip_arc(state, hinge, samples)
+        tipped = frame.state(self._rest_tip(state.face, hinge))
+        self._last_tip[0] = (state, hinge, tipped)
+        return tipped, frame.points(self._rest_arc(state.face, hinge, samples))
 
     def _tip(self, state: RobotState, hinge: Edge) -> RobotState:
         rigid = self.rigid_tip(state, hinge)
@@ -287,8 +332,10 @@ class RollingModel:
         The rigid rotation about the hinge; with slip, its ground track is turned and scaled so
         that the arc ends exactly at :meth:`tip`'s centre (cached like :meth:`tip`).
         """
-        moved = self._from_rest(state, hinge, samples)
-        return moved[1] if moved is not None else self._tip_arc(state, hinge, samples)
+        frame = PlanarFrame.of(self, state)
+        if frame is None:
+            return self._tip_arc(state, hinge, samples)
+        return frame.points(self._rest_arc(state.face, hinge, samples))
 
     def _tip_arc(self, state: RobotState, hinge: Edge, samples: int) -> np.ndarray:
         rigid = self.rigid_tip(state, hinge)
@@ -334,8 +381,18 @@ class RollingModel:
         return edge(self.robot.strut_partner(apex), other)
 
     def tip_for_cable(self, face: Face, cable: Edge) -> Edge | None:
-        """The hinge over which contracting ``cable`` tips the robot from ``face``; None if no gait step."""
-        cable = edge(*cable)
+        """The hinge over which contracting ``cable`` tips the robot from ``face``; None if no gait step (cached)."""
+        key = (face, edge(*cable))
+        cache = self._hinges
+        if key not in cache:
+            cache[key] = self._tip_for_cable(*key)
+        return cache[key]
+
+    @cached_property
+    def _hinges(self) -> dict[tuple[Face, Edge], Edge | None]:
+        return {}
+
+    def _tip_for_cable(self, face: Face, cable: Edge) -> Edge | None:
         candidates = list(face_edges(face))
         if not self.robot.is_equilateral(face):
             candidates = [h for h in candidates if self._apex(face) in h]

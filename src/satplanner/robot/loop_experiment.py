@@ -30,6 +30,7 @@ from satplanner.robot.controller import Controller, polyline_distance, roll_path
 from satplanner.robot.executors import robot_executor
 from satplanner.robot.simulation import make_robot
 from satplanner.sim.executor import NavigationProblem
+from satplanner.sim.grid import on_grid
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
 
@@ -65,7 +66,13 @@ class LoopRun:
 def run_loop_experiment(
     world: HexMap, start: Offset, goal: Offset, planner: OnlinePlanner, backend: str = "mujoco"
 ) -> tuple[PlanResult, LoopRun, LoopRun]:
-    """Closed-loop navigation, then the same cells rolled open loop; see the module docstring."""
+    """Closed-loop navigation, then the same cells rolled open loop; see the module docstring.
+
+    The planner first drives the same trial once on the grid simulator, untimed and discarded (as
+    the benchmark warms a planner up): the process's one-off costs, such as loading the compiled
+    kernels the LiDAR and the agent share, then fall on no move of the measured run.
+    """
+    planner.drive(*on_grid(world, start, goal, planner.lidar_range))
     executor = robot_executor(world, backend, planner.lidar_range)
     wall = time.perf_counter()
     result = planner.drive(executor, NavigationProblem(start, goal, (world.width, world.height)))
