@@ -118,6 +118,20 @@ def test_predicted_track_is_continuous_and_starts_at_the_robot() -> None:
     assert np.linalg.norm(np.diff(track[:, :2], axis=0), axis=1).max() < 0.1
 
 
+def test_controllers_of_one_model_share_the_planned_candidates_and_roll_alike() -> None:
+    # A benchmark builds a fresh robot and Controller per trial: the candidates from rest(face) are
+    # computed once per model and options, and a later Controller rolls exactly as the first did.
+    path = walk((0, 0), [0, 1, 1, 2, 3, 4, 5, 5, 0])
+    first, second = controller(CALIBRATED), controller(CALIBRATED)
+    roll_path(first, path)
+    roll_path(second, path)
+    assert first._rest is second._rest and first._rest.candidates
+    assert [c.cable for c in first.sent] == [c.cable for c in second.sent]
+    assert np.array_equal(first.predicted_track(), second.predicted_track())
+    assert np.array_equal(np.array(first.actuators.trace), np.array(second.actuators.trace))
+    assert controller(CALIBRATED, options=ControllerOptions(depth=3))._rest is not first._rest
+
+
 def test_broken_paths_and_order_are_refused() -> None:
     with pytest.raises(InputError, match="broken"):
         roll_path(controller(), [(0, 0), (2, 0)])

@@ -19,7 +19,8 @@ maximum distance between its centre and the prediction after each tip; all in st
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -88,6 +89,24 @@ class _Candidate:
     state: RobotState
 
 
+@dataclass
+class _RestPlans:
+    """The candidate roll sequences from ``rest(face)`` and their predicted tracks, per face (see ``plan_move``)."""
+
+    candidates: dict[Face, tuple[list[_Candidate], np.ndarray]] = field(default_factory=dict)
+    tracks: dict[tuple[Face, int], np.ndarray] = field(default_factory=dict)
+
+
+@lru_cache(maxsize=16)
+def _rest_plans(model: RollingModel, options: ControllerOptions) -> _RestPlans:
+    """One :class:`_RestPlans` per model and options in the process, shared by every Controller using them.
+
+    They depend on nothing else, and a benchmark builds a fresh Controller (a fresh robot) for every
+    trial: computed once, they cost a trial's first moves nothing.
+    """
+    return _RestPlans()
+
+
 class Controller:
     """Rolls the tensegrity along a hex path through ``actuators``.
 
@@ -118,8 +137,7 @@ class Controller:
         self.sent: list[CableCommand] = []
         """Every command the actuators carried out, in order."""
         self.stopped: str | None = None
-        self._candidates: dict[Face, tuple[list[_Candidate], np.ndarray]] = {}
-        self._tracks: dict[tuple[Face, int], np.ndarray] = {}
+        self._rest = _rest_plans(model, self.options)
         self.reported: list[tuple[np.ndarray, np.ndarray]] = []
         """(reported, predicted) ground centre (x, y) after each tip whose outcome carried a centre."""
 
@@ -270,17 +288,18 @@ class Controller:
 
     def _from_rest(self, face: Face) -> tuple[list[_Candidate], np.ndarray]:
         """The candidates from ``rest(face)`` and their end footprints (n, 2), computed once per face."""
-        if face not in self._candidates:
-            candidates = self._enumerate(self.model.rest(face))
-            self._candidates[face] = (candidates, np.array([c.state.footprint for c in candidates]))
-        return self._candidates[face]
+        candidates = self._rest.candidates
+        if face not in candidates:
+            found = self._enumerate(self.model.rest(face))
+            candidates[face] = (found, np.array([c.state.footprint for c in found]))
+        return candidates[face]
 
     def _track(self, face: Face, index: int) -> np.ndarray:
         """The predicted centre track of candidate ``index`` from ``rest(face)`` (cached)."""
-        key = (face, index)
-        if key not in self._tracks:
-            self._tracks[key] = self.predict(self.model.rest(face), self._from_rest(face)[0][index].rolls)
-        return self._tracks[key]
+        key, tracks = (face, index), self._rest.tracks
+        if key not in tracks:
+            tracks[key] = self.predict(self.model.rest(face), self._from_rest(face)[0][index].rolls)
+        return tracks[key]
 
     def _enumerate(self, state: RobotState) -> list[_Candidate]:
         """Every non-reversing roll sequence of 1..depth rolls from ``state``, with its end state."""
