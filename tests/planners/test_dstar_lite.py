@@ -104,6 +104,18 @@ def test_an_open_map_is_crossed_optimally_expanding_only_cells_on_shortest_paths
     assert result.search_space == len(result.explored)
 
 
+def test_the_first_direction_changes_only_which_of_the_equally_short_ways_it_takes() -> None:
+    m = HexMap(np.zeros((15, 15), dtype=bool))
+    start, goal = (2, 7), (12, 7)  # due east: one shortest way, whatever the tie order
+    east = make_planner("dstar-lite").plan(Problem(m, start, goal))
+    west_first = make_planner("dstar-lite", first_direction=3).plan(Problem(m, start, goal))
+    assert east.path == west_first.path
+    start, goal = (7, 1), (7, 13)  # due south: many equally short zig-zags
+    paths = [make_planner("dstar-lite", first_direction=d).plan(Problem(m, start, goal)) for d in range(6)]
+    assert all(p.success and p.path_length == distance(start, goal) for p in paths)
+    assert len({tuple(p.path) for p in paths}) > 1
+
+
 def test_unreachable_goals_fail_with_a_reason_and_do_not_loop() -> None:
     mp = unreachable()
     result = make_planner("dstar-lite").plan(Problem(mp.hexmap, mp.start, mp.goal))
@@ -131,7 +143,7 @@ def test_reports_what_it_observed_and_its_setting() -> None:
     assert len(result.explored) <= result.search_space
 
 
-@pytest.mark.parametrize("options", [{"lidar_range": 0}, {"max_steps": -1}, {"range": 6}])
+@pytest.mark.parametrize("options", [{"lidar_range": 0}, {"max_steps": -1}, {"range": 6}, {"first_direction": 6}])
 def test_bad_options_raise_input_error(options: dict[str, int]) -> None:
     with pytest.raises(InputError):
         make_planner("dstar-lite", **options)

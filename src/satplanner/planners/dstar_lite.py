@@ -28,7 +28,7 @@ import heapq
 import math
 from array import array
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -52,8 +52,10 @@ class DStarLite:
     :meth:`compute_shortest_path` repairs, :meth:`next_cell` and :meth:`move_to` move the robot.
     """
 
-    def __init__(self, width: int, height: int, start: Offset, goal: Offset) -> None:
+    def __init__(self, width: int, height: int, start: Offset, goal: Offset, first_direction: int = 0) -> None:
         self.width, self.height = width, height
+        self.first_direction = first_direction
+        """Next-move ties break in direction order starting here (0: E, NE, NW, W, SW, SE)."""
         self.blocked: set[int] = set()
         # g and rhs are flat arrays of doubles (8 bytes a cell, filled by one memset, no Python object per
         # cell) and neighbours are computed from coordinates: setting up costs no per-cell Python work.
@@ -101,12 +103,13 @@ class DStarLite:
         dq, dr = (xa - (ra - (ra & 1)) // 2) - (xb - (rb - (rb & 1)) // 2), ra - rb
         return (abs(dq) + abs(dr) + abs(dq + dr)) // 2
 
-    def nbrs(self, u: int) -> list[int]:
-        """The on-map neighbours of flat cell ``u`` in direction order (E, NE, NW, W, SW, SE)."""
+    def nbrs(self, u: int, first: int = 0) -> list[int]:
+        """The on-map neighbours of flat cell ``u`` in direction order (E, NE, NW, W, SW, SE) from ``first``."""
         w, hgt = self.width, self.height
         y, x = divmod(u, w)
         out = []
-        for dx, dy in OFFSET_STEPS[y & 1]:
+        steps = OFFSET_STEPS[y & 1]
+        for dx, dy in steps[first:] + steps[:first] if first else steps:
             nx, ny = x + dx, y + dy
             if 0 <= nx < w and 0 <= ny < hgt:
                 out.append(ny * w + nx)
@@ -128,10 +131,14 @@ class DStarLite:
             self.key_of.pop(u, None)
 
     def best_successor(self, u: int) -> tuple[float, int]:
-        """``min over s' of c(u, s') + g(s')`` and the first ``s'`` attaining it (direction order)."""
+        """``min over s' of c(u, s') + g(s')`` and the first ``s'`` attaining it (direction order).
+
+        The order starts at :attr:`first_direction`; the minimum does not depend on it, only the tie-break.
+        """
         best, arg = INF, -1
         g = self.g
-        for s in self.nbrs(u):
+        nbrs = self.nbrs(u, self.first_direction)
+        for s in nbrs:
             c = self.cost(u, s) + g[s]
             if c < best:
                 best, arg = c, s
@@ -233,6 +240,7 @@ def navigate(
     problem: NavigationProblem,
     max_steps: int,
     on_replan: Callable[[DStarLite, BeliefMap], None] | None = None,
+    first_direction: int = 0,
 ) -> Navigation:
     """Drive the started ``executor``'s robot from ``problem.start`` to ``problem.goal``, sensing and repairing.
 
@@ -241,7 +249,7 @@ def navigate(
     """
     start, goal = problem.start, problem.goal
     w, h = problem.map_size
-    search = DStarLite(w, h, start, goal)
+    search = DStarLite(w, h, start, goal, first_direction)
     belief = BeliefMap(w, h)
     pos, path, replans = start, [start], 0
 
@@ -293,12 +301,16 @@ class DStarLiteOptions:
     """LiDAR range in cells."""
     max_steps: int = 0
     """Moves before giving up; 0 = 4 per map cell."""
+    first_direction: int = field(default=0, metadata={"keyed_if_set": True})
+    """Next-move ties break in direction order from this direction (0 E, 1 NE, 2 NW, 3 W, 4 SW, 5 SE)."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.lidar_range, int) or self.lidar_range < 1:
             raise InputError(f"option 'lidar_range' must be an integer >= 1, got {self.lidar_range!r}")
         if not isinstance(self.max_steps, int) or self.max_steps < 0:
             raise InputError(f"option 'max_steps' must be an integer >= 0, got {self.max_steps!r}")
+        if not isinstance(self.first_direction, int) or not 0 <= self.first_direction <= 5:
+            raise InputError(f"option 'first_direction' must be an integer 0-5, got {self.first_direction!r}")
 
 
 class DStarLitePlanner(OnlinePlanner):
@@ -311,7 +323,7 @@ class DStarLitePlanner(OnlinePlanner):
     def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
         w, h = problem.map_size
         max_steps = self.options.max_steps or 4 * w * h
-        nav = navigate(executor, problem, max_steps)
+        nav = navigate(executor, problem, max_steps, first_direction=self.options.first_direction)
         search = nav.search
         return PlanResult(
             planner=self.name,
