@@ -13,7 +13,8 @@ Both are *paired* ratios of sums over the trials the configuration solved (Σ ow
 on those trials), so a planner that fails the hard trials is not flattered by averaging
 over the easy ones only. The default set sweeps SATPlanner's knob, the look budget
 (option :data:`KNOB`: how many cells of its plan the reasoner may have shown each turn),
-beside D* Lite's LiDAR range — free-space navigation given more and more of the map. The
+alone and with cells shown unseen priced (option :data:`PRICE`), beside D* Lite's LiDAR
+range — free-space navigation given more and more of the map. The
 *dominance* rows compare them: for each D* Lite range in :data:`DOMINANCE_RANGES`, the best
 knob setting (the shortest path among those with at most half D* Lite's cells, with a LiDAR
 range no longer than D* Lite's or the default). The paper's own two SATPlanner rows (Tables
