@@ -13,6 +13,7 @@ is the commands' own.
 
 from __future__ import annotations
 
+import gc
 import importlib
 import sys
 from dataclasses import dataclass
@@ -177,3 +178,8 @@ def main() -> None:
         err = Console(stderr=True, emoji=False, soft_wrap=True)
         err.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
         sys.exit(2)
+    finally:
+        # Whatever is still alive ends with the process: frozen, it is left out of the garbage collections
+        # the interpreter runs while it shuts down, which otherwise walk the whole heap (0.3 s of CPU after
+        # a benchmark that loaded the compiled search code, a quarter of that command).
+        gc.freeze()
