@@ -179,11 +179,14 @@ POOL_WORTH_S = float(os.environ.get("SATPLANNER_POOL_AFTER_S", "3.0"))
 """Seconds of CPU-bound work left above which more worker processes are started: a forkserver
 worker needs about 1-4 s on a loaded 2-core machine before its first result (interpreter,
 imports, compiled search code), so less work than this finishes sooner in the thread already running.
+The work is measured in CPU time of that thread: on a loaded machine its wall time per trial grows
+several-fold, and 1,000 A* trials (under a CPU second) looked like 6 s of work and started a pool
+that only competed with the thread for the cores.
 ``$SATPLANNER_POOL_AFTER_S`` overrides it; 0 runs every unit on worker processes from the start."""
 
 
 MIN_TIMED_S = 0.2
-"""In-thread seconds measured before the rate is trusted (one short unit is too noisy on a loaded machine)."""
+"""In-thread CPU seconds measured before the rate is trusted (one short unit is too noisy on a loaded machine)."""
 
 
 class _LocalRun:
@@ -228,13 +231,13 @@ class _LocalRun:
         while (unit := self._take()) is not None:
             warm = unit.spec in _PLANNERS
             future: Future[list[TrialOutcome]] = Future()
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             try:
                 future.set_result(run_unit(unit.spec, unit.trials, executor=unit.executor))
             except BaseException as exc:  # reported to the caller's thread like a pool's exception
                 future.set_exception(exc)
             if warm:
-                elapsed = time.perf_counter() - t0
+                elapsed = time.thread_time() - t0
                 self.seconds += elapsed
                 self.rates.append(elapsed / max(1, len(unit.trials)))
             self.done.put((unit, future))
