@@ -17,6 +17,7 @@ import pytest
 
 from satplanner.robot.faultlink import Faults, FaultyLink
 from satplanner.robot.protocol import KEY_ENV
+from satplanner.world.hexgrid import neighbors
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import write_map
 
@@ -167,7 +168,13 @@ def test_link_loss_stops_navigate_and_a_rerun_continues_from_where_the_robot_is(
         stop(server)
     assert again.returncode == 0, again.stderr
     rerun = json.loads(again.stdout)
-    assert rerun["success"] and rerun["start"] in (stopped_at, interrupted)  # the link died during that move
+    # The link died during the interrupted move: the robot rests where it was, where it was going or,
+    # when it safe-stopped after the first of the move's two rolls, beside the line between the two
+    # (in a cell next to both).
+    here = {tuple(stopped_at)}
+    if interrupted is not None:
+        here |= {tuple(interrupted)} | (set(neighbors(tuple(stopped_at))) & set(neighbors(tuple(interrupted))))
+    assert rerun["success"] and tuple(rerun["start"]) in here, (rerun["start"], stopped_at, interrupted)
 
 
 def test_navigate_bad_input(tmp_path: Path) -> None:
