@@ -357,6 +357,28 @@ def test_unseen_cost_goes_round_a_wall_no_longer_than_the_free_space_plan(tmp_pa
     assert len(out.path) <= len(plain.path)
 
 
+def test_wall_cost_below_one_is_refused() -> None:
+    with pytest.raises(InputError, match="wall_cost must be >= 1"):
+        AgentConfig(wall_cost=0.5)
+
+
+def comb_from_above() -> HexMap:
+    """Dead-end teeth hanging from an open top over a bottom wall whose way round is at the far east end."""
+    grid = np.zeros((35, 35), dtype=bool)
+    grid[2:17, 2:24:3] = True
+    grid[17, :33] = True
+    return HexMap(grid, "comb")
+
+
+def test_wall_cost_keeps_out_of_the_teeth_whose_walls_it_saw_continue() -> None:
+    # From one tooth's pocket to the bottom of another: the free-space plan tries every pocket on the way
+    # (each looks open below, under the teeth), the walls-continue prior only the ones its tips do not rule out.
+    plain = run(comb_from_above(), (21, 6), (4, 16))
+    prior = run(comb_from_above(), (21, 6), (4, 16), wall_cost=2.0)
+    assert plain.success and prior.success and prior.self_check["rejections"] == 0
+    assert len(prior.path) < len(plain.path)
+
+
 def test_deterministic() -> None:
     hexmap = generate_map(np.random.default_rng(5), DEFAULT_CONFIG)
     free = np.argwhere(~hexmap.blocked)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from satplanner.agent.knowledge import optimistic_astar, weighted_optimistic_astar
+from satplanner.agent.knowledge import WALL_REACH, optimistic_astar, wall_continuations, weighted_optimistic_astar
 from satplanner.agent.memory import Memory, TurnRecord
 from satplanner.agent.reasoner import Decision, make_reasoner
 from satplanner.agent.window import (
@@ -189,12 +189,25 @@ def test_unknown_reasoner_is_an_input_error() -> None:
 def test_weighted_optimistic_path_matches_the_unit_search_and_avoids_costly_cells_when_it_pays() -> None:
     blocked = {(5, y) for y in range(2, 12)}
     unit = optimistic_astar((2, 7), (9, 7), blocked, (15, 15))
-    same = weighted_optimistic_astar((2, 7), (9, 7), blocked, set(), 1.5, (15, 15))
+    same = weighted_optimistic_astar((2, 7), (9, 7), blocked, {}, (15, 15))
     assert unit is not None and same is not None and len(same) == len(unit)
     shadow = {c for c in unit if c not in {(2, 7), (9, 7)}}  # every cell of the unit-cost way is shown unseen
-    around = weighted_optimistic_astar((2, 7), (9, 7), blocked, shadow, 1.5, (15, 15))
+    around = weighted_optimistic_astar((2, 7), (9, 7), blocked, dict.fromkeys(shadow, 1.5), (15, 15))
     assert around is not None and around[0] == (2, 7) and around[-1] == (9, 7)
     assert not shadow.intersection(around) and all(c not in blocked for c in around)
-    cheap = weighted_optimistic_astar((2, 7), (9, 7), blocked, shadow, 1.01, (15, 15))
+    cheap = weighted_optimistic_astar((2, 7), (9, 7), blocked, dict.fromkeys(shadow, 1.01), (15, 15))
     assert cheap is not None and len(cheap) == len(unit)  # a small price only breaks ties: never a longer way
-    assert weighted_optimistic_astar((0, 0), (9, 7), blocked | {(1, 0), (0, 1)}, set(), 2.0, (15, 15)) is None
+    assert weighted_optimistic_astar((0, 0), (9, 7), blocked | {(1, 0), (0, 1)}, {}, (15, 15)) is None
+
+
+def test_wall_continuations_extend_a_shown_wall_and_its_shadow_up_to_a_shown_free_cell() -> None:
+    wall = {(10, 4), (11, 4)}  # two cells of a row: the row goes on both ways
+    ahead = wall_continuations(wall, frozenset(), (30, 30))
+    assert {(12 + k, 4) for k in range(WALL_REACH)} <= ahead and {(9 - k, 4) for k in range(WALL_REACH)} <= ahead
+    assert (12 + WALL_REACH, 4) not in ahead and not wall & ahead
+    stopped = wall_continuations(wall, frozenset({(14, 4)}), (30, 30))
+    assert (13, 4) in stopped and (14, 4) not in stopped and (15, 4) not in stopped
+    tip = wall_continuations({(5, 4)}, frozenset({(5, 3)}), (30, 30))  # seen from above: it goes on downwards
+    assert (5, 5) in tip and (5, 4 + WALL_REACH) in tip and (5, 3) not in tip
+    assert wall_continuations({(5, 4)}, frozenset(), (30, 30)) == set()  # a lone cell predicts nothing
+    assert all(0 <= x < 8 and 0 <= y < 8 for x, y in wall_continuations({(6, 4), (7, 4)}, frozenset(), (8, 8)))

@@ -92,6 +92,9 @@ class AgentConfig:
     unseen_cost: float = field(default=1.0, metadata={"keyed_if_set": True})
     """What the reasoner's plan pays for a move into a cell it was shown as not seen by the LiDAR (1: the
     free-space assumption; more: walls' shadows are assumed to hide more wall, so plans prefer seen free cells)."""
+    wall_cost: float = field(default=1.0, metadata={"keyed_if_set": True})
+    """What the plan pays for a move into a cell not shown free that continues a shown straight wall (a prior:
+    walls go on, so a plan through a wall's hidden continuation is a guess against it); 1: no such prior."""
 
     def __post_init__(self) -> None:
         if self.lidar_range < 1:
@@ -99,8 +102,9 @@ class AgentConfig:
         for key in ("max_window", "max_steps", "max_retries", "lookahead"):
             if getattr(self, key) < 0:
                 raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
-        if not self.unseen_cost >= 1.0:
-            raise InputError(f"option unseen_cost must be >= 1, got {self.unseen_cost}")
+        for key in ("unseen_cost", "wall_cost"):
+            if not getattr(self, key) >= 1.0:
+                raise InputError(f"option {key} must be >= 1, got {getattr(self, key)}")
 
     def window_bound(self) -> int:
         if not self.aow:
@@ -268,6 +272,7 @@ class _Episode:
             max_window=self.aow.max_size,
             lookahead=self.cfg.lookahead if self.cfg.aow and self.agent.reasoner.looks_along_plan else 0,
             unseen_cost=self.cfg.unseen_cost,
+            wall_cost=self.cfg.wall_cost,
             window_fixed=not self.cfg.aow,
         )
         t1 = time.perf_counter()

@@ -16,7 +16,7 @@ from __future__ import annotations
 import heapq
 import math
 import threading
-from collections.abc import Callable, Set
+from collections.abc import Callable, Mapping, Set
 
 import numpy as np
 
@@ -90,9 +90,9 @@ def optimistic_astar(
 
 
 def weighted_optimistic_astar(
-    start: Offset, goal: Offset, blocked: Set[Offset], costly: Set[Offset], cost: float, map_size: tuple[int, int]
+    start: Offset, goal: Offset, blocked: Set[Offset], costs: Mapping[Offset, float], map_size: tuple[int, int]
 ) -> list[Offset] | None:
-    """:func:`optimistic_astar` where a move into a cell of ``costly`` costs ``cost`` (>= 1) instead of 1.
+    """:func:`optimistic_astar` where a move into a cell of ``costs`` costs its value (>= 1) instead of 1.
 
     Same heap key and ties (``(g + h, h, e, x * height + y)``, ``h`` the hex distance, still admissible
     because no move costs less than 1). Plain ``heapq`` with lazy deletion: the compiled kernel is
@@ -121,13 +121,44 @@ def weighted_optimistic_astar(
         for v in neighbors(u):
             if not (0 <= v[0] < w and 0 <= v[1] < hgt) or v in blocked or v in closed:
                 continue
-            gv = gu + (cost if v in costly else 1.0)
+            gv = gu + costs.get(v, 1.0)
             if gv >= g.get(v, math.inf):
                 continue
             g[v], parent[v] = gv, u
             h = distance(v, goal)
             heapq.heappush(heap, (gv + h, h, euclid(v, goal), v[0] * hgt + v[1], v))
     return None
+
+
+WALL_REACH = 6
+"""How far past its last shown cell :func:`wall_continuations` predicts a straight wall to go on (the LiDAR range)."""
+
+
+def wall_continuations(blocked: Set[Offset], free: Set[Offset], map_size: tuple[int, int]) -> set[Offset]:
+    """Cells predicted to be wall because a shown straight wall runs into them: the ``walls continue`` prior.
+
+    For every two shown obstacle cells ``a``, ``b`` side by side, the cells ``b + k (b - a)`` (``k`` = 1 ..
+    :data:`WALL_REACH`, odd-r offset steps, so rows and columns of the map as drawn) up to the first cell
+    shown free or off the map. Offset steps rather than hex axes because maps are drawn on the offset
+    grid (mazes, rooms, combs, MovingAI imports): their straight walls are offset rows and columns.
+    A prediction only prices a plan (``wall_cost``); it never blocks one, so every reachable goal stays so.
+    """
+    w, h = map_size
+    out: set[Offset] = set()
+    for b in blocked:
+        for a in neighbors(b):
+            if a not in blocked and a not in free:
+                continue
+            dx, dy = b[0] - a[0], b[1] - a[1]
+            x, y = b
+            for _ in range(WALL_REACH):
+                x, y = x + dx, y + dy
+                c = (x, y)
+                if not (0 <= x < w and 0 <= y < h) or c in free:
+                    break
+                if c not in blocked:
+                    out.add(c)
+    return out
 
 
 class _Workspace:

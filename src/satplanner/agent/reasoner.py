@@ -101,6 +101,8 @@ class TurnInput:
     """How many cells of its planned path the reasoner may ask to be shown each turn (0: none)."""
     unseen_cost: float = 1.0
     """What a planned move into a cell shown as not seen by the LiDAR costs (1: the free-space assumption)."""
+    wall_cost: float = 1.0
+    """What a planned move into a cell not shown free that continues a shown straight wall costs (1: no prior)."""
     window_fixed: bool = False
     """True when the agent ignores window requests (the no-AOW ablation): the window stays a size-1 disc."""
 

@@ -29,7 +29,7 @@ The known obstacles and the optimistic path are :mod:`satplanner.agent.knowledge
 from __future__ import annotations
 
 import threading
-from collections.abc import Iterator, Set
+from collections.abc import Iterator, Mapping, Set
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,6 +38,7 @@ from satplanner.agent.knowledge import (
     explored_obstacles,
     known_obstacles,
     optimistic_astar,
+    wall_continuations,
     weighted_optimistic_astar,
 )
 from satplanner.agent.memory import added_obstacles
@@ -91,8 +92,7 @@ class RuleReasoner(Reasoner):
         if frontier is not None and not frontier.done and window.size < turn.max_window:
             return _explore_further(window, frontier)
         blocked = known_obstacles(turn)
-        costly = self._shown_unseen(window) if turn.unseen_cost > 1.0 else frozenset()
-        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size, costly, turn.unseen_cost)
+        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size, self._prices(turn, blocked))
         if path is None:
             return Decision(
                 (),
@@ -122,6 +122,26 @@ class RuleReasoner(Reasoner):
 
     # --- planning on the knowledge -------------------------------------------------------
 
+    def _prices(self, turn: TurnInput, blocked: Set[Offset]) -> dict[Offset, float]:
+        """What a planned move into a cell costs where it is not one move (``unseen_cost``, ``wall_cost``)."""
+        prices: dict[Offset, float] = {}
+        if turn.unseen_cost > 1.0:
+            prices = dict.fromkeys(self._shown_unseen(turn.window), turn.unseen_cost)
+        if turn.wall_cost > 1.0:
+            for cell in wall_continuations(blocked, self._shown_free(turn), turn.map_size):
+                prices[cell] = max(prices.get(cell, 1.0), turn.wall_cost)
+        return prices
+
+    def _shown_free(self, turn: TurnInput) -> frozenset[Offset]:
+        """Every cell shown free (or stood on) in this trial: where a predicted wall continuation stops."""
+        cache = self._cache
+        window = turn.window
+        new = {c for c, state in zip(window.cells, window.states, strict=True) if state not in (BLOCKED, UNKNOWN)}
+        new.add(turn.position)
+        if not new <= cache.free:
+            cache.free = cache.free | new
+        return cache.free
+
     def _shown_unseen(self, window: ObservationWindow) -> frozenset[Offset]:
         """The cells last shown as not seen by the LiDAR in this trial (for ``unseen_cost``).
 
@@ -145,31 +165,31 @@ class RuleReasoner(Reasoner):
         goal: Offset,
         blocked: Set[Offset],
         map_size: tuple[int, int],
-        costly: frozenset[Offset] = frozenset(),
-        cost: float = 1.0,
+        prices: Mapping[Offset, float] | None = None,
     ) -> list[Offset] | None:
         """Shortest path treating unshown cells as free; reuses the last plan while it stays valid.
 
         The last plan is still a shortest path when the obstacles it was planned with are a
         subset of ``blocked`` and none of the new ones lies on its remaining cells (it avoided
         the old ones), so the check costs the obstacles shown since, not all of them. With
-        ``costly`` cells (shown as unseen by the LiDAR) costing ``cost`` per move into them,
-        it is reused only while those cells are the same ones.
+        ``prices`` (cells a move into costs more than 1: shown unseen, or a predicted wall),
+        it is reused only while the prices are the same.
         """
+        prices = prices or {}
         cache = self._cache
         at = cache.index.get(start)
-        if cache.goal == goal and cache.map_size == map_size and at is not None and cache.costly == costly:
+        if cache.goal == goal and cache.map_size == map_size and at is not None and cache.prices == prices:
             new = added_obstacles(cache.planned_with, blocked)
             if new is not None and all(cache.index.get(c, -1) < at for c in new):
                 return cache.plan[at:]
         cache.replans += 1
-        if costly:
-            path = weighted_optimistic_astar(start, goal, blocked, costly, cost, map_size)
+        if prices:
+            path = weighted_optimistic_astar(start, goal, blocked, prices, map_size)
         else:
             path = cache.recall(start, goal, blocked, map_size)
         cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), blocked, goal, map_size
         cache.index = {c: i for i, c in enumerate(cache.plan)}
-        cache.costly = costly
+        cache.prices = prices
         return path
 
 
@@ -186,8 +206,10 @@ class _PlanCache:
     """Position of each cell on :attr:`plan`."""
     planned_with: Set[Offset] = frozenset()
     """The (immutable) obstacle set the plan was computed with."""
-    costly: frozenset[Offset] = frozenset()
-    """The cells priced above one move when the plan was computed (``unseen_cost``)."""
+    prices: Mapping[Offset, float] = field(default_factory=dict)
+    """The cells priced above one move when the plan was computed (``unseen_cost``, ``wall_cost``)."""
+    free: frozenset[Offset] = frozenset()
+    """The cells shown free or stood on (kept only with ``wall_cost`` above 1)."""
     unseen: frozenset[Offset] = frozenset()
     """The cells last shown as not seen by the LiDAR (kept only with ``unseen_cost`` above 1)."""
     goal: Offset | None = None

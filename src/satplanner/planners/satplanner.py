@@ -15,8 +15,9 @@ Options: the agent's (:class:`~satplanner.agent.agent.AgentConfig`: the ablation
 move budget ``max_steps``, the summary interval, the local-memory relevance threshold,
 Self-Check's retries, and the look budget ``lookahead``: cells of its plan the reasoner may
 have shown each turn besides its window, the knob that trades cells for path; 0 turns it off;
-``look_past_unseen``, the look going on past cells the LiDAR has not seen; and ``unseen_cost``, what a
-planned move into a cell shown unseen costs, the knob's second option)
+``look_past_unseen``, the look going on past cells the LiDAR has not seen; ``unseen_cost``, what a
+planned move into a cell shown unseen costs, the knob's second option; and ``wall_cost``, what a planned move
+into a shown wall's predicted continuation costs, a walls-continue prior)
 plus ``reasoner``: a reasoner spec, default ``rule`` (the embedded
 deterministic policy — not an LLM), with the reasoner's own options in parentheses, e.g.
 ``satplanner:memory=false,reasoner=llm(model=o1,llm_cache=o1.sqlite)``.
