@@ -17,6 +17,7 @@ hundred array elements: numpy's per-call overhead would cost more than the work;
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -137,10 +138,33 @@ class Lidar:
 
         Slots are in :attr:`RayTable.deltas` order around ``origin`` (odd-r offset); off-map
         slots read UNKNOWN (the map edge is known to the agent anyway).
+
+        In a process that has numba loaded (every searching planner, the SATPlanner agent) one
+        compiled kernel does it; elsewhere (a robot's server, a run of a local planner alone) numpy
+        does, so that sensing never pays numba's import and first call (a second or more). Both give
+        the same codes (a test compares them).
         """
         t = self.table
-        xs, ys, codes = compiled_kernel(_cast_kernel)(origin[0], origin[1], t.deltas, *t.between, hexmap.blocked)
-        return xs, ys, codes
+        if "numba" in sys.modules:
+            xs, ys, codes = compiled_kernel(_cast_kernel)(origin[0], origin[1], t.deltas, *t.between, hexmap.blocked)
+            return xs, ys, codes
+        return self.cast_numpy(hexmap, origin)
+
+    def cast_numpy(
+        self, hexmap: HexMap, origin: Offset
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int8]]:
+        """:meth:`cast` with numpy's whole-array operations (a dozen of them: fine once, slow every move)."""
+        xs, r = self.slots(origin)
+        inside = (xs >= 0) & (xs < hexmap.width) & (r >= 0) & (r < hexmap.height)
+        # Opaque = blocked or off the map; the extra last slot is the table's "no cell" padding.
+        opaque = np.ones(len(xs) + 1, dtype=bool)
+        opaque[:-1][inside] = hexmap.blocked[r[inside], xs[inside]]
+        opaque[-1] = False
+        clear_a = ~opaque[self.table.between[0]].any(axis=1)
+        clear_b = ~opaque[self.table.between[1]].any(axis=1)
+        seen = inside & (clear_a | clear_b)
+        codes = np.where(seen, np.where(opaque[:-1], BLOCKED, FREE), UNKNOWN).astype(np.int8)
+        return xs, r, codes
 
     def slots(self, origin: Offset) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
         """Odd-r offset ``xs``, ``ys`` of every disc slot around ``origin`` (:attr:`RayTable.deltas` order)."""
@@ -232,7 +256,8 @@ class BeliefMap:
         Cells the robot bumped into stay blocked.
         """
         xs, ys, codes = _scan_arrays(scan)
-        learnt = int(compiled_kernel(_learn_kernel)(self.state, xs, ys, codes))
+        learn = compiled_kernel(_learn_kernel) if "numba" in sys.modules else _learn_kernel  # as in Lidar.cast
+        learnt = int(learn(self.state, xs, ys, codes))
         for x, y in self.bumped:
             self.state[y, x] = BLOCKED
         return learnt
