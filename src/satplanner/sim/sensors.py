@@ -18,6 +18,7 @@ hundred array elements: numpy's per-call overhead would cost more than the work;
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -253,10 +254,10 @@ class BeliefMap:
         """Record a scan; returns how many cells were newly learnt.
 
         Touches only the scanned cells (no whole-map count), so a move costs the same on any map size.
-        Cells the robot bumped into stay blocked.
+        Cells the robot bumped into stay blocked. Compiled where numba is loaded, as :meth:`Lidar.cast`.
         """
         xs, ys, codes = _scan_arrays(scan)
-        learn = compiled_kernel(_learn_kernel) if "numba" in sys.modules else _learn_kernel  # as in Lidar.cast
+        learn: Callable[..., int] = compiled_kernel(_learn_kernel) if "numba" in sys.modules else _learn_kernel
         learnt = int(learn(self.state, xs, ys, codes))
         for x, y in self.bumped:
             self.state[y, x] = BLOCKED
