@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from satplanner.cli.main import app
@@ -46,3 +47,15 @@ def test_robot_loop_refuses_an_unknown_backend_and_a_map_reading_planner() -> No
     assert isinstance(bad.exception, InputError) and "unknown --backend 'lego'" in str(bad.exception)
     known = runner.invoke(app, ["experiment", "robot-loop", "--planner", "astar"])
     assert isinstance(known.exception, InputError) and "sensing planner" in str(known.exception)
+    model = runner.invoke(app, ["experiment", "robot-loop", "--prediction", "psychic"])
+    assert isinstance(model.exception, InputError) and "unknown --prediction 'psychic'" in str(model.exception)
+
+
+@pytest.mark.slow
+def test_with_a_model_the_robot_does_not_match_the_open_loop_drifts_and_the_closed_loop_does_not() -> None:
+    """MuJoCo rolled by a Controller predicting ideal rigid rolling (no slip): about 12 s of physics."""
+    world, start, goal = serpentine(8, 1)
+    result, closed, open_run = run_loop_experiment(world, start, goal, make_planner("satplanner"), "mujoco", "rigid")  # type: ignore[arg-type]
+    assert result.success and closed.off_target == []
+    assert len(open_run.off_target) >= len(open_run.cells) // 2  # open loop: most moves end in another cell
+    assert open_run.max_deviation > closed.max_deviation + 0.3

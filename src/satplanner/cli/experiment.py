@@ -315,25 +315,30 @@ def robot_loop(
     planner: Annotated[str, typer.Option(help="Sensing planner spec.")] = "satplanner",
     backend: Annotated[str, typer.Option(help="Robot executor: kinematic or mujoco.")] = "mujoco",
     out: Annotated[Path, typer.Option(help="Figure (.png/.svg).")] = Path("robot-loop.png"),
+    prediction: Annotated[
+        str, typer.Option(help="The Controller's rolling model: calibrated, or rigid (no slip: its robot differs).")
+    ] = "calibrated",
 ) -> None:
     """A long navigation on the robot executor (closed loop) against the same cells rolled open loop."""
     from satplanner.bench.specs import PlannerSpec
     from satplanner.planners.base import OnlinePlanner
-    from satplanner.robot.loop_experiment import plot_loop, run_loop_experiment, serpentine
+    from satplanner.robot.loop_experiment import PREDICTIONS, plot_loop, run_loop_experiment, serpentine
     from satplanner.robot.simulation import BACKENDS
 
     if backend not in BACKENDS:
         raise InputError(f"unknown --backend {backend!r} (choose from {', '.join(BACKENDS)})")
+    if prediction not in PREDICTIONS:
+        raise InputError(f"unknown --prediction {prediction!r} (choose from {', '.join(PREDICTIONS)})")
     chosen = PlannerSpec.parse(planner).build()
     if not isinstance(chosen, OnlinePlanner):
         raise InputError(f"--planner {chosen.name!r} reads the whole map; robot-loop needs a sensing planner")
     world, start, goal = serpentine(width, turns)
-    result, closed, open_run = run_loop_experiment(world, start, goal, chosen, backend)
-    plot_loop(world, closed, open_run, open_run.metrics["mapping"], out)
+    result, closed, open_run = run_loop_experiment(world, start, goal, chosen, backend, prediction)
+    plot_loop(world, closed, open_run, open_run.metrics["mapping"], out, prediction)
     m = closed.metrics
     report = {
         "world": world.name, "start": list(start), "goal": list(goal), "planner": chosen.name, "backend": backend,
-        "success": result.success, "moves": len(closed.cells) - 1, "rolls": m["rolls"],
+        "prediction": prediction, "success": result.success, "moves": len(closed.cells) - 1, "rolls": m["rolls"],
         "closed_loop": {"off_target_moves": len(closed.off_target), "max_deviation_L": closed.max_deviation,
                         "mean_deviation_L": closed.mean_deviation, "corrections": m["corrections"],
                         "realtime_factor": m.get("realtime_factor"), "robot_time_s": m.get("robot_time_s"),

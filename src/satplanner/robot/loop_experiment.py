@@ -10,6 +10,13 @@ the rolls, the real-time factor (MuJoCo) and the wall time. The figure draws the
 obstacles near the path, the planned cells, the open-loop track and the closed-loop track (in the
 spirit of the paper's Fig. 5(b)-(e)).
 
+``prediction`` is the rolling model the Controller predicts with, in both runs: ``calibrated``
+(the default: the slip measured in MuJoCo) or ``rigid`` (ideal rigid rolling, no slip: a
+Controller whose model does not match its robot, as on a robot that was never calibrated or on
+other ground). On MuJoCo the simulated robot is the same either way, so the rigid prediction
+shows what each loop does when the prediction and the robot part (on the kinematic backend the
+robot *is* the model, so the two never part).
+
 The default trial is a serpentine: ``turns`` walls across a ``width``-wide corridor, open at
 alternate ends, so the path doubles back ``turns`` times (about ``(turns + 1) * width`` moves).
 """
@@ -24,10 +31,12 @@ from typing import Any
 
 import numpy as np
 
+from satplanner.errors import InputError
 from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.controller import Controller, polyline_distance, roll_path
 from satplanner.robot.executors import robot_executor
+from satplanner.robot.kinematics import RollingModel
 from satplanner.robot.simulation import make_robot
 from satplanner.sim.executor import NavigationProblem
 from satplanner.sim.grid import on_grid
@@ -63,8 +72,23 @@ class LoopRun:
     metrics: dict[str, Any] = field(default_factory=dict)
 
 
+PREDICTIONS = ("calibrated", "rigid")
+
+
+def prediction_model(prediction: str) -> RollingModel:
+    """The Controller's rolling model for ``prediction`` (:data:`PREDICTIONS`; module docstring)."""
+    if prediction not in PREDICTIONS:
+        raise InputError(f"unknown prediction {prediction!r} (choose from {', '.join(PREDICTIONS)})")
+    return gait_model(rigid=prediction == "rigid")
+
+
 def run_loop_experiment(
-    world: HexMap, start: Offset, goal: Offset, planner: OnlinePlanner, backend: str = "mujoco"
+    world: HexMap,
+    start: Offset,
+    goal: Offset,
+    planner: OnlinePlanner,
+    backend: str = "mujoco",
+    prediction: str = "calibrated",
 ) -> tuple[PlanResult, LoopRun, LoopRun]:
     """Closed-loop navigation, then the same cells rolled open loop; see the module docstring.
 
@@ -72,8 +96,9 @@ def run_loop_experiment(
     the benchmark warms a planner up): the process's one-off costs, such as loading the compiled
     kernels the LiDAR and the agent share, then fall on no move of the measured run.
     """
+    model = prediction_model(prediction)
     planner.drive(*on_grid(world, start, goal, planner.lidar_range))
-    executor = robot_executor(world, backend, planner.lidar_range)
+    executor = robot_executor(world, backend, planner.lidar_range, model)
     wall = time.perf_counter()
     result = planner.drive(executor, NavigationProblem(start, goal, (world.width, world.height)))
     wall = time.perf_counter() - wall
@@ -88,13 +113,12 @@ def run_loop_experiment(
     vertices = np.array([mapping.ground(c) for c in cells])
     gap = polyline_distance(closed_track, vertices) / length
     closed = LoopRun(cells, closed_track, float(gap.max()), float(gap.mean()), off, metrics)
-    open_run = _open_loop(cells, backend, mapping.to_dict())
+    open_run = _open_loop(cells, backend, model, mapping.to_dict())
     return result, closed, open_run
 
 
-def _open_loop(cells: list[Offset], backend: str, fitted: dict[str, Any]) -> LoopRun:
+def _open_loop(cells: list[Offset], backend: str, model: RollingModel, fitted: dict[str, Any]) -> LoopRun:
     """Roll ``cells`` with the Controller alone on a fresh robot; measure where it really ended each move."""
-    model = gait_model()
     robot = make_robot(backend, model)
     controller = Controller(robot, model)
     t0 = time.perf_counter()
@@ -124,7 +148,14 @@ def _move_end_points(controller: Controller, robot: Any) -> list[np.ndarray]:
     return out
 
 
-def plot_loop(world: HexMap, closed: LoopRun, open_run: LoopRun, mapping: dict[str, Any], out: Path) -> None:
+def plot_loop(
+    world: HexMap,
+    closed: LoopRun,
+    open_run: LoopRun,
+    mapping: dict[str, Any],
+    out: Path,
+    prediction: str = "calibrated",
+) -> None:
     """The planned cells, the open-loop and the closed-loop track over the world's obstacles near the path."""
     import matplotlib
 
@@ -177,7 +208,7 @@ def plot_loop(world: HexMap, closed: LoopRun, open_run: LoopRun, mapping: dict[s
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, east)")
     ax.set_ylabel("y (m, north)")
-    ax.set_title(f"{len(closed.cells) - 1} moves on {world.name}", fontsize=10)
+    ax.set_title(f"{len(closed.cells) - 1} moves on {world.name}, {prediction} prediction", fontsize=10)
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
     fig.savefig(out, dpi=130)
