@@ -16,7 +16,9 @@ the robot is then measured in a neighbour of the target, it rolls on from there 
 target (up to ``corrections`` times) before the move is reported.
 
 A move into a blocked cell or off the world is ``COLLIDED`` without rolling (the robot's own
-sensing refuses it). Backends: ``kinematic`` (the calibrated kinematic model; its measured pose
+sensing refuses it). The simulated ground has no walls, so a robot whose rolls carried it into a
+cell the world holds blocked is ``STOPPED`` there, saying so (a real one would have hit the obstacle).
+Backends: ``kinematic`` (the calibrated kinematic model; its measured pose
 is the prediction) and ``mujoco`` (physics; its measured pose is read back from the simulation).
 Execution metrics (:meth:`RobotExecutor.finish`, strut lengths): rolls per move, the measured
 centre's deviation from the hex path (per move, from the segment between the two cells), the
@@ -131,6 +133,11 @@ class RobotExecutor(Executor):
             self.deviations.append(float(gap) / self.controller.length)
         if rolled.status is MoveStatus.STOPPED:
             return MoveReport(target, MoveStatus.STOPPED, reached, rolled.reason, rolled.rolls, rolled.info)
+        if not self.world.is_free(reached):
+            # The simulated ground has no walls: a robot that rolled into an obstacle's cell would have hit it.
+            why = f"the robot was measured in {reached}, a cell its world holds blocked (it would have hit it)"
+            self.controller.stopped = why
+            return MoveReport(target, MoveStatus.STOPPED, reached, why, rolled.rolls, rolled.info)
         status = MoveStatus.REACHED if reached == target else MoveStatus.OFF_TARGET
         reason = "" if reached == target else f"the robot arrived in {reached}"
         info = {**rolled.info, "deviation": self.deviations[-1] if len(trace) else None}
