@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from satplanner.agent.knowledge import WALL_REACH, optimistic_astar, wall_continuations, weighted_optimistic_astar
+from satplanner.agent.knowledge import optimistic_astar, wall_continuations, weighted_optimistic_astar
 from satplanner.agent.memory import Memory, TurnRecord
-from satplanner.agent.reasoner import Decision, make_reasoner
+from satplanner.agent.reasoner import WALL_REACH, Decision, make_reasoner
 from satplanner.agent.window import (
     BOUND,
     BOUNDARY,
@@ -211,3 +211,4 @@ def test_wall_continuations_extend_a_shown_wall_and_its_shadow_up_to_a_shown_fre
     assert (5, 5) in tip and (5, 4 + WALL_REACH) in tip and (5, 3) not in tip
     assert wall_continuations({(5, 4)}, frozenset(), (30, 30)) == set()  # a lone cell predicts nothing
     assert all(0 <= x < 8 and 0 <= y < 8 for x, y in wall_continuations({(6, 4), (7, 4)}, frozenset(), (8, 8)))
+    assert wall_continuations(wall, frozenset(), (30, 30), reach=2) == {(12, 4), (13, 4), (9, 4), (8, 4)}

@@ -45,7 +45,7 @@ from satplanner.agent.memory import (
     TurnRecord,
 )
 from satplanner.agent.progress import report_turn
-from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
+from satplanner.agent.reasoner import WALL_REACH, Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
 from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
 from satplanner.agent.trace import TraceWriter
 from satplanner.agent.window import (
@@ -95,6 +95,8 @@ class AgentConfig:
     wall_cost: float = field(default=1.0, metadata={"keyed_if_set": True})
     """What the plan pays for a move into a cell not shown free that continues a shown straight wall (a prior:
     walls go on, so a plan through a wall's hidden continuation is a guess against it); 1: no such prior."""
+    wall_reach: int = field(default=WALL_REACH, metadata={"keyed_if_set": True})
+    """How many cells past a shown wall ``wall_cost``'s prior predicts it to go on."""
 
     def __post_init__(self) -> None:
         if self.lidar_range < 1:
@@ -102,6 +104,8 @@ class AgentConfig:
         for key in ("max_window", "max_steps", "max_retries", "lookahead"):
             if getattr(self, key) < 0:
                 raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
+        if self.wall_reach < 1:
+            raise InputError(f"option wall_reach must be at least 1, got {self.wall_reach}")
         for key in ("unseen_cost", "wall_cost"):
             if not getattr(self, key) >= 1.0:
                 raise InputError(f"option {key} must be >= 1, got {getattr(self, key)}")
@@ -273,6 +277,7 @@ class _Episode:
             lookahead=self.cfg.lookahead if self.cfg.aow and self.agent.reasoner.looks_along_plan else 0,
             unseen_cost=self.cfg.unseen_cost,
             wall_cost=self.cfg.wall_cost,
+            wall_reach=self.cfg.wall_reach,
             window_fixed=not self.cfg.aow,
         )
         t1 = time.perf_counter()

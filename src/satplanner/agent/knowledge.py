@@ -21,7 +21,7 @@ from collections.abc import Callable, Mapping, Set
 import numpy as np
 
 from satplanner.agent.memory import KnownObstacles, added_obstacles
-from satplanner.agent.reasoner import TurnInput
+from satplanner.agent.reasoner import WALL_REACH, TurnInput
 from satplanner.sim.sensors import BLOCKED
 from satplanner.world.graphsearch import compiled_kernel
 from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset, distance, neighbors
@@ -130,15 +130,13 @@ def weighted_optimistic_astar(
     return None
 
 
-WALL_REACH = 6
-"""How far past its last shown cell :func:`wall_continuations` predicts a straight wall to go on (the LiDAR range)."""
-
-
-def wall_continuations(blocked: Set[Offset], free: Set[Offset], map_size: tuple[int, int]) -> set[Offset]:
+def wall_continuations(
+    blocked: Set[Offset], free: Set[Offset], map_size: tuple[int, int], reach: int = WALL_REACH
+) -> set[Offset]:
     """Cells predicted to be wall because a shown straight wall runs into them: the ``walls continue`` prior.
 
-    For every two shown obstacle cells ``a``, ``b`` side by side, the cells ``b + k (b - a)`` (``k`` = 1 ..
-    :data:`WALL_REACH`, odd-r offset steps, so rows and columns of the map as drawn) up to the first cell
+    For every shown obstacle cell ``b`` and neighbour ``a`` of it shown blocked or free, the cells ``b + k (b - a)``
+    (``k`` = 1 .. ``reach``, odd-r offset steps, so rows and columns of the map as drawn) up to the first cell
     shown free or off the map. Offset steps rather than hex axes because maps are drawn on the offset
     grid (mazes, rooms, combs, MovingAI imports): their straight walls are offset rows and columns.
     A prediction only prices a plan (``wall_cost``); it never blocks one, so every reachable goal stays so.
@@ -151,7 +149,7 @@ def wall_continuations(blocked: Set[Offset], free: Set[Offset], map_size: tuple[
                 continue
             dx, dy = b[0] - a[0], b[1] - a[1]
             x, y = b
-            for _ in range(WALL_REACH):
+            for _ in range(reach):
                 x, y = x + dx, y + dy
                 c = (x, y)
                 if not (0 <= x < w and 0 <= y < h) or c in free:

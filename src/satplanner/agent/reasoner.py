@@ -64,6 +64,10 @@ class ReasonerError(Exception):
         super().__init__(reason)
 
 
+WALL_REACH = 6
+"""How far past a shown wall the walls-continue prior (``wall_cost``) predicts it to go on, by default (LiDAR range)."""
+
+
 @dataclass(frozen=True)
 class ObstacleClaim:
     """An assertion a decision makes about one cell: blocked (True) or free (False)."""
@@ -103,6 +107,8 @@ class TurnInput:
     """What a planned move into a cell shown as not seen by the LiDAR costs (1: the free-space assumption)."""
     wall_cost: float = 1.0
     """What a planned move into a cell not shown free that continues a shown straight wall costs (1: no prior)."""
+    wall_reach: int = WALL_REACH
+    """How many cells past a shown wall that prior predicts it to go on."""
     window_fixed: bool = False
     """True when the agent ignores window requests (the no-AOW ablation): the window stays a size-1 disc."""
 

@@ -128,7 +128,7 @@ class RuleReasoner(Reasoner):
         if turn.unseen_cost > 1.0:
             prices = dict.fromkeys(self._shown_unseen(turn.window), turn.unseen_cost)
         if turn.wall_cost > 1.0:
-            for cell in wall_continuations(blocked, self._shown_free(turn), turn.map_size):
+            for cell in wall_continuations(blocked, self._shown_free(turn), turn.map_size, turn.wall_reach):
                 prices[cell] = max(prices.get(cell, 1.0), turn.wall_cost)
         return prices
 
