@@ -338,7 +338,8 @@ def robot_loop(
     m = closed.metrics
     report = {
         "world": world.name, "start": list(start), "goal": list(goal), "planner": chosen.name, "backend": backend,
-        "prediction": prediction, "success": result.success, "moves": len(closed.cells) - 1, "rolls": m["rolls"],
+        "prediction": prediction, "success": result.success, "failure_reason": result.failure_reason,
+        "moves": len(closed.cells) - 1, "rolls": m["rolls"],
         "closed_loop": {"off_target_moves": len(closed.off_target), "max_deviation_L": closed.max_deviation,
                         "mean_deviation_L": closed.mean_deviation, "corrections": m["corrections"],
                         "realtime_factor": m.get("realtime_factor"), "robot_time_s": m.get("robot_time_s"),
