@@ -119,6 +119,19 @@ def test_lookahead_past_unseen_cells_shows_them_unseen_and_stops_only_at_a_block
     assert window.state((10, 7)) == UNKNOWN and window.state((10, 6)) == BLOCKED and window.state((10, 5)) is None
 
 
+def test_a_look_that_voided_a_plan_stays_shown_while_the_robot_stands_and_is_dropped_when_it_moves() -> None:
+    belief = scanned(wall_world(), [(10, 10)])
+    aow = AdaptiveObservationWindow(max_size=4)
+    north = ((10, 9), (10, 8), (10, 7), (10, 6))  # into the wall at (10, 7)
+    aow.apply(0, WindowRequest(1, DISC, reason="look", plan=north))
+    assert aow.build(belief, (10, 10)).lookahead[-1] == (10, 7)
+    aow.apply(1, WindowRequest(1, DISC, reason="look", plan=((11, 10), (12, 10))))  # the next plan, same cell
+    again = aow.build(belief, (10, 10))
+    assert again.state((10, 7)) == BLOCKED  # the find is still shown: a reasoner without Memory cannot loop back
+    aow.apply(2, WindowRequest(1, DISC, reason="moved"))
+    assert aow.build(belief, (11, 10)).state((10, 7)) is None  # from a new cell, windows are as before
+
+
 def test_frontier_request_on_a_free_cell_falls_back_to_the_small_disc() -> None:
     belief = scanned(wall_world(), [(10, 10)])
     window = frontier_window(belief, (10, 10), 3, (11, 10))

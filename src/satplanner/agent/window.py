@@ -23,6 +23,10 @@ Two modes (odd-r offset cells throughout):
 Any window may also carry a *plan look-ahead*: the next cells of the reasoner's planned path,
 shown up to the first one that is blocked or unseen. It lets a reasoner check its plan against
 what the sensors know before it commits to it, for a few cells per turn instead of a disc.
+While the robot stands in one cell, the blocked cells its looks ended at stay in its windows: a
+look that voided one plan is still shown when the reasoner looks along the next (without this, a
+reasoner with no Memory would forget the find, plan the voided way again, and look back and forth
+between two plans forever; with Memory it knows those cells anyway).
 
 Which size and mode to use next is the reasoner's decision (:class:`WindowRequest`); this
 module only builds what is shown and keeps the books.
@@ -232,6 +236,9 @@ class AdaptiveObservationWindow:
         self.sizes: list[int] = []
         self.modes: list[str] = []
         self.shown: set[Offset] = set()
+        self._standing: Offset | None = None
+        self._finds: dict[Offset, int] = {}
+        """The blocked cells looks ended at since the robot came to :attr:`_standing` (module docstring)."""
 
     def build(self, belief: BeliefMap, center: Offset) -> ObservationWindow:
         """The window of the current request around ``center`` (the robot's cell); counts its cells as shown."""
@@ -240,8 +247,14 @@ class AdaptiveObservationWindow:
             window = frontier_window(belief, center, req.size, req.contact, req.side)
         else:
             window = disc_window(belief, center, req.size)
+        if center != self._standing:
+            self._standing, self._finds = center, {}
+        if self._finds:
+            window = with_cells(window, self._finds)
         if req.plan:
             window = with_lookahead(window, belief, req.plan, self.look_past_unseen)
+            if window.lookahead and window.state(window.lookahead[-1]) == BLOCKED:
+                self._finds[window.lookahead[-1]] = BLOCKED
         self.sizes.append(window.size)
         self.modes.append(window.mode)
         self.shown.update(window.cells)
@@ -320,6 +333,17 @@ def frontier_window(
                     obstacle[cell] = None
     frontier = Frontier(contact, tuple(obstacle), tuple(traces))
     return ObservationWindow(center, size, FRONTIER, tuple(order), tuple(order.values()), frontier)
+
+
+def with_cells(window: ObservationWindow, extra: dict[Offset, int]) -> ObservationWindow:
+    """``window`` plus the cells of ``extra`` (cell -> state) it does not hold yet."""
+    index = window._index()
+    added = {c: code for c, code in extra.items() if c not in index}
+    if not added:
+        return window
+    w = window
+    cells, states = w.cells + tuple(added), w.states + tuple(added.values())
+    return ObservationWindow(w.center, w.size, w.mode, cells, states, w.frontier, w.plan, w.lookahead)
 
 
 def with_lookahead(
