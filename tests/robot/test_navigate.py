@@ -56,27 +56,26 @@ def serve(world: Path, bind: str = "127.0.0.1:0", *extra: str) -> tuple[subproce
             return p, (host, int(port))
 
 
-def test_the_robot_has_its_lidar_loaded_before_it_answers_a_scan() -> None:
-    # Loading the LiDAR's compiled kernel on the first scan request took longer than the link
-    # timeout on a loaded machine ("no answer to scan"): the robot does it when it boots.
+def test_the_robot_answers_its_first_scan_without_loading_numba() -> None:
+    # Loading a compiled LiDAR kernel on the first scan request took longer than the link timeout
+    # on a loaded machine ("no answer to scan"): a robot's process senses with numpy, never numba.
     code = (
+        "import sys\n"
         "import numpy as np\n"
         "from satplanner.robot.calibration import gait_model\n"
         "from satplanner.robot.actuators import KinematicActuators\n"
         "from satplanner.robot.onboard import Onboard\n"
-        "from satplanner.sim.sensors import _cast_kernel\n"
-        "from satplanner.world.graphsearch import _jitted\n"
         "from satplanner.world.hexmap import HexMap\n"
         "m = gait_model()\n"
         "robot = KinematicActuators(m, m.rest(m.robot.equilateral_faces[0]))\n"
-        "assert _cast_kernel not in _jitted\n"
-        "Onboard(HexMap(np.zeros((5, 5), bool)), (1, 1), robot, m)\n"
-        "print(len(_jitted[_cast_kernel].signatures))\n"
+        "board = Onboard(HexMap(np.zeros((5, 5), bool)), (1, 1), robot, m)\n"
+        "board.lidar.scan(board.world, (1, 1))\n"
+        "print('numba' in sys.modules)\n"
     )
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert int(out.stdout) >= 1
+    assert out.stdout.strip() == "False"
 
 
 def _drain(p: subprocess.Popen) -> None:

@@ -44,9 +44,6 @@ class Onboard:
         if state is None:
             raise ValueError("an on-board world needs a robot that can measure its pose")
         self.mapping: HexGroundMap = MappingSpec().fit(model, state, start)
-        # A first scan at boot loads the LiDAR's compiled kernel (numba, once per process): done on the
-        # first request instead it can take longer than the link timeout on a loaded machine.
-        self.lidar.cast(world, start)
 
     def attach(self, server: RobotServer) -> None:
         """Answer ``where`` and ``scan`` on ``server``'s link."""
