@@ -37,6 +37,12 @@ def test_plan_json_fields(small_map: Path) -> None:
     assert obj["path"][0] == [0, 0] and obj["path"][-1] == [3, 2]
 
 
+def test_an_ompl_planner_exits_without_a_leak_report_on_stderr(small_map: Path) -> None:
+    out = run("plan", str(small_map), "--start", "0,0", "--goal", "3,2", "--planner", "rrtstar")
+    assert out.returncode == 0, out.stderr
+    assert "leaked" not in out.stderr  # OMPL's bindings report objects left unfinalised at exit
+
+
 def test_plan_without_a_path_exits_one_and_says_why(tmp_path: Path) -> None:
     p = tmp_path / "w.map"
     p.write_text("type hex-odd-r\nheight 3\nwidth 3\nmap\n.@.\n.@.\n.@.\n")

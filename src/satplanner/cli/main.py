@@ -181,5 +181,7 @@ def main() -> None:
     finally:
         # Whatever is still alive ends with the process: frozen, it is left out of the garbage collections
         # the interpreter runs while it shuts down, which otherwise walk the whole heap (0.3 s of CPU after
-        # a benchmark that loaded the compiled search code, a quarter of that command).
-        gc.freeze()
+        # a benchmark that loaded the compiled search code, a quarter of that command). Not once OMPL is
+        # loaded: its bindings (nanobind) count the objects left unfinalised and print a leak report at exit.
+        if "ompl" not in sys.modules:
+            gc.freeze()
