@@ -14,7 +14,7 @@ import pytest
 
 PKG = Path(__file__).resolve().parents[1] / "src" / "satplanner"
 LAYERS: list[set[str]] = [
-    {"errors", "failure", "registry", "spec", "__init__"},
+    {"errors", "failure", "records", "registry", "spec", "__init__"},
     {"world"},
     {"sim"},
     {"agent"},

@@ -58,7 +58,7 @@ from satplanner.agent.window import (
 )
 from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
-from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
+from satplanner.sim.executor import Executor, MoveReport, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, BeliefMap
 from satplanner.world.hexgrid import Offset
 
@@ -185,6 +185,8 @@ class _Episode:
         self.decision_times: list[float] = []
         self.attribution = Attribution()
         self.fallback = agent.fallback if agent.fallback is not agent.reasoner else None
+        self.retrieve = agent.reasoner.reads_local_memories or trace is not None
+        """Memory's views list the local memories near the robot (the reasoner reads them, or the trace shows them)."""
         if trace is not None:
             trace.write(
                 "trial",
@@ -262,7 +264,7 @@ class _Episode:
     def _turn(self, turn: int, position: Offset) -> Failure | None:
         t0 = time.perf_counter()
         window = self.aow.build(self.belief, position)
-        view = self.memory.view(position) if self.cfg.memory else None
+        view = self.memory.view(position, self.retrieve) if self.cfg.memory else None
         turn_input = TurnInput(
             turn=turn,
             steps=len(self.path) - 1,
@@ -293,7 +295,7 @@ class _Episode:
             self._trace_turn(turn, turn_input, checked, [], t0, t2 - t1)
             return Failure(FailureKind.SELF_CHECK_EXHAUSTED, _no_decision(turn, checked))
         reports, failure = self._execute(decision)
-        self.attribution.add(checked.source, checked.attempt, sum(r["ok"] for r in reports))
+        self.attribution.add(checked.source, checked.attempt, sum(r.ok for r in reports))
         self._remember(turn, position, window, decision, checked, reports)
         if self.cfg.aow:
             self.aow.apply(turn, decision.window)
@@ -304,15 +306,15 @@ class _Episode:
         self._maybe_summarize(turn)
         return failure
 
-    def _execute(self, decision: Decision) -> tuple[list[dict[str, Any]], Failure | None]:
+    def _execute(self, decision: Decision) -> tuple[list[MoveReport], Failure | None]:
         """Send the moves to the executor (module docstring: which outcomes end the run)."""
         if decision.unreachable is not None:
             return [], Failure(FailureKind.UNREACHABLE, f"unreachable: {decision.unreachable}")
-        reports = []
+        reports: list[MoveReport] = []
         for target in decision.moves:
             known_blocked = self.belief.get(target) == BLOCKED
             report = self.executor.move(target)
-            reports.append(report.to_dict())
+            reports.append(report)
             status = report.status
             if status is MoveStatus.COLLIDED and not known_blocked:
                 self.belief.mark_blocked(target)  # the world differs from the belief: re-decide
@@ -338,10 +340,10 @@ class _Episode:
         window: ObservationWindow,
         decision: Decision,
         checked: CheckedDecision,
-        reports: list[dict[str, Any]],
+        reports: list[MoveReport],
     ) -> None:
         """Write the turn into Memory: the context record, explored obstacles, key decision points."""
-        moved = tuple(tuple(r["target"]) for r in reports if r["ok"])
+        moved = tuple(r.target for r in reports if r.ok)
         rejections = tuple(v.reason for a in checked.attempts for v in a.verdicts)
         rationale = f"[rule fallback] {decision.rationale}" if checked.source == RULE_FALLBACK else decision.rationale
         self.memory.record_turn(TurnRecord(turn, position, window, moved, rationale, rejections))  # type: ignore[arg-type]
@@ -374,7 +376,11 @@ class _Episode:
             return
         position = self.executor.position
         request = SummaryRequest(
-            turn, position, self.goal, self.memory.view(position), self.memory.draft_summary(turn, position)
+            turn,
+            position,
+            self.goal,
+            self.memory.view(position, self.retrieve),
+            self.memory.draft_summary(turn, position),
         )
         summary = self.agent.reasoner.summarize(request)
         self.memory.context.replace_with(summary)
@@ -386,7 +392,7 @@ class _Episode:
         turn: int,
         turn_input: TurnInput,
         checked: CheckedDecision | None,
-        reports: list[dict[str, Any]],
+        reports: list[MoveReport],
         t0: float,
         decide_s: float | None,
     ) -> None:
@@ -411,7 +417,7 @@ class _Episode:
                 "fell_back": None if checked is None else checked.fell_back,
                 "decided_by": None if checked is None else checked.source,
                 "accepted_attempt": None if checked is None else checked.attempt,
-                "moves": reports,
+                "moves": [r.to_dict() for r in reports],
                 "next_window": {"size": self.aow.request.size, "mode": self.aow.request.mode},
                 "timing": {"decide_s": decide_s, "turn_s": time.perf_counter() - t0},
             },

@@ -28,6 +28,7 @@ from itertools import islice
 from typing import Any
 
 from satplanner.agent.window import ObservationWindow
+from satplanner.records import fast_init
 from satplanner.sim.sensors import BLOCKED, FREE
 from satplanner.world.hexgrid import Offset, axial_distance, distance, iter_disc_axial
 
@@ -42,6 +43,7 @@ def _cells(cells: Iterable[Offset]) -> list[list[int]]:
     return [[int(x), int(y)] for x, y in cells]
 
 
+@fast_init
 @dataclass(frozen=True)
 class TurnRecord:
     """One turn in the context: what was shown, what was decided, what happened."""
@@ -141,6 +143,7 @@ class StateSummary:
         }
 
 
+@fast_init
 @dataclass(frozen=True)
 class LocalMemoryEntry:
     """What was seen around one visited cell (accumulated over its visits)."""
@@ -163,6 +166,7 @@ class LocalMemoryEntry:
         }
 
 
+@fast_init
 @dataclass(frozen=True)
 class RetrievedMemory:
     """A local memory entry retrieved for the current turn, with its relevance in (0, 1]."""
@@ -252,6 +256,7 @@ def added_obstacles(older: Set[Offset], newer: Set[Offset]) -> list[Offset] | No
     return [c for c in newer if c not in older]
 
 
+@fast_init
 @dataclass(frozen=True)
 class MemoryView:
     """The memory shown to the reasoner in one turn (plain data, read-only)."""
@@ -260,7 +265,8 @@ class MemoryView:
     recent: tuple[TurnRecord, ...]
     """Turns since the last summary, oldest first."""
     retrieved: tuple[RetrievedMemory, ...]
-    """Local memories relevant to the current position, most relevant first."""
+    """Local memories relevant to the current position, most relevant first (none for a reasoner that does not
+    read them: :attr:`~satplanner.agent.reasoner.Reasoner.reads_local_memories`)."""
     known: KnownObstacles | None = field(default=None, compare=False, repr=False)
     """:meth:`known_blocked`, when the :class:`Memory` that made the view keeps it (it does, incrementally)."""
 
@@ -433,13 +439,18 @@ class Memory:
 
     # --- reading -------------------------------------------------------------------------
 
-    def view(self, position: Offset) -> MemoryView:
-        """What the reasoner is shown this turn."""
+    def view(self, position: Offset, retrieve: bool = True) -> MemoryView:
+        """What the reasoner is shown this turn; ``retrieve=False`` leaves the local memories out of it.
+
+        (The view's obstacles are the same either way: once a summary dropped some, the memories are
+        looked up for them regardless.)
+        """
         self._follow_summary()
-        retrieved = self.db.retrieve(position)
+        retrieved = self.db.retrieve(position) if retrieve or not self._complete else ()
         known = self.log.snapshot()
         if not self._complete:  # a summary dropped obstacles that local memories still hold
             known = known.with_cells(c for r in retrieved for c in r.entry.blocked)
+            retrieved = retrieved if retrieve else ()
         return MemoryView(self.context.summary, tuple(self.context.recent), retrieved, known)
 
     def _follow_summary(self) -> None:

@@ -24,6 +24,7 @@ from satplanner.agent.memory import MemoryView, StateSummary
 from satplanner.agent.window import ObservationWindow, WindowRequest
 from satplanner.errors import SatplannerError
 from satplanner.failure import FailureKind
+from satplanner.records import fast_init
 from satplanner.registry import LazyRegistry
 from satplanner.spec import Configurable
 from satplanner.world.hexgrid import Offset
@@ -68,6 +69,7 @@ WALL_REACH = 6
 """How far past a shown wall the walls-continue prior (``wall_cost``) predicts it to go on, by default (LiDAR range)."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class ObstacleClaim:
     """An assertion a decision makes about one cell: blocked (True) or free (False)."""
@@ -79,6 +81,7 @@ class ObstacleClaim:
         return {"cell": list(self.cell), "blocked": self.blocked}
 
 
+@fast_init
 @dataclass(frozen=True)
 class TurnInput:
     """Everything a reasoner may use in one turn (and nothing more)."""
@@ -113,6 +116,7 @@ class TurnInput:
     """True when the agent ignores window requests (the no-AOW ablation): the window stays a size-1 disc."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class Decision:
     """A reasoner's answer for one turn."""
@@ -177,6 +181,9 @@ class Reasoner(ABC, Configurable):
     looks_along_plan: ClassVar[bool] = False
     """True for reasoners that use the look budget (:attr:`TurnInput.lookahead`, :attr:`WindowRequest.plan`);
     the others get a budget of 0 (an LLM's answer format has no field for it)."""
+    reads_local_memories: ClassVar[bool] = True
+    """True for reasoners shown the local memories retrieved near the robot (a model's prompt lists them); a
+    reasoner that plans on the obstacles Memory holds and never reads them (``rule``) is spared the retrieval."""
     unkeyed_options: ClassVar[frozenset[str]] = frozenset()
     """Options that change no decision (prices for a cost figure): not part of a stored result's configuration."""
 

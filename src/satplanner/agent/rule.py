@@ -60,6 +60,7 @@ class RuleReasoner(Reasoner):
     name = "rule"
     is_llm = False
     looks_along_plan = True
+    reads_local_memories = False
 
     def __init__(self, **options: Any) -> None:
         super().__init__(**options)

@@ -38,6 +38,7 @@ from satplanner.agent.attribution import source_of
 from satplanner.agent.knowledge import known_obstacles, optimistic_astar
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerError, ReasonerUnavailable, TurnInput
 from satplanner.agent.window import DISC, FRONTIER, ObservationWindow
+from satplanner.records import fast_init
 from satplanner.sim.sensors import BLOCKED, FREE
 from satplanner.world.hexgrid import Offset, direction_between
 
@@ -62,6 +63,7 @@ class Verdict:
         return {"check": self.check, "reason": self.reason}
 
 
+@fast_init
 @dataclass(frozen=True)
 class Attempt:
     """One proposal and its verdicts (empty verdicts = accepted)."""
@@ -85,6 +87,7 @@ class Attempt:
         }
 
 
+@fast_init
 @dataclass(frozen=True)
 class CheckedDecision:
     """The decision to execute (None if even the fallback failed, or there is none) and every attempt."""

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
 
+from satplanner.records import fast_init
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
 from satplanner.world.hexgrid import Offset, direction_between, disc, distance, neighbor
 
@@ -66,6 +67,7 @@ BOUND = "bound"
 """A trace cannot go on: the next cell is unknown to the sensors, or the contour closed on itself."""
 
 
+@fast_init
 @dataclass(frozen=True)
 class WindowRequest:
     """The window a reasoner asks for in its next turn."""
@@ -135,6 +137,7 @@ class Frontier:
         }
 
 
+@fast_init
 @dataclass(frozen=True)
 class ObservationWindow:
     """What the reasoner is shown in one turn: cells and their sensed states.

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
+from satplanner.records import fast_init
 from satplanner.sim.sensors import Scan
 from satplanner.world.hexgrid import Offset, direction_between
 
@@ -59,6 +60,7 @@ class MoveStatus(Enum):
     STOPPED = "stopped"
 
 
+@fast_init
 @dataclass(frozen=True)
 class MoveReport:
     """Outcome of one move (odd-r offset cells)."""
