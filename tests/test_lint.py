@@ -19,8 +19,8 @@ def test_ruff_check_is_clean() -> None:
 CORE = [
     "world/hexgrid.py", "world/hexmap.py", "world/mapio.py", "world/scenario.py", "world/graphsearch.py",
     "bench/metrics.py", "world/pathcheck.py", "sim/sensors.py", "world/dataset.py", "errors.py", "sim/executor.py",
-    "planners/base.py", "planners/astar.py", "planners/dijkstra.py", "planners/registry.py", "registry.py", "records.py",
-    "failure.py", "spec.py",
+    "planners/base.py", "planners/astar.py", "planners/dijkstra.py", "planners/registry.py", "registry.py",
+    "failure.py", "spec.py", "records.py",
 ]  # fmt: skip
 
 
