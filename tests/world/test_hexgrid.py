@@ -130,3 +130,9 @@ def test_neighbors_toward_are_the_neighbours_closer_to_the_goal() -> None:
         for goal in [(0, 0), (3, 1), (-2, 4), (4, 4), cell]:
             expected = [n for n in hg.neighbors(cell) if hg.distance(n, goal) < hg.distance(cell, goal)]
             assert hg.neighbors_toward(cell, goal) == expected
+
+
+@given(cells, cells)
+def test_neighbors_toward_far_and_near_goals(cell: hg.Offset, goal: hg.Offset) -> None:
+    expected = [n for n in hg.neighbors(cell) if hg.distance(n, goal) < hg.distance(cell, goal)]
+    assert hg.neighbors_toward(cell, goal) == expected

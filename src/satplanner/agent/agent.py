@@ -185,6 +185,19 @@ class _Episode:
         self.decision_times: list[float] = []
         self.attribution = Attribution()
         self.fallback = agent.fallback if agent.fallback is not agent.reasoner else None
+        self.fixed_input: dict[str, Any] = {
+            "start": self.start,
+            "goal": self.goal,
+            "map_size": self.map_size,
+            "max_steps": self.budget,
+            "max_window": self.aow.max_size,
+            "lookahead": cfg.lookahead if cfg.aow and agent.reasoner.looks_along_plan else 0,
+            "unseen_cost": cfg.unseen_cost,
+            "wall_cost": cfg.wall_cost,
+            "wall_reach": cfg.wall_reach,
+            "window_fixed": not cfg.aow,
+        }
+        """The fields of every turn's :class:`TurnInput` that stay the same all trial."""
         self.retrieve = agent.reasoner.reads_local_memories or trace is not None
         """Memory's views list the local memories near the robot (the reasoner reads them, or the trace shows them)."""
         if trace is not None:
@@ -266,21 +279,7 @@ class _Episode:
         window = self.aow.build(self.belief, position)
         view = self.memory.view(position, self.retrieve) if self.cfg.memory else None
         turn_input = TurnInput(
-            turn=turn,
-            steps=len(self.path) - 1,
-            position=position,
-            start=self.start,
-            goal=self.goal,
-            map_size=self.map_size,
-            window=window,
-            memory=view,
-            max_steps=self.budget,
-            max_window=self.aow.max_size,
-            lookahead=self.cfg.lookahead if self.cfg.aow and self.agent.reasoner.looks_along_plan else 0,
-            unseen_cost=self.cfg.unseen_cost,
-            wall_cost=self.cfg.wall_cost,
-            wall_reach=self.cfg.wall_reach,
-            window_fixed=not self.cfg.aow,
+            turn=turn, steps=len(self.path) - 1, position=position, window=window, memory=view, **self.fixed_input
         )
         t1 = time.perf_counter()
         try:

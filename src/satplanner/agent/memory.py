@@ -237,7 +237,8 @@ class KnownObstacles(Set[Offset]):
 
     def with_cells(self, cells: Iterable[Offset]) -> KnownObstacles:
         """This set plus ``cells`` (itself when it holds them all already)."""
-        new = frozenset(c for c in cells if c not in self)
+        order, n, extra = self.log.order, self.n, self.extra  # membership as in __contains__, without a call per cell
+        new = frozenset(c for c in cells if order.get(c, n) >= n and c not in extra)
         return KnownObstacles(self.log, self.n, self.extra | new) if new else self
 
 
@@ -249,8 +250,9 @@ def added_obstacles(older: Set[Offset], newer: Set[Offset]) -> list[Offset] | No
     if isinstance(older, KnownObstacles) and isinstance(newer, KnownObstacles) and older.log is newer.log:
         if older.n > newer.n or any(c not in newer for c in older.extra):
             return None
-        logged = [c for c in older.log.cells[older.n : newer.n] if c not in older.extra]
-        return logged + [c for c in newer.extra if c not in older]
+        order, n, extra = older.log.order, older.n, older.extra
+        logged = [c for c in older.log.cells[n : newer.n] if c not in extra]
+        return logged + [c for c in newer.extra if order.get(c, n) >= n and c not in extra]
     if not older <= newer:
         return None
     return [c for c in newer if c not in older]

@@ -189,7 +189,7 @@ class RuleReasoner(Reasoner):
         else:
             path = cache.recall(start, goal, blocked, map_size)
         cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), blocked, goal, map_size
-        cache.index = {c: i for i, c in enumerate(cache.plan)}
+        cache.index = dict(zip(cache.plan, range(len(cache.plan)), strict=True))
         cache.prices = prices
         return path
 

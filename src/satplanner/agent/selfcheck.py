@@ -127,26 +127,32 @@ def verify(decision: Decision, turn: TurnInput) -> tuple[Verdict, ...]:
 def _check_moves(
     moves: tuple[Offset, ...], position: Offset, window: ObservationWindow, map_size: tuple[int, int]
 ) -> list[Verdict]:
-    out = []
+    """The first move of ``moves`` that breaks the path, leaves the map or enters a cell not shown free, if any."""
     prev = position
-    w, h = map_size
     for i, target in enumerate(moves):
-        where = f"move {i + 1} to {target}"
-        if direction_between(prev, target) is None:
-            out.append(Verdict(TOPOLOGY, f"{where} is not a neighbour of {prev}: the path would break"))
-            break
-        if not (0 <= target[0] < w and 0 <= target[1] < h):
-            out.append(Verdict(TOPOLOGY, f"{where} leaves the map ({w}x{h})"))
-            break
-        state = window.state(target)
-        if state == BLOCKED:
-            out.append(Verdict(OBSTACLE, f"{where} enters a known obstacle"))
-            break
-        if state != FREE:
-            out.append(Verdict(OBSTACLE, f"{where} enters a cell not shown free in the window"))
-            break
+        problem = _move_problem(prev, target, window, map_size)
+        if problem is not None:
+            check, what = problem
+            return [Verdict(check, f"move {i + 1} to {target} {what}")]
         prev = target
-    return out
+    return []
+
+
+def _move_problem(
+    prev: Offset, target: Offset, window: ObservationWindow, map_size: tuple[int, int]
+) -> tuple[str, str] | None:
+    """Why the move from ``prev`` to ``target`` fails its check (the check, the words), or None when it passes."""
+    w, h = map_size
+    if direction_between(prev, target) is None:
+        return TOPOLOGY, f"is not a neighbour of {prev}: the path would break"
+    if not (0 <= target[0] < w and 0 <= target[1] < h):
+        return TOPOLOGY, f"leaves the map ({w}x{h})"
+    state = window.state(target)
+    if state == BLOCKED:
+        return OBSTACLE, "enters a known obstacle"
+    if state != FREE:
+        return OBSTACLE, "enters a cell not shown free in the window"
+    return None
 
 
 def _check_claims(decision: Decision, turn: TurnInput) -> list[Verdict]:

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from itertools import compress
 from typing import Any
 
 from satplanner.records import fast_init
@@ -167,14 +168,14 @@ class ObservationWindow:
         return self._index().get(cell)
 
     def cells_in(self, state: int) -> tuple[Offset, ...]:
-        """The window's cells shown with ``state``, in window order."""
+        """The window's cells shown with ``state``, in window order (each state's cells listed once, on first ask)."""
         by_state: dict[int, tuple[Offset, ...]] | None = self.__dict__.get("_by_state_cache")
         if by_state is None:
-            lists: dict[int, list[Offset]] = {UNKNOWN: [], FREE: [], BLOCKED: []}
-            for c, s in zip(self.cells, self.states, strict=True):
-                lists.setdefault(s, []).append(c)
-            by_state = self.__dict__["_by_state_cache"] = {s: tuple(cells) for s, cells in lists.items()}
-        return by_state.get(state, ())
+            by_state = self.__dict__["_by_state_cache"] = {}
+        cells = by_state.get(state)
+        if cells is None:
+            cells = by_state[state] = tuple(compress(self.cells, [s == state for s in self.states]))
+        return cells
 
     def _index(self) -> dict[Offset, int]:
         """State by cell, built on the first lookup and kept in the instance's ``__dict__``.
@@ -252,12 +253,12 @@ class AdaptiveObservationWindow:
             window = disc_window(belief, center, req.size)
         if center != self._standing:
             self._standing, self._finds = center, {}
-        if self._finds:
-            window = with_cells(window, self._finds)
         if req.plan:
-            window = with_lookahead(window, belief, req.plan, self.look_past_unseen)
+            window = with_lookahead(window, belief, req.plan, self.look_past_unseen, self._finds)
             if window.lookahead and window.state(window.lookahead[-1]) == BLOCKED:
                 self._finds[window.lookahead[-1]] = BLOCKED
+        elif self._finds:
+            window = with_cells(window, self._finds)
         self.sizes.append(window.size)
         self.modes.append(window.mode)
         self.shown.update(window.cells)
@@ -269,7 +270,10 @@ class AdaptiveObservationWindow:
         mode = request.mode if request.mode in MODES else DISC
         if mode == FRONTIER and request.contact is None:
             mode = DISC
-        new = WindowRequest(size, mode, request.contact, request.side, request.reason, request.plan)
+        if (size, mode) == (request.size, request.mode):
+            new = request  # within bounds as asked (a request is immutable: no copy)
+        else:
+            new = WindowRequest(size, mode, request.contact, request.side, request.reason, request.plan)
         old = self.request
         if (old.size, old.mode) != (new.size, new.mode):
             self.changes.append(WindowChange(turn, old.size, new.size, old.mode, new.mode, new.reason))
@@ -350,31 +354,43 @@ def with_cells(window: ObservationWindow, extra: dict[Offset, int]) -> Observati
 
 
 def with_lookahead(
-    window: ObservationWindow, belief: BeliefMap, plan: tuple[Offset, ...], past_unseen: bool = False
+    window: ObservationWindow,
+    belief: BeliefMap,
+    plan: tuple[Offset, ...],
+    past_unseen: bool = False,
+    extra: dict[Offset, int] | None = None,
 ) -> ObservationWindow:
     """``window`` plus the cells of ``plan`` in order, up to and including the first blocked or unseen one.
 
     A blocked cell ends the look because the plan is void beyond it; an unseen one because the
     sensors know nothing there (the reasoner assumes it free anyway). Off-map cells end it too.
     With ``past_unseen`` an unseen cell is shown (as unseen) and the look goes on: a cell the
-    LiDAR saw blocked beyond it still voids the plan.
+    LiDAR saw blocked beyond it still voids the plan. ``extra`` (cell -> state) are cells shown before
+    the plan's, as :func:`with_cells` adds them (the looks' finds): one window is built for both.
     """
-    index, item, w, h = window._index(), belief.state.item, belief.width, belief.height
-    added: dict[Offset, int] = {}
+    item, w, h = belief.state.item, belief.width, belief.height
+    cells, states = list(window.cells), list(window.states)
+    held = set(cells)
+    for cell, code in (extra or {}).items():
+        if cell not in held:
+            held.add(cell)
+            cells.append(cell)
+            states.append(code)
     shown: list[Offset] = []
     for cell in plan:
         x, y = cell
         if not (0 <= x < w and 0 <= y < h):
             break
         code = item(y, x)
-        if cell not in index:
-            added.setdefault(cell, code)
+        if cell not in held:
+            held.add(cell)
+            cells.append(cell)
+            states.append(code)
         shown.append(cell)
         if code == BLOCKED or (code != FREE and not past_unseen):
             break
-    cells, states = window.cells + tuple(added), window.states + tuple(added.values())
-    w = window
-    return ObservationWindow(w.center, w.size, w.mode, cells, states, w.frontier, plan, tuple(shown))
+    v = window
+    return ObservationWindow(v.center, v.size, v.mode, tuple(cells), tuple(states), v.frontier, plan, tuple(shown))
 
 
 def _code(belief: BeliefMap, cell: Offset) -> int:

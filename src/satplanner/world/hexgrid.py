@@ -102,18 +102,33 @@ def neighbors(cell: Offset) -> list[Offset]:
 def neighbors_toward(cell: Offset, goal: Offset) -> list[Offset]:
     """The odd-r offset neighbours of ``cell`` strictly closer to ``goal`` in hex distance, in direction order.
 
-    Equal to filtering :func:`neighbors` by :func:`distance`, with the arithmetic inlined (agents ask every turn).
+    Equal to filtering :func:`neighbors` by :func:`distance` (agents ask every turn, so it is a table lookup):
+    a step brings the robot closer exactly when it raises a cube coordinate of the goal's offset that is
+    positive and lowers one that is negative, which only the signs of that offset decide.
     """
     x, y = cell
-    gq, gr = goal[0] - (goal[1] - (goal[1] & 1)) // 2, goal[1]
-    out = []
-    here = distance(cell, goal)
-    for dx, dy in OFFSET_STEPS[y & 1]:
-        nx, ny = x + dx, y + dy
-        dq, dr = nx - (ny - (ny & 1)) // 2 - gq, ny - gr
-        if (abs(dq) + abs(dr) + abs(dq + dr)) // 2 < here:
-            out.append((nx, ny))
-    return out
+    dq = goal[0] - (goal[1] - (goal[1] & 1)) // 2 - x + (y - (y & 1)) // 2
+    dr = goal[1] - y
+    ds = -dq - dr
+    key = 9 * ((dq > 0) - (dq < 0) + 1) + 3 * ((dr > 0) - (dr < 0) + 1) + (ds > 0) - (ds < 0) + 1
+    return [(x + dx, y + dy) for dx, dy in _TOWARD[y & 1][key]]
+
+
+def _toward_table(parity: int) -> tuple[tuple[Offset, ...], ...]:
+    """For each sign pattern ``9 (sq + 1) + 3 (sr + 1) + ss + 1`` of a goal's cube offset, the offset steps from a
+    row of ``parity`` that reduce the hex distance to it (:func:`neighbors_toward`), in direction order."""
+    signs = [(sq, sr, ss) for sq in (-1, 0, 1) for sr in (-1, 0, 1) for ss in (-1, 0, 1)]
+    return tuple(
+        tuple(
+            OFFSET_STEPS[parity][d]
+            for d, (q, r) in enumerate(AXIAL_DIRECTIONS)
+            if all(step == 0 or step == sign for step, sign in zip((q, r, -q - r), sign_of, strict=True))
+        )
+        for sign_of in signs
+    )
+
+
+_TOWARD = (_toward_table(0), _toward_table(1))
 
 
 def direction_between(a: Offset, b: Offset) -> int | None:
