@@ -97,3 +97,34 @@ def test_a_recalled_plan_is_the_search_s_answer_and_not_shared() -> None:
     again = cache.recall((1, 1), (7, 6), blocked, (10, 10))
     assert again == optimistic_astar((1, 1), (7, 6), blocked, (10, 10)) and again
     assert cache.recall((1, 1), (7, 6), frozenset({(7, 6)}), (10, 10)) is None  # the goal is blocked
+
+
+def test_entries_merged_when_read_equal_entries_merged_at_every_store() -> None:
+    """An entry read between visits, or only at the end, holds what every window centred there showed."""
+    rng = random.Random(5)
+    db = LocalMemoryDB()
+    eager: dict[tuple[int, int], tuple[int, int, int, set[tuple[int, int]], set[tuple[int, int]]]] = {}
+    for turn in range(400):
+        cell = (rng.randrange(6), rng.randrange(6))
+        near = [(cell[0] + rng.randrange(-2, 3), cell[1] + rng.randrange(-2, 3)) for _ in range(5)]
+        cells = tuple(dict.fromkeys([cell, *near]))
+        states = tuple(rng.choice((FREE, BLOCKED, 0)) for _ in cells)
+        db.store(turn // 2, ObservationWindow(cell, 1, "disc", cells, states))
+        first, last, visits, free, blocked = eager.get(cell, (turn // 2, turn // 2, 0, set(), set()))
+        visits += visits == 0 or last != turn // 2
+        free |= {c for c, s in zip(cells, states, strict=True) if s == FREE}
+        blocked |= {c for c, s in zip(cells, states, strict=True) if s == BLOCKED}
+        eager[cell] = (first, turn // 2, visits, free, blocked)
+        if rng.random() < 0.3:  # read some entries between visits
+            entry = db.entry(cell)
+            assert entry is not None and (entry.free, entry.blocked) == (free, blocked)
+    for cell, (first, last, visits, free, blocked) in eager.items():
+        entry = db.entries[cell]
+        assert (entry.first_turn, entry.last_turn, entry.visits, entry.free, entry.blocked) == (
+            first,
+            last,
+            visits,
+            free,
+            blocked,
+        )
+    assert db.entry((99, 99)) is None

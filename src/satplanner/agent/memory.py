@@ -302,21 +302,43 @@ class LocalMemoryDB:
             raise ValueError("relevance threshold must be in (0, 1]")
         self.threshold = threshold
         self.max_entries = max_entries
-        self.entries: dict[Offset, LocalMemoryEntry] = {}
+        self._views: dict[Offset, list[tuple[int, tuple[Offset, ...], tuple[int, ...]]]] = {}
+        """Per visited cell, what each window centred there showed: ``(turn, cells, states)``, in turn order."""
+        self._merged: dict[Offset, tuple[int, LocalMemoryEntry]] = {}
+        """Per cell, the entry last assembled and how many of its views it holds."""
 
     def store(self, turn: int, window: ObservationWindow) -> None:
-        """Record what ``window`` showed around its centre (the visited cell)."""
-        cell = window.center
-        free = frozenset(window.cells_in(FREE))
-        blocked = frozenset(window.cells_in(BLOCKED))
-        old = self.entries.get(cell)
-        if old is None:
-            self.entries[cell] = LocalMemoryEntry(cell, turn, turn, 1, free, blocked)
-        else:
-            visits = old.visits + (old.last_turn != turn)
-            self.entries[cell] = LocalMemoryEntry(
-                cell, old.first_turn, turn, visits, old.free | free, old.blocked | blocked
-            )
+        """Record what ``window`` showed around its centre (the visited cell).
+
+        The window's cells are kept as shown and merged into the cell's entry when it is read
+        (:meth:`entry`): a trial whose reasoner never reads local memories never pays for merging them.
+        """
+        self._views.setdefault(window.center, []).append((turn, window.cells, window.states))
+
+    def entry(self, cell: Offset) -> LocalMemoryEntry | None:
+        """Everything the windows centred on ``cell`` showed, accumulated over its visits (None: never visited)."""
+        views = self._views.get(cell)
+        if views is None:
+            return None
+        done, entry = self._merged.get(cell, (0, None))
+        for turn, cells, states in views[done:]:
+            free = frozenset(c for c, state in zip(cells, states, strict=True) if state == FREE)
+            blocked = frozenset(c for c, state in zip(cells, states, strict=True) if state == BLOCKED)
+            if entry is None:
+                entry = LocalMemoryEntry(cell, turn, turn, 1, free, blocked)
+            else:
+                visits = entry.visits + (entry.last_turn != turn)
+                entry = LocalMemoryEntry(
+                    cell, entry.first_turn, turn, visits, entry.free | free, entry.blocked | blocked
+                )
+        assert entry is not None  # a cell is listed with its first view
+        self._merged[cell] = (len(views), entry)
+        return entry
+
+    @property
+    def entries(self) -> dict[Offset, LocalMemoryEntry]:
+        """Every entry, by visited cell."""
+        return {cell: entry for cell in self._views if (entry := self.entry(cell)) is not None}
 
     @staticmethod
     def relevance(entry: LocalMemoryEntry, position: Offset) -> float:
@@ -327,11 +349,11 @@ class LocalMemoryDB:
         """Entries at least :attr:`threshold` relevant to ``position``, best first (ties: cell order)."""
         # Look up the cells near ``position`` (the index is the coordinate) in the order retrieval ranks them,
         # instead of scanning and sorting every entry: a turn costs the same however many cells were visited.
-        entries, x0, y0 = self.entries, position[0], position[1]
+        views, x0, y0 = self._views, position[0], position[1]
         hits: list[RetrievedMemory] = []
         for dx, dy, rel in _ranked_steps(self.threshold, y0 & 1):
-            entry = entries.get((x0 + dx, y0 + dy))
-            if entry is not None:
+            cell = (x0 + dx, y0 + dy)
+            if cell in views and (entry := self.entry(cell)) is not None:
                 hits.append(RetrievedMemory(entry, rel))
                 if len(hits) == self.max_entries:
                     break

@@ -174,6 +174,8 @@ def _check_claims(decision: Decision, turn: TurnInput) -> list[Verdict]:
 def _with_feedback(turn: TurnInput, reasons: list[str]) -> TurnInput:
     """``turn`` with Self-Check's ``reasons`` once each, in first-seen order (a model repeating one mistake is
     told once); ``turn`` itself when that is what it holds already (the first attempt: no copy)."""
+    if not reasons and not turn.feedback:
+        return turn
     feedback = tuple(dict.fromkeys(reasons))
     return turn if feedback == turn.feedback else dataclasses.replace(turn, feedback=feedback)
 

@@ -41,7 +41,7 @@ from typing import Any
 
 from satplanner.records import fast_init
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap
-from satplanner.world.hexgrid import Offset, direction_between, disc, distance, neighbor
+from satplanner.world.hexgrid import OFFSET_STEPS, Offset, direction_between, disc, distance, neighbor
 
 DISC = "disc"
 FRONTIER = "frontier"
@@ -462,18 +462,21 @@ def _contour_step(belief: BeliefMap, cell: Offset, d: int, sense: int) -> tuple[
 
     Returns ``(next cell, its obstacle direction, cells looked at, stop reason)``; the stop
     reason is empty unless the rotation met an unknown cell or found no free neighbour.
+    (:func:`neighbor` and :func:`_code` inlined: a frontier window takes dozens of these steps.)
     """
+    x, y = cell
+    steps, w, h, item = OFFSET_STEPS[y & 1], belief.width, belief.height, belief.state.item
     looked: list[Offset] = []
     for k in range(1, 6):
         e = (d + sense * k) % 6
-        n = neighbor(cell, e)
-        code = _code(belief, n)
+        n = (x + steps[e][0], y + steps[e][1])
+        code = item(n[1], n[0]) if 0 <= n[0] < w and 0 <= n[1] < h else BLOCKED
         looked.append(n)
         if code == UNKNOWN:
             return None, d, looked, f"cell {n} not seen by the sensors"
         if code == FREE:
-            wall = neighbor(cell, (e - sense) % 6)
-            nd = direction_between(n, wall)
+            back = steps[(e - sense) % 6]
+            nd = direction_between(n, (x + back[0], y + back[1]))
             assert nd is not None
             return n, nd, looked, ""
     return None, d, looked, "no free neighbour: enclosed"
