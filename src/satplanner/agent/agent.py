@@ -343,7 +343,12 @@ class _Episode:
     ) -> None:
         """Write the turn into Memory: the context record, explored obstacles, key decision points."""
         moved = tuple(r.target for r in reports if r.ok)
-        rejections = tuple(v.reason for a in checked.attempts for v in a.verdicts)
+        attempts = checked.attempts
+        rejections = (
+            ()
+            if len(attempts) == 1 and not attempts[0].verdicts
+            else tuple(v.reason for a in attempts for v in a.verdicts)
+        )
         rationale = f"[rule fallback] {decision.rationale}" if checked.source == RULE_FALLBACK else decision.rationale
         self.memory.record_turn(TurnRecord(turn, position, window, moved, rationale, rejections))  # type: ignore[arg-type]
         frontier = window.frontier

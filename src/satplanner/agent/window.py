@@ -295,11 +295,19 @@ class AdaptiveObservationWindow:
 
 def disc_window(belief: BeliefMap, center: Offset, size: int) -> ObservationWindow:
     """Every on-map cell within hex distance ``size`` of ``center``, centre first (odd-r offset)."""
-    w, h = belief.width, belief.height
-    x0, y0 = center
-    cells = tuple((x, y) for dx, dy in _disc_steps(size, y0 & 1) if 0 <= (x := x0 + dx) < w and 0 <= (y := y0 + dy) < h)
+    cells = _disc_cells(center, size, belief.width, belief.height)
     item = belief.state.item
     return ObservationWindow(center, size, DISC, cells, tuple([item(y, x) for x, y in cells]))
+
+
+@lru_cache(maxsize=1 << 14)
+def _disc_cells(center: Offset, size: int, width: int, height: int) -> tuple[Offset, ...]:
+    """The on-map cells of the disc, centre first (they depend only on the map's size: kept for every map of it,
+    and for the robot's next turns in the same cell)."""
+    x0, y0 = center
+    return tuple(
+        (x, y) for dx, dy in _disc_steps(size, y0 & 1) if 0 <= (x := x0 + dx) < width and 0 <= (y := y0 + dy) < height
+    )
 
 
 @lru_cache(maxsize=64)

@@ -22,7 +22,7 @@ from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
 class HexMap:
     """An immutable hexagonal occupancy grid (pointy-top, odd-r offset)."""
 
-    __slots__ = ("__dict__", "blocked", "name")
+    __slots__ = ("__dict__", "blocked", "height", "name", "width")
 
     def __init__(self, blocked: npt.ArrayLike, name: str = "") -> None:
         grid = np.array(blocked, dtype=bool)
@@ -30,6 +30,8 @@ class HexMap:
             raise InputError(f"a map needs a non-empty 2-D grid, got shape {grid.shape}")
         grid.setflags(write=False)
         self.blocked: npt.NDArray[np.bool_] = grid
+        self.height, self.width = int(grid.shape[0]), int(grid.shape[1])
+        """Rows and columns (kept as numbers: simulators ask for every move)."""
         self.name = name
 
     def __reduce__(self) -> tuple[type[HexMap], tuple[npt.NDArray[np.bool_], str]]:
@@ -38,16 +40,6 @@ class HexMap:
         return HexMap, (self.blocked, self.name)
 
     # --- shape and cell queries ------------------------------------------------------------
-
-    @property
-    def height(self) -> int:
-        """Number of rows."""
-        return int(self.blocked.shape[0])
-
-    @property
-    def width(self) -> int:
-        """Number of columns."""
-        return int(self.blocked.shape[1])
 
     def in_bounds(self, cell: Offset) -> bool:
         """True when odd-r offset ``cell`` lies on the map."""
