@@ -311,11 +311,10 @@ class _Episode:
             return [], Failure(FailureKind.UNREACHABLE, f"unreachable: {decision.unreachable}")
         reports: list[MoveReport] = []
         for target in decision.moves:
-            known_blocked = self.belief.get(target) == BLOCKED
             report = self.executor.move(target)
             reports.append(report)
             status = report.status
-            if status is MoveStatus.COLLIDED and not known_blocked:
+            if status is MoveStatus.COLLIDED and self.belief.get(target) != BLOCKED:
                 self.belief.mark_blocked(target)  # the world differs from the belief: re-decide
                 break
             if status is MoveStatus.COLLIDED:

@@ -41,7 +41,7 @@ from satplanner.agent.knowledge import (
     wall_continuations,
     weighted_optimistic_astar,
 )
-from satplanner.agent.memory import added_obstacles
+from satplanner.agent.memory import KnownObstacles, added_obstacles
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
 from satplanner.agent.window import (
     DISC,
@@ -51,7 +51,14 @@ from satplanner.agent.window import (
     WindowRequest,
 )
 from satplanner.sim.sensors import BLOCKED, UNKNOWN
-from satplanner.world.hexgrid import DIRECTION_NAMES, Offset, direction_between, neighbors, neighbors_toward
+from satplanner.world.hexgrid import (
+    DIRECTION_NAMES,
+    OFFSET_STEPS,
+    Offset,
+    direction_between,
+    neighbors,
+    neighbors_toward,
+)
 
 
 class RuleReasoner(Reasoner):
@@ -276,9 +283,15 @@ def component(cell: Offset, blocked: Set[Offset]) -> Iterator[Offset]:
     """
     found, todo = {cell}, [cell]
     yield cell
+    # Membership inlined: ``m in blocked`` iff ``order.get(m, n) < n or m in extra`` (a wall can be hundreds of
+    # cells, each asked about six times, and a KnownObstacles' __contains__ is a Python call).
+    logged = isinstance(blocked, KnownObstacles)
+    order, n, extra = (blocked.log.order, blocked.n, blocked.extra) if logged else ({}, 0, blocked)
     while todo:
-        for m in neighbors(todo.pop()):
-            if m not in found and m in blocked:
+        x, y = todo.pop()
+        for dx, dy in OFFSET_STEPS[y & 1]:
+            m = (x + dx, y + dy)
+            if m not in found and (order.get(m, n) < n or m in extra):
                 found.add(m)
                 todo.append(m)
                 yield m
