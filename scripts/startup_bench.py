@@ -16,6 +16,10 @@ time. Printed:
   children); its wall time says whether the second worker paid (``scripts/bench_workers.py`` measures
   worker scaling in wall time).
 
+The package's bytecode is compiled first and the children may cache theirs (``PYTHONDONTWRITEBYTECODE``
+is left out of their environment), as after ``pip install``: otherwise every run would compile the
+modules changed since the last one.
+
 Usage: ``python scripts/startup_bench.py [--rounds 5] [--json]`` (it writes the dataset and the
 databases in a temporary folder). Run it with ``PYTHONPATH=src`` from a clone, or after ``pip install``.
 """
@@ -23,6 +27,7 @@ databases in a temporary folder). Run it with ``PYTHONPATH=src`` from a clone, o
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import statistics
@@ -54,10 +59,14 @@ print(time.process_time() - t0)
 """
 
 
+CHILD_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+"""The children's environment: with bytecode caching, as an installed package runs (pip compiles it)."""
+
+
 def cpu_of(args: list[str]) -> tuple[float, float, str]:
     """(CPU seconds, wall seconds, stdout) of one child process."""
     t0 = time.perf_counter()
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=CHILD_ENV)
     out = proc.stdout.read() if proc.stdout else ""
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
@@ -77,6 +86,9 @@ def main() -> None:
     parser.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     opts = parser.parse_args()
     py, cli = sys.executable, [sys.executable, "-m", "satplanner"]
+    package = importlib.util.find_spec("satplanner")
+    assert package is not None and package.submodule_search_locations is not None
+    cpu_of([py, "-m", "compileall", "-q", *package.submodule_search_locations])  # what pip install does
     figures: dict[str, object] = {"load_average": list(os.getloadavg()), "rounds": opts.rounds}
     figures["python_floor_s"] = median_cpu([py, "-c", "pass"], opts.rounds)
     figures["typer_rich_help_floor_s"] = median_cpu([py, "-c", "import typer, typer.rich_utils"], opts.rounds)

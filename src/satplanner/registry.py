@@ -94,8 +94,14 @@ class LazyRegistry(Generic[T]):
         return self.get(name)(**options)
 
 
+_DEFINED_IN = {"planner": "satplanner.planners.registry", "reasoner": "satplanner.agent.reasoner"}
+"""The module that defines each built-in kind's registry (imported on first use: a run of ``astar`` loads no agent)."""
+
+
 def registry(kind: str) -> LazyRegistry[Any]:
-    """The registry of ``kind`` (``planner``, ``reasoner``), once the module that defines it is imported."""
+    """The registry of ``kind`` (``planner``, ``reasoner``), importing the module that defines it if need be."""
+    if kind not in _BY_KIND and kind in _DEFINED_IN:
+        importlib.import_module(_DEFINED_IN[kind])
     try:
         return _BY_KIND[kind]
     except KeyError:

@@ -18,7 +18,6 @@ from typing import Any
 from rich.markup import escape
 from rich.table import Table
 
-from satplanner.agent.reasoner import reasoner_class, reasoner_names
 from satplanner.bench.ablation import ablation_of
 from satplanner.bench.execution import ExecutionStats, execution_cells, execution_headers, execution_stats
 from satplanner.bench.llm_usage import LLMUsage, llm_usage, usage_cells, usage_headers
@@ -132,7 +131,11 @@ def compute_table(db: ResultsDB, run: RunInfo, price_in: float = 0.0, price_out:
 def _prompts_a_model(key: SpecKey) -> bool:
     """True for a spec whose reasoner is an LLM reasoner (``replay`` included, which sends nothing)."""
     name = key.config.get("reasoner")
-    return isinstance(name, str) and name in reasoner_names() and reasoner_class(name).is_llm
+    if not isinstance(name, str):
+        return False
+    from satplanner.agent.reasoner import reasoner_class, reasoner_names  # only SATPlanner's specs name one
+
+    return name in reasoner_names() and reasoner_class(name).is_llm
 
 
 def _table1_order(row: TableRow) -> tuple[int, int]:

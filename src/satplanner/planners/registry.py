@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import satplanner.agent.reasoner  # noqa: F401  (the reasoner registry, which SATPlanner-like options name)
 from satplanner.errors import InputError
 from satplanner.planners.base import Planner
 from satplanner.registry import LazyRegistry
