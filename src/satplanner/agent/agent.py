@@ -294,8 +294,9 @@ class _Episode:
             self._trace_turn(turn, turn_input, checked, [], t0, t2 - t1)
             return Failure(FailureKind.SELF_CHECK_EXHAUSTED, _no_decision(turn, checked))
         reports, failure = self._execute(decision)
-        self.attribution.add(checked.source, checked.attempt, sum(r.ok for r in reports))
-        self._remember(turn, position, window, decision, checked, reports)
+        moved = tuple(r.target for r in reports if r.ok)
+        self.attribution.add(checked.source, checked.attempt, len(moved))
+        self._remember(turn, position, window, decision, checked, moved)
         if self.cfg.aow:
             self.aow.apply(turn, decision.window)
         self._trace_turn(turn, turn_input, checked, reports, t0, t2 - t1)
@@ -338,10 +339,10 @@ class _Episode:
         window: ObservationWindow,
         decision: Decision,
         checked: CheckedDecision,
-        reports: list[MoveReport],
+        moved: tuple[Offset, ...],
     ) -> None:
-        """Write the turn into Memory: the context record, explored obstacles, key decision points."""
-        moved = tuple(r.target for r in reports if r.ok)
+        """Write the turn into Memory: the context record (``moved``: the cells reached), explored obstacles, key
+        decision points."""
         attempts = checked.attempts
         rejections = (
             ()

@@ -100,7 +100,9 @@ class RuleReasoner(Reasoner):
         if frontier is not None and not frontier.done and window.size < turn.max_window:
             return _explore_further(window, frontier)
         blocked = known_obstacles(turn)
-        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size, self._prices(turn, blocked))
+        priced = turn.unseen_cost > 1.0 or turn.wall_cost > 1.0
+        prices = self._prices(turn, blocked) if priced else None
+        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size, prices)
         if path is None:
             return Decision(
                 (),

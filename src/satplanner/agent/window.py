@@ -377,28 +377,24 @@ def with_lookahead(
     the plan's, as :func:`with_cells` adds them (the looks' finds): one window is built for both.
     """
     item, w, h = belief.state.item, belief.width, belief.height
-    cells, states = list(window.cells), list(window.states)
-    held = set(cells)
+    index = dict(zip(window.cells, window.states, strict=True))
     for cell, code in (extra or {}).items():
-        if cell not in held:
-            held.add(cell)
-            cells.append(cell)
-            states.append(code)
+        index.setdefault(cell, code)
     shown: list[Offset] = []
     for cell in plan:
         x, y = cell
         if not (0 <= x < w and 0 <= y < h):
             break
         code = item(y, x)
-        if cell not in held:
-            held.add(cell)
-            cells.append(cell)
-            states.append(code)
+        index.setdefault(cell, code)
         shown.append(cell)
         if code == BLOCKED or (code != FREE and not past_unseen):
             break
     v = window
-    return ObservationWindow(v.center, v.size, v.mode, tuple(cells), tuple(states), v.frontier, plan, tuple(shown))
+    cells, states = tuple(index), tuple(index.values())
+    out = ObservationWindow(v.center, v.size, v.mode, cells, states, v.frontier, plan, tuple(shown))
+    out.__dict__["_index_cache"] = index  # the lookup ObservationWindow.state builds on first use, built here already
+    return out
 
 
 def _code(belief: BeliefMap, cell: Offset) -> int:
