@@ -222,8 +222,7 @@ class KnownObstacles(Set[Offset]):
         self.log, self.n, self.extra = log, n, extra
 
     def __contains__(self, cell: object) -> bool:
-        i = self.log.order.get(cell)  # type: ignore[call-overload]
-        return (i is not None and i < self.n) or cell in self.extra
+        return self.log.order.get(cell, self.n) < self.n or cell in self.extra  # type: ignore[call-overload]
 
     def __len__(self) -> int:
         return self.n + len(self.extra)
@@ -237,9 +236,20 @@ class KnownObstacles(Set[Offset]):
 
     def with_cells(self, cells: Iterable[Offset]) -> KnownObstacles:
         """This set plus ``cells`` (itself when it holds them all already)."""
-        order, n, extra = self.log.order, self.n, self.extra  # membership as in __contains__, without a call per cell
+        order, n, extra = membership(self)
         new = frozenset(c for c in cells if order.get(c, n) >= n and c not in extra)
         return KnownObstacles(self.log, self.n, self.extra | new) if new else self
+
+
+def membership(cells: Set[Offset]) -> tuple[dict[Offset, int], int, Set[Offset]]:
+    """``(order, n, extra)`` such that ``c in cells`` exactly when ``order.get(c, n) < n or c in extra``.
+
+    For loops that ask about many cells: a :class:`KnownObstacles`' ``__contains__`` is a Python call per
+    cell, this test is inline (any other set comes back as ``({}, 0, cells)``).
+    """
+    if isinstance(cells, KnownObstacles):
+        return cells.log.order, cells.n, cells.extra
+    return {}, 0, cells
 
 
 def added_obstacles(older: Set[Offset], newer: Set[Offset]) -> list[Offset] | None:
@@ -250,7 +260,7 @@ def added_obstacles(older: Set[Offset], newer: Set[Offset]) -> list[Offset] | No
     if isinstance(older, KnownObstacles) and isinstance(newer, KnownObstacles) and older.log is newer.log:
         if older.n > newer.n or any(c not in newer for c in older.extra):
             return None
-        order, n, extra = older.log.order, older.n, older.extra
+        order, n, extra = membership(older)
         logged = [c for c in older.log.cells[n : newer.n] if c not in extra]
         return logged + [c for c in newer.extra if order.get(c, n) >= n and c not in extra]
     if not older <= newer:
@@ -474,8 +484,7 @@ class Memory:
         known = self.log.snapshot()
         if not self._complete:  # a summary dropped obstacles that local memories still hold
             known = known.with_cells(c for r in retrieved for c in r.entry.blocked)
-            retrieved = retrieved if retrieve else ()
-        return MemoryView(self.context.summary, tuple(self.context.recent), retrieved, known)
+        return MemoryView(self.context.summary, tuple(self.context.recent), retrieved if retrieve else (), known)
 
     def _follow_summary(self) -> None:
         """Bring the log up to date with the context's summary when it changed since the last call.

@@ -41,7 +41,7 @@ from satplanner.agent.knowledge import (
     wall_continuations,
     weighted_optimistic_astar,
 )
-from satplanner.agent.memory import KnownObstacles, added_obstacles
+from satplanner.agent.memory import added_obstacles, membership
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
 from satplanner.agent.window import (
     DISC,
@@ -100,9 +100,7 @@ class RuleReasoner(Reasoner):
         if frontier is not None and not frontier.done and window.size < turn.max_window:
             return _explore_further(window, frontier)
         blocked = known_obstacles(turn)
-        priced = turn.unseen_cost > 1.0 or turn.wall_cost > 1.0
-        prices = self._prices(turn, blocked) if priced else None
-        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size, prices)
+        path = self.optimistic_path(turn.position, turn.goal, blocked, turn.map_size, self._prices(turn, blocked))
         if path is None:
             return Decision(
                 (),
@@ -285,10 +283,7 @@ def component(cell: Offset, blocked: Set[Offset]) -> Iterator[Offset]:
     """
     found, todo = {cell}, [cell]
     yield cell
-    # Membership inlined: ``m in blocked`` iff ``order.get(m, n) < n or m in extra`` (a wall can be hundreds of
-    # cells, each asked about six times, and a KnownObstacles' __contains__ is a Python call).
-    logged = isinstance(blocked, KnownObstacles)
-    order, n, extra = (blocked.log.order, blocked.n, blocked.extra) if logged else ({}, 0, blocked)
+    order, n, extra = membership(blocked)  # a wall can be hundreds of cells, each asked about six times
     while todo:
         x, y = todo.pop()
         for dx, dy in OFFSET_STEPS[y & 1]:

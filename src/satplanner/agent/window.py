@@ -253,12 +253,10 @@ class AdaptiveObservationWindow:
             window = disc_window(belief, center, req.size)
         if center != self._standing:
             self._standing, self._finds = center, {}
-        if req.plan:
+        if req.plan or self._finds:
             window = with_lookahead(window, belief, req.plan, self.look_past_unseen, self._finds)
             if window.lookahead and window.state(window.lookahead[-1]) == BLOCKED:
                 self._finds[window.lookahead[-1]] = BLOCKED
-        elif self._finds:
-            window = with_cells(window, self._finds)
         self.sizes.append(window.size)
         self.modes.append(window.mode)
         self.shown.update(window.cells)
@@ -350,17 +348,6 @@ def frontier_window(
     return ObservationWindow(center, size, FRONTIER, tuple(order), tuple(order.values()), frontier)
 
 
-def with_cells(window: ObservationWindow, extra: dict[Offset, int]) -> ObservationWindow:
-    """``window`` plus the cells of ``extra`` (cell -> state) it does not hold yet."""
-    index = window._index()
-    added = {c: code for c, code in extra.items() if c not in index}
-    if not added:
-        return window
-    w = window
-    cells, states = w.cells + tuple(added), w.states + tuple(added.values())
-    return ObservationWindow(w.center, w.size, w.mode, cells, states, w.frontier, w.plan, w.lookahead)
-
-
 def with_lookahead(
     window: ObservationWindow,
     belief: BeliefMap,
@@ -374,7 +361,7 @@ def with_lookahead(
     sensors know nothing there (the reasoner assumes it free anyway). Off-map cells end it too.
     With ``past_unseen`` an unseen cell is shown (as unseen) and the look goes on: a cell the
     LiDAR saw blocked beyond it still voids the plan. ``extra`` (cell -> state) are cells shown before
-    the plan's, as :func:`with_cells` adds them (the looks' finds): one window is built for both.
+    the plan's, unless it holds them already (the looks' finds): one window is built for both.
     """
     item, w, h = belief.state.item, belief.width, belief.height
     index = dict(zip(window.cells, window.states, strict=True))
