@@ -1,5 +1,5 @@
-"""Suite-wide hooks and fixtures: the fault suite's rows are gathered across workers and written to docs/faults.md;
-``serve`` starts scripted OpenAI-compatible servers for the LLM and fault tests."""
+"""Suite-wide hooks and fixtures: the fault suite's rows are gathered across workers and written to
+docs/results/faults.md; ``serve`` starts scripted OpenAI-compatible servers for the LLM and fault tests."""
 
 from __future__ import annotations
 

@@ -1,13 +1,14 @@
-"""Every command in the README and docs/*.md runs as pasted.
+"""Every command in the README and the pages under docs/ runs as pasted.
 
 The fenced ``bash``/``sh`` blocks of each page are its commands; each page's commands run in
 order as one bash script (``set -e``, so one failure fails the page) in a fresh folder, with
-``satplanner`` and ``python`` being this checkout's. Where the real thing is slow, a small
-dataset stands in: the default dataset folder holds 2 maps x 5 pairs (under the default's stamp),
-so ``satplanner bench`` runs every planner on 10 trials instead of 1,000, and ``data/`` holds the
-first 2 of the 100 maps the README's ``satplanner dataset --out data`` writes (the same files: the
-pages build on them; the README's own run of that command writes all 100). Usage synopses with
-placeholders are ``text`` blocks and are not run. Only the commands in :data:`SKIP` are left
+``satplanner`` and ``python`` being this checkout's (also as ``.venv/bin/satplanner`` and
+``.venv/bin/python``, as the README calls them). Where the real thing is slow, a small dataset
+stands in: the default dataset folder holds 2 maps x 5 pairs (under the default's stamp), so
+``satplanner bench`` runs every planner on 10 trials instead of 1,000, and ``data/`` holds the
+first 2 of the 100 maps that docs/cli.md's ``satplanner dataset --out data`` writes (the same
+files: the pages build on them; cli.md's own run of that command writes all 100). Usage synopses
+with placeholders are ``text`` blocks and are not run. Only the commands in :data:`SKIP` are left
 out, each for the reason given there; a skip entry that matches nothing fails the test, so the
 list cannot go stale.
 """
@@ -25,13 +26,14 @@ import pytest
 from satplanner.world.dataset import DEFAULT_CONFIG, describe, write_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
-PAGES = ["README.md", *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").glob("*.md"))]
+PAGES = ["README.md", *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").rglob("*.md"))]
 SHELLS = {"bash", "sh", "shell"}
 
 SKIP = {
     "satplanner experiment scale --out docs/figures": "full figure run (~11 min); --quick is tested",
     "python3 -m venv .venv && .venv/bin/pip install -e . &&": "installs into a new venv: what .ci/run itself does",
     "python3 -m venv .venv && .venv/bin/pip install -e '.[test]'": "installs and runs the whole suite: this is .ci/run",
+    'pytest -m "not slow"': "runs the fast lane of the suite this test is part of",
     "export OPENAI_API_KEY=": "an API key of the reader's own",
     "reasoner=llm(model=o1": "calls OpenAI's o1 (API key, paid)",
     "reasoner=replay(llm_cache=o1.sqlite)": "replays the o1 recording made by the command before it",
@@ -98,6 +100,8 @@ def workdir(tmp_path: Path) -> dict[str, str]:
     (bin_dir / "python").write_text(f'#!/bin/sh\nexec "{sys.executable}" "$@"\n')
     for exe in bin_dir.iterdir():
         exe.chmod(0o755)
+    (tmp_path / "work" / ".venv").mkdir(parents=True)
+    (tmp_path / "work" / ".venv" / "bin").symlink_to(bin_dir)  # the README's .venv/bin/satplanner
     data = tmp_path / "work" / "satplanner-data"
     default = data / "default"
     write_dataset(default, 2, 5, 0, DEFAULT_CONFIG)

@@ -1,4 +1,4 @@
-"""The fault table (docs/faults.md): every fault test records what it tried and what came of it.
+"""The fault table (docs/results/faults.md): every fault test records what it tried and what came of it.
 
 Each test calls :func:`record` with a key from :data:`FAULTS`; rows go to a directory shared by
 all pytest workers (``$SATPLANNER_FAULT_ROWS``, set by tests/conftest.py), and when a run has
@@ -13,7 +13,7 @@ import os
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-TABLE = ROOT / "docs" / "faults.md"
+TABLE = ROOT / "docs" / "results" / "faults.md"
 ROWS_ENV = "SATPLANNER_FAULT_ROWS"
 
 FAULTS: dict[str, str] = {
@@ -85,7 +85,7 @@ def render(rows: dict[str, dict[str, object]]) -> str:
 
 
 def write_if_complete(directory: Path) -> bool:
-    """Rewrite docs/faults.md if ``directory`` holds a row for every fault; whether it did."""
+    """Rewrite docs/results/faults.md if ``directory`` holds a row for every fault; whether it did."""
     rows = {p.stem: json.loads(p.read_text()) for p in directory.glob("*.json")}
     if set(rows) != set(FAULTS):
         return False
