@@ -8,7 +8,7 @@ planner is swept in stages (:data:`STAGES`): a grid over its objective (DWA's we
 and radii), then a grid over its remaining shape parameters around the best so far. Configurations
 are ranked by success rate, then by mean path length; the give-up rules (``patience``, ``max_steps``)
 are not tuned. The printed best configuration is what the planners'
-Options defaults were set to (docs/baselines-realtime.md records the run).
+Options defaults were set to (docs/results/baselines.md records the run).
 """
 
 from __future__ import annotations

@@ -95,7 +95,7 @@ def test_a_tiny_training_run_writes_a_usable_policy(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_shipped_policy_on_held_out_maps_solves_83_percent_and_fails_only_stuck() -> None:
-    """The held-out row of docs/baselines-realtime.md: 500 trials of a seed neither trained nor benchmarked on."""
+    """The held-out row of docs/results/baselines.md: 500 trials of a seed neither trained nor benchmarked on."""
     policy = load_policy("")
     assert HELDOUT_SEED not in (policy.meta["config"]["map_seed"], 0)  # held out from training and the benchmark
     row, _ = evaluate(make_planner("rl"), generated_trials(HELDOUT_SEED, 50, 10))
