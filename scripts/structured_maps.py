@@ -5,7 +5,7 @@ same arguments write byte-identical files. Evaluate it like any scenario folder,
 
     PYTHONPATH=src python scripts/structured_maps.py --out structured
     satplanner experiment tradeoff --scen structured --out structured-figures \\
-        --planner satplanner --planner satplanner:lookahead=4 --planner dstar-lite
+        --planner satplanner --planner 'satplanner:reasoner=rule(lookahead=4)' --planner dstar-lite
 """
 
 from __future__ import annotations

@@ -93,12 +93,29 @@ def test_results_stored_before_the_grammar_keep_their_keys() -> None:
         "satplanner:memory=false": "207b24a0a2b18b2d",
         "satplanner:self_check=false": "3f50701e9b84b27f",
         "satplanner:reasoner=llm(model=o1,llm_cache=o1.sqlite)": "e69356a0ce818ea8",
+        "satplanner:reasoner=hybrid(model=x,llm_cache=h.sqlite)": "35a0056f45a179dd",
+        "satplanner:reasoner=replay(llm_cache=c.sqlite,of=hybrid)": "f277c967b02d46c2",
+        "satplanner:aow=false": "f12e74e7fd6789e3",
+        # The rule reasoner's look and prices were the planner's options when these were stored
+        # (satplanner:lookahead=10,wall_cost=2,wall_reach=4 and so on): the same keys under the new spelling.
+        "satplanner:reasoner=rule(lookahead=10,wall_cost=2,wall_reach=4)": "e906b24e059f4cd1",
+        "satplanner:reasoner=rule(unseen_cost=1.5,look_past_unseen=true)": "ae6b184c1840c3ba",
+        "satplanner:reasoner=rule(lookahead=0)": "ab54c6ebe76c1758",
+        "satplanner:reasoner=rule(lookahead=0),memory=false": "24caba0235a8e327",
+        "satplanner:reasoner=rule(wall_cost=3,unseen_cost=2)": "2f300a8a027c5571",
     }
     assert {text: resolve(PlannerSpec.parse(text)).config_hash for text in stored} == stored
     # Options added later that keep the decisions at their default are keyed only when set.
-    priced = resolve(PlannerSpec.parse("satplanner:unseen_cost=1.5"))
+    priced = resolve(PlannerSpec.parse("satplanner:reasoner=rule(unseen_cost=1.5)"))
     assert priced.config_hash != stored["satplanner"] and priced.config["unseen_cost"] == 1.5
-    assert "unseen_cost" not in resolve(PlannerSpec.parse("satplanner:unseen_cost=1")).config
+    assert "unseen_cost" not in resolve(PlannerSpec.parse("satplanner:reasoner=rule(unseen_cost=1)")).config
+
+
+def test_the_rule_options_moved_onto_the_reasoner_are_refused_in_their_old_place_with_the_new_spelling() -> None:
+    with pytest.raises(InputError, match=r"write reasoner=rule\(lookahead=10,wall_cost=2\)"):
+        PlannerSpec.parse("satplanner:lookahead=10,wall_cost=2")
+    with pytest.raises(InputError, match="reasoner 'llm' has no option 'wall_cost'"):
+        PlannerSpec.parse("satplanner:reasoner=llm(model=x,wall_cost=3)")
 
 
 def test_a_list_on_the_command_line_is_split_by_the_same_parser() -> None:

@@ -28,7 +28,10 @@ against that registry's class in the same way. A renamed option keeps its former
 configuration that results are keyed by (:func:`config_dict`) keeps the former name, so
 results stored before the rename keep their key. An option added later that leaves the
 planner's decisions as they were at its default has ``metadata["keyed_if_set"]``: it enters
-that configuration only when set to something else, so results stored before it keep theirs.
+that configuration only when set to something else, so results stored before it keep theirs. An option
+that moved into a nested spec is named in that spec field's ``metadata["moved_in"]`` (option -> the spec it
+moved to): the former spelling is refused with the new one. A field's range is declared beside it in
+``metadata`` (``min``, ``max``, ``choices``) and checked once, where the option enters (:func:`make_options`).
 """
 
 from __future__ import annotations
@@ -303,6 +306,7 @@ def make_options(options_cls: type, values: Mapping[str, Any], owner: str) -> An
     fields = {f.name: f for f in dataclasses.fields(options_cls)}
     hints = get_type_hints(options_cls)
     former = {f.metadata["formerly"]: f.name for f in fields.values() if "formerly" in f.metadata}
+    moved = {k: f"{f.name}={spec}" for f in fields.values() for k, spec in f.metadata.get("moved_in", {}).items()}
     typed: dict[str, Any] = {}
     for raw_key, value in values.items():
         key = raw_key.replace("-", "_")
@@ -310,16 +314,39 @@ def make_options(options_cls: type, values: Mapping[str, Any], owner: str) -> An
             raise InputError(
                 f"{owner} option {key!r} is now called {former[key]!r}: write {former[key]}={format_value(value)}"
             )
+        if key in moved:
+            raise _moved_error(owner, key, moved, values)
         nested = key.removesuffix("_options")
         if key != nested and nested in fields and "registry" in fields[nested].metadata:
             raise InputError(f"{owner} has no option {key!r}: {_nested_hint(nested, values, fields[nested], value)}")
         if key not in fields:
             raise InputError(f"{owner} has no option {key!r}; known: {', '.join(fields) or 'none'}")
         typed[key] = _typed_value(value, hints[key], fields[key], f"{owner} option {key!r}")
+        _check_range(typed[key], fields[key], f"{owner} option {key!r}")
     try:
         return options_cls(**typed)
     except InputError as exc:
         raise InputError(f"{owner}: {exc.cause}") from None
+
+
+def _moved_error(owner: str, key: str, moved: Mapping[str, str], values: Mapping[str, Any]) -> InputError:
+    """The error for an option that moved into a nested spec (``metadata["moved_in"]`` of the spec's field: option ->
+    the spec it moved to), showing every such option given in its new place."""
+    home = moved[key]
+    inner = ",".join(f"{k}={format_value(v)}" for k, v in values.items() if moved.get(k.replace("-", "_")) == home)
+    return InputError(f"{owner} option {key!r} is now an option of {home.split('=')[-1]}: write {home}({inner})")
+
+
+def _check_range(value: Any, field: dataclasses.Field[Any], what: str) -> None:
+    """The range declared beside the option (``metadata`` ``min``, ``max``, ``choices``), as OMPL's ``ParamSet``
+    declares its parameters' ranges: checked here, once, where every option enters."""
+    meta = field.metadata
+    if "choices" in meta and value not in meta["choices"]:
+        raise InputError(f"{what} must be one of {', '.join(map(str, meta['choices']))}, got {format_value(value)}")
+    low, high = meta.get("min"), meta.get("max")
+    if (low is not None and value < low) or (high is not None and value > high):
+        bounds = f">= {low}" if high is None else f"<= {high}" if low is None else f"between {low} and {high}"
+        raise InputError(f"{what} must be {bounds}, got {format_value(value)}")
 
 
 def _nested_hint(key: str, values: Mapping[str, Any], field: dataclasses.Field[Any], options: Any) -> str:

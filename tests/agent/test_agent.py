@@ -10,7 +10,7 @@ import pytest
 
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput, make_reasoner
-from satplanner.agent.rule import RuleReasoner
+from satplanner.agent.rule import RuleOptions, RuleReasoner
 from satplanner.agent.selfcheck import CLAIM, DECLARATION, OBSTACLE, STALL, TOPOLOGY, verify
 from satplanner.agent.trace import TraceWriter, read_trace
 from satplanner.agent.window import FRONTIER, WindowRequest
@@ -26,10 +26,13 @@ from satplanner.world.hexgrid import neighbor
 from satplanner.world.hexmap import HexMap
 from satplanner.world.pathcheck import path_problem
 
+RULE_OPTIONS = {f.name for f in dataclasses.fields(RuleOptions)}
+
 
 def run(hexmap: HexMap, start, goal, reasoner: Reasoner | None = None, trace=None, **config):
-    rule = RuleReasoner()
-    agent = Agent(reasoner or rule, rule, AgentConfig(**config))
+    """One trial; the rule reasoner's options (``lookahead``, ``wall_cost``, ...) go to it, the rest to the agent."""
+    rule = RuleReasoner(**{k: v for k, v in config.items() if k in RULE_OPTIONS})
+    agent = Agent(reasoner or rule, rule, AgentConfig(**{k: v for k, v in config.items() if k not in RULE_OPTIONS}))
     return agent.run(*on_grid(hexmap, start, goal, agent.config.lidar_range), trace=trace)
 
 
@@ -320,13 +323,13 @@ def test_unreachable_goal_is_declared_with_a_reason_without_looping() -> None:
     assert result.details["turns"] < 200
 
 
-@pytest.mark.parametrize("options", [{}, {"unseen_cost": 1.5, "look_past_unseen": True}])
-def test_complete_on_random_maps_success_iff_reachable(options: dict[str, object]) -> None:
+@pytest.mark.parametrize("reasoner", ["rule", "rule(unseen_cost=1.5,look_past_unseen=true)"])
+def test_complete_on_random_maps_success_iff_reachable(reasoner: str) -> None:
     """On random cluttered maps (often with walled-off goals) success equals BFS reachability.
 
     Also with plans that price cells shown unseen and looks that go on past them: the price is finite,
     so no real way is ruled out, and the unreachable proof is unchanged."""
-    planner = make_planner("satplanner", **options)
+    planner = make_planner("satplanner", reasoner=reasoner)
     rng = np.random.default_rng(11)
     for k in range(30):
         grid = rng.random((14, 16)) < 0.33
@@ -344,8 +347,8 @@ def test_complete_on_random_maps_success_iff_reachable(options: dict[str, object
 
 
 def test_unseen_cost_below_one_is_refused() -> None:
-    with pytest.raises(InputError, match="unseen_cost must be >= 1"):
-        AgentConfig(unseen_cost=0.5)
+    with pytest.raises(InputError, match="unseen_cost' must be >= 1"):
+        RuleReasoner(unseen_cost=0.5)
 
 
 def test_unseen_cost_goes_round_a_wall_no_longer_than_the_free_space_plan(tmp_path) -> None:
@@ -358,8 +361,8 @@ def test_unseen_cost_goes_round_a_wall_no_longer_than_the_free_space_plan(tmp_pa
 
 
 def test_wall_cost_below_one_is_refused() -> None:
-    with pytest.raises(InputError, match="wall_cost must be >= 1"):
-        AgentConfig(wall_cost=0.5)
+    with pytest.raises(InputError, match="wall_cost' must be >= 1"):
+        RuleReasoner(wall_cost=0.5)
 
 
 def comb_from_above() -> HexMap:
@@ -439,7 +442,7 @@ def test_an_unparseable_answer_is_a_parse_rejection_with_its_extra_kept(tmp_path
 
 
 def test_reasoner_options_are_checked_against_the_reasoner_when_the_planner_is_built() -> None:
-    with pytest.raises(InputError, match="reasoner 'rule' has no option 'temperature'; known: none"):
+    with pytest.raises(InputError, match="reasoner 'rule' has no option 'temperature'; known: lookahead,"):
         make_planner("satplanner:reasoner=rule(temperature=0)")
     with pytest.raises(InputError, match=r"write reasoner=rule\(temperature=0\)"):
         make_planner("satplanner", reasoner_options="temperature=0")
@@ -468,4 +471,4 @@ def test_asking_to_look_along_a_new_plan_is_progress_but_dropping_the_look_is_a_
     assert STALL in {v.check for v in verify(drop, looked)}
     assert STALL in {v.check for v in verify(again, looked)}
     assert STALL not in {v.check for v in verify(new, looked)}
-    assert rule.looks_along_plan and not Reasoner.looks_along_plan  # only reasoners that can ask get a budget
+    assert rule.look() == (6, False) and Scripted(stall).look() == (0, False)  # only reasoners that plan get a budget

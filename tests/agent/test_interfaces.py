@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from satplanner.agent.knowledge import optimistic_astar, wall_continuations, weighted_optimistic_astar
+from satplanner.agent.knowledge import WALL_REACH, optimistic_astar, wall_continuations, weighted_optimistic_astar
 from satplanner.agent.memory import Memory, TurnRecord
-from satplanner.agent.reasoner import WALL_REACH, Decision, make_reasoner
+from satplanner.agent.reasoner import Decision, make_reasoner
 from satplanner.agent.window import (
     BOUND,
     BOUNDARY,

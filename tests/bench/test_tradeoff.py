@@ -20,6 +20,7 @@ from satplanner.bench.tradeoff import (
     point_detail,
     tradeoff_point,
 )
+from satplanner.spec import Spec
 
 
 def outcome(trial: str, success: bool, path: int | None, space: int | None, **details: int) -> dict:
@@ -120,7 +121,9 @@ def test_dominance_takes_the_shortest_knob_setting_within_half_the_cells_and_the
 def test_knob_points_are_recognised_from_their_options() -> None:
     ref = [outcome("a", True, 10, 100)]
     own = [outcome("a", True, 12, 50)]
-    knob = tradeoff_point(resolve(PlannerSpec.of("satplanner", lookahead=3, lidar_range=10)), own, ref)
+    knob = tradeoff_point(
+        resolve(PlannerSpec.of("satplanner", reasoner=Spec("rule", (("lookahead", 3),)), lidar_range=10)), own, ref
+    )
     ablation = tradeoff_point(resolve(PlannerSpec.of("satplanner", aow=False)), own, ref)
     assert knob is not None and knob.on_knob and knob.lidar_range == 10
     assert ablation is not None and not ablation.on_knob and ablation.lidar_range == 6

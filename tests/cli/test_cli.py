@@ -78,10 +78,22 @@ def test_plan_reports_the_warm_search_time_and_the_one_off_load_apart(small_map:
         (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:reasoner=llm("], "expected KEY=VALUE"),
         (["--start", "0,0", "--goal", "3,2", "-o", "x=1"], "-o is gone: write the whole planner as one spec"),
         (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner", "--no-memory"], "'satplanner:memory=false'"),
-        (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:lookahead=-1"], "lookahead must be >= 0"),
-        (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:unseen_cost=0.5"], "unseen_cost must be >= 1"),
-        (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:wall_cost=0"], "wall_cost must be >= 1"),
-        (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:wall_reach=0"], "wall_reach must be at least 1"),
+        (
+            ["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:reasoner=rule(lookahead=-1)"],
+            "lookahead' must be >= 0",
+        ),
+        (
+            ["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:reasoner=rule(unseen_cost=0.5)"],
+            "unseen_cost' must be >= 1",
+        ),
+        (
+            ["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:reasoner=rule(wall_cost=0)"],
+            "wall_cost' must be >= 1",
+        ),
+        (
+            ["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:wall_reach=0"],
+            "write reasoner=rule(wall_reach=0)",
+        ),
     ],
 )
 def test_bad_plan_input_exits_2_without_traceback(small_map: Path, args: list[str], message: str) -> None:

@@ -509,8 +509,8 @@ def test_rule_oracle_answers_make_the_llm_path_equal_to_rule(serve) -> None:
     llm_out = Agent(reasoner, make_reasoner("rule"), AgentConfig()).run(*on_grid(wall_map(), (8, 12), (8, 2)))
     reasoner.close()
     # An LLM's answer cannot ask for the look budget, so the model's path is rule's without it.
-    rule = make_reasoner("rule")
-    rule_out = Agent(rule, rule, AgentConfig(lookahead=0)).run(*on_grid(wall_map(), (8, 12), (8, 2)))
+    rule = make_reasoner("rule", lookahead=0)
+    rule_out = Agent(rule, rule, AgentConfig()).run(*on_grid(wall_map(), (8, 12), (8, 2)))
     assert llm_out.path == rule_out.path and llm_out.shown == rule_out.shown
     assert llm_out.window["frontier_turns"] > 0  # the frontier decisions went through the model path too
 

@@ -45,12 +45,11 @@ from satplanner.agent.memory import (
     TurnRecord,
 )
 from satplanner.agent.progress import report_turn
-from satplanner.agent.reasoner import WALL_REACH, Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
+from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, SummaryRequest, TurnInput
 from satplanner.agent.selfcheck import CheckedDecision, SelfCheck
 from satplanner.agent.trace import TraceWriter
 from satplanner.agent.window import (
     BOUNDARY,
-    DEFAULT_LOOKAHEAD,
     AdaptiveObservationWindow,
     Frontier,
     ObservationWindow,
@@ -85,30 +84,13 @@ class AgentConfig:
     """Smallest relevance of a local memory to be shown to the reasoner."""
     max_retries: int = 2
     """Self-Check's retries of a rejected decision before the fallback rule reasoner decides."""
-    lookahead: int = DEFAULT_LOOKAHEAD
-    """Look budget: cells of its planned path the reasoner may have shown each turn, besides its window (0: none)."""
-    look_past_unseen: bool = field(default=False, metadata={"keyed_if_set": True})
-    """The look along the plan goes on past cells the LiDAR has not seen (shown as unseen), up to a blocked one."""
-    unseen_cost: float = field(default=1.0, metadata={"keyed_if_set": True})
-    """What the reasoner's plan pays for a move into a cell it was shown as not seen by the LiDAR (1: the
-    free-space assumption; more: walls' shadows are assumed to hide more wall, so plans prefer seen free cells)."""
-    wall_cost: float = field(default=1.0, metadata={"keyed_if_set": True})
-    """What the plan pays for a move into a cell not shown free that continues a shown straight wall (a prior:
-    walls go on, so a plan through a wall's hidden continuation is a guess against it); 1: no such prior."""
-    wall_reach: int = field(default=WALL_REACH, metadata={"keyed_if_set": True})
-    """How many cells past a shown wall ``wall_cost``'s prior predicts it to go on."""
 
     def __post_init__(self) -> None:
         if self.lidar_range < 1:
             raise InputError(f"option lidar_range must be at least 1, got {self.lidar_range}")
-        for key in ("max_window", "max_steps", "max_retries", "lookahead"):
+        for key in ("max_window", "max_steps", "max_retries"):
             if getattr(self, key) < 0:
                 raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
-        if self.wall_reach < 1:
-            raise InputError(f"option wall_reach must be at least 1, got {self.wall_reach}")
-        for key in ("unseen_cost", "wall_cost"):
-            if not getattr(self, key) >= 1.0:
-                raise InputError(f"option {key} must be >= 1, got {getattr(self, key)}")
 
     def window_bound(self) -> int:
         if not self.aow:
@@ -177,7 +159,8 @@ class _Episode:
         self.map_size = problem.map_size
         self.executor = executor
         self.belief = BeliefMap(*problem.map_size)
-        self.aow = AdaptiveObservationWindow(cfg.window_bound(), cfg.look_past_unseen)
+        lookahead, look_past_unseen = agent.reasoner.look() if cfg.aow else (0, False)
+        self.aow = AdaptiveObservationWindow(cfg.window_bound(), look_past_unseen)
         self.memory = Memory(self.goal, cfg.summary_interval, cfg.relevance_threshold)
         self.check = SelfCheck(cfg.max_retries, cfg.self_check)
         self.budget = cfg.move_budget(problem.map_size)
@@ -191,10 +174,7 @@ class _Episode:
             "map_size": self.map_size,
             "max_steps": self.budget,
             "max_window": self.aow.max_size,
-            "lookahead": cfg.lookahead if cfg.aow and agent.reasoner.looks_along_plan else 0,
-            "unseen_cost": cfg.unseen_cost,
-            "wall_cost": cfg.wall_cost,
-            "wall_reach": cfg.wall_reach,
+            "lookahead": lookahead,
             "window_fixed": not cfg.aow,
         }
         """The fields of every turn's :class:`TurnInput` that stay the same all trial."""

@@ -21,7 +21,7 @@ from collections.abc import Callable, Mapping, Set
 import numpy as np
 
 from satplanner.agent.memory import KnownObstacles, added_obstacles
-from satplanner.agent.reasoner import WALL_REACH, TurnInput
+from satplanner.agent.reasoner import TurnInput
 from satplanner.sim.sensors import BLOCKED
 from satplanner.world.graphsearch import compiled_kernel
 from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset, distance, neighbors
@@ -128,6 +128,10 @@ def weighted_optimistic_astar(
             h = distance(v, goal)
             heapq.heappush(heap, (gv + h, h, euclid(v, goal), v[0] * hgt + v[1], v))
     return None
+
+
+WALL_REACH = 6
+"""How far past a shown wall the walls-continue prior predicts it to go on, by default (the LiDAR range)."""
 
 
 def wall_continuations(

@@ -65,10 +65,6 @@ class ReasonerError(Exception):
         super().__init__(reason)
 
 
-WALL_REACH = 6
-"""How far past a shown wall the walls-continue prior (``wall_cost``) predicts it to go on, by default (LiDAR range)."""
-
-
 @fast_init
 @dataclass(frozen=True)
 class ObstacleClaim:
@@ -106,12 +102,6 @@ class TurnInput:
     """Largest window size the agent will build."""
     lookahead: int = 0
     """How many cells of its planned path the reasoner may ask to be shown each turn (0: none)."""
-    unseen_cost: float = 1.0
-    """What a planned move into a cell shown as not seen by the LiDAR costs (1: the free-space assumption)."""
-    wall_cost: float = 1.0
-    """What a planned move into a cell not shown free that continues a shown straight wall costs (1: no prior)."""
-    wall_reach: int = WALL_REACH
-    """How many cells past a shown wall that prior predicts it to go on."""
     window_fixed: bool = False
     """True when the agent ignores window requests (the no-AOW ablation): the window stays a size-1 disc."""
 
@@ -178,9 +168,6 @@ class Reasoner(ABC, Configurable):
     kind: ClassVar[str] = "reasoner"
     is_llm: ClassVar[bool] = False
     """True only for reasoners whose decisions come from a language model."""
-    looks_along_plan: ClassVar[bool] = False
-    """True for reasoners that use the look budget (:attr:`TurnInput.lookahead`, :attr:`WindowRequest.plan`);
-    the others get a budget of 0 (an LLM's answer format has no field for it)."""
     reads_local_memories: ClassVar[bool] = True
     """True for reasoners shown the local memories retrieved near the robot (a model's prompt lists them); a
     reasoner that plans on the obstacles Memory holds and never reads them (``rule``) is spared the retrieval."""
@@ -191,6 +178,12 @@ class Reasoner(ABC, Configurable):
     def fallback_reasoner(self) -> str | None:
         """The reasoner that decides after Self-Check rejected every retry (None: the trial fails instead)."""
         return "rule"
+
+    def look(self) -> tuple[int, bool]:
+        """The look budget this reasoner uses (:attr:`TurnInput.lookahead`, :attr:`WindowRequest.plan`) and whether
+        the look goes on past cells the LiDAR has not seen; ``(0, False)`` for a reasoner with no plan to look along.
+        """
+        return 0, False
 
     def check_ready(self) -> None:
         """Raise :class:`InputError` when this reasoner cannot answer here at all (cheap, no request)."""

@@ -24,6 +24,10 @@ It makes the decisions the paper asks the LLM to make, from the :class:`TurnInpu
   is provably unreachable and is declared so, with the reason.
 
 The known obstacles and the optimistic path are :mod:`satplanner.agent.knowledge`'s (Self-Check uses them too).
+
+Options (:class:`RuleOptions`, written ``rule(lookahead=10,wall_cost=2,wall_reach=4)``): the look along its
+plan and the prices its plan pays. They are this reasoner's, not the agent's: no other reasoner plans, so
+no other reads them (the agent asks the reasoner for its look, :meth:`Reasoner.look`).
 """
 
 from __future__ import annotations
@@ -31,9 +35,10 @@ from __future__ import annotations
 import threading
 from collections.abc import Iterator, Mapping, Set
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 from satplanner.agent.knowledge import (
+    WALL_REACH,
     euclid,
     explored_obstacles,
     known_obstacles,
@@ -44,6 +49,7 @@ from satplanner.agent.knowledge import (
 from satplanner.agent.memory import added_obstacles, membership
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
 from satplanner.agent.window import (
+    DEFAULT_LOOKAHEAD,
     DISC,
     FRONTIER,
     Frontier,
@@ -61,13 +67,31 @@ from satplanner.world.hexgrid import (
 )
 
 
+@dataclass(frozen=True)
+class RuleOptions:
+    """The ``rule`` reasoner's options: the look along its plan and what its plan pays for guesses."""
+
+    lookahead: int = field(default=DEFAULT_LOOKAHEAD, metadata={"min": 0})
+    """Look budget: cells of its planned path it may have shown each turn, besides its window (0: none)."""
+    look_past_unseen: bool = False
+    """The look along the plan goes on past cells the LiDAR has not seen (shown as unseen), up to a blocked one."""
+    unseen_cost: float = field(default=1.0, metadata={"min": 1.0})
+    """What its plan pays for a move into a cell shown as not seen by the LiDAR (1: the free-space
+    assumption; more: walls' shadows are assumed to hide more wall, so plans prefer seen free cells)."""
+    wall_cost: float = field(default=1.0, metadata={"min": 1.0})
+    """What its plan pays for a move into a cell not shown free that continues a shown straight wall (a prior:
+    walls go on, so a plan through a wall's hidden continuation is a guess against it); 1: no such prior."""
+    wall_reach: int = field(default=WALL_REACH, metadata={"min": 1})
+    """How many cells past a shown wall ``wall_cost``'s prior predicts it to go on."""
+
+
 class RuleReasoner(Reasoner):
     """Deterministic reasoner (see the module docstring). Never presented as an LLM."""
 
     name = "rule"
     is_llm = False
-    looks_along_plan = True
     reads_local_memories = False
+    Options: ClassVar[type] = RuleOptions
 
     def __init__(self, **options: Any) -> None:
         super().__init__(**options)
@@ -80,6 +104,10 @@ class RuleReasoner(Reasoner):
         if cache is None:
             cache = self._local.cache = _PlanCache()
         return cache
+
+    def look(self) -> tuple[int, bool]:
+        """The look budget and whether the look goes on past unseen cells (its options)."""
+        return self.options.lookahead, self.options.look_past_unseen
 
     def begin_trial(self, start: Offset, goal: Offset, map_size: tuple[int, int]) -> None:
         self._local.cache = _PlanCache()
@@ -132,12 +160,13 @@ class RuleReasoner(Reasoner):
 
     def _prices(self, turn: TurnInput, blocked: Set[Offset]) -> dict[Offset, float]:
         """What a planned move into a cell costs where it is not one move (``unseen_cost``, ``wall_cost``)."""
+        o: RuleOptions = self.options
         prices: dict[Offset, float] = {}
-        if turn.unseen_cost > 1.0:
-            prices = dict.fromkeys(self._shown_unseen(turn.window), turn.unseen_cost)
-        if turn.wall_cost > 1.0:
-            for cell in wall_continuations(blocked, self._shown_free(turn), turn.map_size, turn.wall_reach):
-                prices[cell] = max(prices.get(cell, 1.0), turn.wall_cost)
+        if o.unseen_cost > 1.0:
+            prices = dict.fromkeys(self._shown_unseen(turn.window), o.unseen_cost)
+        if o.wall_cost > 1.0:
+            for cell in wall_continuations(blocked, self._shown_free(turn), turn.map_size, o.wall_reach):
+                prices[cell] = max(prices.get(cell, 1.0), o.wall_cost)
         return prices
 
     def _shown_free(self, turn: TurnInput) -> frozenset[Offset]:

@@ -49,10 +49,11 @@ TARGET_PATH = 1.30
 """The target box of SATPlanner's default point: search space ≤ 0.60 × A*'s and path ≤ 1.30 × A*'s."""
 
 KNOB = "lookahead"
-"""SATPlanner's option that trades cells for path: the look budget along its plan."""
+"""The ``rule`` reasoner's option that trades cells for path: the look budget along its plan."""
 
 PRICE = "unseen_cost"
-"""The knob's second option: what the reasoner's plan pays for a move into a cell shown as not seen by the LiDAR."""
+"""The knob's second option (the ``rule`` reasoner's too): what its plan pays for a move into a cell shown as not
+seen by the LiDAR."""
 
 KNOB_SETTINGS: tuple[tuple[int, int | None, float | None], ...] = (
     (0, None, None), (1, None, None), (2, None, None), (3, None, None), (4, None, None), (10, None, None),
@@ -73,7 +74,10 @@ def default_specs() -> list[PlannerSpec]:
     """SATPlanner (rule) by default, without the AOW, over the knob's :data:`KNOB_SETTINGS`; then D* Lite."""
     sat = PlannerSpec.of("satplanner", reasoner=DEFAULT_REASONER)
     knob = [
-        sat.with_options(**{KNOB: k}, **({} if r is None else {"lidar_range": r}), **({} if c is None else {PRICE: c}))
+        sat.with_options(
+            reasoner=Spec(DEFAULT_REASONER, ((KNOB, k), *(() if c is None else ((PRICE, c),)))),
+            **({} if r is None else {"lidar_range": r}),
+        )
         for k, r, c in KNOB_SETTINGS
     ]
     return [
@@ -162,9 +166,7 @@ def tradeoff_point(
         detail=point_detail(key),
         trail_share=trail,
         lidar_range=lidar if isinstance(lidar, int) else None,
-        on_knob=key.spec.name == "satplanner"
-        and {k for k, _ in key.spec.options} <= {KNOB, PRICE, "lidar_range", "reasoner"}
-        and dict(key.spec.options).get("reasoner", DEFAULT_REASONER) == DEFAULT_REASONER,
+        on_knob=key.spec.name == "satplanner" and on_the_knob(key.spec),
         priced=float(key.config.get(PRICE, 1.0)) > 1.0,
     )
 
@@ -213,6 +215,18 @@ def dominance(points: list[TradeoffPoint], default_range: int) -> list[Dominance
         else:
             out.append(Dominance(r, ref.path_ratio, ref.cells_ratio, best.label, best.path_ratio, best.cells_ratio))
     return out
+
+
+def on_the_knob(spec: PlannerSpec) -> bool:
+    """True for a SATPlanner spec that differs from the default in the knob, its price and the LiDAR range only."""
+    options = dict(spec.options)
+    reasoner = options.pop("reasoner", Spec(DEFAULT_REASONER))
+    reasoner = reasoner if isinstance(reasoner, Spec) else Spec(str(reasoner))
+    return (
+        set(options) <= {"lidar_range"}
+        and reasoner.name == DEFAULT_REASONER
+        and {k for k, _ in reasoner.options} <= {KNOB, PRICE}
+    )
 
 
 def point_detail(key: SpecKey) -> str:

@@ -12,15 +12,16 @@ because no decision used them. ``explored`` lists those cells for drawing.
 
 Options: the agent's (:class:`~satplanner.agent.agent.AgentConfig`: the ablation switches
 ``memory``, ``aow`` and ``self_check`` of Table II, the LiDAR range, the largest window, the
-move budget ``max_steps``, the summary interval, the local-memory relevance threshold,
-Self-Check's retries, and the look budget ``lookahead``: cells of its plan the reasoner may
-have shown each turn besides its window, the knob that trades cells for path; 0 turns it off;
-``look_past_unseen``, the look going on past cells the LiDAR has not seen; ``unseen_cost``, what a
-planned move into a cell shown unseen costs, the knob's second option; and ``wall_cost``, what a planned move
-into a shown wall's predicted continuation costs, a walls-continue prior)
-plus ``reasoner``: a reasoner spec, default ``rule`` (the embedded
+move budget ``max_steps``, the summary interval, the local-memory relevance threshold and
+Self-Check's retries) plus ``reasoner``: a reasoner spec, default ``rule`` (the embedded
 deterministic policy — not an LLM), with the reasoner's own options in parentheses, e.g.
-``satplanner:memory=false,reasoner=llm(model=o1,llm_cache=o1.sqlite)``.
+``satplanner:memory=false,reasoner=llm(model=o1,llm_cache=o1.sqlite)`` or
+``satplanner:reasoner=rule(lookahead=10,wall_cost=2,wall_reach=4)`` (the look along the plan and
+the plan's prices are the ``rule`` reasoner's: :class:`~satplanner.agent.rule.RuleOptions`).
+
+**Stored keys.** Results are keyed by :meth:`SATPlanner.config`, which writes the ``rule`` options
+where they stood before they moved onto the reasoner (:func:`legacy_config`): every result stored
+before the move keeps its key.
 """
 
 from __future__ import annotations
@@ -28,21 +29,34 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import Any
 
 from satplanner.agent.agent import Agent, AgentConfig, AgentOutcome
 from satplanner.agent.reasoner import Reasoner, make_reasoner, reasoner_class
 from satplanner.agent.trace import TraceWriter
 from satplanner.planners.base import OnlinePlanner, PlanResult, Problem
 from satplanner.sim.executor import Executor, NavigationProblem
-from satplanner.spec import Spec
+from satplanner.spec import Spec, coerce
+
+RULE_OPTIONS_BEFORE: dict[str, Any] = {
+    "lookahead": 6,
+    "look_past_unseen": False,
+    "unseen_cost": 1.0,
+    "wall_cost": 1.0,
+    "wall_reach": 6,
+}
+"""The ``rule`` reasoner's options that were the planner's before they moved onto the reasoner, with the defaults
+they had then. ``lookahead`` was keyed always, the others only when set (``keyed_if_set``)."""
 
 
 @dataclass(frozen=True)
 class SATPlannerOptions(AgentConfig):
     """SATPlanner's options: the agent's configuration (one source of truth) and the reasoner that drives it."""
 
-    reasoner: Spec = field(default=Spec("rule"), metadata={"registry": "reasoner"})
-    """The reasoner and its options, e.g. ``rule`` or ``llm(model=o1,llm_cache=o1.sqlite)``."""
+    reasoner: Spec = field(
+        default=Spec("rule"), metadata={"registry": "reasoner", "moved_in": dict.fromkeys(RULE_OPTIONS_BEFORE, "rule")}
+    )
+    """The reasoner and its options, e.g. ``rule(lookahead=10)`` or ``llm(model=o1,llm_cache=o1.sqlite)``."""
 
 
 class SATPlanner(OnlinePlanner):
@@ -118,13 +132,14 @@ class SATPlanner(OnlinePlanner):
         )
 
     def config(self) -> dict[str, object]:
-        """The configuration that keys stored results: the reasoner's options that change no decision are left out."""
+        """The configuration that keys stored results: the reasoner's options that change no decision are left out,
+        and the ``rule`` options written where results stored before keep them (:func:`legacy_config`)."""
         config = super().config()
         unkeyed = reasoner_class(self.options.reasoner.name).unkeyed_options
         pairs = config.get("reasoner_options")
         if unkeyed and isinstance(pairs, list):
             config["reasoner_options"] = [p for p in pairs if p[0] not in unkeyed]
-        return config
+        return legacy_config(config)
 
     def prompt_version(self) -> str | None:
         """The Prompt Manager's version when the reasoner prompts a model (part of a stored result's key)."""
@@ -139,3 +154,24 @@ class SATPlanner(OnlinePlanner):
         """Release the reasoner's resources."""
         if self._agent is not None:
             self._agent.reasoner.close()
+
+
+def legacy_config(config: dict[str, object]) -> dict[str, object]:
+    """``config`` with the ``rule`` reasoner's look and prices written as the planner's options, as before they
+    moved (:data:`RULE_OPTIONS_BEFORE`): the one place that maps the new configuration to the stored one.
+
+    ``lookahead`` is written for every reasoner, as it was (an LLM reasoner was keyed with the default, which it
+    never used); the others only when set. Their text values are typed as they were stored.
+    """
+    pairs = config.get("reasoner_options")
+    moved: dict[str, object] = {}
+    if config.get("reasoner") == "rule" and isinstance(pairs, list):
+        moved = {k: coerce(v, type(RULE_OPTIONS_BEFORE[k]), k) for k, v in pairs if k in RULE_OPTIONS_BEFORE}
+        config["reasoner_options"] = [p for p in pairs if p[0] not in RULE_OPTIONS_BEFORE]
+    out: dict[str, object] = {}
+    for key, value in config.items():
+        if key == "reasoner":
+            out["lookahead"] = moved.pop("lookahead", RULE_OPTIONS_BEFORE["lookahead"])
+            out.update(moved)
+        out[key] = value
+    return out
