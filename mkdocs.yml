@@ -8,6 +8,8 @@ theme:
   name: mkdocs
 exclude_docs: |
   _ext/
+hooks:
+  - docs/_ext/api_pages.py   # `::: PACKAGE.*` on an API page: every module of PACKAGE it does not name
 validation:
   omitted_files: warn
   absolute_links: warn

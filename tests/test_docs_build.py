@@ -34,4 +34,6 @@ def test_the_site_builds_strict_without_warnings(tmp_path: Path) -> None:
     assert done.returncode == 0, log[-4000:]
     assert "WARNING" not in log, log[-4000:]
     assert (site / "api" / "planners" / "index.html").exists()
-    assert ":class:`" not in (site / "api" / "agent" / "index.html").read_text(encoding="utf-8")
+    agent = (site / "api" / "agent" / "index.html").read_text(encoding="utf-8")
+    assert ":class:`" not in agent  # the docstrings' Sphinx roles became links (docs/_ext/sphinx_roles.py)
+    assert 'id="satplanner.agent.trace_html"' in agent  # named by no line: the page's wildcard brought it in
