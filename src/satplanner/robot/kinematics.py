@@ -5,7 +5,7 @@ face (the *hinge*) until the neighbouring face lies on the ground. The paper's g
 *two-step roll*: from an equilateral face, tip over one of its cables onto the isosceles face
 beyond, then over that face's other cable onto the next equilateral face. From each
 equilateral face there are three rolls (one leads back), and the centre's footprints form a
-honeycomb lattice (see :mod:`satplanner.robot.lattice`).
+honeycomb lattice (see :mod:`satplanner.robot.groundmap`).
 
 Which cable to contract for a tip (found in physics, see docs/robot.md): from an equilateral
 face, to tip over hinge ``(p, q)`` whose isosceles neighbour has its gap at ``p``, contract the
