@@ -134,10 +134,16 @@ def test_a_list_on_the_command_line_is_split_by_the_same_parser() -> None:
         ("satplanner:reasoner=llm(model=o1,colour=blue)", "reasoner 'llm' has no option 'colour'"),
         ("satplanner:reasoner=gpt", "unknown reasoner 'gpt'"),
         ("satplanner:memory=maybe", "planner 'satplanner' option 'memory' expects bool, got 'maybe'"),
-        ("satplanner:lidar_range=0", "option lidar_range must be at least 1"),
-        ("satplanner:max_steps=-1", "option max_steps must be >= 0"),
+        ("satplanner:lidar_range=0", "planner 'satplanner' option 'lidar_range' must be >= 1, got 0"),
+        ("satplanner:max_steps=-1", "planner 'satplanner' option 'max_steps' must be >= 0, got -1"),
         ("astar:memory=false", "planner 'astar' has no option 'memory'; known: none"),
-        ("satplanner:reasoner=llm(model=o1,fallback=maybe)", "option fallback='maybe'"),
+        ("satplanner:reasoner=llm(model=o1,fallback=maybe)", "option 'fallback' must be one of none, rule, got maybe"),
+        ("satplanner:reasoner=llm(model=o1,family=gpt)", "reasoner 'llm' option 'family' must be one of auto, chat,"),
+        (
+            "dstar-lite:first_direction=6",
+            "planner 'dstar-lite' option 'first_direction' must be between 0 and 5, got 6",
+        ),
+        ("rrtstar:max_time_s=nan", "planner 'rrtstar' option 'max_time_s' must be > 0, got nan"),
     ],
 )
 def test_bad_options_name_the_option_as_written(text: str, words: str) -> None:
@@ -177,3 +183,49 @@ def test_a_reasoner_is_written_the_same_way_alone_as_inside_a_planner_spec() -> 
     assert [ablation_of(s) for s in specs] == ["full", "no-memory", "no-aow", "no-self-check"]
     with pytest.raises(InputError, match="bad reasoner spec 'a b': expected NAME or NAME"):
         make_planner("satplanner", reasoner="a b")
+
+
+def test_a_declared_range_is_checked_the_same_way_in_python_as_in_a_spec() -> None:
+    """One check (``spec.check_ranges``) on both paths: ``Options(...)`` in Python refuses what the spec refuses."""
+    from satplanner.agent.agent import AgentConfig
+    from satplanner.llm.options import LLMReasonerOptions
+    from satplanner.planners.dstar_lite import DStarLiteOptions
+    from satplanner.robot.controller import ControllerOptions
+
+    with pytest.raises(InputError, match=r"^option 'lidar_range' must be >= 1, got 0$"):
+        AgentConfig(lidar_range=0)
+    with pytest.raises(InputError, match=r"^planner 'satplanner' option 'lidar_range' must be >= 1, got 0$"):
+        make_planner("satplanner:lidar_range=0")
+    with pytest.raises(InputError, match="option 'family' must be one of auto, chat"):
+        LLMReasonerOptions(family="gpt")
+    with pytest.raises(InputError, match=r"option 'first_direction' expects int, got 1\.5"):
+        DStarLiteOptions(first_direction=1.5)  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="option 'depth' must be between 1 and 8, got 9"):
+        ControllerOptions(depth=9)
+
+
+def test_every_planner_declares_its_ranges_beside_its_options_and_checks_them_however_built() -> None:
+    """No hand-written range loop left: an Options class with a declared range derives from ``Checked``."""
+    import dataclasses
+
+    from satplanner.agent.agent import AgentConfig
+    from satplanner.llm.options import LLMReasonerOptions
+    from satplanner.planners import planner_names
+    from satplanner.planners.registry import planner_class
+    from satplanner.spec import Checked
+
+    classes = {planner_class(name).Options for name in planner_names()} | {AgentConfig, LLMReasonerOptions}
+    ranged = {
+        c for c in classes if any({"min", "max", "above", "choices"} & f.metadata.keys() for f in dataclasses.fields(c))
+    }
+    assert {"SATPlannerOptions", "DStarLiteOptions", "RRTstarOptions", "DWAOptions", "LLMReasonerOptions"} <= {
+        c.__name__ for c in ranged
+    }
+    assert all(issubclass(c, Checked) for c in ranged), [c for c in ranged if not issubclass(c, Checked)]
+
+
+def test_the_llm_options_know_every_model_family_of_the_client() -> None:
+    from satplanner.llm.client import FAMILIES
+    from satplanner.llm.options import FAMILY_NAMES
+
+    assert tuple(FAMILIES) == FAMILY_NAMES

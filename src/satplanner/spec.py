@@ -30,8 +30,13 @@ results stored before the rename keep their key. An option added later that leav
 planner's decisions as they were at its default has ``metadata["keyed_if_set"]``: it enters
 that configuration only when set to something else, so results stored before it keep theirs. An option
 that moved into a nested spec is named in that spec field's ``metadata["moved_in"]`` (option -> the spec it
-moved to): the former spelling is refused with the new one. A field's range is declared beside it in
-``metadata`` (``min``, ``max``, ``choices``) and checked once, where the option enters (:func:`make_options`).
+moved to): the former spelling is refused with the new one.
+
+A field's range is declared beside it in ``metadata``: ``min`` and ``max`` (inclusive), ``above`` (an exclusive
+lower bound: ``above=0`` is "> 0") and ``choices``; an ``int`` field with a range also takes only integers. One
+function checks it (:func:`check_ranges`), on every path an Options instance is made: where the option enters as
+text or typed values (:func:`make_options`), and when Python constructs an Options class directly, if the class
+derives from :class:`Checked` (its ``__post_init__``). ``satplanner planners`` lists the range beside the option.
 """
 
 from __future__ import annotations
@@ -271,6 +276,25 @@ class OptionDoc:
     type: str
     default: str
     help: str
+    range: str = ""
+    """The declared range (``>= 1``, ``between 0 and 5``, ``one of none, rule``); empty when there is none."""
+
+
+class RangeError(InputError):
+    """An option outside the range declared in its field's metadata (:func:`check_ranges`)."""
+
+
+class Checked:
+    """Base of an Options dataclass whose declared ranges are checked however it is made.
+
+    ``__post_init__`` runs :func:`check_ranges`, the one check :func:`make_options` runs too, so
+    ``AgentConfig(lidar_range=0)`` in Python is refused exactly as ``satplanner:lidar_range=0`` is.
+    A subclass with a check that is not a range (a relation between two fields) extends
+    ``__post_init__`` and calls ``super().__post_init__()`` first.
+    """
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
 
 
 class Configurable:
@@ -322,11 +346,15 @@ def make_options(options_cls: type, values: Mapping[str, Any], owner: str) -> An
         if key not in fields:
             raise InputError(f"{owner} has no option {key!r}; known: {', '.join(fields) or 'none'}")
         typed[key] = _typed_value(value, hints[key], fields[key], f"{owner} option {key!r}")
-        _check_range(typed[key], fields[key], f"{owner} option {key!r}")
     try:
-        return options_cls(**typed)
+        options = options_cls(**typed)
+        if not isinstance(options, Checked):
+            check_ranges(options)
+    except RangeError as exc:
+        raise InputError(f"{owner} {exc.cause}") from None
     except InputError as exc:
         raise InputError(f"{owner}: {exc.cause}") from None
+    return options
 
 
 def _moved_error(owner: str, key: str, moved: Mapping[str, str], values: Mapping[str, Any]) -> InputError:
@@ -337,16 +365,54 @@ def _moved_error(owner: str, key: str, moved: Mapping[str, str], values: Mapping
     return InputError(f"{owner} option {key!r} is now an option of {home.split('=')[-1]}: write {home}({inner})")
 
 
-def _check_range(value: Any, field: dataclasses.Field[Any], what: str) -> None:
-    """The range declared beside the option (``metadata`` ``min``, ``max``, ``choices``), as OMPL's ``ParamSet``
-    declares its parameters' ranges: checked here, once, where every option enters."""
+def check_ranges(options: Any) -> None:
+    """Every field's range declared beside it (``metadata`` ``min``, ``max``, ``above``, ``choices``; module
+    docstring), as OMPL's ``ParamSet`` declares its parameters' ranges: raises :class:`RangeError` naming the option
+    and the bad value. The one check of both paths, :func:`make_options` and :class:`Checked`."""
+    for f in _ranged_fields(type(options)):
+        value = getattr(options, f.name)
+        if f.type in ("int", int) and (not isinstance(value, int) or isinstance(value, bool)):
+            raise RangeError(f"option {f.name!r} expects int, got {value!r}")
+        if not _in_range(value, f):
+            raise RangeError(f"option {f.name!r} must be {range_text(f)}, got {format_value(value)}")
+
+
+_RANGE_KEYS = frozenset({"min", "max", "above", "choices"})
+_RANGED: dict[type, tuple[dataclasses.Field[Any], ...]] = {}
+
+
+def _ranged_fields(options_cls: type) -> tuple[dataclasses.Field[Any], ...]:
+    """The fields of ``options_cls`` with a declared range (looked up once per class)."""
+    found = _RANGED.get(options_cls)
+    if found is None:
+        found = _RANGED[options_cls] = tuple(
+            f for f in dataclasses.fields(options_cls) if _RANGE_KEYS & f.metadata.keys()
+        )
+    return found
+
+
+def _in_range(value: Any, field: dataclasses.Field[Any]) -> bool:
     meta = field.metadata
     if "choices" in meta and value not in meta["choices"]:
-        raise InputError(f"{what} must be one of {', '.join(map(str, meta['choices']))}, got {format_value(value)}")
-    low, high = meta.get("min"), meta.get("max")
-    if (low is not None and value < low) or (high is not None and value > high):
-        bounds = f">= {low}" if high is None else f"<= {high}" if low is None else f"between {low} and {high}"
-        raise InputError(f"{what} must be {bounds}, got {format_value(value)}")
+        return False
+    low, high, above = meta.get("min"), meta.get("max"), meta.get("above")
+    try:  # written so that NaN is out of every range
+        return (low is None or value >= low) and (high is None or value <= high) and (above is None or value > above)
+    except TypeError:  # not a number (a Python caller's str)
+        return False
+
+
+def range_text(field: dataclasses.Field[Any]) -> str:
+    """The range declared beside ``field`` in words (``>= 1``, ``between 0 and 5``, ``one of a, b``); ``""``: none."""
+    meta = field.metadata
+    if "choices" in meta:
+        return "one of " + ", ".join(map(format_value, meta["choices"]))
+    low, high, above = meta.get("min"), meta.get("max"), meta.get("above")
+    if low is not None and high is not None and above is None:
+        return f"between {low} and {high}"
+    return " and ".join(
+        f"{sign} {bound}" for sign, bound in ((">=", low), (">", above), ("<=", high)) if bound is not None
+    )
 
 
 def _nested_hint(key: str, values: Mapping[str, Any], field: dataclasses.Field[Any], options: Any) -> str:
@@ -446,7 +512,7 @@ def _type_name(kind: Any) -> str:
 
 
 def option_docs(options_cls: type) -> list[OptionDoc]:
-    """Each field of ``options_cls``: name, type, default and help (``metadata["help"]`` or its docstring)."""
+    """Each field of ``options_cls``: name, type, default, help (``metadata["help"]`` or its docstring) and range."""
     hints = get_type_hints(options_cls)
     docs = field_docstrings(options_cls)
     defaults = options_cls()
@@ -454,7 +520,7 @@ def option_docs(options_cls: type) -> list[OptionDoc]:
     for f in dataclasses.fields(options_cls):
         kind = f.metadata.get("registry") or _type_name(hints[f.name])
         text = f.metadata.get("help") or docs.get(f.name, "")
-        out.append(OptionDoc(f.name, str(kind), format_value(getattr(defaults, f.name)), text))
+        out.append(OptionDoc(f.name, str(kind), format_value(getattr(defaults, f.name)), text, range_text(f)))
     return out
 
 

@@ -23,6 +23,7 @@ def test_every_planner_and_reasoner_is_listed_with_typed_documented_options() ->
         "type": "int",
         "default": "0",
         "help": agent["max_steps"]["help"],
+        "range": ">= 0",
     } and agent["max_steps"]["help"].startswith("Moves allowed")
     assert agent["reasoner"]["type"] == "reasoner" and agent["reasoner"]["default"] == "rule"
     llm = {o["name"]: o for o in entries[("reasoner", "llm")]["options"]}
@@ -30,6 +31,7 @@ def test_every_planner_and_reasoner_is_listed_with_typed_documented_options() ->
     assert all(o["help"] for e in entries.values() for o in e["options"])
     text = CliRunner().invoke(app, ["planners"]).stdout
     assert "planner rrtstar (built-in, sample-based)" in text and "iterations" in text
+    assert "between 0 and 1" in text  # rrtstar's goal_bias: the range declared beside the option
 
 
 def test_version() -> None:

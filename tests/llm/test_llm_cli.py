@@ -87,7 +87,7 @@ def test_the_former_llm_flags_are_refused_with_the_spec_that_replaces_them(map_f
     assert "--model, --llm-retries, --reasoner are gone" in out.stderr
     assert "--planner 'satplanner:reasoner=llm(model=M,max_retries=-1)'" in out.stderr
     negative = cli(*where, "--planner", "satplanner:reasoner=llm(model=M,max_retries=-1)")
-    assert negative.returncode == 2 and "reasoner 'llm': option max_retries must be >= 0, got -1" in negative.stderr
+    assert negative.returncode == 2 and "reasoner 'llm' option 'max_retries' must be >= 0, got -1" in negative.stderr
     with pytest.raises(InputError, match="reasoner 'llm' option 'timeout' expects float, got 'soon'"):
         make_planner("satplanner:reasoner=llm(model=M,timeout=soon)")
     with pytest.raises(InputError, match="planner 'astar' has no option 'reasoner'"):

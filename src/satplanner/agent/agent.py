@@ -55,16 +55,19 @@ from satplanner.agent.window import (
     ObservationWindow,
     WindowRequest,
 )
-from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
 from satplanner.sim.executor import Executor, MoveReport, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, BeliefMap
+from satplanner.spec import Checked
 from satplanner.world.hexgrid import Offset
 
 
 @dataclass(frozen=True)
-class AgentConfig:
-    """The agent's switches and bounds; the ``satplanner`` planner's options are these plus its reasoner."""
+class AgentConfig(Checked):
+    """The agent's switches and bounds; the ``satplanner`` planner's options are these plus its reasoner.
+
+    Ranges are declared beside the fields and checked however the configuration is made (:class:`Checked`).
+    """
 
     memory: bool = True
     """Memory module on (Table II ablation: false)."""
@@ -72,25 +75,18 @@ class AgentConfig:
     """Adaptive Observation Window on; false fixes the window at size 1 (Table II ablation)."""
     self_check: bool = True
     """Self-Check verifies every decision; false executes them unverified (Table II ablation)."""
-    lidar_range: int = 6
+    lidar_range: int = field(default=6, metadata={"min": 1})
     """LiDAR range in cells."""
-    max_window: int = 0
+    max_window: int = field(default=0, metadata={"min": 0})
     """Largest window size; 0 = the LiDAR range."""
-    max_steps: int = field(default=0, metadata={"formerly": "step_budget"})
+    max_steps: int = field(default=0, metadata={"formerly": "step_budget", "min": 0})
     """Moves allowed (turns: this plus 16 × the largest window); 0 = 4 × the number of cells of the map."""
     summary_interval: int = DEFAULT_SUMMARY_INTERVAL
     """Turns between two state summaries written into Memory."""
     relevance_threshold: float = DEFAULT_RELEVANCE_THRESHOLD
     """Smallest relevance of a local memory to be shown to the reasoner."""
-    max_retries: int = 2
+    max_retries: int = field(default=2, metadata={"min": 0})
     """Self-Check's retries of a rejected decision before the fallback rule reasoner decides."""
-
-    def __post_init__(self) -> None:
-        if self.lidar_range < 1:
-            raise InputError(f"option lidar_range must be at least 1, got {self.lidar_range}")
-        for key in ("max_window", "max_steps", "max_retries"):
-            if getattr(self, key) < 0:
-                raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
 
     def window_bound(self) -> int:
         if not self.aow:

@@ -39,7 +39,7 @@ def catalog(registry: LazyRegistry[Any]) -> list[dict[str, Any]]:
 def planners(
     as_json: Annotated[bool, typer.Option("--json", help="Print the catalogue as JSON.")] = False,
 ) -> None:
-    """List every planner and reasoner (built-in and plugins) with its options, types, defaults and help."""
+    """List every planner and reasoner (built-in and plugins) with its options, types, defaults, ranges and help."""
     from rich.console import Console
     from rich.table import Table
 
@@ -61,10 +61,10 @@ def planners(
         console.print(f"{title}: {entry['help']}")
         if entry["options"]:
             table = Table(show_header=True, box=None, padding=(0, 2))
-            for column in ("option", "type", "default", "help"):
+            for column in ("option", "type", "default", "range", "help"):
                 table.add_column(column)
             for o in entry["options"]:
-                table.add_row(o["name"], o["type"], o["default"], o["help"])
+                table.add_row(o["name"], o["type"], o["default"], o["range"], o["help"])
             console.print(table)
         else:
             console.print("  no options")

@@ -8,19 +8,29 @@ from ``OPENAI_API_KEY`` and is never an option.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from satplanner.errors import InputError
+from satplanner.spec import Checked
 
 FALLBACKS = ("none", "rule")
 """``fallback`` values: what decides when Self-Check rejected every retry of the model."""
+FAMILY_NAMES = (
+    "chat",
+    "openai-reasoning",
+    "openai-reasoning-legacy",
+    "deepseek-chat",
+    "deepseek-reasoner",
+    "local-reasoning",
+)
+"""The names of :data:`satplanner.llm.client.FAMILIES` (kept here so the options need not import the client; a test
+keeps the two equal): with ``auto``, the ``family`` values."""
 UNKEYED = frozenset({"price_in", "price_out"})
 """Options that change no request or decision: left out of the results database's configuration hash."""
 
 
 @dataclass(frozen=True)
-class LLMReasonerOptions:
-    """Options of the LLM reasoners (see the module docstring)."""
+class LLMReasonerOptions(Checked):
+    """Options of the LLM reasoners (see the module docstring); ranges declared beside the fields (:class:`Checked`)."""
 
     model: str = ""
     """Model name; default with ``local_model``: ``local:<file name>``; for replay: the one in the cache."""
@@ -30,59 +40,38 @@ class LLMReasonerOptions:
     """Path of the SQLite response cache (read and filled; replay reads only)."""
     local_model: str = ""
     """A GGUF file to serve with the embedded llama.cpp server for the run."""
-    max_retries: int = 2
+    max_retries: int = field(default=2, metadata={"min": 0})
     """SDK re-sends of a call that timed out or met 408/409/429/5xx (never to a ``local_model`` server)."""
-    timeout: float = 0.0
+    timeout: float = field(default=0.0, metadata={"min": 0})
     """Seconds per attempt of a decision call; 0 = 60 for an endpoint, 600 for ``local_model``."""
-    summary_timeout: float = 0.0
+    summary_timeout: float = field(default=0.0, metadata={"min": 0})
     """Seconds per attempt of a summary call (a longer answer); 0 = 3 × ``timeout``."""
     temperature: float = 0.0
     """Sampling temperature."""
-    max_tokens: int = 0
+    max_tokens: int = field(default=0, metadata={"min": 0})
     """0 = the client's default (400 for ordinary models, no cap for reasoning models)."""
     structured: bool = True
     """Ask for a JSON-schema answer (structured outputs) where the endpoint supports it."""
     model_summary: bool = True
     """The model writes the state summary itself (else Memory's deterministic draft is kept)."""
-    of: str = "llm"
+    of: str = field(default="llm", metadata={"choices": ("llm", "hybrid")})
     """``replay`` only: the reasoner that recorded the cache (``llm`` or ``hybrid``)."""
-    local_threads: int = 0
+    local_threads: int = field(default=0, metadata={"min": 0})
     """``local_model`` only: CPU threads of the llama.cpp server; 0 = half the cores."""
-    fallback: str = "none"
+    fallback: str = field(default="none", metadata={"choices": FALLBACKS})
     """After Self-Check rejected every retry: ``none`` ends the trial (``self-check-exhausted``), ``rule`` decides."""
-    max_calls: int = 500
+    max_calls: int = field(default=500, metadata={"min": 1})
     """Model calls allowed per trial (decisions, retries and summaries); the trial then ends as ``llm-call-limit``."""
-    family: str = "auto"
+    family: str = field(default="auto", metadata={"choices": ("auto", *FAMILY_NAMES)})
     """Model family (:data:`satplanner.llm.client.FAMILIES`): what the model accepts; ``auto`` = from its name."""
-    context: int = 8192
+    context: int = field(default=8192, metadata={"min": 256})
     """``local_model``: the llama.cpp context size in tokens; the prompt budget is kept below it."""
-    prompt_budget: int = 0
+    prompt_budget: int = field(default=0, metadata={"min": 0})
     """Most prompt tokens per request (trimmed below it); 0 = ``context`` minus the answer cap for a local model,
     else 32,000."""
     prefix_cache: bool = True
     """``local_model``: reuse llama.cpp's KV cache of the repeated prompt prefix (the system prompt)."""
-    price_in: float = 0.0
+    price_in: float = field(default=0.0, metadata={"min": 0})
     """USD per million prompt tokens, for the cost figure (given by you, never fetched); 0 = no cost figure."""
-    price_out: float = 0.0
+    price_out: float = field(default=0.0, metadata={"min": 0})
     """USD per million completion tokens (reasoning tokens are billed as completion tokens)."""
-
-    def __post_init__(self) -> None:
-        if self.fallback not in FALLBACKS:
-            raise InputError(f"option fallback={self.fallback!r}: expected one of {', '.join(FALLBACKS)}")
-        if self.of not in ("llm", "hybrid"):
-            raise InputError(f"option of={self.of!r}: expected 'llm' or 'hybrid'")
-        if self.max_retries < 0:
-            raise InputError(f"option max_retries must be >= 0, got {self.max_retries}")
-        for key in (
-            "max_tokens",
-            "local_threads",
-            "timeout",
-            "summary_timeout",
-            "prompt_budget",
-            "price_in",
-            "price_out",
-        ):
-            if getattr(self, key) < 0:
-                raise InputError(f"option {key} must be >= 0, got {getattr(self, key)}")
-        if self.max_calls < 1 or self.context < 256:
-            raise InputError(f"option max_calls must be >= 1 and context >= 256, got {self.max_calls}, {self.context}")

@@ -18,12 +18,11 @@ and the run fails with "stuck". Sensing, cell conversion, collision and the give
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.errors import InputError
 from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.planners.continuous import HEX_CIRCUMRADIUS, LocalPlannerOptions, PlaneRobot, run_local_planner
 from satplanner.sim.executor import Executor, NavigationProblem
@@ -36,24 +35,16 @@ MIN_RHO = 1e-3
 class APFOptions(LocalPlannerOptions):
     """APF parameters (cell widths); defaults tuned by ``scripts/tune_realtime.py``."""
 
-    step_size: float = 0.05
+    step_size: float = field(default=0.05, metadata={"above": 0})
     """Length of one gradient step (cells); one step is one control step of ``max_steps``/``patience``."""
-    attractive_gain: float = 1.0
+    attractive_gain: float = field(default=1.0, metadata={"above": 0})
     """Gain of the goal's attraction."""
-    attractive_radius: float = 1.0
+    attractive_radius: float = field(default=1.0, metadata={"above": 0})
     """Distance to the goal beyond which the attraction stops growing (quadratic -> conic)."""
-    repulsive_gain: float = 0.03
+    repulsive_gain: float = field(default=0.03, metadata={"min": 0})
     """Gain of the obstacles' repulsion."""
-    influence_radius: float = 2.0
+    influence_radius: float = field(default=2.0, metadata={"above": 0})
     """Obstacles whose surface is farther than this (cells) exert no force (Khatib's rho0)."""
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        for name in ("step_size", "attractive_gain", "attractive_radius", "influence_radius"):
-            if getattr(self, name) <= 0:
-                raise InputError(f"option {name!r} must be > 0, got {getattr(self, name)}")
-        if self.repulsive_gain < 0:
-            raise InputError(f"option 'repulsive_gain' must be >= 0, got {self.repulsive_gain}")
 
 
 class APFPolicy:

@@ -14,13 +14,12 @@ both figures where they can be compared (``scripts/bench_baselines.py --check-bi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from ompl import geometric as og
 
-from satplanner.errors import InputError
-from satplanner.planners.ompl_common import HexPlane, OmplOptions, OmplPlanner
+from satplanner.planners.ompl_common import ITERATIONS, HexPlane, OmplOptions, OmplPlanner
 from satplanner.world.hexgrid import Offset
 
 
@@ -33,14 +32,9 @@ class BITstarOptions(OmplOptions):
     iteration is one step of its edge queue, much cheaper than an RRT* sample.
     """
 
-    iterations: int = 4000
-    samples_per_batch: int = 100
+    iterations: int = field(default=4000, metadata=ITERATIONS)
+    samples_per_batch: int = field(default=100, metadata={"min": 1})
     """Samples added per batch (OMPL's default 100)."""
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if not isinstance(self.samples_per_batch, int) or self.samples_per_batch < 1:
-            raise InputError(f"option 'samples_per_batch' must be an integer >= 1, got {self.samples_per_batch!r}")
 
 
 class BITstar(OmplPlanner):

@@ -23,19 +23,19 @@ watchdog (``stuck``) and step budget (``budget``); a :class:`LocalPolicy` is the
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.planners.base import PlanResult
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, Lidar, Scan
 from satplanner.sim.watchdog import ProgressWatchdog
+from satplanner.spec import Checked
 from satplanner.world.hexgrid import SQRT3, Offset, center, direction_between, line, points_to_cells
 
 SUBSTEP = 0.02
@@ -47,24 +47,17 @@ HEX_INRADIUS = 0.5
 
 
 @dataclass(frozen=True)
-class LocalPlannerOptions:
+class LocalPlannerOptions(Checked):
     """Options shared by DWA and APF (units: cell widths, seconds of simulated time, control steps)."""
 
-    lidar_range: int = DEFAULT_LIDAR_RANGE
+    lidar_range: int = field(default=DEFAULT_LIDAR_RANGE, metadata={"min": 1})
     """LiDAR range in cells (the same sensor as every unknown-map planner)."""
-    max_steps: int = 1000
+    max_steps: int = field(default=1000, metadata={"min": 1})
     """Step budget: control steps before the run fails with "budget"."""
-    patience: int = 80
+    patience: int = field(default=80, metadata={"min": 1})
     """Control steps without getting closer to the goal (by ``min_gain``) before failing with "stuck"."""
-    min_gain: float = 0.05
+    min_gain: float = field(default=0.05, metadata={"min": 0})
     """Smallest gain in Euclidean distance to the goal that counts as progress."""
-
-    def __post_init__(self) -> None:
-        for name in ("lidar_range", "max_steps", "patience"):
-            if getattr(self, name) < 1:
-                raise InputError(f"option {name!r} must be at least 1, got {getattr(self, name)}")
-        if self.min_gain < 0:
-            raise InputError(f"option 'min_gain' must be >= 0, got {self.min_gain}")
 
 
 class SensedObstacles:

@@ -32,12 +32,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from satplanner.errors import InputError
 from satplanner.failure import Failure, FailureKind
 from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap
+from satplanner.spec import Checked
 from satplanner.world.hexgrid import OFFSET_STEPS, Offset
 from satplanner.world.hexmap import CellList
 
@@ -294,23 +294,15 @@ def navigate(
 
 
 @dataclass(frozen=True)
-class DStarLiteOptions:
+class DStarLiteOptions(Checked):
     """``lidar_range`` in cells (the agent's default); ``max_steps`` moves before giving up (0 = 4 per map cell)."""
 
-    lidar_range: int = DEFAULT_LIDAR_RANGE
+    lidar_range: int = field(default=DEFAULT_LIDAR_RANGE, metadata={"min": 1})
     """LiDAR range in cells."""
-    max_steps: int = 0
+    max_steps: int = field(default=0, metadata={"min": 0})
     """Moves before giving up; 0 = 4 per map cell."""
-    first_direction: int = field(default=0, metadata={"keyed_if_set": True})
+    first_direction: int = field(default=0, metadata={"keyed_if_set": True, "min": 0, "max": 5})
     """Next-move ties break in direction order from this direction (0 E, 1 NE, 2 NW, 3 W, 4 SW, 5 SE)."""
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.lidar_range, int) or self.lidar_range < 1:
-            raise InputError(f"option 'lidar_range' must be an integer >= 1, got {self.lidar_range!r}")
-        if not isinstance(self.max_steps, int) or self.max_steps < 0:
-            raise InputError(f"option 'max_steps' must be an integer >= 0, got {self.max_steps!r}")
-        if not isinstance(self.first_direction, int) or not 0 <= self.first_direction <= 5:
-            raise InputError(f"option 'first_direction' must be an integer 0-5, got {self.first_direction!r}")
 
 
 class DStarLitePlanner(OnlinePlanner):

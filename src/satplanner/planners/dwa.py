@@ -27,12 +27,11 @@ obstacles; the run then fails with "stuck". Search space: not applicable (None),
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.errors import InputError
 from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.planners.continuous import HEX_CIRCUMRADIUS, LocalPlannerOptions, PlaneRobot, run_local_planner
 from satplanner.sim.executor import Executor, NavigationProblem
@@ -46,21 +45,21 @@ ARC_RESOLUTION = 0.05
 class DWAOptions(LocalPlannerOptions):
     """DWA parameters (cell widths, seconds, radians); defaults tuned by ``scripts/tune_realtime.py``."""
 
-    max_speed: float = 1.0
+    max_speed: float = field(default=1.0, metadata={"above": 0})
     """Top forward speed (cells/s); the robot never drives backwards (min speed 0)."""
-    max_yaw_rate: float = 1.0
+    max_yaw_rate: float = field(default=1.0, metadata={"above": 0})
     """Top yaw rate (rad/s)."""
-    max_accel: float = 2.0
+    max_accel: float = field(default=2.0, metadata={"above": 0})
     """Forward acceleration limit (cells/s²), which sets the window's velocity extent."""
-    max_yaw_accel: float = 6.0
+    max_yaw_accel: float = field(default=6.0, metadata={"above": 0})
     """Yaw acceleration limit (rad/s²)."""
-    dt: float = 0.2
+    dt: float = field(default=0.2, metadata={"above": 0})
     """Control period (s): one command per step, the unit of ``max_steps`` and ``patience``."""
-    predict_time: float = 1.6
+    predict_time: float = field(default=1.6, metadata={"above": 0})
     """Horizon of each simulated arc (s)."""
-    v_samples: int = 5
+    v_samples: int = field(default=5, metadata={"min": 2})
     """Velocities sampled across the window."""
-    w_samples: int = 11
+    w_samples: int = field(default=11, metadata={"min": 2})
     """Yaw rates sampled across the window."""
     heading_weight: float = 0.1
     """Weight of the heading term (facing the goal) in an arc's score."""
@@ -68,21 +67,10 @@ class DWAOptions(LocalPlannerOptions):
     """Weight of the clearance term (distance to the nearest obstacle) in an arc's score."""
     velocity_weight: float = 1.0
     """Weight of the forward-speed term in an arc's score."""
-    clearance_cap: float = 1.5
+    clearance_cap: float = field(default=1.5, metadata={"above": 0})
     """Clearance beyond this (cells) scores the same as this."""
-    robot_radius: float = 0.05
+    robot_radius: float = field(default=0.05, metadata={"min": 0})
     """Safety margin added to the obstacle radius (the robot itself is a point rolling between cells)."""
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        positive = ("max_speed", "max_yaw_rate", "max_accel", "max_yaw_accel", "dt", "predict_time", "clearance_cap")
-        for name in positive:
-            if getattr(self, name) <= 0:
-                raise InputError(f"option {name!r} must be > 0, got {getattr(self, name)}")
-        if self.v_samples < 2 or self.w_samples < 2:
-            raise InputError("options 'v_samples' and 'w_samples' must be at least 2")
-        if self.robot_radius < 0:
-            raise InputError(f"option 'robot_radius' must be >= 0, got {self.robot_radius}")
 
 
 class DWAPolicy:

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 import time
 from abc import abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from itertools import pairwise
 from typing import Any, ClassVar
@@ -37,9 +37,9 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.planners.base import Planner, PlanResult, Problem
+from satplanner.spec import Checked
 from satplanner.world.hexgrid import SQRT3, Offset, center, line, point_to_cell
 from satplanner.world.hexmap import HexMap
 
@@ -60,8 +60,12 @@ HEX_CIRCUMRADIUS = 1.0 / SQRT3
 """Centre-to-corner distance of a hexagon whose neighbouring centres are 1 apart."""
 
 
+ITERATIONS = {"min": 1}
+"""The range of ``iterations``: a subclass that changes its default declares the field again with this."""
+
+
 @dataclass(frozen=True)
-class OmplOptions:
+class OmplOptions(Checked):
     """Options shared by the OMPL planners.
 
     ``iterations`` is the budget: the number of times the planner asks the termination
@@ -72,22 +76,14 @@ class OmplOptions:
     budget improving it. ``log_level`` is OMPL's console level.
     """
 
-    iterations: int = 1000
+    iterations: int = field(default=1000, metadata=ITERATIONS)
     """The budget: main-loop iterations of the planner."""
-    max_time_s: float = 1.0
+    max_time_s: float = field(default=1.0, metadata={"above": 0})
     """Wall-clock safety net (s); should never fire at the defaults."""
     first_solution: bool = False
     """Stop at the first exact solution instead of spending the whole budget improving it."""
-    log_level: str = "none"
+    log_level: str = field(default="none", metadata={"choices": tuple(LOG_LEVELS)})
     """OMPL's console level."""
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.iterations, int) or self.iterations < 1:
-            raise InputError(f"option 'iterations' must be an integer >= 1, got {self.iterations!r}")
-        if not self.max_time_s > 0:
-            raise InputError(f"option 'max_time_s' must be > 0, got {self.max_time_s!r}")
-        if self.log_level not in LOG_LEVELS:
-            raise InputError(f"option 'log_level' must be one of {sorted(LOG_LEVELS)}, got {self.log_level!r}")
 
 
 class HexPlane:

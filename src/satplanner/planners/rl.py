@@ -16,10 +16,9 @@ Search space = distinct cells the LiDAR observed (seen free or blocked), as for 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
-from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.learning.features import ContextEncoder
 from satplanner.learning.navenv import GiveUpRules
@@ -28,23 +27,20 @@ from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.sim.env import observation
 from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import Lidar
+from satplanner.spec import Checked
 from satplanner.world.hexgrid import Offset, distance, neighbor
 
 
 @dataclass(frozen=True)
-class RLOptions:
+class RLOptions(Checked):
     """Options of the RL navigator."""
 
     policy: str = ""
     """Path of a policy ``.npz``; empty = the shipped ``satplanner/learning/data/rl_policy.npz``."""
-    max_steps: int = 400
+    max_steps: int = field(default=400, metadata={"min": 1})
     """Move budget (refused moves count) before failing with "budget"."""
-    patience: int = 50
+    patience: int = field(default=50, metadata={"min": 1})
     """Moves without getting closer to the goal (hex distance) before failing with "stuck"."""
-
-    def __post_init__(self) -> None:
-        if self.max_steps < 1 or self.patience < 1:
-            raise InputError("options 'max_steps' and 'patience' must be at least 1")
 
 
 @lru_cache(maxsize=4)

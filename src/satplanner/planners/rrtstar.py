@@ -10,13 +10,12 @@ Search space = number of vertices in OMPL's planner data (the tree).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from ompl import geometric as og
 
-from satplanner.errors import InputError
-from satplanner.planners.ompl_common import HexPlane, OmplOptions, OmplPlanner, planner_data_vertices
+from satplanner.planners.ompl_common import ITERATIONS, HexPlane, OmplOptions, OmplPlanner, planner_data_vertices
 from satplanner.world.hexgrid import Offset
 
 
@@ -30,19 +29,12 @@ class RRTstarOptions(OmplOptions):
     per trial on the default dataset).
     """
 
-    iterations: int = 1000
+    iterations: int = field(default=1000, metadata=ITERATIONS)
 
-    range: float = 0.0
+    range: float = field(default=0.0, metadata={"min": 0})
     """Longest edge in plane units (cell spacing = 1); 0 = OMPL's choice (a fifth of the map's diagonal)."""
-    goal_bias: float = 0.05
+    goal_bias: float = field(default=0.05, metadata={"min": 0, "max": 1})
     """Probability of sampling the goal."""
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.range < 0:
-            raise InputError(f"option 'range' must be >= 0, got {self.range!r}")
-        if not 0.0 <= self.goal_bias <= 1.0:
-            raise InputError(f"option 'goal_bias' must be in [0, 1], got {self.goal_bias!r}")
 
 
 class RRTstar(OmplPlanner):

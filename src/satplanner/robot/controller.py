@@ -32,27 +32,22 @@ from satplanner.robot.groundmap import HexGroundMap, MappingSpec
 from satplanner.robot.kinematics import PlanarFrame, RobotState, Roll, RollingModel
 from satplanner.robot.model import Face
 from satplanner.sim.executor import MoveReport, MoveStatus, refusal
+from satplanner.spec import Checked
 from satplanner.world.hexgrid import Offset, direction_between
 
 
 @dataclass(frozen=True)
-class ControllerOptions:
-    """Gait planner settings.
+class ControllerOptions(Checked):
+    """Gait planner settings (ranges declared beside the fields, checked on construction: :class:`Checked`).
 
     ``depth``: most two-step rolls tried per hex move; ``samples``: centre-track points per tip;
     ``near``: candidates ending within this many strut lengths of the best reachable end count
     as arriving (the tie is broken by fewer rolls, then smaller deviation).
     """
 
-    depth: int = 4
-    samples: int = 12
+    depth: int = field(default=4, metadata={"min": 1, "max": 8})
+    samples: int = field(default=12, metadata={"min": 1})
     near: float = 0.05
-
-    def __post_init__(self) -> None:
-        if not 1 <= self.depth <= 8:
-            raise InputError(f"controller depth must be in 1..8, got {self.depth}")
-        if self.samples < 1:
-            raise InputError(f"controller samples must be >= 1, got {self.samples}")
 
 
 @dataclass
