@@ -2,7 +2,7 @@
 
 IMPORTANT: no language model is involved. The ``llm`` and ``hybrid`` reasoners talk over
 real HTTP, through the official SDK, to the scripted OpenAI-compatible server of
-``src/satplanner/llm/scripted_server.py`` whose answers are the embedded ``rule`` reasoner's decisions
+``src/satplanner/testing/llm_server.py`` whose answers are the embedded ``rule`` reasoner's decisions
 (the "rule oracle"). Every prompt is compiled, sent, answered, parsed and Self-Checked
 exactly as with a real model, so the LLM path's plumbing, prompt sizes and call counts are
 measured end to end — but the decisions, and therefore the paths, are ``rule``'s.
@@ -37,8 +37,8 @@ from satplanner.agent.reasoner import Decision, Reasoner, TurnInput, make_reason
 from satplanner.agent.selfcheck import verify
 from satplanner.agent.window import DISC, WindowRequest
 from satplanner.llm.prompt_manager import PROMPT_VERSION, decision_prompt
-from satplanner.llm.scripted_server import FakeLLMServer, queued, rule_oracle
 from satplanner.sim.grid import on_grid
+from satplanner.testing.llm_server import FakeLLMServer, queued, rule_oracle
 from satplanner.world.dataset import ensure_default_dataset
 from satplanner.world.scenario import Trial, load_trials
 

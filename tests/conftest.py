@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "faults"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # figure_checks, shared by the figure tests
 from fault_table import ROWS_ENV, write_if_complete
 
-from satplanner.llm.scripted_server import FakeLLMServer, Responder
+from satplanner.testing.llm_server import FakeLLMServer, Responder
 
 
 @pytest.fixture

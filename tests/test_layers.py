@@ -1,6 +1,7 @@
 """The layer rule of the package, kept true: imports only point down the stack, and nothing forms a cycle.
 
 From the bottom up: ``errors``/``registry`` (foundation) → ``world`` → ``sim`` → ``agent`` → ``llm``
+→ ``testing`` (the scripted model server)
 → ``learning`` → ``planners`` → ``robot`` → ``bench`` → ``cli``. A module may import its own
 package and any package below it, never one above (imports inside functions count too).
 """
@@ -19,6 +20,7 @@ LAYERS: list[set[str]] = [
     {"sim"},
     {"agent"},
     {"llm"},
+    {"testing"},
     {"learning"},
     {"planners"},
     {"robot"},

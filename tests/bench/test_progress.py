@@ -14,7 +14,7 @@ from rich.console import Console
 from satplanner.bench.display import BenchProgress
 from satplanner.bench.specs import parse_spec_list, resolve
 from satplanner.bench.trial import TrialOutcome
-from satplanner.llm.scripted_server import SECRET, FakeLLMServer, greedy
+from satplanner.testing.llm_server import SECRET, FakeLLMServer, greedy
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import write_map
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from test_cli import run
 
-from satplanner.llm.scripted_server import SECRET, FakeLLMServer, greedy
+from satplanner.testing.llm_server import SECRET, FakeLLMServer, greedy
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import write_map
 

@@ -18,9 +18,9 @@ from fault_table import record
 from satplanner.llm.cache import ResponseCache
 from satplanner.llm.client import LLMBadResponseError, LLMClient, LLMUnavailableError
 from satplanner.llm.parsing import MAX_ANSWER_CHARS, ParseFailure, parse_decision, parse_summary
-from satplanner.llm.scripted_server import SECRET, Reply, Request, fast_options, greedy
 from satplanner.planners import Problem, make_planner
 from satplanner.spec import Spec
+from satplanner.testing.llm_server import SECRET, Reply, Request, fast_options, greedy
 from satplanner.world.hexmap import HexMap
 
 GOOD = {"id": "x", "object": "chat.completion", "created": 1, "model": "m"}

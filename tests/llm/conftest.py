@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from satplanner.llm.scripted_server import SECRET
+from satplanner.testing.llm_server import SECRET
 
 
 @pytest.fixture(autouse=True)

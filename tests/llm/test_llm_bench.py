@@ -10,7 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 from satplanner.cli.main import app
-from satplanner.llm.scripted_server import Reply, Request, greedy
+from satplanner.testing.llm_server import Reply, Request, greedy
 from satplanner.world.dataset import write_dataset
 
 

@@ -19,9 +19,9 @@ from satplanner.bench.store import ResultsDB
 from satplanner.bench.trial import run_trial
 from satplanner.errors import InputError
 from satplanner.llm.prompt_manager import PROMPT_VERSION
-from satplanner.llm.scripted_server import SECRET, Reply, Request, Responder, greedy
 from satplanner.planners import Problem, make_planner
 from satplanner.spec import Spec
+from satplanner.testing.llm_server import SECRET, Reply, Request, Responder, greedy
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import write_map
 from satplanner.world.pathcheck import path_problem

@@ -12,9 +12,9 @@ from satplanner.errors import InputError
 from satplanner.llm.cache import ReplayMissError, ResponseCache
 from satplanner.llm.client import PLACEHOLDER_KEY, LLMClient, LLMRequestError, LLMUnavailableError
 from satplanner.llm.parsing import DECISION_SCHEMA
-from satplanner.llm.scripted_server import Reply, decision_json, fast_options, scripted
+from satplanner.testing.llm_server import Reply, decision_json, fast_options, scripted
 
-MESSAGES = [{"role": "system", "content": "You plan."}, {"role": "user", "content": "Your cell: (1, 1)"}]
+MESSAGES = [{"role": "system", "content": "You plan."}, {"role": "user", "content": "YOU ARE AT (1, 1)"}]
 
 
 def test_structured_answer_and_usage(serve) -> None:

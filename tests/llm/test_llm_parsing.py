@@ -17,7 +17,7 @@ from satplanner.llm.parsing import (
     parse_decision,
     parse_summary,
 )
-from satplanner.llm.scripted_server import decision_json
+from satplanner.testing.llm_server import decision_json
 
 
 def test_a_well_formed_answer() -> None:

@@ -24,7 +24,11 @@ from satplanner.agent.trace import TraceView, TraceWriter, read_trace
 from satplanner.agent.trace_render import _title
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
-from satplanner.llm.scripted_server import (
+from satplanner.llm.turn_view import render_llm_turn, turn_text
+from satplanner.planners import PlanResult, Problem, make_planner
+from satplanner.sim.grid import on_grid
+from satplanner.spec import Spec
+from satplanner.testing.llm_server import (
     Reply,
     Request,
     decision_json,
@@ -36,10 +40,6 @@ from satplanner.llm.scripted_server import (
     rule_oracle,
     scripted,
 )
-from satplanner.llm.turn_view import render_llm_turn, turn_text
-from satplanner.planners import PlanResult, Problem, make_planner
-from satplanner.sim.grid import on_grid
-from satplanner.spec import Spec
 from satplanner.world.hexgrid import direction_between
 from satplanner.world.hexmap import HexMap
 from satplanner.world.pathcheck import path_problem
@@ -117,7 +117,7 @@ def test_a_correct_answer_reaches_the_goal_and_the_trace_has_the_llm_fields(serv
     assert stats["prompt_tokens"] > 0 and stats["latency_s"] > 0 and stats["prompt_version"]
     first = turns(tmp_path / "t.jsonl")[0]["attempts"][0]
     llm = first["decision"]["extra"]["llm"]
-    assert "Your cell: (1, 3)" in llm["prompt"] and llm["answer"].startswith("{")
+    assert "YOU ARE AT (1, 3)" in llm["prompt"] and llm["answer"].startswith("{")
     assert llm["parsed"]["moves"] and llm["latency_s"] > 0 and llm["prompt_tokens"] > 0
     assert first["verdicts"] == []
     no_leftover_threads()
@@ -227,7 +227,7 @@ def test_bad_answers_are_rejected_fed_back_and_retried(serve, tmp_path: Path, ba
     assert len(first) == 2 and first[0]["verdicts"][0]["check"] == check
     assert words in first[0]["verdicts"][0]["reason"]
     rejected = first[0]["decision"]["extra"] if first[0]["decision"] else first[0]["extra"]
-    assert "Your cell:" in rejected["llm"]["prompt"] and "answer" in rejected["llm"]  # the trace keeps both
+    assert "YOU ARE AT" in rejected["llm"]["prompt"] and "answer" in rejected["llm"]  # the trace keeps both
     retry_prompt = first[1]["decision"]["extra"]["llm"]["prompt"]
     assert "SELF-CHECK rejected" in retry_prompt and words in retry_prompt
 
@@ -531,7 +531,7 @@ def test_a_traced_turn_is_drawn_beside_its_prompt_and_answer(serve, tmp_path: Pa
     lines = turn_text(turns(tmp_path / "t.jsonl")[0])
     text = "\n".join(lines)
     assert "proposal 1 by llm: parse" in text and "empty answer" in text
-    assert "Your cell: (1, 3)" in text and '"moves": [[' in text and "proposal 2 by llm: accepted" in text
+    assert "YOU ARE AT (1, 3)" in text and '"moves": [[' in text and "proposal 2 by llm: accepted" in text
     out = render_llm_turn(tmp_path / "t.jsonl", 0, tmp_path / "turn.png")
     assert_real_figure(out)
     with pytest.raises(InputError, match="--turn 999"):

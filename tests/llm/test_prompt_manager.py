@@ -13,8 +13,8 @@ from satplanner.agent.reasoner import SummaryRequest, TurnInput
 from satplanner.agent.window import disc_window, frontier_window
 from satplanner.llm import prompt_manager
 from satplanner.llm.prompt_manager import decision_prompt, draw, summary_prompt, system_text
-from satplanner.llm.scripted_server import read_prompt
 from satplanner.sim.sensors import BLOCKED, FREE, BeliefMap
+from satplanner.testing.llm_server import read_prompt
 from satplanner.world.hexgrid import DIRECTION_NAMES, neighbor
 
 GOAL = (10, 5)
@@ -134,7 +134,10 @@ def test_the_prompt_version_changes_with_any_template(tmp_path: Path, monkeypatc
     assert prompt_manager._prompt_version() == prompt_manager.PROMPT_VERSION
     (copy / "sensor.txt").write_text((copy / "sensor.txt").read_text() + "\nBe careful.\n")
     changed = prompt_manager._prompt_version()
-    assert changed != prompt_manager.PROMPT_VERSION and changed.split("-")[0] == "2"
+    assert (
+        changed != prompt_manager.PROMPT_VERSION
+        and changed.split("-")[0] == prompt_manager.PROMPT_VERSION.split("-")[0]
+    )
 
 
 # --- what the model is told, compared with what rule sees ----------------------------------------------
@@ -193,6 +196,6 @@ def test_a_prompt_over_its_budget_is_trimmed_least_useful_first_not_refused() ->
     tight = decision_prompt(turn, prompt_manager.PromptBudget(budget, len))
     assert tight.trimmed > 0 and len(tight.text) <= budget
     assert "Drawing" in tight.sensor and "left out: prompt budget" in tight.sensor  # the drawing went first
-    assert "Your cell: (5, 5)" in tight.user and "Neighbours" in tight.user  # the observation stays
+    assert "YOU ARE AT (5, 5)" in tight.user and "Neighbours" in tight.user  # the observation stays
     hopeless = decision_prompt(turn, prompt_manager.PromptBudget(10, len))
-    assert hopeless.trimmed == len(prompt_manager._TRIM_STEPS) and "Your cell" in hopeless.user  # sent anyway
+    assert hopeless.trimmed == len(prompt_manager._TRIM_STEPS) and "YOU ARE AT" in hopeless.user  # sent anyway

@@ -97,7 +97,11 @@ class TurnInput:
     max_steps: int
     """Moves allowed in the whole trial."""
     feedback: tuple[str, ...] = ()
-    """Self-Check's reasons for the proposals already rejected in this turn (retry > 0)."""
+    """Self-Check's reasons for the proposals already rejected in this turn (retry > 0), once each."""
+    attempt: int = 1
+    """1-based number of this proposal in the turn (Self-Check's retries count up)."""
+    rejected_moves: tuple[Offset, ...] = ()
+    """The first moves of this turn's rejected proposals, once each: a retry must not propose them again."""
     max_window: int = 6
     """Largest window size the agent will build."""
     lookahead: int = 0

@@ -1,5 +1,12 @@
 """Self-Check (paper, Section IV-B): verify a decision before anything is executed.
 
+The paper describes it as "semantic verification of the chain of thought" from two perspectives,
+path topology and obstacle locations. What is checked here, precisely, is the *decision* and the
+*claims an answer makes* (the obstacle cells it says it relies on, a declaration that the goal is
+unreachable) against what the agent was shown — not the free-text rationale: a model's reasoning
+is kept in the trace, never parsed for facts, so a wrong sentence with a right move passes and a
+right sentence with a wrong move does not.
+
 Two families of checks, as in the paper, plus the plumbing ones a real model needs:
 
 * **path topology** — every move goes to a neighbour of the previous cell (the first to a
@@ -20,7 +27,10 @@ A reasoner that raises is a rejected proposal too, except :class:`ReasonerUnavai
 (e.g. an LLM endpoint that stays down), which ends the trial with its reason.
 
 A rejected decision's reasons are fed back to the reasoner (``TurnInput.feedback``) for a
-bounded number of retries; then the fallback reasoner (``rule``) decides, or, without a
+bounded number of retries, with the attempt's number and the first moves already rejected
+(``TurnInput.attempt``, ``TurnInput.rejected_moves``: an LLM reasoner takes them out of the
+answers its per-turn schema allows, so no retry repeats a request or a rejected move); then
+the fallback reasoner (``rule``) decides, or, without a
 fallback (an LLM reasoner's ``fallback=none``), the turn has no decision and the trial
 ends as ``self-check-exhausted``. Every rejection is counted and kept; an invalid move is
 never executed. Every accepted decision is attributed to its source
@@ -171,13 +181,17 @@ def _check_claims(decision: Decision, turn: TurnInput) -> list[Verdict]:
     return out
 
 
-def _with_feedback(turn: TurnInput, reasons: list[str]) -> TurnInput:
-    """``turn`` with Self-Check's ``reasons`` once each, in first-seen order (a model repeating one mistake is
-    told once); ``turn`` itself when that is what it holds already (the first attempt: no copy)."""
-    if not reasons and not turn.feedback:
+def _with_feedback(
+    turn: TurnInput, reasons: list[str], attempt: int = 1, rejected: tuple[Offset, ...] = ()
+) -> TurnInput:
+    """``turn`` for proposal number ``attempt``: Self-Check's ``reasons`` once each, in first-seen order (a model
+    repeating one mistake is told once), and the first moves already ``rejected``; ``turn`` itself on the first
+    attempt (no copy)."""
+    if attempt == 1 and not reasons:
         return turn
-    feedback = tuple(dict.fromkeys(reasons))
-    return turn if feedback == turn.feedback else dataclasses.replace(turn, feedback=feedback)
+    return dataclasses.replace(
+        turn, feedback=tuple(dict.fromkeys(reasons)), attempt=attempt, rejected_moves=tuple(dict.fromkeys(rejected))
+    )
 
 
 def _same_window(decision: Decision, turn: TurnInput) -> bool:
@@ -213,15 +227,18 @@ class SelfCheck:
             return self._accepted(reasoner, attempt, (attempt,), 1)
         attempts: list[Attempt] = []
         feedback: list[str] = []
+        rejected: list[Offset] = []
         for n in range(1, self.max_retries + 2):
-            attempt = self._attempt(reasoner, _with_feedback(turn, feedback))
+            attempt = self._attempt(reasoner, _with_feedback(turn, feedback, n, tuple(rejected)))
             attempts.append(attempt)
             if attempt.accepted:
                 return self._accepted(reasoner, attempt, tuple(attempts), n)
             feedback += [v.reason for v in attempt.verdicts]
+            if attempt.decision is not None and attempt.decision.moves:
+                rejected.append(attempt.decision.moves[0])
         if fallback is not None and fallback is not reasoner:
             self.fallbacks += 1
-            attempt = self._attempt(fallback, _with_feedback(turn, feedback))
+            attempt = self._attempt(fallback, _with_feedback(turn, feedback, 1, tuple(rejected)))
             attempts.append(attempt)
             if attempt.accepted:
                 return CheckedDecision(attempt.decision, tuple(attempts), True, source_of(False, False, 0, True))

@@ -252,18 +252,26 @@ class LLMClient:
     # --- the one call --------------------------------------------------------------------------
 
     def chat(
-        self, messages: list[dict[str, str]], schema: dict[str, Any] | None, label: str, kind: str = "decision"
+        self,
+        messages: list[dict[str, str]],
+        schema: dict[str, Any] | None,
+        label: str,
+        kind: str = "decision",
+        sampling: dict[str, Any] | None = None,
     ) -> ChatReply:
         """Ask the model; ``schema`` is the JSON schema of the answer, ``label`` names the turn in errors.
 
-        ``kind`` (``decision`` / ``summary``) chooses the timeout. The messages are sent in
-        the family's roles; the cache key is of the messages as the Prompt Manager wrote them.
+        ``kind`` (``decision`` / ``summary``) chooses the timeout; ``sampling`` overrides the options'
+        ``temperature`` and ``seed`` for this call (a retry's schedule) and is part of the request's key.
+        The messages are sent in the family's roles; the cache key is of the messages as the Prompt
+        Manager wrote them.
 
         Raises :class:`LLMUnavailableError` when the endpoint stays down,
         :class:`LLMRequestError` when it refuses the request, and
         :class:`~satplanner.llm.cache.ReplayMissError` on a replay miss.
         """
-        params = self._logical_params(schema)
+        sampling = sampling or {}
+        params = self._logical_params(schema, sampling)
         key = request_key(self.options.model, messages, params)
         t0 = time.perf_counter()
         if self.cache is not None:
@@ -276,7 +284,7 @@ class LLMClient:
                 f"(model {self.options.model!r}, request {key[:12]}); "
                 "record it first with reasoner=llm(llm_cache=PATH,...)"
             )
-        reply = _split_thinking(self._send(self._roles(messages), schema, self.options.timeout_for(kind)))
+        reply = _split_thinking(self._send(self._roles(messages), schema, self.options.timeout_for(kind), sampling))
         reply.latency_s = time.perf_counter() - t0
         reply.key = key
         if self.cache is not None:
@@ -285,7 +293,7 @@ class LLMClient:
 
     # --- request building ----------------------------------------------------------------------
 
-    def _logical_params(self, schema: dict[str, Any] | None) -> dict[str, Any]:
+    def _logical_params(self, schema: dict[str, Any] | None, sampling: dict[str, Any]) -> dict[str, Any]:
         """The parameters that define a request for the cache (independent of server fallbacks).
 
         A JSON-schema family keeps the key it always had; the others add their output mode.
@@ -293,9 +301,9 @@ class LLMClient:
         o = self.options
         family = o.model_family()
         params: dict[str, Any] = {
-            "temperature": o.temperature if family.temperature else None,
+            "temperature": sampling.get("temperature", o.temperature) if family.temperature else None,
             "max_tokens": self._max_tokens(),
-            "seed": o.seed,
+            "seed": sampling.get("seed", o.seed),
             "schema": schema if o.structured and family.output == "json_schema" else None,
         }
         if family.output != "json_schema" and o.structured:
@@ -327,7 +335,7 @@ class LLMClient:
         merged = dict(rest[first], content=lead + "\n\n" + rest[first]["content"])
         return [*rest[:first], merged, *rest[first + 1 :]]
 
-    def _wire_params(self, schema: dict[str, Any] | None) -> dict[str, Any]:
+    def _wire_params(self, schema: dict[str, Any] | None, sampling: dict[str, Any]) -> dict[str, Any]:
         """The keyword arguments sent to the SDK, given what the endpoint has refused so far."""
         o = self.options
         family = o.model_family()
@@ -335,10 +343,11 @@ class LLMClient:
         cap = self._max_tokens()
         if cap is not None:
             kwargs[family.token_parameter] = cap
-        if family.temperature and o.temperature is not None and self._caps.temperature:
-            kwargs["temperature"] = o.temperature
-        if o.seed is not None:
-            kwargs["seed"] = o.seed
+        temperature, seed = sampling.get("temperature", o.temperature), sampling.get("seed", o.seed)
+        if family.temperature and temperature is not None and self._caps.temperature:
+            kwargs["temperature"] = temperature
+        if seed is not None:
+            kwargs["seed"] = seed
         if schema is not None and o.structured and self._caps.schema and family.output != "plain":
             if family.output == "json_object":
                 kwargs["response_format"] = {"type": "json_object"}
@@ -353,11 +362,13 @@ class LLMClient:
 
     # --- sending, with the fallback ladder -------------------------------------------------------
 
-    def _send(self, messages: list[dict[str, str]], schema: dict[str, Any] | None, timeout_s: float) -> ChatReply:
+    def _send(
+        self, messages: list[dict[str, str]], schema: dict[str, Any] | None, timeout_s: float, sampling: dict[str, Any]
+    ) -> ChatReply:
         """One logical call; a 400 naming ``response_format`` (or ``temperature``) drops it and tries again."""
         assert self._sdk is not None
         while True:
-            kwargs = self._wire_params(schema)
+            kwargs = self._wire_params(schema, sampling)
             first = self._attempts
             try:
                 raw = self._sdk.chat.completions.with_raw_response.create(

@@ -24,6 +24,14 @@ FAMILY_NAMES = (
 )
 """The names of :data:`satplanner.llm.client.FAMILIES` (kept here so the options need not import the client; a test
 keeps the two equal): with ``auto``, the ``family`` values."""
+GRAMMARS = ("turn", "static", "off")
+"""``grammar`` values: the answer's schema built per turn, one schema for all turns, or none."""
+MODES = ("free", "choice")
+"""``mode`` values: the model writes the decision, or picks one of the candidate routes."""
+MOVE_FORMS = ("cells", "directions")
+"""``moves_as`` values: moves written as cells or as direction names."""
+PROMPTS = ("full", "short")
+"""``prompt`` values: the whole observation, or a shorter one."""
 UNKEYED = frozenset({"price_in", "price_out"})
 """Options that change no request or decision: left out of the results database's configuration hash."""
 
@@ -75,3 +83,20 @@ class LLMReasonerOptions(Checked):
     """USD per million prompt tokens, for the cost figure (given by you, never fetched); 0 = no cost figure."""
     price_out: float = field(default=0.0, metadata={"min": 0})
     """USD per million completion tokens (reasoning tokens are billed as completion tokens)."""
+    grammar: str = field(default="turn", metadata={"choices": GRAMMARS})
+    """The answer's JSON schema: ``turn`` (built for each turn: moves only to the free neighbours not rejected
+    yet, window and claims to their legal values), ``static`` (one schema for every turn) or ``off`` (none)."""
+    mode: str = field(default="free", metadata={"choices": MODES})
+    """``free``: the model writes the whole decision (the paper); ``choice``: it picks one of a few candidate
+    routes by label, and ``rule`` keeps the window (exploration) and, for ``hybrid``, the fast steps."""
+    moves_as: str = field(default="cells", metadata={"choices": MOVE_FORMS})
+    """How the free answer writes its moves: ``cells`` (``[x, y]``) or ``directions`` (``"NE"``)."""
+    prompt: str = field(default="full", metadata={"choices": PROMPTS})
+    """``full``: the Prompt Manager's whole observation; ``short``: no drawing, no local memories, the last
+    three turns and the obstacles within 12 moves (a local model's latency grows with the prompt)."""
+    choices: int = field(default=3, metadata={"min": 2, "max": 6})
+    """``mode=choice``: most candidate routes offered (each with a different first move)."""
+    totals: bool = True
+    """``mode=choice``: say how many moves each candidate is longer than the shortest (no arithmetic left)."""
+    retry_temperature: float = field(default=0.0, metadata={"min": 0.0, "max": 2.0})
+    """Sampling temperature of a retry (attempt 2 on; seed = the attempt); 0 = ``temperature``."""

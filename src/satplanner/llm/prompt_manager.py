@@ -48,11 +48,23 @@ from satplanner.agent.knowledge import known_obstacles
 from satplanner.agent.memory import MemoryView, StateSummary, TurnRecord
 from satplanner.agent.reasoner import SummaryRequest, TurnInput
 from satplanner.agent.window import ObservationWindow
+from satplanner.llm.choice import Candidate
 from satplanner.llm.parsing import DECISION_SCHEMA, SUMMARY_SCHEMA
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN
 from satplanner.world.hexgrid import DIRECTION_NAMES, OFFSET_STEPS, Offset, distance, neighbors
 
-TEMPLATES = ("system", "window_aow", "window_fixed", "memory", "sensor", "feedback", "decide", "summary")
+TEMPLATES = (
+    "system",
+    "window_aow",
+    "window_fixed",
+    "memory",
+    "sensor",
+    "feedback",
+    "decide",
+    "summary",
+    "choice_system",
+    "choice",
+)
 STATE_WORDS = {FREE: "free", BLOCKED: "blocked", UNKNOWN: "unknown"}
 _GLYPH = {FREE: ".", BLOCKED: "#", UNKNOWN: "?"}
 MAX_LISTED = 60
@@ -147,6 +159,24 @@ class _Detail:
     """Only obstacle runs within this hex distance of the robot (None: all)."""
 
 
+SHORT = _Detail(drawing=False, retrieved=False, recent=3, obstacle_radius=12)
+"""The ``prompt=short`` observation: no drawing, no local memories, the last three turns, obstacles within 12 moves
+(the first four trim steps taken at once: a local model's latency grows with its prompt)."""
+
+ANSWER_EXAMPLES = {
+    "cells": '{"moves": [[x, y]], "window": {"size": 1, "mode": "disc", "contact": [], "side": "both"}, '
+    '"side": "none", "obstacles": [], "unreachable": false, "rationale": "one short sentence"}',
+    "directions": '{"moves": ["NE"], "window": {"size": 1, "mode": "disc", "contact": [], "side": "both"}, '
+    '"side": "none", "obstacles": [], "unreachable": false, "rationale": "one short sentence"}',
+}
+MOVES_HELP = {
+    "cells": '- "moves": the cells to move to, in order (usually one; none while you only explore with a larger '
+    "window).",
+    "directions": '- "moves": the moves by name (E, NE, NW, W, SW, SE), in order (usually one; none while you only '
+    "explore with a larger window).",
+}
+"""How the answer format writes a move (reasoner option ``moves_as``)."""
+
 _TRIM_STEPS: tuple[dict[str, object], ...] = (
     {"drawing": False},
     {"retrieved": False},
@@ -158,20 +188,33 @@ _TRIM_STEPS: tuple[dict[str, object], ...] = (
 """Least useful first: the drawing repeats the cell lists; local memories and old turns are summarised anyway."""
 
 
-def decision_prompt(turn: TurnInput, budget: PromptBudget | None = None) -> Prompt:
-    """The prompt of one decision turn, trimmed to ``budget`` when one is given."""
-    tail = template("decide").substitute()
-    if turn.feedback:
-        reasons = "\n".join(f"- {r}" for r in dict.fromkeys(turn.feedback))
-        tail = template("feedback").substitute(reasons=reasons) + "\n" + tail
-    system = system_text(turn.start, turn.goal, turn.map_size, turn.max_window, turn.window_fixed)
+def decision_prompt(
+    turn: TurnInput, budget: PromptBudget | None = None, short: bool = False, moves_as: str = "cells"
+) -> Prompt:
+    """The prompt of one decision turn (``short``: :data:`SHORT`), trimmed to ``budget`` when one is given."""
+    tail = feedback_text(turn) + template("decide").substitute()
+    system = system_text(turn.start, turn.goal, turn.map_size, turn.max_window, turn.window_fixed, moves_as)
     obstacles = known_obstacles(turn)
 
     def build(detail: _Detail, trimmed: int) -> Prompt:
         memory = memory_text(turn.memory, turn.position, obstacles, detail)
         return Prompt(system, memory, sensor_text(turn, detail.drawing), tail.strip(), trimmed)
 
-    return _fit(build, budget)
+    return _fit(build, budget, SHORT if short else _Detail())
+
+
+def feedback_text(turn: TurnInput) -> str:
+    """Self-Check's feedback on a retry: the attempt's number, the reasons once each, the moves already rejected
+    ('' on a first attempt). The number makes every retry's request differ from the ones before it."""
+    if turn.attempt <= 1 and not turn.feedback:
+        return ""
+    reasons = "\n".join(f"- {r}" for r in dict.fromkeys(turn.feedback)) or "- (no reason given)"
+    rejected = ""
+    if turn.rejected_moves:
+        rejected = "Moves already rejected this turn (do not propose them again): " + ", ".join(
+            cell(c) for c in turn.rejected_moves
+        )
+    return template("feedback").substitute(attempt=turn.attempt, reasons=reasons, rejected=rejected) + "\n"
 
 
 def summary_prompt(request: SummaryRequest, start: Offset, map_size: tuple[int, int], max_window: int = 6) -> Prompt:
@@ -186,9 +229,9 @@ def summary_prompt(request: SummaryRequest, start: Offset, map_size: tuple[int, 
     )
 
 
-def _fit(build: Callable[[_Detail, int], Prompt], budget: PromptBudget | None) -> Prompt:
-    """The fullest prompt within ``budget``: trim step by step (never fail; the last step is sent as it is)."""
-    detail = _Detail()
+def _fit(build: Callable[[_Detail, int], Prompt], budget: PromptBudget | None, detail: _Detail) -> Prompt:
+    """The fullest prompt from ``detail`` within ``budget``: trim step by step (never fail; the last step is sent
+    as it is)."""
     prompt = build(detail, 0)
     if budget is None:
         return prompt
@@ -210,7 +253,12 @@ def summary_template_text() -> str:
 
 
 def system_text(
-    start: Offset, goal: Offset, map_size: tuple[int, int], max_window: int = 6, window_fixed: bool = False
+    start: Offset,
+    goal: Offset,
+    map_size: tuple[int, int],
+    max_window: int = 6,
+    window_fixed: bool = False,
+    moves_as: str = "cells",
 ) -> str:
     """o_system: task, start and goal, coordinates and bounds, actions, the windows the agent allows, answer format."""
 
@@ -230,6 +278,8 @@ def system_text(
             actions_even=actions(0),
             actions_odd=actions(1),
             window=window_text(max_window, window_fixed),
+            answer_example=ANSWER_EXAMPLES[moves_as],
+            moves_help=MOVES_HELP[moves_as],
         )
         .strip()
     )
@@ -489,3 +539,38 @@ def path_list(path: tuple[Offset, ...]) -> str:
     shown = " ".join(cell(c) for c in path[-MAX_LISTED:])
     older = len(path) - MAX_LISTED
     return (f"({older} earlier cells) " if older > 0 else "") + shown + f" [{len(path) - 1} moves]"
+
+
+# --- the choice mode --------------------------------------------------------------------------------
+
+
+def choice_prompt(turn: TurnInput, candidates: list[Candidate], totals: bool) -> Prompt:
+    """The ``mode=choice`` prompt: where the robot and the goal are, the obstacles near, the labelled routes."""
+    shortest = min(c.moves for c in candidates)
+    routes = []
+    for c in candidates:
+        line = f"{c.label}: first move {c.direction} to {cell(c.first)}; {c.moves} moves to the goal"
+        line += f", {c.unseen} of its cells not seen yet" if c.unseen else ", every cell of it seen free"
+        if totals:
+            line += (
+                "; the shortest" if c.moves == shortest else f"; {c.moves - shortest} moves longer than the shortest"
+            )
+        routes.append(line)
+    near = sorted(c for c in known_obstacles(turn) if distance(c, turn.position) <= 3)
+    obstacles = (
+        "Obstacles within 3 moves: " + " ".join(cell(c) for c in sorted(near, key=lambda c: (c[1], c[0])))
+        if near
+        else "No obstacle seen within 3 moves."
+    )
+    feedback = ""
+    if turn.attempt > 1:
+        feedback = f"(Attempt {turn.attempt}: the routes of the answers rejected before are no longer offered.)"
+    user = template("choice").substitute(
+        position=cell(turn.position),
+        goal=cell(turn.goal),
+        goal_distance=distance(turn.position, turn.goal),
+        obstacles=obstacles,
+        routes="\n".join(routes),
+        feedback=feedback,
+    )
+    return Prompt(template("choice_system").substitute().strip(), "", "", "\n".join(filter(None, user.splitlines())))

@@ -13,6 +13,9 @@
   the window must expand, at a frontier decision, when something new got in the way and
   ``rule`` would detour or back off (no confident choice), and when an earlier model answer
   of the turn was rejected ("slow").
+* ``mode=choice`` (either reasoner) — at a decision that moves, the model picks one of a few
+  candidate routes by label instead of writing the move (:mod:`satplanner.llm.choice`); the
+  window stays ``rule``'s (and, for ``hybrid``, the fast steps).
 * ``replay`` — answers only from a response cache recorded by ``llm`` or ``hybrid``
   (``of=hybrid`` for the latter), sending nothing; a request the cache does not hold ends
   the trial with ``replay-miss`` and names the turn.
@@ -20,6 +23,12 @@
 An endpoint that stays down ends the trial with the failure reason ``llm-unavailable`` (the
 cause is logged as a warning); one that refuses the request (bad model name or key) with
 ``llm-refused: <the server's message>``.
+
+Every decision request carries the answer's JSON schema built for its turn (``grammar=turn``,
+:mod:`satplanner.llm.grammar`): moves only to free neighbours not rejected yet. No request of a turn
+repeats an earlier one: a retry names its attempt and the moves already rejected (and, with
+``retry_temperature``, samples warmer with the attempt as seed); a repeat would be counted in the
+trial's ``identical_requests`` all the same.
 
 Options: :class:`~satplanner.llm.options.LLMReasonerOptions`.
 """
@@ -35,6 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
+from satplanner.agent.knowledge import known_obstacles
 from satplanner.agent.memory import DecisionPoint, Hypothesis, ObstaclePattern, StateSummary
 from satplanner.agent.reasoner import (
     Decision,
@@ -45,17 +55,18 @@ from satplanner.agent.reasoner import (
     SummaryRequest,
     TurnInput,
 )
-from satplanner.agent.rule import RuleReasoner
+from satplanner.agent.rule import RuleReasoner, chosen_side
 from satplanner.agent.selfcheck import PARSE
 from satplanner.agent.window import DISC, WindowRequest
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
 from satplanner.llm.cache import ReplayMissError, ResponseCache
+from satplanner.llm.choice import Candidate, candidate_routes, choice_schema, labelled, parse_choice, record
 from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError, api_key
+from satplanner.llm.grammar import decision_schema
 from satplanner.llm.local_server import LocalModelServer
 from satplanner.llm.options import UNKEYED, LLMReasonerOptions
 from satplanner.llm.parsing import (
-    DECISION_SCHEMA,
     SUMMARY_SCHEMA,
     Answer,
     ParseFailure,
@@ -67,11 +78,13 @@ from satplanner.llm.prompt_manager import (
     PROMPT_VERSION,
     Prompt,
     PromptBudget,
+    choice_prompt,
     decision_prompt,
     estimate_tokens,
     summary_prompt,
     summary_template_text,
 )
+from satplanner.sim.sensors import UNKNOWN
 from satplanner.world.hexgrid import Offset, distance, neighbor
 
 log = logging.getLogger("satplanner.llm")
@@ -104,6 +117,18 @@ class _Stats:
     """Each call's latency (for the median and the 95th percentile)."""
     trimmed: int = 0
     """Prompts trimmed to fit the token budget (least useful parts first)."""
+    identical_requests: int = 0
+    """Decision requests identical to an earlier one of the same turn (a retry that asks nothing new): 0."""
+    choices: int = 0
+    """``mode=choice``: choice requests answered with a readable label."""
+    choice_agrees: int = 0
+    """... of which chose the candidate whose first move is ``rule``'s."""
+    choice_offered: int = 0
+    """... of which offered ``rule``'s move among the candidates."""
+    chosen_at: list[int] = field(default_factory=lambda: [0] * 6)
+    """How often the label at each position (A, B, ...) was chosen (position bias)."""
+    first_expected: float = 0.0
+    """Σ 1 / candidates offered: how often position A would be chosen by a model with no position preference."""
 
     def add(self, prompt: Prompt, reply: ChatReply) -> None:
         self.calls += 1
@@ -136,6 +161,10 @@ class _Trial:
     max_window: int = 6
     window_fixed: bool = False
     """The agent's window bound and AOW switch, as the last decision turn gave them (the summary prompt states them)."""
+    seen: set[Offset] = field(default_factory=set)
+    """``mode=choice``: every cell a window has shown seen (free or blocked), for the candidates' unseen counts."""
+    requests: tuple[int, set[str]] = (-1, set())
+    """The turn being decided and the keys of its requests so far (for ``identical_requests``)."""
 
 
 class LLMReasoner(Reasoner):
@@ -170,8 +199,12 @@ class LLMReasoner(Reasoner):
         """``fallback=rule``: ``rule`` decides after rejected retries; ``fallback=none`` (default): the trial fails."""
         return None if self.options.fallback == "none" else self.options.fallback
 
-    def _uses_rule(self) -> bool:
+    def _takes_fast_steps(self) -> bool:
+        """``hybrid``, or the replay of a ``hybrid`` recording: ``rule`` takes the fast steps."""
         return self.hybrid or (self.replay and self.options.of == "hybrid")
+
+    def _uses_rule(self) -> bool:
+        return self._takes_fast_steps() or self.options.mode == "choice"
 
     # --- lifecycle -------------------------------------------------------------------------------
 
@@ -262,22 +295,31 @@ class LLMReasoner(Reasoner):
 
     def decide(self, turn: TurnInput) -> Decision:
         rule = self._t.rule
-        if rule is not None and not turn.feedback:
+        if self.options.mode == "choice" and rule is not None:
+            return self._choose(turn, rule)
+        if rule is not None and turn.attempt == 1:
             replans = rule.replans
             fast = rule.decide(turn)
             if is_fast(turn, fast, replanned=rule.replans != replans):
-                self.stats.rule_turns += 1
-                return dataclasses.replace(fast, rationale=f"[rule, fast turn] {fast.rationale}", delegated=True)
+                return self._delegate(fast, "fast turn")
         return self._ask_model(turn)
 
+    def _delegate(self, decision: Decision, why: str) -> Decision:
+        """``rule``'s decision, taken without asking the model (labelled so, and counted)."""
+        self.stats.rule_turns += 1
+        return dataclasses.replace(decision, rationale=f"[rule, {why}] {decision.rationale}", delegated=True)
+
     def _ask_model(self, turn: TurnInput) -> Decision:
+        o: LLMReasonerOptions = self.options
         t0 = time.perf_counter()
         self._t.max_window, self._t.window_fixed = turn.max_window, turn.window_fixed
-        prompt = decision_prompt(turn, self.budget())
+        prompt = decision_prompt(turn, self.budget(), short=o.prompt == "short", moves_as=o.moves_as)
+        schema = decision_schema(turn, o.grammar, o.moves_as)
         self.stats.prompt_s += time.perf_counter() - t0
         self.stats.llm_turns += 1
-        label = f"{self._t.label} turn {turn.turn} attempt {len(turn.feedback) + 1}"
-        reply = self._send(prompt, DECISION_SCHEMA, label)
+        label = f"{self._t.label} turn {turn.turn} attempt {turn.attempt}"
+        reply = self._send(prompt, schema, label, sampling=self._sampling(turn))
+        self._count_repeat(turn, reply)
         answer = parse_decision(reply.content)
         record = _record(prompt, reply)
         if isinstance(answer, ParseFailure):
@@ -290,6 +332,74 @@ class LLMReasoner(Reasoner):
                 extra={"llm": {**record, "parse_failure": answer.reason}},
             )
         return to_decision(answer, turn, extra={"llm": {**record, "parsed": _answer_dict(answer)}})
+
+    def _sampling(self, turn: TurnInput) -> dict[str, Any] | None:
+        """A retry's sampling (``retry_temperature``, seed = the attempt); None: the options'."""
+        if turn.attempt > 1 and self.options.retry_temperature > 0:
+            return {"temperature": self.options.retry_temperature, "seed": turn.attempt}
+        return None
+
+    def _count_repeat(self, turn: TurnInput, reply: ChatReply) -> None:
+        """Count a request identical to an earlier one of the same turn (by its cache key)."""
+        t = self._t
+        if t.requests[0] != turn.turn:
+            t.requests = (turn.turn, set())
+        if reply.key in t.requests[1]:
+            self.stats.identical_requests += 1
+        t.requests[1].add(reply.key)
+
+    # --- the choice mode -------------------------------------------------------------------------
+
+    def _choose(self, turn: TurnInput, rule: RuleReasoner) -> Decision:
+        """``mode=choice``: ``rule`` keeps the window (and hybrid's fast steps); the model picks the route."""
+        t, o = self._t, self.options
+        t.seen.update(c for c, st in zip(turn.window.cells, turn.window.states, strict=True) if st != UNKNOWN)
+        replans = rule.replans
+        proposal = rule.decide(turn)
+        if not proposal.moves:
+            return self._delegate(proposal, "window")
+        if self._takes_fast_steps() and turn.attempt == 1 and is_fast(turn, proposal, rule.replans != replans):
+            return self._delegate(proposal, "fast turn")
+        routes = candidate_routes(turn, known_obstacles(turn), t.seen, o.choices, keep=proposal.moves[0])
+        if len(routes) < 2:
+            return self._delegate(proposal, "one route")
+        candidates = labelled(routes, f"{t.label}|{turn.turn}|{turn.attempt}|{turn.position}")
+        return self._ask_choice(turn, candidates, proposal)
+
+    def _ask_choice(self, turn: TurnInput, candidates: list[Candidate], proposal: Decision) -> Decision:
+        """Ask the model to pick one of ``candidates``; ``proposal`` is ``rule``'s decision (its window is kept)."""
+        t0 = time.perf_counter()
+        prompt = choice_prompt(turn, candidates, self.options.totals)
+        labels = [c.label for c in candidates]
+        schema = choice_schema(labels) if self.options.grammar != "off" else None
+        self.stats.prompt_s += time.perf_counter() - t0
+        self.stats.llm_turns += 1
+        label = f"{self._t.label} turn {turn.turn} attempt {turn.attempt} (choice)"
+        reply = self._send(prompt, schema, label, sampling=self._sampling(turn))
+        self._count_repeat(turn, reply)
+        chosen = parse_choice(reply.content, labels)
+        rec = record(candidates, chosen if isinstance(chosen, str) else None, proposal.moves[0])
+        offered = [{"label": c.label, "first": list(c.first), "moves": c.moves, "unseen": c.unseen} for c in candidates]
+        extra = {**_record(prompt, reply), "choice": rec.to_dict(), "offered": offered}
+        if isinstance(chosen, ParseFailure):
+            self.stats.parse_failures += 1
+            raise ReasonerError(f"the answer could not be read: {chosen.reason}", check=PARSE, extra={"llm": extra})
+        s = self.stats
+        s.choices += 1
+        s.choice_offered += rec.rule_at is not None
+        s.choice_agrees += rec.chosen == rec.rule_at
+        s.chosen_at[rec.chosen or 0] += 1
+        s.first_expected += 1 / rec.offered
+        pick = candidates[labels.index(chosen)]
+        frontier = turn.window.frontier
+        return Decision(
+            moves=(pick.first,),
+            window=proposal.window,
+            rationale=f"model chose route {chosen} of {len(candidates)}: {pick.direction} first, {pick.moves} moves",
+            claims=(ObstacleClaim(pick.first, False),),
+            side=None if frontier is None else chosen_side(frontier, list(pick.path)),
+            extra={"llm": extra},
+        )
 
     def budget(self) -> PromptBudget:
         """The prompt's token budget: ``prompt_budget``, or the local context minus the answer cap, else 32,000.
@@ -315,7 +425,14 @@ class LLMReasoner(Reasoner):
 
         return PromptBudget(tokens, count)
 
-    def _send(self, prompt: Prompt, schema: dict[str, Any], label: str, kind: str = "decision") -> ChatReply:
+    def _send(
+        self,
+        prompt: Prompt,
+        schema: dict[str, Any] | None,
+        label: str,
+        kind: str = "decision",
+        sampling: dict[str, Any] | None = None,
+    ) -> ChatReply:
         """One request; endpoint failures become :class:`ReasonerUnavailable` (the trial ends with the reason).
 
         The trial's calls are bounded (``max_calls``): past it the trial ends as ``llm-call-limit``.
@@ -326,7 +443,7 @@ class LLMReasoner(Reasoner):
                 reason=f"llm-call-limit: {self.options.max_calls} model calls in this trial (option max_calls)",
             )
         try:
-            reply = self.client().chat(prompt.messages(), schema, label, kind)
+            reply = self.client().chat(prompt.messages(), schema, label, kind, sampling)
         except LLMUnavailableError as exc:
             log.warning("%s: %s", label, exc)  # the failure reason stays the bare 'llm-unavailable'
             raise ReasonerUnavailable(FailureKind.LLM_UNAVAILABLE, str(exc)) from None

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import queue
+import random
 import re
 import threading
 import time
@@ -68,6 +69,13 @@ class Request:
         """The JSON-schema name of a structured-output request (``decision`` / ``summary``), if any."""
         rf = self.body.get("response_format") or {}
         return (rf.get("json_schema") or {}).get("name")
+
+    @property
+    def schema(self) -> dict[str, Any] | None:
+        """The JSON schema the request asks the answer to follow, if any."""
+        rf = self.body.get("response_format") or {}
+        schema = (rf.get("json_schema") or {}).get("schema")
+        return schema if isinstance(schema, dict) else None
 
     @property
     def kind(self) -> str:
@@ -229,8 +237,8 @@ def _handler_for(server: FakeLLMServer) -> type[BaseHTTPRequestHandler]:
 
 # --- reading the prompt (our Prompt Manager's sensor text) ---------------------------------------
 
-_POSITION = re.compile(r"Your cell: \((-?\d+), (-?\d+)\)")
-_GOAL = re.compile(r"Goal: \((-?\d+), (-?\d+)\)")
+_POSITION = re.compile(r"YOU ARE AT \((-?\d+), (-?\d+)\)")
+_GOAL = re.compile(r"THE GOAL IS \((-?\d+), (-?\d+)\)")
 _NEIGHBOUR = re.compile(r"^\s*(E|NE|NW|W|SW|SE) -> \((-?\d+), (-?\d+)\) (free|blocked|unknown|off the map)", re.M)
 
 
@@ -248,7 +256,7 @@ def read_prompt(text: str) -> PromptFacts:
     pos = _POSITION.search(text)
     goal = _GOAL.search(text)
     if pos is None or goal is None:
-        raise ValueError("not a decision prompt: no 'Your cell:' / 'Goal:' line")
+        raise ValueError("not a decision prompt: no 'YOU ARE AT' / 'THE GOAL IS' line")
     neighbours = {m[1]: ((int(m[2]), int(m[3])), m[4]) for m in _NEIGHBOUR.finditer(text)}
     return PromptFacts((int(pos[1]), int(pos[2])), (int(goal[1]), int(goal[2])), neighbours)
 
@@ -359,6 +367,38 @@ def fenced(inner: Responder) -> Responder:
     return respond
 
 
+def uniform(seed: int = 0) -> Responder:
+    """The *random* bound: an answer drawn uniformly among the legal ones that the request's schema allows.
+
+    A choice request gets a label drawn from its enum; a decision request one move drawn from its per-turn
+    move enum (``grammar=turn``), a size-1 disc window, no claim; with no legal move left, a window one size
+    larger when the schema allows it. Seeded: the same requests get the same answers. Summaries get a valid
+    summary. Without a per-turn schema it draws among the free neighbours the prompt lists.
+    """
+    rng = random.Random(seed)
+    lock = threading.Lock()
+
+    def respond(request: Request) -> Reply:
+        if request.kind == "summary":
+            return Reply(SUMMARY_JSON)
+        props = (request.schema or {}).get("properties", {})
+        with lock:
+            if "choice" in props:
+                return Reply(json.dumps({"choice": rng.choice(props["choice"]["enum"])}))
+            legal = props.get("moves", {}).get("items", {}).get("enum")
+            if legal is None:
+                facts = read_prompt(request.user)
+                legal = [list(c) for c, state in facts.neighbours.values() if state == "free"]
+            move = [rng.choice(legal)] if legal else []
+        largest = props.get("window", {}).get("properties", {}).get("size", {}).get("maximum", 6)
+        size = 1 if move or largest <= 1 else 2
+        body = json.loads(decision_json([], window=size, rationale="a uniformly random legal move"))
+        body["moves"] = move
+        return Reply(json.dumps(body))
+
+    return respond
+
+
 def queued(answers: queue.Queue[str]) -> Responder:
     """Answers taken from ``answers`` (filled by the test just before each request)."""
 
@@ -410,10 +450,11 @@ def answer_from_summary(summary: Any) -> str:
 
 
 def rule_oracle(kind: str, answers: queue.Queue[str], **options: str) -> Any:
-    """An ``llm`` or ``hybrid`` reasoner whose model is the ``rule`` reasoner behind :func:`queued`.
+    """An ``llm`` or ``hybrid`` reasoner whose model is the ``rule`` reasoner behind :func:`queued` (the *oracle*).
 
     Before each model request it asks a private ``rule`` reasoner for the same turn and
-    queues that decision (or Memory's draft summary) as the server's next answer; the
+    queues that decision (or Memory's draft summary; with ``mode=choice`` the label of the
+    candidate whose first move is ``rule``'s) as the server's next answer; the
     request itself still goes over HTTP with the real prompt, and the answer is parsed and
     Self-Checked like any model's. Used to measure the LLM path's plumbing, prompt sizes
     and call counts end to end, labelled as such.
@@ -434,6 +475,11 @@ def rule_oracle(kind: str, answers: queue.Queue[str], **options: str) -> Any:
         def _ask_model(self, turn: Any) -> Any:
             answers.put(answer_from_decision(self._oracle.decide(turn)))
             return super()._ask_model(turn)
+
+        def _ask_choice(self, turn: Any, candidates: Any, proposal: Any) -> Any:
+            label = next(c.label for c in candidates if c.first == proposal.moves[0])
+            answers.put(json.dumps({"choice": label}))
+            return super()._ask_choice(turn, candidates, proposal)
 
         def summarize(self, request: Any) -> Any:
             calls = self.stats.calls
