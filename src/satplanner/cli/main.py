@@ -91,7 +91,7 @@ COMMANDS = (
     LazyCommand(
         "planners",
         "satplanner.cli.catalog:planners",
-        "List every planner and reasoner (built-in and plugins) with its options, types, defaults and help.",
+        "List every planner and reasoner (built-in and plugins) with its options, types, defaults, ranges and help.",
     ),
     LazyCommand("experiment", "satplanner.cli.experiment:experiment_app", "Experiments of the paper beyond Table I."),
     LazyCommand("robot", "satplanner.cli.robot:app", "The tensegrity robot: simulate, serve, drive."),
