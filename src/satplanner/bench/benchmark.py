@@ -39,6 +39,7 @@ from satplanner.bench.store import ResultsDB, RunInfo
 from satplanner.bench.tables import BenchTable, compute_table, trial_rows
 from satplanner.bench.trial import TrialOutcome, check_executor
 from satplanner.errors import InputError
+from satplanner.planners.base import Planner
 from satplanner.world.dataset import dataset_hash, ensure_default_dataset
 from satplanner.world.scenario import Trial, load_trials
 
@@ -104,7 +105,10 @@ ProgressHook = Callable[[SpecKey, list[TrialOutcome]], None]
 class Benchmark:
     """Planner specs on a set of trials, stored resumably in a results database.
 
-    ``planners``: specs (``PlannerSpec`` or text ``NAME[:KEY=VALUE,...]``). ``scen``: ``.scen``
+    ``planners``: specs (``PlannerSpec`` or text ``NAME[:KEY=VALUE,...]``) or built planners (each runs as the spec
+    of its options, :meth:`PlannerSpec.of_planner`). Each spec is built once here (a given planner is not built
+    again): that planner is checked against ``executor``, gives the spec's key (:func:`resolve`) and, for an LLM,
+    checks it can run (:meth:`~satplanner.planners.base.Planner.check_ready`). ``scen``: ``.scen``
     files, folders or globs (default: the 1,000-trial dataset, generated once); or pass
     ``trials`` directly (then ``scen`` names the files they came from, for the dataset hash).
     ``db``: the SQLite results database (default :func:`default_db`). ``kind`` labels the run
@@ -115,7 +119,7 @@ class Benchmark:
 
     def __init__(
         self,
-        planners: Sequence[PlannerSpec | str],
+        planners: Sequence[PlannerSpec | str | Planner],
         scen: Sequence[str | Path] = (),
         db: str | Path | None = None,
         *,
@@ -128,10 +132,15 @@ class Benchmark:
         executor: str = "grid",
         limit: int | None = None,
     ) -> None:
-        specs = [s if isinstance(s, PlannerSpec) else PlannerSpec.parse(s) for s in planners]
-        if not specs:
+        given: dict[PlannerSpec, Planner | None] = {}
+        for p in planners:
+            if isinstance(p, Planner):
+                given.setdefault(PlannerSpec.of_planner(p), p)
+            else:
+                given.setdefault(p if isinstance(p, PlannerSpec) else PlannerSpec.parse(p), None)
+        if not given:
             raise InputError("a benchmark needs at least one planner")
-        self.specs = list(dict.fromkeys(specs))
+        self.specs = list(given)
         self.files = scenario_files(scen)
         self.trials = trials if trials is not None else [t for f in self.files for t in load_trials(f, octile)]
         if limit is not None:
@@ -142,12 +151,13 @@ class Benchmark:
         self.db_path = Path(db) if db is not None else default_db()
         self.kind = kind
         self.runner = Runner(workers, dask_scheduler, llm_concurrency)
-        for s in self.specs:  # one clear refusal before anything runs
-            check_executor(s.build(), executor)
-        self.keys = [resolve(s, executor) for s in self.specs]
-        for key in self.keys:  # before any trial runs: one clear error, not one per trial
+        built = [p if p is not None else s.build() for s, p in given.items()]  # the one build of each spec
+        for planner in built:  # one clear refusal before anything runs
+            check_executor(planner, executor)
+        self.keys = [resolve(s, executor, p) for s, p in zip(self.specs, built, strict=True)]
+        for key, planner in zip(self.keys, built, strict=True):  # before any trial runs: one error, not one per trial
             if key.network_bound:
-                key.spec.build().check_ready()
+                planner.check_ready()
         self.dataset_hash = dataset_hash(self.files)
         self.run_id: int | None = None
 

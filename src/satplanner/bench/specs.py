@@ -21,6 +21,7 @@ grid (the default) nothing is added, so a grid result keeps the key it always ha
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 from dataclasses import dataclass, field
@@ -28,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from satplanner.planners.base import Planner
-from satplanner.spec import Spec, format_spec, parse_spec, parse_specs
+from satplanner.spec import Spec, format_spec, non_defaults, parse_spec, parse_specs
 
 NETWORK_REASONERS = frozenset({"llm", "hybrid"})
 """Reasoner option values whose decisions wait on a remote model."""
@@ -64,6 +65,11 @@ class PlannerSpec(Spec):
         """Display name: the canonical spec text (``name`` for a default configuration)."""
         return format_spec(self)
 
+    @classmethod
+    def of_planner(cls, planner: Planner) -> PlannerSpec:
+        """The spec of a built planner (its options already checked: nothing is parsed or built again)."""
+        return cls(planner.name, non_defaults(planner.options))
+
     def build(self) -> Planner:
         """A fresh planner instance with these options."""
         from satplanner.planners.registry import make_planner
@@ -90,12 +96,14 @@ class SpecKey:
         return self.spec.label if self.executor == "grid" else f"{self.spec.label}@{self.executor}"
 
 
-def resolve(spec: PlannerSpec, executor: str = "grid") -> SpecKey:
-    """Instantiate ``spec`` once to read its configuration, family, prompt version and network needs.
+def resolve(spec: PlannerSpec, executor: str = "grid", planner: Planner | None = None) -> SpecKey:
+    """The key of ``spec``: its configuration, family, prompt version and network needs, read from ``planner``
+    (built from ``spec``; built here when not given, so a caller that has built it passes it along).
 
     ``executor`` other than ``grid`` enters the hashed configuration (module docstring).
     """
-    planner = spec.build()
+    if planner is None:
+        planner = spec.build()
     config = planner.config() if executor == "grid" else {**planner.config(), "executor": executor}
     canonical = json.dumps(config, sort_keys=True, default=str)
     return SpecKey(
@@ -133,23 +141,23 @@ def parse_spec_list(values: str | list[str]) -> list[PlannerSpec]:
     return list(dict.fromkeys(specs))
 
 
-def default_specs() -> tuple[list[PlannerSpec], list[str]]:
-    """Every registered planner that needs no network, SATPlanner-like ones with the ``rule`` reasoner.
+def default_planners() -> tuple[list[Planner], list[str]]:
+    """Every registered planner that needs no network, SATPlanner-like ones with the ``rule`` reasoner, built
+    (each is built to see whether it loads and needs the network; a benchmark takes the built planners as they are).
 
-    Returns the specs and a list of warnings for registered planners that could not be loaded
+    Returns the planners and a list of warnings for registered planners that could not be loaded
     (a missing optional dependency), which are left out rather than failing the whole run.
     """
-    from satplanner.planners.registry import planner_class, planner_names
+    from satplanner.planners.registry import make_planner, planner_class, planner_names
 
-    specs, warnings = [], []
+    planners, warnings = [], []
     for name in planner_names():
         try:
-            fields = {doc.name for doc in planner_class(name).option_docs()}
-            spec = PlannerSpec.of(name, reasoner=DEFAULT_REASONER) if "reasoner" in fields else PlannerSpec.of(name)
-            planner = spec.build()
+            fields = {f.name for f in dataclasses.fields(planner_class(name).Options)}
+            planner = make_planner(name, reasoner=DEFAULT_REASONER) if "reasoner" in fields else make_planner(name)
         except Exception as exc:  # an optional dependency missing: skip this planner, say so
             warnings.append(f"planner {name!r} left out: {type(exc).__name__}: {exc}")
             continue
         if not is_network_bound(planner, planner.config()):
-            specs.append(spec)
-    return specs, warnings
+            planners.append(planner)
+    return planners, warnings

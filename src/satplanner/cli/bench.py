@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     from satplanner.bench.benchmark import Benchmark, RunReport
     from satplanner.bench.specs import PlannerSpec
     from satplanner.bench.tables import BenchTable
+    from satplanner.planners.base import Planner
 
 
 def _out_console() -> Console:
@@ -134,21 +135,23 @@ def bench(
 
     from satplanner.bench.ablation import ablation_specs
     from satplanner.bench.benchmark import Benchmark, default_db
-    from satplanner.bench.specs import default_specs, parse_spec_list
+    from satplanner.bench.specs import default_planners, parse_spec_list
 
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
+    specs: list[PlannerSpec | Planner]
     if table2:
         if planner:
             raise InputError("--table2 runs SATPlanner's ablations; do not combine it with --planner")
-        specs: list[PlannerSpec] = ablation_specs(reasoner)
+        specs = list(ablation_specs(reasoner))
     elif planner:
-        specs = parse_spec_list(planner)
-    else:
-        specs, notes = default_specs()
+        specs = list(parse_spec_list(planner))
+    else:  # built once, to see which load; the benchmark takes them as they are
+        planners, notes = default_planners()
         for note in notes:
             err.print(f"[yellow]warning:[/] {escape(note)}")
         if executor != "grid":  # a known-map planner cannot drive a robot: the default set is the sensing one
-            specs = [s for s in specs if not s.build().knows_map]
+            planners = [p for p in planners if not p.knows_map]
+        specs = list(planners)
     path = db or default_db()
     bench_ = Benchmark(
         specs, [*(scen or []), *(scenarios or [])], path, kind="table2" if table2 else "table1", workers=workers,

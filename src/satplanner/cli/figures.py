@@ -75,7 +75,7 @@ def _stored_run(db_path: Path, run: int | None) -> RunInfo | None:
 
 def _specs(planner: list[str] | None, run: RunInfo | None) -> list[PlannerSpec]:
     """The panel's planners in Table I order: ``--planner``, else the chosen run's, else every offline one."""
-    from satplanner.bench.specs import default_specs, parse_spec_list
+    from satplanner.bench.specs import PlannerSpec, default_planners, parse_spec_list
     from satplanner.bench.tables import table1_position
     from satplanner.planners.registry import planner_class
 
@@ -84,5 +84,5 @@ def _specs(planner: list[str] | None, run: RunInfo | None) -> list[PlannerSpec]:
     elif run is not None:
         specs = [k.spec for k in run.keys]
     else:
-        specs = default_specs()[0]
+        specs = [PlannerSpec.of_planner(p) for p in default_planners()[0]]
     return sorted(specs, key=lambda s: table1_position(s.name, planner_class(s.name).family))
