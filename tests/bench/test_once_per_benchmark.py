@@ -64,3 +64,36 @@ def test_bench_builds_the_default_planners_once_before_running(
     db = str(tmp_path / "r.sqlite")
     invoke("bench", "--scen", str(small_dataset), "--db", db, "--executor", "kinematic", "--limit", "1", "-q")
     assert before_run and set(before_run.values()) == {1}, before_run  # every registered planner, built once
+
+
+@pytest.fixture
+def opens(monkeypatch: pytest.MonkeyPatch) -> Counter[str]:
+    """Results databases opened and whole-file checks (``PRAGMA integrity_check``) run from here on."""
+    from satplanner.bench.store import ResultsDB
+
+    counted: Counter[str] = Counter()
+    init, check = ResultsDB.__init__, ResultsDB._check
+
+    def counting_init(self: ResultsDB, *args: object, **kwargs: object) -> None:
+        counted["opens"] += 1
+        init(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    def counting_check(self: ResultsDB) -> None:
+        counted["integrity checks"] += 1
+        check(self)
+
+    monkeypatch.setattr(ResultsDB, "__init__", counting_init)
+    monkeypatch.setattr(ResultsDB, "_check", counting_check)
+    return counted
+
+
+def test_bench_opens_the_results_database_once(small_dataset: Path, tmp_path: Path, opens: Counter[str]) -> None:
+    db, rows = tmp_path / "r.sqlite", tmp_path / "trials.csv"
+    invoke(
+        "bench", "--scen", str(small_dataset), "--planner", "astar,dijkstra", "--db", str(db), "--csv", str(rows), "-q"
+    )
+    assert opens == {"opens": 1, "integrity checks": 1}  # run, table and the trial export share the one store
+    assert len(rows.read_text().splitlines()) == 1 + 40
+    opens.clear()
+    invoke("figures", "--scen", str(small_dataset), "--db", str(db), "--planner", "astar", "--out", str(tmp_path / "f"))
+    assert opens == {"opens": 1, "integrity checks": 1}  # the run to draw and its scatter

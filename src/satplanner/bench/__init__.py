@@ -16,13 +16,14 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from satplanner.bench.benchmark import Benchmark, RunReport, default_db, scenario_files
+    from satplanner.bench.benchmark import Benchmark, RunReport, scenario_files
     from satplanner.bench.specs import PlannerSpec
+    from satplanner.bench.store import default_db
 
 _EXPORTS = {
     "Benchmark": "satplanner.bench.benchmark",
     "RunReport": "satplanner.bench.benchmark",
-    "default_db": "satplanner.bench.benchmark",
+    "default_db": "satplanner.bench.store",
     "scenario_files": "satplanner.bench.benchmark",
     "PlannerSpec": "satplanner.bench.specs",
 }

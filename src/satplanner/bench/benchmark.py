@@ -13,6 +13,10 @@ trials already stored under its key (planner, config hash, prompt version, datas
 skipped and only the rest are dispatched, so a run over a finished database dispatches
 nothing and starts no worker. Each run writes ``<db stem>-logs/run-<id>.log`` beside the database.
 
+Opening the database checks the whole file (``PRAGMA integrity_check``, :mod:`satplanner.bench.store`), so a
+command opens it once and passes the open store to :meth:`Benchmark.run`, :meth:`~Benchmark.table` and
+:meth:`~Benchmark.rows` (``store=``); called without one, each opens the database for itself.
+
 ``executor`` says what the robot is: ``grid`` (default) or a simulated tensegrity, ``kinematic``
 or ``mujoco``, which only the planners that sense can drive (see :mod:`satplanner.bench.trial`);
 ``limit`` keeps the first N trials in dataset order (a fixed subset, for the slow executors).
@@ -22,7 +26,6 @@ from __future__ import annotations
 
 import glob
 import logging
-import os
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -35,26 +38,13 @@ from rich.console import Console
 from satplanner.bench.display import BenchProgress
 from satplanner.bench.runner import Runner, WorkUnit
 from satplanner.bench.specs import PlannerSpec, SpecKey, resolve
-from satplanner.bench.store import ResultsDB, RunInfo
+from satplanner.bench.store import ResultsDB, RunInfo, results_path
 from satplanner.bench.tables import BenchTable, compute_table, trial_rows
 from satplanner.bench.trial import TrialOutcome, check_executor
 from satplanner.errors import InputError
 from satplanner.planners.base import Planner
 from satplanner.world.dataset import dataset_hash, ensure_default_dataset
 from satplanner.world.scenario import Trial, load_trials
-
-DATA_ENV = "SATPLANNER_DATA"
-"""Environment variable naming the data folder (default dataset, results database)."""
-
-
-def data_dir() -> Path:
-    """``$SATPLANNER_DATA``, default ``./satplanner-data``: the default dataset and results database live here."""
-    return Path(os.environ.get(DATA_ENV, "satplanner-data"))
-
-
-def default_db() -> Path:
-    """``$SATPLANNER_DATA/results.sqlite`` (default ``./satplanner-data/results.sqlite``), beside the dataset."""
-    return data_dir() / "results.sqlite"
 
 
 def scenario_files(paths: Sequence[str | Path]) -> list[Path]:
@@ -111,7 +101,7 @@ class Benchmark:
     checks it can run (:meth:`~satplanner.planners.base.Planner.check_ready`). ``scen``: ``.scen``
     files, folders or globs (default: the 1,000-trial dataset, generated once); or pass
     ``trials`` directly (then ``scen`` names the files they came from, for the dataset hash).
-    ``db``: the SQLite results database (default :func:`default_db`). ``kind`` labels the run
+    ``db``: the SQLite results database (default :func:`~satplanner.bench.store.default_db`). ``kind`` labels the run
     (``table1``, ``table2``, or an experiment's name). ``workers`` local processes (default: all
     cores), or ``dask_scheduler``; LLM-bound specs run in ``llm_concurrency`` threads.
     ``executor``: the robot (module docstring); ``limit``: only the first N trials.
@@ -148,7 +138,7 @@ class Benchmark:
                 raise InputError(f"--limit must be at least 1, got {limit}")
             self.trials = self.trials[:limit]
         self.executor = executor
-        self.db_path = Path(db) if db is not None else default_db()
+        self.db_path = results_path(db)
         self.kind = kind
         self.runner = Runner(workers, dask_scheduler, llm_concurrency)
         built = [p if p is not None else s.build() for s, p in given.items()]  # the one build of each spec
@@ -161,14 +151,21 @@ class Benchmark:
         self.dataset_hash = dataset_hash(self.files)
         self.run_id: int | None = None
 
-    def run(self, command: str = "", progress: bool = False, console: Console | None = None) -> RunReport:
+    def run(
+        self,
+        command: str = "",
+        progress: bool = False,
+        console: Console | None = None,
+        store: ResultsDB | None = None,
+    ) -> RunReport:
         """Run every trial the database does not hold yet; the run is recorded (its id in ``run_id``).
 
         ``progress`` draws one bar per spec on ``console`` (stderr by default). Ctrl-C keeps
-        every finished trial (rerunning resumes) and re-raises ``KeyboardInterrupt``.
+        every finished trial (rerunning resumes) and re-raises ``KeyboardInterrupt``. ``store``: the
+        database already open (module docstring).
         """
         console = console or Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
-        with ResultsDB(self.db_path) as store:
+        with self._opened(store) as store:
             source = ", ".join(str(f) for f in self.files[:3]) + (" ..." if len(self.files) > 3 else "")
             store.register(self.keys, self.dataset_hash, len(self.trials), source)
             self.run_id = run_id = store.start_run(self.kind, self.dataset_hash, self.keys, command)
@@ -228,15 +225,24 @@ class Benchmark:
             return store.run(self.run_id)
         return RunInfo(0, self.kind, self.dataset_hash, self.keys, "", False)
 
-    def table(self) -> BenchTable:
+    def table(self, store: ResultsDB | None = None) -> BenchTable:
         """Table I or II (by ``kind``) of the stored trials of these specs on this dataset."""
-        with ResultsDB(self.db_path) as store:
+        with self._opened(store) as store:
             return compute_table(store, self._info(store))
 
-    def rows(self) -> list[dict[str, Any]]:
+    def rows(self, store: ResultsDB | None = None) -> list[dict[str, Any]]:
         """One dict per stored trial (``pandas.DataFrame(bench.rows())`` works): spec, keys, metrics, kind."""
-        with ResultsDB(self.db_path) as store:
+        with self._opened(store) as store:
             return trial_rows(store, self._info(store))
+
+    @contextmanager
+    def _opened(self, store: ResultsDB | None) -> Iterator[ResultsDB]:
+        """``store`` (the caller's, left open), else the database opened for this call and closed after it."""
+        if store is not None:
+            yield store
+            return
+        with ResultsDB(self.db_path) as opened:
+            yield opened
 
 
 def pending_units(keys: list[SpecKey], trials: list[Trial], done: list[set[str]]) -> list[WorkUnit]:

@@ -41,6 +41,7 @@ from satplanner.bench.specs import PlannerSpec, SpecKey
 from satplanner.bench.trial import TrialOutcome
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
+from satplanner.world.dataset import data_dir
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS trials (
@@ -84,6 +85,16 @@ CREATE TABLE IF NOT EXISTS runs (
     finished_at REAL
 );
 """
+
+
+def default_db() -> Path:
+    """``$SATPLANNER_DATA/results.sqlite`` (default ``./satplanner-data/results.sqlite``), beside the dataset."""
+    return data_dir() / "results.sqlite"
+
+
+def results_path(db: str | Path | None) -> Path:
+    """``db``, else :func:`default_db`: the one place a command's or a benchmark's default database is resolved."""
+    return Path(db) if db is not None else default_db()
 
 
 @dataclass(frozen=True)

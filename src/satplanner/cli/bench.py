@@ -2,6 +2,7 @@
 
 A thin layer over :class:`satplanner.bench.Benchmark`: parse options, build the benchmark, run
 what is not stored yet, print the table computed from the database, write the requested files.
+A command opens the results database once (opening checks the whole file) and passes the store along.
 The benchmark modules are imported inside the commands: their ``--help`` pays only for typer.
 """
 
@@ -22,6 +23,7 @@ if TYPE_CHECKING:
 
     from satplanner.bench.benchmark import Benchmark, RunReport
     from satplanner.bench.specs import PlannerSpec
+    from satplanner.bench.store import ResultsDB
     from satplanner.bench.tables import BenchTable
     from satplanner.planners.base import Planner
 
@@ -134,8 +136,9 @@ def bench(
     from rich.markup import escape
 
     from satplanner.bench.ablation import ablation_specs
-    from satplanner.bench.benchmark import Benchmark, default_db
+    from satplanner.bench.benchmark import Benchmark
     from satplanner.bench.specs import default_planners, parse_spec_list
+    from satplanner.bench.store import ResultsDB
 
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     specs: list[PlannerSpec | Planner]
@@ -152,26 +155,29 @@ def bench(
         if executor != "grid":  # a known-map planner cannot drive a robot: the default set is the sensing one
             planners = [p for p in planners if not p.knows_map]
         specs = list(planners)
-    path = db or default_db()
     bench_ = Benchmark(
-        specs, [*(scen or []), *(scenarios or [])], path, kind="table2" if table2 else "table1", workers=workers,
+        specs, [*(scen or []), *(scenarios or [])], db, kind="table2" if table2 else "table1", workers=workers,
         dask_scheduler=dask_scheduler, llm_concurrency=llm_concurrency, octile=octile, executor=executor,
         limit=limit,
     )  # fmt: skip
-    report = run_benchmark(bench_, quiet, err)
-    emit(bench_.table(), as_json, markdown, summary_csv)
-    if csv or parquet:
-        export_trials(bench_.rows(), csv, parquet)
+    with ResultsDB(bench_.db_path) as store:  # once, after every spec and scenario file was checked
+        report = run_benchmark(bench_, quiet, err, store)
+        emit(bench_.table(store), as_json, markdown, summary_csv)
+        if csv or parquet:
+            export_trials(bench_.rows(store), csv, parquet)
     exit_on_errors(report, err)
 
 
-def run_benchmark(bench_: Benchmark, quiet: bool, err: Console) -> RunReport:
-    """Run ``bench_`` for the CLI: say where results go, Ctrl-C exits 130 keeping what finished, warnings."""
+def run_benchmark(bench_: Benchmark, quiet: bool, err: Console, store: ResultsDB | None = None) -> RunReport:
+    """Run ``bench_`` for the CLI: say where results go, Ctrl-C exits 130 keeping what finished, warnings.
+
+    ``store``: the command's open results database, which the command goes on using (else the run opens its own).
+    """
     from rich.markup import escape
 
     err.print(f"results: {escape(str(bench_.db_path))} ({len(bench_.trials)} trials, {len(bench_.keys)} planner specs)")
     try:
-        report = bench_.run(" ".join(sys.argv), progress=not quiet, console=err)
+        report = bench_.run(" ".join(sys.argv), progress=not quiet, console=err, store=store)
     except KeyboardInterrupt:
         err.print("[yellow]interrupted:[/] finished trials are stored; rerun the same command to resume")
         raise typer.Exit(130) from None

@@ -119,8 +119,8 @@ def tradeoff(
     bench = Benchmark(specs, [*(scen or []), *(scenarios or [])], db, kind="tradeoff", workers=workers)
     keys, trials, dhash = bench.keys, bench.trials, bench.dataset_hash
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
-    report = run_benchmark(bench, quiet, err)
     with ResultsDB(bench.db_path) as store:
+        report = run_benchmark(bench, quiet, err, store)
         reference = store.outcomes(keys[0], dhash)
         sizes = {t.trial_id: (t.hexmap.width, t.hexmap.height) for t in trials}
         measured = [tradeoff_point(k, store.outcomes(k, dhash), reference, sizes) for k in keys[1:]]
@@ -170,8 +170,8 @@ def agent(
     files = [*(scen or []), *(scenarios or [])]
     bench = Benchmark(agent_specs(max_steps, ablations), files, db, kind="agent", workers=workers)
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
-    report = run_benchmark(bench, quiet, err)
     with ResultsDB(bench.db_path) as store:
+        report = run_benchmark(bench, quiet, err, store)
         stored = [(k.label, store.outcomes(k, bench.dataset_hash)) for k in bench.keys]
     ref = free_space_reference(bench.trials, reference_range) if reference else None
     rows = agent_rows(stored, ref, bench.trials)
@@ -287,13 +287,12 @@ def scale(
     from rich.console import Console
 
     from satplanner.bench import scale as sc
-    from satplanner.bench.benchmark import default_db
     from satplanner.bench.scale_figure import plot_scale
-    from satplanner.bench.store import ResultsDB
+    from satplanner.bench.store import ResultsDB, results_path
 
     sizes, moves = (sc.QUICK_SIZES, sc.QUICK_MOVES_SERIES) if quick else (sc.SIZES, sc.MOVES_SERIES)
     err = Console(stderr=True, highlight=False, soft_wrap=True)
-    with ResultsDB(db or default_db()) as store:
+    with ResultsDB(results_path(db)) as store:
         rows = sc.run(sc.default_specs(), sizes, moves, store, progress=(lambda _: None) if quiet else err.print)
     summary = sc.summary(rows)
     out.mkdir(parents=True, exist_ok=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -28,49 +29,40 @@ def figures(
 ) -> None:
     """Draw fig4-panel (every planner on one map), fig5-steps (SATPlanner's turns, when it is among the
     planners) and search-space-scatter (from a stored run)."""
-    from satplanner.bench.benchmark import default_db, scenario_files
-    from satplanner.bench.store import ResultsDB
+    from satplanner.bench.benchmark import scenario_files
+    from satplanner.bench.store import ResultsDB, results_path
     from satplanner.bench.trial import trial_seed
     from satplanner.planners.base import Problem
     from satplanner.world.scenario import load_trials
 
     typer.echo(f"figures: writing to {out}", err=True)
-    db_path = db or default_db()
-    stored = _stored_run(db_path, run)
-    trials = [t for f in scenario_files(scen or []) for t in load_trials(f)]
-    from satplanner.bench.figures import comparison_panel, pick_trial, search_space_scatter, step_sequence  # matplotlib
+    db_path = results_path(db)
+    with ExitStack() as opened:  # the database opened once (a reader), when there is one or --run names a run
+        store = None
+        if db_path.exists() or run is not None:
+            store = opened.enter_context(ResultsDB(db_path, create=False))
+        stored = None if store is None else store.run(run, None if run is not None else "table1")
+        trials = [t for f in scenario_files(scen or []) for t in load_trials(f)]
+        from satplanner.bench.figures import comparison_panel, pick_trial, search_space_scatter, step_sequence
 
-    found = pick_trial(trials) if trial is None else next((t for t in trials if t.trial_id == trial), None)
-    if found is None:
-        raise InputError(f"no trial {trial!r} in the scenario files")
-    chosen = found
-    specs = _specs(planner, stored if run is not None else None)
-    problem = Problem(chosen.hexmap, chosen.start, chosen.goal, seed=trial_seed(chosen.trial_id))
-    results = [(s.label, s.build().plan(problem)) for s in specs]
-    written = comparison_panel(chosen, results, out / "fig4-panel")
-    agent = next((s for s in specs if s.name == "satplanner"), None)
-    if agent is not None:
-        written += step_sequence(chosen, out / "fig5-steps", agent)
-    if stored is None:
-        typer.echo(f"no results database at {db_path}: run satplanner bench first for the scatter", err=True)
-    else:
-        with ResultsDB(db_path, create=False) as store:
+        found = pick_trial(trials) if trial is None else next((t for t in trials if t.trial_id == trial), None)
+        if found is None:
+            raise InputError(f"no trial {trial!r} in the scenario files")
+        chosen = found
+        specs = _specs(planner, stored if run is not None else None)
+        problem = Problem(chosen.hexmap, chosen.start, chosen.goal, seed=trial_seed(chosen.trial_id))
+        results = [(s.label, s.build().plan(problem)) for s in specs]
+        written = comparison_panel(chosen, results, out / "fig4-panel")
+        agent = next((s for s in specs if s.name == "satplanner"), None)
+        if agent is not None:
+            written += step_sequence(chosen, out / "fig5-steps", agent)
+        if store is None or stored is None:
+            typer.echo(f"no results database at {db_path}: run satplanner bench first for the scatter", err=True)
+        else:
             written += search_space_scatter(store, stored, out / "search-space-scatter")
-        what = (
-            f"run {stored.run_id} ({stored.kind}, {len(stored.keys)} planner specs, dataset {stored.dataset_hash[:12]})"
-        )
-        typer.echo(f"scatter drawn from {what} of {db_path}", err=True)
+            what = f"run {stored.run_id} ({stored.kind}, {len(stored.keys)} planner specs"
+            typer.echo(f"scatter drawn from {what}, dataset {stored.dataset_hash[:12]}) of {db_path}", err=True)
     typer.echo("wrote " + ", ".join(str(p) for p in written))
-
-
-def _stored_run(db_path: Path, run: int | None) -> RunInfo | None:
-    """The run to draw: ``run``, else the latest Table I run; None when there is no database (and no ``run``)."""
-    from satplanner.bench.store import ResultsDB
-
-    if not db_path.exists() and run is None:
-        return None
-    with ResultsDB(db_path, create=False) as store:
-        return store.run(run, None if run is not None else "table1")
 
 
 def _specs(planner: list[str] | None, run: RunInfo | None) -> list[PlannerSpec]:

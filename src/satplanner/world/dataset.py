@@ -256,9 +256,18 @@ def dataset_hash(scen_files: list[Path]) -> str:
     return h.hexdigest()
 
 
+DATA_ENV = "SATPLANNER_DATA"
+"""Environment variable naming the data folder (default dataset, results database)."""
+
+
+def data_dir() -> Path:
+    """``$SATPLANNER_DATA``, default ``./satplanner-data``: the default dataset and results database live here."""
+    return Path(os.environ.get(DATA_ENV, "satplanner-data"))
+
+
 def default_dataset_dir() -> Path:
     """Where the default dataset lives: ``$SATPLANNER_DATA/default`` (default ``./satplanner-data/default``)."""
-    return Path(os.environ.get("SATPLANNER_DATA", "satplanner-data")) / "default"
+    return data_dir() / "default"
 
 
 def ensure_default_dataset() -> list[Path]:
