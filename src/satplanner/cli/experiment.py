@@ -12,6 +12,7 @@ import typer
 from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS
 from satplanner.bench.specs import DEFAULT_REASONER
 from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmark
+from satplanner.cli.experiment_llm import llm_leaderboard
 from satplanner.errors import InputError
 
 if TYPE_CHECKING:
@@ -20,6 +21,7 @@ if TYPE_CHECKING:
     from satplanner.bench.tradeoff import Dominance, TradeoffPoint
 
 experiment_app = typer.Typer(no_args_is_help=True, help="Experiments of the paper beyond Table I.")
+experiment_app.command("llm")(llm_leaderboard)
 
 
 def default_complexity_specs() -> list[PlannerSpec]:

@@ -213,6 +213,9 @@ class ChatReply:
     """True when the answer came from the response cache."""
     key: str = ""
     """The request's cache key (a hash; contains no secret)."""
+    model_latency_s: float = 0.0
+    """How long the model took to answer: this call's latency, or for a cache hit the recorded call's (so a
+    replayed leaderboard reports the model's latency, not the lookup's)."""
 
     def to_record(self) -> dict[str, Any]:
         """JSON-safe dictionary (for the trace and the cache)."""
@@ -277,7 +280,9 @@ class LLMClient:
         if self.cache is not None:
             stored = self.cache.get(key)
             if stored is not None:
-                return replace(ChatReply(**stored), cached=True, latency_s=time.perf_counter() - t0, key=key)
+                hit = ChatReply(**stored)
+                recorded = hit.model_latency_s or hit.latency_s
+                return replace(hit, cached=True, latency_s=time.perf_counter() - t0, key=key, model_latency_s=recorded)
         if self.replay:
             raise ReplayMissError(
                 f"replay: the cache {self.cache.path if self.cache else ''} holds no answer for {label} "
@@ -285,7 +290,7 @@ class LLMClient:
                 "record it first with reasoner=llm(llm_cache=PATH,...)"
             )
         reply = _split_thinking(self._send(self._roles(messages), schema, self.options.timeout_for(kind), sampling))
-        reply.latency_s = time.perf_counter() - t0
+        reply.latency_s = reply.model_latency_s = time.perf_counter() - t0
         reply.key = key
         if self.cache is not None:
             self.cache.put(key, self.options.model, messages, params, {**reply.to_record(), "key": ""})

@@ -551,10 +551,9 @@ def choice_prompt(turn: TurnInput, candidates: list[Candidate], totals: bool) ->
     for c in candidates:
         line = f"{c.label}: first move {c.direction} to {cell(c.first)}; {c.moves} moves to the goal"
         line += f", {c.unseen} of its cells not seen yet" if c.unseen else ", every cell of it seen free"
+        longer = c.moves - shortest
         if totals:
-            line += (
-                "; the shortest" if c.moves == shortest else f"; {c.moves - shortest} moves longer than the shortest"
-            )
+            line += f"; {longer} move{'s' * (longer > 1)} longer than the shortest" if longer else "; the shortest"
         routes.append(line)
     near = sorted(c for c in known_obstacles(turn) if distance(c, turn.position) <= 3)
     obstacles = (

@@ -115,6 +115,8 @@ class _Stats:
     """Time spent compiling prompts (the Prompt Manager's overhead)."""
     call_latencies_s: list[float] = field(default_factory=list)
     """Each call's latency (for the median and the 95th percentile)."""
+    model_latencies_s: list[float] = field(default_factory=list)
+    """Each call's model latency: as ``call_latencies_s``, but a cache hit counts the recorded call's."""
     trimmed: int = 0
     """Prompts trimmed to fit the token budget (least useful parts first)."""
     identical_requests: int = 0
@@ -133,6 +135,7 @@ class _Stats:
     def add(self, prompt: Prompt, reply: ChatReply) -> None:
         self.calls += 1
         self.call_latencies_s.append(round(reply.latency_s, 4))
+        self.model_latencies_s.append(round(reply.model_latency_s, 4))
         self.trimmed += prompt.trimmed > 0
         self.cached += reply.cached
         self.prompt_tokens += reply.prompt_tokens or 0
@@ -468,6 +471,8 @@ class LLMReasoner(Reasoner):
         which the model was not asked anything since the last summary.
         """
         t = self._t
+        if self.options.mode == "choice":
+            return request.draft  # a choice prompt shows no memory: the model's summary would never be read
         if not self.options.model_summary or t.stats.llm_turns == t.turns_summarized:
             return request.draft  # hybrid: the model was not asked since the last summary, nothing of its own to add
         t.turns_summarized = t.stats.llm_turns
