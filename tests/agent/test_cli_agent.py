@@ -39,7 +39,7 @@ def test_plan_json_has_the_common_and_the_agent_fields_and_render_draws_the_trac
     assert_real_figure(png)
 
 
-def test_agent_options_are_planner_options_and_the_old_flags_are_refused_with_the_spec(tmp_path) -> None:
+def test_agent_options_are_planner_options(tmp_path) -> None:
     mp = HARD_MAPS["unreachable"]()
     write_map(mp.hexmap, tmp_path / "x.map")
     where = ["--start", "{},{}".format(*mp.start), "--goal", "{},{}".format(*mp.goal)]
@@ -51,6 +51,3 @@ def test_agent_options_are_planner_options_and_the_old_flags_are_refused_with_th
     assert bad.returncode == 2 and "planner 'astar' has no option 'memory'" in bad.stderr
     unknown = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "satplanner:reasoner=gpt")
     assert unknown.returncode == 2 and "unknown reasoner 'gpt'" in unknown.stderr
-    old = cli("plan", str(tmp_path / "x.map"), *where, "--planner", "satplanner", "--no-aow", "--reasoner", "rule")
-    assert old.returncode == 2 and "--no-aow, --reasoner are gone" in old.stderr
-    assert "--planner 'satplanner:aow=false,reasoner=rule'" in old.stderr

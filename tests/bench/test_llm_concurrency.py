@@ -20,11 +20,15 @@ class FakeRemotePlanner(AStar):
     """A* that waits 50 ms 'on the network' per trial and records how many trials overlap."""
 
     name = "fake-remote"
-    needs_network = True
-    prompt_version = "prompts-v-test"
     active = 0
     peak = 0
     lock = threading.Lock()
+
+    def needs_network(self) -> bool:
+        return True
+
+    def prompt_version(self) -> str:
+        return "prompts-v-test"
 
     def _plan(self, problem: Problem) -> PlanResult:
         cls = type(self)

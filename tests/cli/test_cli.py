@@ -76,8 +76,7 @@ def test_plan_reports_the_warm_search_time_and_the_one_off_load_apart(small_map:
         (["--start", "0,0", "--goal", "3,2", "--planner", "astar:x=1"], "planner 'astar' has no option 'x'"),
         (["--start", "0,0", "--goal", "3,2", "--planner", "rrtstar:iterations=many"], "expects int, got 'many'"),
         (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:reasoner=llm("], "expected KEY=VALUE"),
-        (["--start", "0,0", "--goal", "3,2", "-o", "x=1"], "-o is gone: write the whole planner as one spec"),
-        (["--start", "0,0", "--goal", "3,2", "--planner", "satplanner", "--no-memory"], "'satplanner:memory=false'"),
+        (["--start", "0,0", "--goal", "3,2", "--trace", "t.jsonl"], "--trace applies to the satplanner planner"),
         (
             ["--start", "0,0", "--goal", "3,2", "--planner", "satplanner:reasoner=rule(lookahead=-1)"],
             "lookahead' must be >= 0",

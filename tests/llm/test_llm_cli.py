@@ -80,14 +80,11 @@ def test_plan_against_a_dead_endpoint_fails_the_trial_cleanly(serve, map_file: P
     assert time.perf_counter() - t0 < 60
 
 
-def test_the_former_llm_flags_are_refused_with_the_spec_that_replaces_them(map_file: Path) -> None:
+def test_bad_llm_options_are_refused_naming_the_option(map_file: Path) -> None:
     where = ["plan", str(map_file), "--start", "1,4", "--goal", "10,4"]
-    out = cli(*where, "--planner", "satplanner", "--reasoner", "llm", "--model", "M", "--llm-retries", "-1")
-    assert out.returncode == 2 and "Traceback" not in out.stderr
-    assert "--model, --llm-retries, --reasoner are gone" in out.stderr
-    assert "--planner 'satplanner:reasoner=llm(model=M,max_retries=-1)'" in out.stderr
     negative = cli(*where, "--planner", "satplanner:reasoner=llm(model=M,max_retries=-1)")
     assert negative.returncode == 2 and "reasoner 'llm' option 'max_retries' must be >= 0, got -1" in negative.stderr
+    assert "Traceback" not in negative.stderr
     with pytest.raises(InputError, match="reasoner 'llm' option 'timeout' expects float, got 'soon'"):
         make_planner("satplanner:reasoner=llm(model=M,timeout=soon)")
     with pytest.raises(InputError, match="planner 'astar' has no option 'reasoner'"):

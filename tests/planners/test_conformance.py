@@ -152,3 +152,13 @@ def test_every_option_is_listed_with_a_type_a_default_and_help(name: str) -> Non
     docs = planner_class(name).option_docs()
     assert [d.name for d in docs] == list(get_type_hints(planner_class(name).Options))
     assert all(d.type and d.default and d.help for d in docs), [d for d in docs if not d.help]
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_every_planner_answers_what_the_cli_and_the_benchmark_ask_directly(name: str, tmp_path) -> None:
+    """Trace, network, prompt version and close are the interface's, with defaults (no ``getattr`` probing)."""
+    planner = make_planner(name)
+    assert planner.needs_network() is False and planner.prompt_version() is None  # offline at the defaults
+    assert planner.writes_trace == (name == "satplanner")
+    planner.trace_to(tmp_path / "t.jsonl" if planner.writes_trace else None)
+    planner.close()  # nothing to release before a run, and safe to call

@@ -117,20 +117,19 @@ def comparison_panel(trial: Trial, results: list[tuple[str, PlanResult]], stem: 
 def step_sequence(trial: Trial, stem: Path, spec: PlannerSpec, panels: int = 6) -> list[Path]:
     """Trace ``spec`` (a SATPlanner configuration) on ``trial`` and draw the step sequence (PNG and SVG).
 
-    Returns no paths when the planner cannot trace (it has no ``trace_to``) or the agent's
-    trace renderer is not installed.
+    Returns no paths when the planner writes no trace (:attr:`~satplanner.planners.base.Planner.writes_trace`) or
+    the agent's trace renderer is not installed.
     """
     try:
         from satplanner.agent.trace_render import render_trace
     except ImportError:
         return []
     planner = spec.build()
-    trace_to = getattr(planner, "trace_to", None)
-    if trace_to is None:
+    if not planner.writes_trace:
         return []
     stem.parent.mkdir(parents=True, exist_ok=True)
     trace = stem.with_suffix(".jsonl")
-    trace_to(trace)
+    planner.trace_to(trace)
     planner.plan(Problem(trial.hexmap, trial.start, trial.goal, seed=trial_seed(trial.trial_id)))
     return [render_trace(trace, stem.with_suffix(suffix), panels=panels) for suffix in (".png", ".svg")]
 

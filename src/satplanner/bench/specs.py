@@ -11,8 +11,8 @@ planner's defaults (in the Options' field order), so a default configuration is 
 by the bare planner name. Its stored *key* is ``(planner, config_hash, prompt_version)``:
 the hash covers the planner's full :meth:`~satplanner.planners.base.Planner.config` (the
 typed configuration, not the text, so any spelling of one configuration has one key), and
-the prompt version comes from the planner (attribute ``prompt_version``, or a
-``prompt_version`` entry of its config), else ``"-"``.
+the prompt version comes from the planner (:meth:`~satplanner.planners.base.Planner.prompt_version`),
+else ``"-"``.
 
 A spec run on a simulated robot rather than the grid simulator (``bench --executor kinematic``)
 has ``"executor"`` added to the hashed configuration, so its trials are stored apart; on the
@@ -30,9 +30,6 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from satplanner.planners.base import Planner
 from satplanner.spec import Spec, format_spec, non_defaults, parse_spec, parse_specs
-
-NETWORK_REASONERS = frozenset({"llm", "hybrid"})
-"""Reasoner option values whose decisions wait on a remote model."""
 
 DEFAULT_REASONER = "rule"
 """The embedded, offline reasoner used by default runs."""
@@ -111,28 +108,10 @@ def resolve(spec: PlannerSpec, executor: str = "grid", planner: Planner | None =
         family=planner.family,
         config=json.loads(canonical),
         config_hash=hashlib.sha256(canonical.encode()).hexdigest()[:16],
-        prompt_version=prompt_version(planner, config),
-        network_bound=is_network_bound(planner, config),
+        prompt_version=planner.prompt_version() or "-",
+        network_bound=planner.needs_network(),
         executor=executor,
     )
-
-
-def prompt_version(planner: Planner, config: dict[str, Any]) -> str:
-    """The prompt version that is part of an LLM configuration's key; ``"-"`` when the planner has none."""
-    value = getattr(planner, "prompt_version", None)
-    if callable(value):
-        value = value()
-    if value is None:
-        value = config.get("prompt_version")
-    return "-" if value in (None, "") else str(value)
-
-
-def is_network_bound(planner: Planner, config: dict[str, Any]) -> bool:
-    """True when the planner's decisions wait on the network (an LLM reasoner): it runs in threads."""
-    flag = getattr(planner, "needs_network", None)
-    if flag is not None:
-        return bool(flag() if callable(flag) else flag)
-    return str(config.get("reasoner", "")) in NETWORK_REASONERS
 
 
 def parse_spec_list(values: str | list[str]) -> list[PlannerSpec]:
@@ -158,6 +137,6 @@ def default_planners() -> tuple[list[Planner], list[str]]:
         except Exception as exc:  # an optional dependency missing: skip this planner, say so
             warnings.append(f"planner {name!r} left out: {type(exc).__name__}: {exc}")
             continue
-        if not is_network_bound(planner, planner.config()):
+        if not planner.needs_network():
             planners.append(planner)
     return planners, warnings

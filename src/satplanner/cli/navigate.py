@@ -46,7 +46,7 @@ def navigate(
     if not isinstance(chosen, OnlinePlanner):
         raise InputError(f"--planner {chosen.name!r} reads the whole map; navigate needs a sensing planner")
     if trace is not None:
-        if not hasattr(chosen, "trace_to"):
+        if not chosen.writes_trace:
             raise InputError(f"--trace only applies to satplanner, not {chosen.name!r}")
         chosen.trace_to(trace)
     executor = RemoteExecutor(address_arg(robot, "--robot"), read_key(key, key_file))
@@ -62,7 +62,7 @@ def navigate(
         result = chosen.drive(executor, NavigationProblem(start, target, executor.map_size))
     finally:
         execution = executor.finish()
-        getattr(chosen, "close", lambda: None)()
+        chosen.close()
     report: dict[str, Any] = {**result.to_dict(), "start": list(start), "execution": execution}
     if as_json:
         typer.echo(json.dumps(report))

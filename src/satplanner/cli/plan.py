@@ -1,4 +1,4 @@
-"""``satplanner plan``: one path on one map with one planner, and the refusal of its former flags.
+"""``satplanner plan``: one path on one map with one planner.
 
 The planners, maps and rich are imported inside the command: ``satplanner plan --help`` pays only for typer.
 """
@@ -27,16 +27,8 @@ def cell_arg(text: str, role: str) -> Offset:
         raise InputError(f"bad --{role}: {exc}") from None
 
 
-_LEGACY = "Replaced by the planner spec (see --planner); refused with the spec to write."
-
-
 NO_PATH_EXIT = 1
 """``plan``'s exit code when the planner finds no path (bad input is 2)."""
-
-
-def _legacy(flag: str) -> typer.models.OptionInfo:
-    """A hidden option kept only to refuse an old spelling with the spec that replaces it."""
-    return typer.Option(flag, hidden=True, help=_LEGACY)
 
 
 def plan(
@@ -54,19 +46,6 @@ def plan(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")] = False,
     execute: Annotated[str, typer.Option(help="After planning, roll the path: none or sim (simulated robot)")] = "none",
     trace: Annotated[Path | None, typer.Option(help="satplanner: write the JSONL trace here.")] = None,
-    option: Annotated[list[str] | None, _legacy("--option")] = None,
-    option_short: Annotated[list[str] | None, _legacy("-o")] = None,
-    reasoner: Annotated[str | None, _legacy("--reasoner")] = None,
-    no_memory: Annotated[bool, _legacy("--no-memory")] = False,
-    no_aow: Annotated[bool, _legacy("--no-aow")] = False,
-    no_self_check: Annotated[bool, _legacy("--no-self-check")] = False,
-    model: Annotated[str | None, _legacy("--model")] = None,
-    base_url: Annotated[str | None, _legacy("--base-url")] = None,
-    llm_cache: Annotated[str | None, _legacy("--llm-cache")] = None,
-    local_model: Annotated[str | None, _legacy("--local-model")] = None,
-    llm_retries: Annotated[str | None, _legacy("--llm-retries")] = None,
-    llm_timeout: Annotated[str | None, _legacy("--llm-timeout")] = None,
-    llm_option: Annotated[list[str] | None, _legacy("--llm-option")] = None,
     export: Annotated[
         Path | None, typer.Option(help="Also write the path in metres: .csv, .geojson, .path or a ROS 2 bag dir.")
     ] = None,
@@ -84,26 +63,11 @@ def plan(
     from satplanner.planners import Problem, make_planner
     from satplanner.world.mapio import read_map
 
-    refuse_legacy_flags(
-        planner,
-        options=[*(option or []), *(option_short or [])],
-        reasoner=reasoner,
-        switches={"--no-memory": no_memory, "--no-aow": no_aow, "--no-self-check": no_self_check},
-        llm={
-            "--model": model,
-            "--base-url": base_url,
-            "--llm-cache": llm_cache,
-            "--local-model": local_model,
-            "--llm-retries": llm_retries,
-            "--llm-timeout": llm_timeout,
-        },
-        llm_options=llm_option or [],
-    )
     if execute not in ("none", "sim"):
         raise InputError(f"unknown --execute {execute!r} (choose none or sim)")
     chosen = make_planner(planner)
     if trace is not None:
-        if not hasattr(chosen, "trace_to"):
+        if not chosen.writes_trace:
             raise InputError(f"--trace applies to the satplanner planner, not {chosen.name!r}")
         chosen.trace_to(trace)
     hexmap = read_map(map_file, reinterpret_octile=octile)
@@ -115,7 +79,7 @@ def plan(
         with stderr_lines():  # an LLM reasoner's turns, one line each on stderr
             result = chosen.plan(problem)
     finally:
-        getattr(chosen, "close", lambda: None)()  # stops a local_model server
+        chosen.close()  # stops a local_model server
     execution = None
     if execute == "sim" and result.success:
         from satplanner.robot.simulation import simulate
@@ -136,47 +100,3 @@ def plan(
         raise typer.Exit(NO_PATH_EXIT)
     if export is not None:
         export_plan(result.path, map_file, export)
-
-
-_LLM_OPTION = {
-    "--model": "model",
-    "--base-url": "base_url",
-    "--llm-cache": "llm_cache",
-    "--local-model": "local_model",
-    "--llm-retries": "max_retries",
-    "--llm-timeout": "timeout",
-}
-
-
-def refuse_legacy_flags(
-    planner: str,
-    options: list[str],
-    reasoner: str | None,
-    switches: dict[str, bool],
-    llm: dict[str, str | None],
-    llm_options: list[str],
-) -> None:
-    """Refuse ``plan``'s former option flags, naming them and showing the ``--planner`` spec that replaces them."""
-    from satplanner.spec import Spec, format_spec, parse_assignments, parse_spec
-
-    used = [flag for flag, on in switches.items() if on] + [flag for flag, value in llm.items() if value is not None]
-    used += ["-o"] * bool(options) + ["--reasoner"] * (reasoner is not None) + ["--llm-option"] * bool(llm_options)
-    if not used:
-        return
-    written = parse_spec(planner)
-    agent = dict(written.options)
-    agent.update(parse_assignments(options))
-    agent.update({key: "false" for flag, key in SWITCHES.items() if switches.get(flag)})
-    nested = {_LLM_OPTION[flag]: value for flag, value in llm.items() if value is not None}
-    nested.update(parse_assignments(llm_options))
-    if reasoner is not None or nested:
-        inner = agent.get("reasoner")
-        base = inner if isinstance(inner, Spec) else Spec(str(inner or reasoner or "llm"))
-        agent["reasoner"] = Spec(reasoner or base.name, (*base.options, *nested.items()))
-    spec = format_spec(Spec(written.name, tuple(agent.items())))
-    flags = list(dict.fromkeys(used))
-    gone = f"{flags[0]} is gone" if len(flags) == 1 else f"{', '.join(flags)} are gone"
-    raise InputError(f"{gone}: write the whole planner as one spec, --planner '{spec}'")
-
-
-SWITCHES = {"--no-memory": "memory", "--no-aow": "aow", "--no-self-check": "self_check"}

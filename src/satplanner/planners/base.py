@@ -19,6 +19,7 @@ import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, ClassVar
 
 from satplanner.errors import InputError
@@ -112,6 +113,8 @@ class Planner(ABC, Configurable):
     family: ClassVar[str]
     knows_map: ClassVar[bool] = True
     """True when the planner reads the whole map in advance (A*, RRT*); False for unknown-map planners."""
+    writes_trace: ClassVar[bool] = False
+    """True when :meth:`trace_to` writes a trace of the turns (SATPlanner); ``--trace`` is refused otherwise."""
     Options: ClassVar[type] = NoOptions
 
     def config(self) -> dict[str, Any]:
@@ -150,6 +153,21 @@ class Planner(ABC, Configurable):
 
         Cheap and side-effect free: the benchmark calls it once per spec before running anything.
         """
+
+    def needs_network(self) -> bool:
+        """True when the planner's decisions wait on the network (an LLM): the benchmark runs its trials in threads,
+        one at a time per unit. False by default."""
+        return False
+
+    def prompt_version(self) -> str | None:
+        """The prompt version that is part of a stored result's key (an LLM planner's); None (the default): none."""
+        return None
+
+    def trace_to(self, path: str | Path | None) -> None:
+        """Write a trace of the next plans to ``path`` (None: no trace) when :attr:`writes_trace`; else nothing."""
+
+    def close(self) -> None:
+        """Release what the planner holds (an LLM's local model server) once it is done; nothing by default."""
 
     @abstractmethod
     def _plan(self, problem: Problem) -> PlanResult:

@@ -59,11 +59,16 @@ class SATPlannerOptions(AgentConfig):
     """The reasoner and its options, e.g. ``rule(lookahead=10)`` or ``llm(model=o1,llm_cache=o1.sqlite)``."""
 
 
+NETWORK_REASONERS = frozenset({"llm", "hybrid"})
+"""Reasoners whose decisions wait on a remote model (``replay`` reads its cache)."""
+
+
 class SATPlanner(OnlinePlanner):
     """The SATPlanner agent behind the common planner interface."""
 
     name = "satplanner"
     family = "proposed"
+    writes_trace = True
     Options = SATPlannerOptions
 
     def __init__(self, **options: object) -> None:
@@ -140,6 +145,10 @@ class SATPlanner(OnlinePlanner):
         if unkeyed and isinstance(pairs, list):
             config["reasoner_options"] = [p for p in pairs if p[0] not in unkeyed]
         return legacy_config(config)
+
+    def needs_network(self) -> bool:
+        """True with an ``llm`` or ``hybrid`` reasoner (:data:`NETWORK_REASONERS`)."""
+        return self.options.reasoner.name in NETWORK_REASONERS
 
     def prompt_version(self) -> str | None:
         """The Prompt Manager's version when the reasoner prompts a model (part of a stored result's key)."""
