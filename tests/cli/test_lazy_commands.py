@@ -69,3 +69,14 @@ def test_a_mistyped_command_is_refused_with_the_close_name() -> None:
     result = CliRunner().invoke(app, ["plam"])
     assert result.exit_code == 2
     assert "plan" in result.output
+
+
+def test_the_experiment_modules_header_names_every_experiment() -> None:
+    """The next maintainer reads ``satplanner/cli/experiment.py``'s first lines to find an experiment."""
+    import typer.main
+
+    from satplanner.cli import experiment
+
+    names = sorted(typer.main.get_command(experiment.experiment_app).commands)  # type: ignore[attr-defined]
+    assert len(names) >= 8 and "robot-link" in names
+    assert all(f"``{name}``" in (experiment.__doc__ or "") for name in names), names

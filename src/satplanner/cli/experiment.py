@@ -1,4 +1,19 @@
-"""``satplanner experiment complexity``: Section IV-D's search-space exponents, measured and plotted."""
+"""``satplanner experiment``: the paper's experiments beyond Table I, one command each.
+
+* ``complexity``: Section IV-D's search-space exponents (S ≈ c·L^p on sparse maps, ≈ c·(h·w)^p behind a wall),
+  measured, fitted and plotted against the paper's claims;
+* ``tradeoff``: path against cells used, relative to A*: SATPlanner's look budget against D* Lite's LiDAR range;
+* ``agent``: SATPlanner (rule) and its ablations against A* on the full map, with a free-space navigation reference;
+* ``scale``: CPU time against map cells (64² to 1024²) and moves, peak memory, and C / networkx peers;
+* ``llm``: the LLM leaderboard (:mod:`satplanner.cli.experiment_llm`);
+* ``robot-physics``: a seeded hex path rolled in MuJoCo, against the calibrated and the rigid kinematic predictions;
+* ``robot-loop``: a long navigation on the robot executor (closed loop) against the same cells rolled open loop;
+* ``robot-link``: navigations over a lossy, duplicating, reordering loopback link, commands counted on both sides.
+
+``tradeoff``, ``agent``, ``scale`` and ``llm`` store their trials in the results database (resumable), which each
+opens once. The planners, the benchmark machinery, the robot and matplotlib are imported inside the commands
+(``satplanner experiment --help`` pays only for typer).
+"""
 
 from __future__ import annotations
 
