@@ -117,7 +117,7 @@ def test_plugins_are_listed_with_their_options_and_a_clash_is_a_warning(site: Pa
     assert toy["source"] == "plugin satplanner-toy-plugin 0.3.0" and toy["family"] == "search-based"
     assert toy["options"] == [
         {"name": "detour", "type": "int", "default": "0", "help": "Moves added to the reported search space (to "
-         "see the option arrive)."},
+         "see the option arrive).", "range": ""},
     ]  # fmt: skip
     assert entries[("reasoner", "toy-rule")]["source"] == "plugin satplanner-toy-plugin 0.3.0"
     assert entries[("planner", "astar")]["source"] == "built-in"  # a plugin never replaces a built-in
