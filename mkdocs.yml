@@ -48,6 +48,7 @@ nav:
       - Complexity: results/complexity.md
       - Speed: results/speed.md
       - Baselines: results/baselines.md
+      - Language models: results/llm.md
       - The robot: results/robot.md
       - Faults: results/faults.md
 plugins:

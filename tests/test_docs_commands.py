@@ -37,9 +37,12 @@ SKIP = {
     "export OPENAI_API_KEY=": "an API key of the reader's own",
     "reasoner=llm(model=o1": "calls OpenAI's o1 (API key, paid)",
     "reasoner=replay(llm_cache=o1.sqlite)": "replays the o1 recording made by the command before it",
-    "--table2 --reasoner 'llm(model=o1": "Table II with OpenAI's o1 (API key, paid)",
-    "--table2 --reasoner 'replay(llm_cache=o1.sqlite)'": "replays the o1 Table II recorded by the command before it",
+    "--table2 --limit 50 --reasoner 'llm(model=o1": "Table II with OpenAI's o1 (API key, paid)",
+    "--table2 --limit 50 --reasoner 'replay(llm_cache=o1.sqlite)'": "replays the o1 Table II recorded by the command before it",
     "local_model=$HOME/models/": "a multi-GB GGUF model on the reader's disk",
+    "local_model=MODEL.gguf": "a GGUF model of the reader's own",
+    "benchmarks/llm/record.sh": "records the leaderboard with real models (hours on one core)",
+    "benchmarks/llm/replay.sh": "replays every committed leaderboard row (minutes); a test replays one row",
     "reasoner=hybrid(model=o1": "calls OpenAI's o1 (API key, paid)",
     "model=deepseek-reasoner": "calls DeepSeek (API key, paid)",
     "base_url=http://127.0.0.1:11434/v1": "an Ollama server on the reader's machine",
@@ -107,7 +110,7 @@ def workdir(tmp_path: Path) -> dict[str, str]:
     write_dataset(default, 2, 5, 0, DEFAULT_CONFIG)
     (default / "GENERATOR").write_text(describe(100, 10, 0, DEFAULT_CONFIG), encoding="utf-8")  # stands in for it
     write_dataset(tmp_path / "work" / "data", 2, 10, 0, DEFAULT_CONFIG)  # the first 2 maps of README's data/
-    for folder in ("scripts", "examples"):
+    for folder in ("scripts", "benchmarks", "examples"):
         (tmp_path / "work" / folder).symlink_to(ROOT / folder)
     return {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "PYTHONPATH": str(ROOT / "src"),
             "MPLBACKEND": "Agg", "CWD": str(tmp_path / "work")}  # fmt: skip

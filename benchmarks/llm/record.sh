@@ -1,26 +1,20 @@
 #!/usr/bin/env bash
-# Record the open-model leaderboard's response caches (a real model answers; 10-60 s a call on one core).
-# Usage: benchmarks/llm/record.sh DB [ROW...]   ROW: q05-hybrid-choice q15-hybrid-choice q05-llm-choice ...
-# Models: Qwen2.5-Coder-Instruct 0.5B and 1.5B GGUF files in $SATPLANNER_MODELS (default ~/.cache/satplanner/models).
-# The caches land beside this script; benchmarks/llm/replay.sh regenerates the leaderboard from them without a model.
+# Record the open-model leaderboard's response caches (a real model answers; 2-60 s a call on one core).
+# Usage: benchmarks/llm/record.sh DB [NAME...]   (NAME: a row of rows.txt; default: every row)
+# Models: Qwen2.5-Coder-Instruct 0.5B (q05-) and 1.5B (q15-) GGUF files in $SATPLANNER_MODELS
+# (default ~/.cache/satplanner/models). The caches land beside this script; replay.sh regenerates the
+# leaderboard from them without a model.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-db=${1:?usage: record.sh DB [ROW...]}; shift
+db=${1:?usage: record.sh DB [NAME...]}; shift
 models=${SATPLANNER_MODELS:-$HOME/.cache/satplanner/models}
 sat=${SATPLANNER:-satplanner}
-rows=("$@")
-[ ${#rows[@]} -gt 0 ] || rows=(q05-hybrid-choice q15-hybrid-choice q05-llm-choice q05-hybrid-free q15-llm-choice q05-llm-free)
-for row in "${rows[@]}"; do
-    IFS=- read -r size reasoner mode <<<"$row"
-    case $size in q05) gguf=$models/qwen2.5-coder-0.5b-instruct.gguf ;; q15) gguf=$models/qwen2.5-coder-1.5b-instruct.gguf ;; esac
-    opts="local_model=$gguf,local_threads=1,context=8192,fallback=none,llm_cache=$here/$row.sqlite"
-    case $mode in
-        choice) opts="$opts,mode=choice" ;;
-        free) opts="$opts,prompt=short" ;;
-    esac
-    limit=20; structured=20
-    [ "$reasoner-$mode" = llm-free ] && { limit=5; structured=0; }  # every turn asks a several-thousand-token prompt
-    echo "== $row: $reasoner($opts), $limit default + $structured structured trials"
-    "$sat" experiment llm --no-bounds -q --db "$db" --limit "$limit" --structured "$structured" \
-        --planner "satplanner:reasoner=$reasoner($opts)" --markdown "$here/$row.md" > /dev/null
+grep -v '^#' "$here/rows.txt" | while read -r name reasoner opts limit structured; do
+    [ -n "$name" ] || continue
+    if [ $# -gt 0 ] && ! printf '%s\n' "$@" | grep -qx "$name"; then continue; fi
+    case $name in q05-*) size=0.5b ;; q15-*) size=1.5b ;; esac
+    gguf=$models/qwen2.5-coder-$size-instruct.gguf
+    spec="satplanner:reasoner=$reasoner(local_model=$gguf,local_threads=1,context=8192,fallback=none,llm_cache=$here/$name.sqlite,$opts)"
+    echo "== $name: $limit default + $structured structured trials: $spec ($(date -u +%H:%M), load $(cut -d' ' -f1 /proc/loadavg))"
+    "$sat" experiment llm --no-bounds -q --db "$db" --limit "$limit" --structured "$structured" --planner "$spec" > /dev/null
 done
