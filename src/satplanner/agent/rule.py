@@ -46,7 +46,7 @@ from satplanner.agent.knowledge import (
     wall_continuations,
     weighted_optimistic_astar,
 )
-from satplanner.agent.memory import added_obstacles, membership
+from satplanner.agent.obstacles import added_obstacles, membership
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
 from satplanner.agent.window import (
     DEFAULT_LOOKAHEAD,
@@ -57,6 +57,7 @@ from satplanner.agent.window import (
     WindowRequest,
 )
 from satplanner.sim.sensors import BLOCKED, UNKNOWN
+from satplanner.spec import Checked
 from satplanner.world.hexgrid import (
     DIRECTION_NAMES,
     OFFSET_STEPS,
@@ -68,7 +69,7 @@ from satplanner.world.hexgrid import (
 
 
 @dataclass(frozen=True)
-class RuleOptions:
+class RuleOptions(Checked):
     """The ``rule`` reasoner's options: the look along its plan and what its plan pays for guesses."""
 
     lookahead: int = field(default=DEFAULT_LOOKAHEAD, metadata={"min": 0})
