@@ -7,15 +7,8 @@ from __future__ import annotations
 
 import random
 
-from satplanner.agent.memory import (
-    KnownObstacles,
-    LocalMemoryDB,
-    Memory,
-    ObstacleLog,
-    StateSummary,
-    TurnRecord,
-    added_obstacles,
-)
+from satplanner.agent.memory import LocalMemoryDB, Memory, StateSummary, TurnRecord
+from satplanner.agent.obstacles import KnownObstacles, ObstacleLog, added_obstacles
 from satplanner.agent.window import ObservationWindow
 from satplanner.sim.sensors import BLOCKED, FREE
 

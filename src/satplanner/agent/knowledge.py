@@ -20,7 +20,7 @@ from collections.abc import Callable, Mapping, Set
 
 import numpy as np
 
-from satplanner.agent.memory import KnownObstacles, added_obstacles
+from satplanner.agent.obstacles import KnownObstacles, added_obstacles
 from satplanner.agent.reasoner import TurnInput
 from satplanner.sim.sensors import BLOCKED
 from satplanner.world.graphsearch import compiled_kernel
@@ -183,7 +183,7 @@ class _Workspace:
         """Make the grid hold exactly the on-map cells of ``blocked`` (touching only the changes).
 
         A later snapshot of the obstacles it holds costs only the cells added since
-        (:func:`~satplanner.agent.memory.added_obstacles`); any other set is compared in full.
+        (:func:`~satplanner.agent.obstacles.added_obstacles`); any other set is compared in full.
         """
         added = added_obstacles(self.marked, blocked)
         if added is None:

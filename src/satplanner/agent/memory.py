@@ -20,13 +20,12 @@ a reasoner that uses memory sees no cell that is not already counted in the sear
 
 from __future__ import annotations
 
-import bisect
-from collections.abc import Iterable, Iterator, Set
+from collections.abc import Iterable, Set
 from dataclasses import dataclass, field
 from functools import lru_cache
-from itertools import islice
 from typing import Any
 
+from satplanner.agent.obstacles import KnownObstacles, ObstacleLog
 from satplanner.agent.window import ObservationWindow
 from satplanner.records import fast_init
 from satplanner.sim.sensors import BLOCKED, FREE
@@ -176,96 +175,6 @@ class RetrievedMemory:
 
     def to_dict(self) -> dict[str, Any]:
         return {"relevance": round(self.relevance, 4), **self.entry.to_dict()}
-
-
-class ObstacleLog:
-    """The obstacle cells Memory holds, each once, in the order they were first recorded; it only grows.
-
-    Because it only grows, a :class:`KnownObstacles` snapshot of it is a length, taken in O(1), and
-    what one snapshot holds beyond an older one is a slice: the agent's per-turn obstacle set and
-    everything computed from it (the plan's validity, the planner's obstacle grid) cost the cells
-    that are new, not a copy of every obstacle seen in the trial.
-    """
-
-    def __init__(self, cells: Iterable[Offset] = ()) -> None:
-        self.cells: list[Offset] = []
-        self.order: dict[Offset, int] = {}
-        """Position of each cell in :attr:`cells`."""
-        self.sorted: list[Offset] = []
-        """The same cells in sorted order (the state summary's global obstacle list)."""
-        self.add(cells)
-
-    def add(self, cells: Iterable[Offset]) -> None:
-        """Append the cells not held yet."""
-        order = self.order
-        for cell in cells:
-            if cell not in order:
-                order[cell] = len(self.cells)
-                self.cells.append(cell)
-                bisect.insort(self.sorted, cell)
-
-    def snapshot(self) -> KnownObstacles:
-        """The cells held now, as an immutable set (later additions are not in it)."""
-        return KnownObstacles(self, len(self.cells))
-
-
-class KnownObstacles(Set[Offset]):
-    """An immutable set of obstacle cells: the first ``n`` cells of an :class:`ObstacleLog`, plus ``extra`` ones.
-
-    Used as a ``frozenset`` (membership, iteration, size, comparisons); :func:`added_obstacles` tells
-    what a later set holds beyond an earlier one of the same log by the log's slice between them.
-    """
-
-    __slots__ = ("extra", "log", "n")
-
-    def __init__(self, log: ObstacleLog, n: int, extra: frozenset[Offset] = frozenset()) -> None:
-        self.log, self.n, self.extra = log, n, extra
-
-    def __contains__(self, cell: object) -> bool:
-        return self.log.order.get(cell, self.n) < self.n or cell in self.extra  # type: ignore[call-overload]
-
-    def __len__(self) -> int:
-        return self.n + len(self.extra)
-
-    def __iter__(self) -> Iterator[Offset]:
-        yield from islice(self.log.cells, self.n)
-        yield from self.extra
-
-    def __hash__(self) -> int:
-        return self._hash()
-
-    def with_cells(self, cells: Iterable[Offset]) -> KnownObstacles:
-        """This set plus ``cells`` (itself when it holds them all already)."""
-        order, n, extra = membership(self)
-        new = frozenset(c for c in cells if order.get(c, n) >= n and c not in extra)
-        return KnownObstacles(self.log, self.n, self.extra | new) if new else self
-
-
-def membership(cells: Set[Offset]) -> tuple[dict[Offset, int], int, Set[Offset]]:
-    """``(order, n, extra)`` such that ``c in cells`` exactly when ``order.get(c, n) < n or c in extra``.
-
-    For loops that ask about many cells: a :class:`KnownObstacles`' ``__contains__`` is a Python call per
-    cell, this test is inline (any other set comes back as ``({}, 0, cells)``).
-    """
-    if isinstance(cells, KnownObstacles):
-        return cells.log.order, cells.n, cells.extra
-    return {}, 0, cells
-
-
-def added_obstacles(older: Set[Offset], newer: Set[Offset]) -> list[Offset] | None:
-    """The cells of ``newer`` not in ``older`` when ``newer`` contains ``older``; None when it does not.
-
-    Two snapshots of one log cost the cells between them; other sets are compared in full.
-    """
-    if isinstance(older, KnownObstacles) and isinstance(newer, KnownObstacles) and older.log is newer.log:
-        if older.n > newer.n or any(c not in newer for c in older.extra):
-            return None
-        order, n, extra = membership(older)
-        logged = [c for c in older.log.cells[n : newer.n] if c not in extra]
-        return logged + [c for c in newer.extra if order.get(c, n) >= n and c not in extra]
-    if not older <= newer:
-        return None
-    return [c for c in newer if c not in older]
 
 
 @fast_init
