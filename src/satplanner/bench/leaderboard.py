@@ -41,6 +41,7 @@ from typing import Any
 from satplanner.agent.agent import Agent, AgentConfig
 from satplanner.bench.specs import PlannerSpec
 from satplanner.failure import FailureKind
+from satplanner.llm.reasoners import percentile
 from satplanner.sim.grid import on_grid
 from satplanner.world.hexgrid import Offset, distance, neighbors
 from satplanner.world.hexmap import HexMap
@@ -223,7 +224,7 @@ def _with_model_columns(row: BoardRow, outcomes: Sequence[Outcome], llm: list[di
         prompt_tokens=_mean([s.get("prompt_tokens", 0) for s in llm]),
         completion_tokens=_mean([s.get("completion_tokens", 0) for s in llm]),
         latency_median_s=statistics.median(latencies) if latencies else None,
-        latency_p95_s=_percentile(latencies, 95),
+        latency_p95_s=percentile(latencies, 95),
         model_s=_mean(per_trial),
         cost_usd=None if any(c is None for c in costs) else _mean(costs),
         agrees_with_rule=sum(int(s.get("choice_agrees", 0)) for s in llm) / choices if choices else None,
@@ -239,16 +240,6 @@ def _replace(row: BoardRow, **changes: Any) -> BoardRow:
 
 def _mean(values: Sequence[float | bool]) -> float | None:
     return sum(float(v) for v in values) / len(values) if values else None
-
-
-def _percentile(values: list[float], q: float) -> float | None:
-    if not values:
-        return None
-    ordered = sorted(values)
-    rank = (len(ordered) - 1) * q / 100
-    low = int(rank)
-    high = min(low + 1, len(ordered) - 1)
-    return ordered[low] + (ordered[high] - ordered[low]) * (rank - low)
 
 
 # --- the bounds ---------------------------------------------------------------------------------------
