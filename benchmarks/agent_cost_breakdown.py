@@ -10,7 +10,7 @@ when a newly shown obstacle lies on the plan): per move, their mean path length 
 what grows with a trial's length. ``--scale ID`` runs one trial of ``satplanner experiment scale``
 instead (for example ``random-1024:moves-1500``, its longest).
 
-    PYTHONPATH=src python scripts/agent_cost_breakdown.py [--trials 300] [--spec satplanner] [--scale ID]
+    PYTHONPATH=src python benchmarks/agent_cost_breakdown.py [--trials 300] [--spec satplanner] [--scale ID]
 """
 
 from __future__ import annotations

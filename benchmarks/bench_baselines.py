@@ -1,6 +1,6 @@
 """Time the RRT*, BIT* and D* Lite baselines on the default 1,000-trial dataset (or a prefix of it).
 
-    PYTHONPATH=src python scripts/bench_baselines.py [SPEC ...] [--trials N]
+    PYTHONPATH=src python benchmarks/bench_baselines.py [SPEC ...] [--trials N]
 
 A SPEC is a registered planner name, optionally with options: ``rrtstar`` or
 ``rrtstar:iterations=500,first_solution=true``. Without SPECs the three baselines run with

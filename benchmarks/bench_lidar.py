@@ -4,7 +4,7 @@ Prints, for each range: disc cells, microseconds per ``Lidar.cast`` (the vectori
 and per ``Lidar.scan`` (cast plus conversion to absolute cells), and the one-off cost of
 building the ray table.
 
-    PYTHONPATH=src python scripts/bench_lidar.py
+    PYTHONPATH=src python benchmarks/bench_lidar.py
 """
 
 from __future__ import annotations

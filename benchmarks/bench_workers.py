@@ -1,6 +1,6 @@
 """Benchmark overhead and worker scaling: ``bench --planner SPEC`` on fresh trials against the same trials in-thread.
 
-    python scripts/bench_workers.py [--planner astar] [--rounds 3]
+    python benchmarks/bench_workers.py [--planner astar] [--rounds 3]
 
 For each round, interleaved: (a) the trials run in this thread one after another through
 ``run_trial`` (the planner built and warmed once, as a worker does); (b) ``Benchmark.run`` on a

@@ -1,7 +1,7 @@
 """Print the default dataset's statistics: mean optimal path length (target: the paper's 25.97),
 obstacle density, and generation time.
 
-    PYTHONPATH=src python scripts/calibrate_dataset.py [--maps 100 --pairs 10 --seed 0]
+    PYTHONPATH=src python benchmarks/calibrate_dataset.py [--maps 100 --pairs 10 --seed 0]
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Search generator settings whose *known-map* figures match the paper's Table I all at once:
 A*'s mean path length (25.97) and search space (101.33) and Dijkstra's search space (251.04).
 
-    PYTHONPATH=src python scripts/match_paper_dataset.py [--maps 60] [--top 8]
+    PYTHONPATH=src python benchmarks/match_paper_dataset.py [--maps 60] [--top 8]
 
 The default dataset is calibrated on the path length alone (39x39 maps). The paper's
 Dijkstra/A* ratio (2.5) implies much smaller maps with far-apart pairs; this script finds

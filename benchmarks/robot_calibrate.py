@@ -1,6 +1,6 @@
 """Measure how the MuJoCo robot's tips slip, and compare with the stored calibration.
 
-    PYTHONPATH=src python scripts/robot_calibrate.py [--rolls 40 --seed 0]
+    PYTHONPATH=src python benchmarks/robot_calibrate.py [--rolls 40 --seed 0]
 
 Prints each kind of tip's mean centre displacement (along / out, strut lengths) and yaw
 (degrees) in the hinge's frame, their spread, and the stored ``PHYSICS_SLIP``; the stored

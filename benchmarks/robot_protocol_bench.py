@@ -1,6 +1,6 @@
 """The LAN protocol on loopback: round-trip times, and a 20-move path under packet loss.
 
-    PYTHONPATH=src python scripts/robot_protocol_bench.py [--pings 500 --seeds 5 --out docs/img/robot-protocol.png]
+    PYTHONPATH=src python benchmarks/robot_protocol_bench.py [--pings 500 --seeds 5 --out docs/img/robot-protocol.png]
 
 The robot (kinematic, commands take no time, so only the protocol is measured) and the lossy
 relay run in a child process, the Controller in this one, with the default timings. Prints

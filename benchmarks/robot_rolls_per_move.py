@@ -1,6 +1,6 @@
 """Rolls per hex move and deviation from the path, for several hex-cell ↔ ground mappings.
 
-    PYTHONPATH=src python scripts/robot_rolls_per_move.py [--paths 5 --moves 20 --out docs/img/robot-rolls.png]
+    PYTHONPATH=src python benchmarks/robot_rolls_per_move.py [--paths 5 --moves 20 --out docs/img/robot-rolls.png]
 
 The Controller rolls seeded random 20-move paths on the kinematic robot (calibrated gait) with
 the fitted mapping (cells one two-roll lattice step apart), a coarser one (two steps), and the

@@ -13,14 +13,14 @@ time. Printed:
   already started process (CPU time of the loop over ``run_trial``, including any one-off loading of
   compiled code the trials trigger); and with ``--limit 1`` (one trial: what the command costs around
   its trials). The CPU time of ``--workers 2`` leaves out worker processes (they are the fork server's
-  children); its wall time says whether the second worker paid (``scripts/bench_workers.py`` measures
+  children); its wall time says whether the second worker paid (``benchmarks/bench_workers.py`` measures
   worker scaling in wall time).
 
 The package's bytecode is compiled first and the children may cache theirs (``PYTHONDONTWRITEBYTECODE``
 is left out of their environment), as after ``pip install``: otherwise every run would compile the
 modules changed since the last one.
 
-Usage: ``python scripts/startup_bench.py [--rounds 5] [--json]`` (it writes the dataset and the
+Usage: ``python benchmarks/startup_bench.py [--rounds 5] [--json]`` (it writes the dataset and the
 databases in a temporary folder). Run it with ``PYTHONPATH=src`` from a clone, or after ``pip install``.
 """
 

@@ -1,7 +1,7 @@
 """Parameter sweep of the real-time planners (DWA, APF) on generated maps disjoint from the benchmark.
 
-    python scripts/tune_realtime.py            # both planners
-    python scripts/tune_realtime.py --planner apf --maps 10
+    python benchmarks/tune_realtime.py            # both planners
+    python benchmarks/tune_realtime.py --planner apf --maps 10
 
 Tuning maps: generator seed ``problemsets.TUNE_SEED`` (3000) — never the benchmark's seed 0. Each
 planner is swept in stages (:data:`STAGES`): a grid over its objective (DWA's weights, APF's gains

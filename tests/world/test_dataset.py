@@ -48,7 +48,7 @@ def test_maps_mix_discrete_and_continuous_obstacles(tmp_path: Path) -> None:
 
 
 def test_default_calibration_is_close_to_the_paper(tmp_path: Path) -> None:
-    # The full default set's mean is 26.13 (scripts/calibrate_dataset.py); a 30-map sample stays near it.
+    # The full default set's mean is 26.13 (benchmarks/calibrate_dataset.py); a 30-map sample stays near it.
     lengths = [t.optimal_length for s in write_dataset(tmp_path, maps=30, pairs=10, seed=0) for t in load_trials(s)]
     assert 23.0 < float(np.mean(lengths)) < 29.0
 

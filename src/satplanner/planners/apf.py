@@ -33,7 +33,7 @@ MIN_RHO = 1e-3
 
 @dataclass(frozen=True)
 class APFOptions(LocalPlannerOptions):
-    """APF parameters (cell widths); defaults tuned by ``scripts/tune_realtime.py``."""
+    """APF parameters (cell widths); defaults tuned by ``benchmarks/tune_realtime.py``."""
 
     step_size: float = field(default=0.05, metadata={"above": 0})
     """Length of one gradient step (cells); one step is one control step of ``max_steps``/``patience``."""

@@ -9,7 +9,7 @@ planner data holds (samples and tree vertices) before any pruning. It is counted
 through the state-validity checker, because OMPL's ``BITstar::getPlannerData`` keeps every
 sample alive until the process ends (a static set in ``ImplicitGraph``; measured
 +0.3 MB per call, so a 1,000-trial benchmark would grow by ~300 MB). ``details`` gives
-both figures where they can be compared (``scripts/bench_baselines.py --check-bitstar``).
+both figures where they can be compared (``benchmarks/bench_baselines.py --check-bitstar``).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ class BITstarOptions(OmplOptions):
     """BIT* options: the budget (see :class:`OmplOptions`) and the samples per batch (OMPL's default 100).
 
     The default budget, 4,000 iterations, costs about the same wall time per trial as
-    RRT*'s 1,000 on the default dataset (≈0.05 s; ``scripts/bench_baselines.py``): a BIT*
+    RRT*'s 1,000 on the default dataset (≈0.05 s; ``benchmarks/bench_baselines.py``): a BIT*
     iteration is one step of its edge queue, much cheaper than an RRT* sample.
     """
 

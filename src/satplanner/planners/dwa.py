@@ -43,7 +43,7 @@ ARC_RESOLUTION = 0.05
 
 @dataclass(frozen=True)
 class DWAOptions(LocalPlannerOptions):
-    """DWA parameters (cell widths, seconds, radians); defaults tuned by ``scripts/tune_realtime.py``."""
+    """DWA parameters (cell widths, seconds, radians); defaults tuned by ``benchmarks/tune_realtime.py``."""
 
     max_speed: float = field(default=1.0, metadata={"above": 0})
     """Top forward speed (cells/s); the robot never drives backwards (min speed 0)."""

@@ -4,7 +4,7 @@ The robot rolls a seeded random walk in MuJoCo. Before and after every tip its s
 is read back as a kinematic resting state (``RollingModel.match``: the face on the ground, the
 centre's ground position, the best-fitting heading), and the centre's ground displacement and
 the body's yaw are expressed in the hinge's frame; their means over the walk are the slip.
-``scripts/robot_calibrate.py`` prints them; :data:`PHYSICS_SLIP` holds the values it gave for
+``benchmarks/robot_calibrate.py`` prints them; :data:`PHYSICS_SLIP` holds the values it gave for
 the default :class:`~satplanner.robot.model.RobotParams`.
 """
 
@@ -21,7 +21,7 @@ from satplanner.robot.kinematics import RollingModel, TipSlip
 from satplanner.robot.model import RobotParams, Tensegrity
 
 PHYSICS_SLIP: tuple[TipSlip, TipSlip] = (TipSlip(-0.0004, 0.2187, -19.0723), TipSlip(-0.0146, 0.2772, 9.0933))
-"""Measured by ``scripts/robot_calibrate.py`` (default parameters, 40 rolls, seed 0; spread < 0.01°, 1e-4 L)."""
+"""Measured by ``benchmarks/robot_calibrate.py`` (default parameters, 40 rolls, seed 0; spread < 0.01°, 1e-4 L)."""
 
 
 @lru_cache(maxsize=8)

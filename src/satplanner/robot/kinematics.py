@@ -15,7 +15,7 @@ base cable opposite ``p``; from an isosceles face with apex ``a``, to tip over t
 Ground frame: x east, y north, z up (metres). A :class:`Pose` maps body coordinates to it.
 Real feet slide under cable tension, so steps are shorter and turned against a no-slip rigid
 roll: an optional :class:`TipSlip` per kind of tip replaces the rigid ground displacement and
-adds a yaw (measured in MuJoCo by ``scripts/robot_calibrate.py``; None = ideal rigid rolling).
+adds a yaw (measured in MuJoCo by ``benchmarks/robot_calibrate.py``; None = ideal rigid rolling).
 """
 
 from __future__ import annotations

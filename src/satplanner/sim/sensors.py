@@ -12,7 +12,7 @@ Ray casting uses tables: the lines from the origin to every cell of the disc are
 precomputed once per range as index tables into the disc, so a scan is one gather of the
 disc's occupancy and one ``any`` over the table, done by one compiled kernel (a scan is a few
 hundred array elements: numpy's per-call overhead would cost more than the work;
-``scripts/bench_lidar.py`` times it).
+``benchmarks/bench_lidar.py`` times it).
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ length (BFS, in moves) is written to the ``.scen`` file. Everything is driven by
 ``numpy.random.default_rng((seed, map_index))``, so the same seed and arguments give
 byte-identical files, and maps are independent of how many are generated.
 
-The defaults were calibrated (``scripts/calibrate_dataset.py``) so the mean optimal
+The defaults were calibrated (``benchmarks/calibrate_dataset.py``) so the mean optimal
 path length is close to the 25.97 moves of the paper's Table I (A*).
 """
 

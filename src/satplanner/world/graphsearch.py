@@ -4,7 +4,7 @@ Written by hand rather than taken from networkx because the hot loop must run on
 integer indices over a precomputed neighbour table (see :class:`~satplanner.world.hexmap.HexMap`),
 compiled with numba: the same loop in tight pure Python (neighbour lists, heapq) ran only
 1.2-2x faster than networkx on 256x256 maps; compiled it is an order of magnitude faster
-(``scripts/bench_search.py`` prints the ratio).
+(``satplanner experiment scale`` measures it against networkx's ``astar_path``).
 
 Tie-breaking (deterministic, documented): A*'s heap key is ``g + (1 + 1e-9) h``, so f-ties
 go to the lower h (the deeper node), then to the lowest flat index. With integer move costs
