@@ -57,6 +57,13 @@ def explored_obstacles(turn: TurnInput) -> Set[Offset]:
 
 
 def euclid(a: Offset, b: Offset) -> float:
+    """Straight-line distance between the centres of ``a`` and ``b`` (odd-r offset cells): the A*'s tie key.
+
+    A float rather than the exact integer key ``dX * dX + 3 * dY * dY`` (doubled coordinates), because that key
+    ties the cells at equal distance (60° rotations of one another), which this float orders by its last bit,
+    and so changed the decisions in 82 of the 207 trials ``tests/agent/test_decision_digests.py`` pins (all six
+    digests).
+    """
     ax, ay = a[0] + 0.5 * (a[1] & 1), a[1] * (SQRT3 / 2.0)
     bx, by = b[0] + 0.5 * (b[1] & 1), b[1] * (SQRT3 / 2.0)
     return math.hypot(ax - bx, ay - by)
@@ -67,9 +74,9 @@ def optimistic_astar(
 ) -> list[Offset] | None:
     """A* from ``start`` to ``goal`` (odd-r offset) on the map's bounds with ``blocked`` cells removed.
 
-    Heap key ``(g + h, h, e, cell)``: hex distance ``h`` is exact in open space, and among equally
-    short paths the node whose centre is closest to the goal in straight line (``e``, as
-    :func:`euclid` computes it) goes first, then the smaller ``(x, y)``.
+    The compiled form of :func:`weighted_optimistic_astar` without prices, the reference: the same
+    heap key, the same expansions, the same path (``tests/agent/test_astar_reference.py`` checks it on
+    thousands of random maps, obstacle sets and pairs).
 
     Runs as a compiled kernel on per-map-size work arrays that persist between calls: the
     obstacle grid is updated by the cells that changed since the last call, and the search
@@ -92,11 +99,14 @@ def optimistic_astar(
 def weighted_optimistic_astar(
     start: Offset, goal: Offset, blocked: Set[Offset], costs: Mapping[Offset, float], map_size: tuple[int, int]
 ) -> list[Offset] | None:
-    """:func:`optimistic_astar` where a move into a cell of ``costs`` costs its value (>= 1) instead of 1.
+    """A* from ``start`` to ``goal`` where a move into a cell of ``costs`` costs its value (>= 1) instead of 1.
 
-    Same heap key and ties (``(g + h, h, e, x * height + y)``, ``h`` the hex distance, still admissible
-    because no move costs less than 1). Plain ``heapq`` with lazy deletion: the compiled kernel is
-    unit-cost, and this variant runs only when an option asks for it (a few thousand cells per search).
+    The reference search of this module, written to be read: plain ``heapq`` with lazy deletion. Heap
+    key ``(g + h, h, e, x * height + y)``: hex distance ``h`` is exact in open space (still admissible:
+    no move costs less than 1), and among equally short paths the node whose centre is closest to the
+    goal in straight line (``e``, :func:`euclid`) goes first, then the smaller ``(x, y)``. Without
+    ``costs`` it is :func:`optimistic_astar`, whose compiled kernel must return the same path; with them
+    it runs only when an option asks for it (a few thousand cells per search).
     """
     if start in blocked or goal in blocked:
         return None
@@ -226,7 +236,7 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, 
     ``(hf, hh, he, hc)`` = ``(g + h, h, e, x * height + y)``: it pops cells in the order a heap of key
     tuples with lazy deletion pops its live entries (a cell's newest entry is its smallest), so the
     expansions are that heap's. Everything is inlined: numba compiles this one function. ``e`` is
-    computed as CPython's ``math.hypot`` computes it (its vector_norm for two values: scaling,
+    :func:`euclid`'s, computed as CPython's ``math.hypot`` computes it (its vector_norm for two values: scaling,
     Dekker squaring, compensated sum, corrected root), not with the C library's ``hypot``, whose
     last bit differs in ~0.5% of cases and would reorder ties.
     """
