@@ -52,6 +52,8 @@ class _RegisterWhenGymnasiumLoads:
         return spec
 
 
+# The hook saves `satplanner --help` 0.17 s of CPU: 0.24 s with it, 0.41 s importing Gymnasium here instead
+# (median of 10 fresh processes each).
 if "gymnasium" in sys.modules:
     _register_env(sys.modules["gymnasium"])
 elif not any(isinstance(f, _RegisterWhenGymnasiumLoads) for f in sys.meta_path):
