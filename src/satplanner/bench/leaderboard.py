@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 import queue
 import statistics
 from collections import Counter
@@ -290,7 +291,7 @@ def markdown(rows: Sequence[BoardRow], title: str) -> str:
             "| "
             + " | ".join(
                 [
-                    f"`{r.label}`",
+                    f"`{short_label(r.label)}`",
                     r.model,
                     r.reasoner,
                     r.mode,
@@ -312,6 +313,11 @@ def markdown(rows: Sequence[BoardRow], title: str) -> str:
             + " |"
         )
     return "\n".join(lines) + "\n"
+
+
+def short_label(label: str) -> str:
+    """``label`` with every file path cut to its name (a cache's or a model's place on one machine says nothing)."""
+    return re.sub(r"(?<==)[^,()]*/([^,()/]+)", r"\1", label)
 
 
 def _pct(x: float | None) -> str:
