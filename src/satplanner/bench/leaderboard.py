@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import itertools
 import json
-import re
 import queue
+import re
 import statistics
 from collections import Counter
 from collections.abc import Sequence
