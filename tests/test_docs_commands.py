@@ -38,7 +38,7 @@ SKIP = {
     "reasoner=llm(model=o1": "calls OpenAI's o1 (API key, paid)",
     "reasoner=replay(llm_cache=o1.sqlite)": "replays the o1 recording made by the command before it",
     "--table2 --limit 50 --reasoner 'llm(model=o1": "Table II with OpenAI's o1 (API key, paid)",
-    "--table2 --limit 50 --reasoner 'replay(llm_cache=o1.sqlite)'": "replays the o1 Table II recorded by the command before it",
+    "--table2 --limit 50 --reasoner 'replay(llm_cache=o1.sqlite)'": "replays the o1 Table II recorded before it",
     "local_model=$HOME/models/": "a multi-GB GGUF model on the reader's disk",
     "local_model=MODEL.gguf": "a GGUF model of the reader's own",
     "benchmarks/llm/record.sh": "records the leaderboard with real models (hours on one core)",
