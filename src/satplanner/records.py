@@ -9,6 +9,10 @@ instance's ``__dict__`` directly, then calls ``__post_init__`` as the dataclass 
 unchanged otherwise (still frozen after construction, same equality, hash, repr, fields), and the
 standard library has no option for it, hence these few lines of code generation, the technique
 ``dataclasses`` itself uses.
+
+What it saves: with the dataclasses' own ``__init__`` a move of the default ``satplanner`` executes 13% more
+instructions (0.659 M against 0.583 M, counted by callgrind over the 200 trials of
+``benchmarks/agent_cost_breakdown.py --trials 200``, whose CPU time is too noisy on a shared machine for this).
 """
 
 from __future__ import annotations

@@ -211,7 +211,9 @@ class RuleReasoner(Reasoner):
         subset of ``blocked`` and none of the new ones lies on its remaining cells (it avoided
         the old ones), so the check costs the obstacles shown since, not all of them. With
         ``prices`` (cells a move into costs more than 1: shown unseen, or a predicted wall),
-        it is reused only while the prices are the same.
+        it is reused only while the prices are the same. Searching every turn instead makes the same
+        decisions and 14% more instructions per move of the default ``satplanner`` (0.667 M against
+        0.583 M, callgrind over the trials of ``benchmarks/agent_cost_breakdown.py --trials 200``).
         """
         prices = prices or {}
         cache = self._cache
