@@ -168,7 +168,11 @@ class ObservationWindow:
         return self._index().get(cell)
 
     def cells_in(self, state: int) -> tuple[Offset, ...]:
-        """The window's cells shown with ``state``, in window order (each state's cells listed once, on first ask)."""
+        """The window's cells shown with ``state``, in window order (each state's cells listed once, on first ask).
+
+        (Listing them on every ask instead costs 5% more instructions per move of the default ``satplanner``:
+        0.614 M against 0.583 M, callgrind over the trials of ``benchmarks/agent_cost_breakdown.py --trials 200``.)
+        """
         by_state: dict[int, tuple[Offset, ...]] | None = self.__dict__.get("_by_state_cache")
         if by_state is None:
             by_state = self.__dict__["_by_state_cache"] = {}
@@ -181,7 +185,9 @@ class ObservationWindow:
         """State by cell, built on the first lookup and kept in the instance's ``__dict__``.
 
         (A window is built every turn and not always looked up; ``functools.cached_property`` would do the
-        same, but takes a lock on every read in Python 3.11.)
+        same, but takes a lock on every read in Python 3.11. Building it on every lookup instead costs 9% more
+        instructions per move of the default ``satplanner``: 0.637 M against 0.583 M, measured as for
+        :meth:`~satplanner.agent.window.ObservationWindow.cells_in`.)
         """
         index: dict[Offset, int] | None = self.__dict__.get("_index_cache")
         if index is None:
