@@ -122,11 +122,8 @@ class StateSummary:
     """Who wrote it: ``memory`` for the deterministic draft, or the reasoner's name."""
 
     def pattern_cells(self) -> frozenset[Offset]:
-        """Every cell of the verified patterns (computed once: the reasoner asks every turn it meets a wall)."""
-        cells: frozenset[Offset] | None = self.__dict__.get("_pattern_cells")
-        if cells is None:
-            cells = self.__dict__["_pattern_cells"] = frozenset(c for p in self.verified_patterns for c in p.cells)
-        return cells
+        """Every cell of the verified patterns."""
+        return frozenset(c for p in self.verified_patterns for c in p.cells)
 
     def to_dict(self) -> dict[str, Any]:
         return {
