@@ -117,8 +117,11 @@ def _rows(bench: Benchmark, models: list[PlannerSpec], bounds: bool, store: Resu
     """The leaderboard rows of one dataset: classical, bounds, then the models, from the stored trials."""
     from satplanner.bench.leaderboard import Outcome, board_row, bound_outcomes, shortest_lengths
 
-    stored = {k.label: [Outcome.from_stored(o) for o in store.outcomes(k, bench.dataset_hash)] for k in bench.keys}
     trials = {t.trial_id: t for t in bench.trials}
+    stored = {  # this run's trials only: the database may hold more of the same files (an earlier, longer --limit)
+        k.label: [Outcome.from_stored(o) for o in store.outcomes(k, bench.dataset_hash) if o["trial_id"] in trials]
+        for k in bench.keys
+    }
     shortest = shortest_lengths(stored["astar"])
     labels = [k.label for k in bench.keys]
     rows = [board_row(label, stored[label], trials, shortest, "classical") for label in labels[:4]]
