@@ -86,7 +86,7 @@ def test_experiment_llm_runs_a_model_row_beside_the_classical_ones(tmp_path, mon
             "experiment", "llm", "--limit", "1", "--structured", "0", "--no-bounds", "--db", str(tmp_path / "r.sqlite"),
             "--planner", spec, "--json", "-q",
         )  # fmt: skip
-        assert all(r["trials"] == 1 for r in json.loads(fewer)["default (1 trials)"])
+        assert all(r["trials"] == 1 for r in json.loads(fewer)["default (1 trial)"])
     boards = json.loads(out)
     rows = boards["default (2 trials)"]
     assert [r["source"] for r in rows] == ["classical"] * 4 + ["model"]

@@ -68,7 +68,7 @@ def llm_leaderboard(
             specs = [*BASELINES, *models]
             bench = Benchmark(specs, files, db_path, trials=trials, kind="llm", llm_concurrency=llm_concurrency)
             exit_on_errors(run_benchmark(bench, quiet, err, store), err)
-            boards[f"{name} ({len(trials)} trials)"] = _rows(bench, models, bounds, store)
+            boards[f"{name} ({len(trials)} trial{'s' * (len(trials) > 1)})"] = _rows(bench, models, bounds, store)
     text = "\n".join(board_markdown(rows, title) for title, rows in boards.items())
     if markdown is not None:
         markdown.write_text(text, encoding="utf-8")
