@@ -7,8 +7,9 @@ log): the ``rule`` reasoner's check that its last plan is still valid, and the o
 grid (:mod:`satplanner.agent.knowledge`). :func:`membership` lets a loop that asks about many cells test
 them inline. Any other ``Set`` of cells is accepted everywhere and compared in full.
 
-What it pays: ``benchmarks/agent_cost_breakdown.py --trials 200`` (CPU per move of the default ``satplanner``)
-runs about 15% slower when every turn's obstacles are a plain copied set instead (the same decisions).
+What it pays: when every turn's obstacles are a plain copied set instead (the same decisions), a move of the
+default ``satplanner`` over the 200 trials of ``benchmarks/agent_cost_breakdown.py --trials 200`` executes 16%
+more instructions (0.674 M against 0.583 M, counted by callgrind) and takes about 15% more CPU time.
 """
 
 from __future__ import annotations
