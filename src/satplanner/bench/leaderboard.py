@@ -209,7 +209,7 @@ def _with_model_columns(row: BoardRow, outcomes: Sequence[Outcome], llm: list[di
         decisions.update(o.details.get("attribution", {}).get("decisions", {}))
         checks.update(o.details.get("self_check", {}).get("by_check", {}))
     total = sum(decisions.values())
-    answers = sum(int(s.get("llm_turns", 0)) for s in llm)
+    answers = sum(int(s.get("calls", 0)) - int(s.get("summaries", 0)) for s in llm)  # decision answers received
     latencies = [x for s in llm for x in s.get("model_latencies_s") or s.get("call_latencies_s", [])]
     per_trial = [sum(s.get("model_latencies_s") or s.get("call_latencies_s", [])) for s in llm]
     choices = sum(int(s.get("choices", 0)) for s in llm)
