@@ -41,7 +41,6 @@ SKIP = {
     "--table2 --limit 50 --reasoner 'replay(llm_cache=o1.sqlite)'": "replays the o1 Table II recorded before it",
     "local_model=$HOME/models/": "a multi-GB GGUF model on the reader's disk",
     "local_model=MODEL.gguf": "a GGUF model of the reader's own",
-    "benchmarks/llm/record.sh": "records the leaderboard with real models (hours on one core)",
     "benchmarks/llm/replay.sh": "replays every committed leaderboard row (minutes); a test replays one row",
     "reasoner=hybrid(model=o1": "calls OpenAI's o1 (API key, paid)",
     "model=deepseek-reasoner": "calls DeepSeek (API key, paid)",

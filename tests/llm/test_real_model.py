@@ -2,15 +2,17 @@
 
 The model decides about as well as chance, so this checks the plumbing, not planning:
 a real llama.cpp HTTP server started and stopped by the run, grammar-constrained JSON
-answers, parsing, Self-Check rejecting the model's illegal moves and falling back to
-``rule`` (``fallback=rule``), the attribution reporting those turns as ``rule``'s, a valid
-executed path and a clean exit. CI fetches the model with
+answers (the per-turn schema: only free neighbours, so Self-Check finds no illegal move),
+parsing, Self-Check and the ``rule`` fallback (``fallback=rule``) for any answer it rejects, the
+attribution reporting those turns as ``rule``'s, a valid executed path (reaching the goal or
+not within the move budget) and a clean exit. CI fetches the model with
 ``scripts/fetch_test_model.sh`` into the user cache (or ``$SATPLANNER_MODELS``), where the test
 looks; without the file the test is skipped, saying so.
 """
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import subprocess
@@ -72,14 +74,21 @@ def test_smollm2_through_the_whole_agent(tmp_path: Path) -> None:
     out = subprocess.run(
         [sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env, timeout=900
     )
-    assert out.returncode == 0, out.stderr
+    assert out.returncode in (0, 1), out.stderr  # 1: the model's legal moves did not reach the goal in 8 moves
     result = json.loads(out.stdout)
     assert not local_servers_of(MODEL), "the local model server outlived the run"
 
-    # a valid executed path, whatever the model said
-    executed = [tuple(c) for c in result["path"]]
-    assert result["success"], result["failure_reason"]
-    assert path_problem(HexMap(grid), executed, (1, 1), (3, 1)) is None
+    # a valid executed path, whatever the model said: at the goal, or cut by the move budget
+    if result["success"]:
+        assert path_problem(HexMap(grid), [tuple(c) for c in result["path"]], (1, 1), (3, 1)) is None
+    else:
+        assert result["failure_kind"] == "budget", result["failure_reason"]
+        executed = [tuple(c) for c in result["executed_path"]]
+        assert executed[0] == (1, 1) and all(HexMap(grid).is_free(c) for c in executed)
+        assert all(b in HexMap(grid).free_neighbors(a) for a, b in itertools.pairwise(executed))
+    # the per-turn schema lets the model name only free neighbours: no illegal move to reject
+    by_check = result["self_check"]["by_check"]
+    assert by_check.get("topology", 0) == 0 and by_check.get("obstacle", 0) == 0, by_check
 
     stats = result["reasoner_stats"]
     assert stats["model"] == f"local:{MODEL.name}"
