@@ -10,15 +10,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-from functools import cache
 
 import pytest
 
-from satplanner.planners.base import OnlinePlanner, Problem
+from pinned_problems import problems
+from satplanner.planners.base import OnlinePlanner
 from satplanner.planners.registry import make_planner
-from satplanner.world.dataset import ensure_default_dataset
-from satplanner.world.hardmaps import HARD_MAPS
-from satplanner.world.scenario import load_trials
 
 PINNED = {
     # spec, first N trials of the default dataset: (dataset digest, hard-maps digest)
@@ -35,17 +32,6 @@ PINNED = {
         "487ba80d95e1338037149c88e94467ca40ac075287fef6f9533320ccd48ce7c9",
     ),
 }
-
-
-@cache
-def problems(limit: int) -> tuple[tuple[str, Problem], ...]:
-    """The default dataset's first ``limit`` trials and every hand-made hard map, by id."""
-    trials = [t for scen in ensure_default_dataset() for t in load_trials(scen)][:limit]
-    out = [(t.trial_id, Problem(t.hexmap, t.start, t.goal)) for t in trials]
-    for name, build in HARD_MAPS.items():
-        hard = build()
-        out.append((f"hard:{name}", Problem(hard.hexmap, hard.start, hard.goal)))
-    return tuple(out)
 
 
 def digests(spec: str, limit: int) -> tuple[str, str]:
