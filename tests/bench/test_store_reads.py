@@ -1,0 +1,103 @@
+"""What the results database reads back: each key's own trials, the true tallies and kinds, the right run.
+
+Each test pins one behaviour a silent bug would corrupt: resume skipping trials of another
+dataset or prompt version as done, failures counted as successes, a trial that raised stored as
+a result, an unknown failure kind lost, the wrong run picked, an unfinished run read as finished,
+a foreign SQLite file taken for a results database.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from satplanner.bench.specs import PlannerSpec, resolve
+from satplanner.bench.store import ResultsDB
+from satplanner.bench.trial import TrialOutcome
+from satplanner.errors import InputError
+from satplanner.failure import FailureKind
+
+
+def ok(trial_id: str) -> TrialOutcome:
+    return TrialOutcome(trial_id, True, 3, 30, 0.001, path=[[0, 0]])
+
+
+def failed(trial_id: str) -> TrialOutcome:
+    return TrialOutcome(trial_id, False, None, 12, 0.002, "stuck at (1, 2)", FailureKind.STUCK)
+
+
+def test_done_trials_are_those_of_the_same_dataset_and_prompt_version(tmp_path: Path) -> None:
+    """Resume must redo a new dataset's or a new prompt's trials, not skip them as done."""
+    key = resolve(PlannerSpec("astar"))
+    newer_prompt = dataclasses.replace(key, prompt_version="v2")
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        db.add(key, "data-1", [ok("t#0"), ok("t#1")])
+        db.add(key, "data-2", [ok("t#2")])
+        db.add(newer_prompt, "data-1", [ok("t#3")])
+        assert db.done_trials(key, "data-1") == {"t#0", "t#1"}
+        assert db.done_trials(key, "data-2") == {"t#2"}
+        assert db.done_trials(newer_prompt, "data-1") == {"t#3"}
+        assert db.done_trials(newer_prompt, "data-2") == set()
+        assert db.tally(newer_prompt, "data-1") == (1, 1)
+        assert [r.trial_id for r in db.records(key, "data-1")] == ["t#0", "t#1"]
+
+
+def test_tally_counts_failures_apart_from_successes(tmp_path: Path) -> None:
+    key = resolve(PlannerSpec("apf"))
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        db.add(key, "d", [ok("t#0"), failed("t#1"), failed("t#2")])
+        assert db.tally(key, "d") == (3, 1)
+        assert db.tally(key, "other") == (0, 0)
+
+
+def test_a_trial_that_raised_is_not_stored(tmp_path: Path) -> None:
+    """Its error is reported and the next run retries it: a stored row would end it as a result."""
+    key = resolve(PlannerSpec("astar"))
+    raised = dataclasses.replace(failed("t#1"), error="Traceback ...\nZeroDivisionError")
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        assert db.add(key, "d", [ok("t#0"), raised]) == 1
+        assert db.done_trials(key, "d") == {"t#0"}
+
+
+def test_failure_kinds_read_back_and_an_unknown_one_reads_as_unknown(tmp_path: Path) -> None:
+    """A kind written by a newer version is still a failure of some kind, never None (a success's kind)."""
+    key = resolve(PlannerSpec("apf"))
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        db.add(key, "d", [ok("t#0"), failed("t#1"), failed("t#2")])
+        db.conn.execute("UPDATE trials SET failure_kind = 'from-the-future' WHERE trial_id = 't#2'")
+        db.conn.commit()
+        kinds = {r.trial_id: r.failure_kind for r in db.records(key, "d")}
+        stored = {o["trial_id"]: o["failure_kind"] for o in db.outcomes(key, "d")}
+    assert kinds == stored == {"t#0": None, "t#1": FailureKind.STUCK, "t#2": FailureKind.UNKNOWN}
+
+
+def test_run_picks_the_newest_run_of_a_kind_and_reads_whether_it_finished(tmp_path: Path) -> None:
+    keys = [resolve(PlannerSpec("astar"))]
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        first = db.start_run("table1", "data-1", keys, "bench 1")
+        db.finish_run(first)
+        second = db.start_run("table1", "data-2", keys, "bench 2")
+        ablation = db.start_run("table2", "data-3", keys, "bench --table2")
+        db.finish_run(ablation)
+        newest = db.run(kind="table1")
+        assert (newest.run_id, newest.dataset_hash, newest.command) == (second, "data-2", "bench 2")
+        assert not newest.finished
+        assert db.run(first).finished and db.run(first).dataset_hash == "data-1"
+        assert db.run().run_id == ablation and db.run().finished
+        assert [k.config_hash for k in newest.keys] == [keys[0].config_hash]
+        with pytest.raises(InputError, match="no run 99"):
+            db.run(99)
+
+
+def test_a_foreign_sqlite_file_is_refused_and_left_unchanged(tmp_path: Path) -> None:
+    foreign = tmp_path / "other.sqlite"
+    with sqlite3.connect(foreign) as conn:
+        conn.execute("CREATE TABLE customers (name TEXT)")
+    before = foreign.read_bytes()
+    for create in (True, False):
+        with pytest.raises(InputError, match=r"not a satplanner results database .*customers"):
+            ResultsDB(foreign, create=create)
+    assert foreign.read_bytes() == before
