@@ -58,6 +58,9 @@ from satplanner.registry import registry
 
 _NAME = re.compile(r"[A-Za-z0-9_.\-]+")
 _SPECIAL = set(",()\"'")
+MAX_NESTING = 16
+"""Deepest nesting of specs in values (``a(b=c(d=...))``) the parser follows; deeper text is refused.
+The parser descends once per level, so a bound keeps hostile text from exhausting the stack."""
 
 
 @dataclass(frozen=True)
@@ -126,6 +129,7 @@ class _Parser:
 
     def __init__(self, text: str, what: str = "planner spec") -> None:
         self.text, self.pos, self.what = text, 0, what
+        self.depth = 0
 
     def fail(self, message: str) -> InputError:
         return InputError(f"bad {self.what} {self.text!r}: {message} (at character {self.pos + 1})")
@@ -186,22 +190,30 @@ class _Parser:
         match = _NAME.match(self.text, self.pos)
         if match is not None and self.text[match.end() : match.end() + 1] == "(":
             self.pos = match.end() + 1
-            options: list[tuple[str, Any]] = []
-            if self.peek() != ")":
-                options.append(self.option())
-                while self.peek() == ",":
-                    self.pos += 1
-                    options.append(self.option())
-            if self.peek() != ")":
-                raise self.fail(f"expected ')' to close {match.group()}(")
-            self.pos += 1
-            return Spec(match.group(), _unique(options, self))
+            return self.nested(match.group())
         start = self.pos
         while self.pos < len(self.text) and self.text[self.pos] not in ",)":
             if self.text[self.pos] in _SPECIAL:
                 raise self.fail('quote a value with ( or quotes in it: KEY="VALUE"')
             self.pos += 1
         return self.text[start : self.pos].strip()
+
+    def nested(self, name: str) -> Spec:
+        """The options of ``NAME(`` up to its ``)``, at most :data:`MAX_NESTING` specs deep."""
+        if self.depth == MAX_NESTING:
+            raise self.fail(f"specs nested more than {MAX_NESTING} deep")
+        self.depth += 1
+        options: list[tuple[str, Any]] = []
+        if self.peek() != ")":
+            options.append(self.option())
+            while self.peek() == ",":
+                self.pos += 1
+                options.append(self.option())
+        if self.peek() != ")":
+            raise self.fail(f"expected ')' to close {name}(")
+        self.pos += 1
+        self.depth -= 1
+        return Spec(name, _unique(options, self))
 
     def quoted(self, quote: str) -> str:
         self.pos += 1

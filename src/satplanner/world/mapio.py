@@ -38,12 +38,13 @@ def parse_map(text: str, path: str | Path = "<string>", reinterpret_octile: bool
     extra = [i for i, row in enumerate(rows[height:]) if row.strip()]
     if extra:
         raise InputError(f"unexpected text after the {height} map rows", path, 5 + height + extra[0])
+    for y, row in enumerate(rows[:height]):  # every row's length before the grid is made: a header cannot
+        if len(row) != width:  # ask for more memory than the rows it comes with
+            kind = "short" if len(row) < width else "long"
+            raise InputError(f"row {y} is too {kind}: {len(row)} characters, expected {width}", path, 5 + y)
     grid = np.zeros((height, width), dtype=bool)
     for y, row in enumerate(rows[:height]):
         lineno = 5 + y
-        if len(row) != width:
-            kind = "short" if len(row) < width else "long"
-            raise InputError(f"row {y} is too {kind}: {len(row)} characters, expected {width}", path, lineno)
         for x, ch in enumerate(row):
             if ch in BLOCKED_CHARS:
                 grid[y, x] = True
