@@ -59,6 +59,7 @@ from satplanner.failure import Failure, FailureKind
 from satplanner.sim.executor import Executor, MoveReport, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, BeliefMap
 from satplanner.spec import Checked
+from satplanner.world.compiled import one_off_seconds
 from satplanner.world.hexgrid import Offset
 
 
@@ -257,13 +258,14 @@ class _Episode:
         turn_input = TurnInput(
             turn=turn, steps=len(self.path) - 1, position=position, window=window, memory=view, **self.fixed_input
         )
+        booked = one_off_seconds()
         t1 = time.perf_counter()
         try:
             checked = self.check.decide(self.agent.reasoner, turn_input, self.fallback)
         except ReasonerUnavailable as exc:
             self._trace_turn(turn, turn_input, None, [], t0, None)
             return Failure(exc.kind, exc.reason)
-        t2 = time.perf_counter()
+        t2 = time.perf_counter() - (one_off_seconds() - booked)  # a kernel's first load is not the decision's
         self.decision_times.append(t2 - t1)
         decision = checked.decision
         if decision is None or checked.source is None:

@@ -27,6 +27,7 @@ from satplanner.failure import FailureKind
 from satplanner.sim.executor import Executor, NavigationProblem
 from satplanner.sim.grid import on_grid
 from satplanner.spec import Configurable, NoOptions, config_dict
+from satplanner.world.compiled import one_off_seconds
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import HexMap
 
@@ -124,8 +125,10 @@ class Planner(ABC, Configurable):
     def plan(self, problem: Problem) -> PlanResult:
         """Solve ``problem``; the wall time is measured here, the same way for every planner.
 
-        The first call runs :meth:`load` first and reports its time apart (``load_time_s``), so
-        ``wall_time_s`` is the warm time of the search itself.
+        The first call runs :meth:`load` first and reports its time apart (``load_time_s``), with the
+        compiled kernels a search loads on its first use of them (their one-off time is booked by
+        :func:`~satplanner.world.compiled.one_off_seconds`), so ``wall_time_s`` is the warm time of the
+        search itself.
         """
         return self._timed(lambda: self._plan(problem))
 
@@ -137,10 +140,13 @@ class Planner(ABC, Configurable):
             self.load()
             self._loaded = True
             load_s = time.perf_counter() - t0
+        booked = one_off_seconds()
         t0 = time.perf_counter()
         result = solve()
-        result.wall_time_s = time.perf_counter() - t0
-        result.load_time_s = load_s
+        wall_s = time.perf_counter() - t0
+        paid = one_off_seconds() - booked  # kernels first loaded (or compiled) inside this search
+        result.wall_time_s = wall_s - paid
+        result.load_time_s = load_s + paid
         if not result.success and result.failure_kind is None:
             result.failure_kind = FailureKind.UNKNOWN
         return result

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from satplanner.world.compiled import compiled_kernel
 from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
 from satplanner.world.hexmap import HexMap
 
@@ -88,37 +89,26 @@ def _buffers(hexmap: HexMap) -> _Buffers:
 
 
 _compiled: dict[str, Callable[..., Any]] = {}
-_jitted: dict[Callable[..., Any], Callable[..., Any]] = {}
+"""The kernels loaded for this process's queries, by name (see :func:`load_kernels`)."""
 _interpreted_s = 0.0
 """Seconds this process has spent in uncompiled kernels (the rent paid instead of loading numba)."""
 
 
 def load_kernels(force: bool = False) -> None:
-    """Load the compiled search kernels (numba's on-disk cache, or a compile on its first run).
+    """Choose the compiled search kernels for this process's queries (numba's import is booked as one-off time).
 
-    A planner's one-off set-up (see :meth:`~satplanner.planners.base.Planner.load`): it loads them
+    A planner's one-off set-up (see :meth:`~satplanner.planners.base.Planner.load`): it chooses them
     when numba is already in the process (cheap) or with ``force``. Otherwise the choice waits for
     the queries: a map above :data:`SMALL_MAP_CELLS` loads them at once, small maps are searched
     uncompiled until that has cost :data:`INTERPRETED_BUDGET_S` (then the loading, a few hundred
-    milliseconds, is charged to the query that crosses the budget: at most twice the cheaper choice).
+    milliseconds, happens in the query that crosses the budget: at most twice the cheaper choice).
+    Wherever it happens, the loading is booked on :func:`~satplanner.world.compiled.one_off_seconds`,
+    so a query's reported time is its search alone.
     """
     if (force or "numba" in sys.modules) and not _compiled:
         for fn in (_astar, _dijkstra):
-            _compiled[fn.__name__] = compiled_kernel(fn)
-
-
-def compiled_kernel(fn: Callable[..., Any]) -> Callable[..., Any]:
-    """``fn`` compiled by numba in nopython mode, cached on disk; numba is imported on the first call.
-
-    Search hot loops anywhere in the package compile through here, so no module imports numba at
-    import time (importing it costs ~0.3 s: the CLI starts without it).
-    """
-    jitted = _jitted.get(fn)
-    if jitted is None:
-        from numba import njit  # deferred, see above
-
-        jitted = _jitted[fn] = njit(cache=True)(fn)
-    return jitted
+            compiled_kernel(fn)
+            _compiled[fn.__name__] = fn
 
 
 def _compiled_wanted(cells: int) -> bool:
@@ -144,7 +134,7 @@ def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | Non
     blocked: Any
     steps: Any
     if compiled:
-        kernel, blocked, steps, buf = _compiled[fn.__name__], hexmap.blocked.reshape(-1), _STEPS, _buffers(hexmap)
+        kernel, blocked, steps, buf = compiled_kernel(fn), hexmap.blocked.reshape(-1), _STEPS, _buffers(hexmap)
     else:
         kernel, blocked, steps, buf = fn, hexmap.blocked.reshape(-1).tolist(), _STEPS.tolist(), _Buffers(w * h, True)
     stamp = buf.next_stamp()
