@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import difflib
 import stat
+from collections.abc import Iterable
 from pathlib import Path
 
 MAX_TEXT_BYTES = 64 * 1024 * 1024
@@ -27,6 +29,16 @@ class InputError(SatplannerError):
         if self.path is not None:
             where = f"{self.path}:{line}: " if line is not None else f"{self.path}: "
         super().__init__(f"{where}{cause}")
+
+
+def did_you_mean(word: str, known: Iterable[str]) -> str:
+    """`` (did you mean 'astar'?)`` naming the known name closest to a mistyped ``word``, or ``""`` when none is close.
+
+    Closeness is :func:`difflib.get_close_matches` at its default cut-off (0.6): a dropped, doubled or swapped
+    letter is close, a different word is not, so an unrelated name gets no misleading suggestion.
+    """
+    close = difflib.get_close_matches(word, list(known), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def read_text_file(path: str | Path, kind: str, limit: int = MAX_TEXT_BYTES) -> str:

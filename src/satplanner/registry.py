@@ -14,7 +14,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
-from satplanner.errors import InputError
+from satplanner.errors import InputError, did_you_mean
 
 if TYPE_CHECKING:
     from importlib.metadata import EntryPoint
@@ -76,7 +76,8 @@ class LazyRegistry(Generic[T]):
             return cls
         ep = self.plugins().get(name)
         if ep is None:
-            raise InputError(f"unknown {self.kind} {name!r}; known: {', '.join(self.names())}")
+            names = self.names()
+            raise InputError(f"unknown {self.kind} {name!r}{did_you_mean(name, names)}; known: {', '.join(names)}")
         try:
             loaded = ep.load()
         except Exception as exc:  # a broken plugin: name it instead of failing with its traceback

@@ -53,7 +53,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, get_type_hints
 
-from satplanner.errors import InputError
+from satplanner.errors import InputError, did_you_mean
 from satplanner.registry import registry
 
 _NAME = re.compile(r"[A-Za-z0-9_.\-]+")
@@ -356,7 +356,8 @@ def make_options(options_cls: type, values: Mapping[str, Any], owner: str) -> An
         if key != nested and nested in fields and "registry" in fields[nested].metadata:
             raise InputError(f"{owner} has no option {key!r}: {_nested_hint(nested, values, fields[nested], value)}")
         if key not in fields:
-            raise InputError(f"{owner} has no option {key!r}; known: {', '.join(fields) or 'none'}")
+            hint = did_you_mean(key, fields)
+            raise InputError(f"{owner} has no option {key!r}{hint}; known: {', '.join(fields) or 'none'}")
         typed[key] = _typed_value(value, hints[key], fields[key], f"{owner} option {key!r}")
     try:
         options = options_cls(**typed)
