@@ -6,11 +6,16 @@ When stderr is not a terminal (redirected to a file, a CI log), bars cannot redr
 lines are printed instead: one when the run starts, one every :data:`PLAIN_INTERVAL_S`
 seconds and one at the end, each with the trials done, elapsed time, ETA and every spec's
 count and success rate. LLM trials also print one line per turn (:mod:`satplanner.agent.progress`).
+
+A bar's line fits the terminal's width, refitted at every redraw (a resized terminal too): a narrow
+terminal drops the least useful fields first (:func:`fit_fields`), and only then shortens a long label
+in its middle, where ablations of one planner differ least (``satplanner:memo…self_check=false``).
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 from contextlib import ExitStack
 from types import TracebackType
 
@@ -19,17 +24,112 @@ from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
     Progress,
+    ProgressColumn,
+    Task,
     TaskID,
     TextColumn,
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
+from rich.table import Column, Table
+from rich.text import Text
 
 from satplanner.bench.specs import SpecKey
 from satplanner.bench.trial import TrialOutcome
 
 PLAIN_INTERVAL_S = 30.0
 """Seconds between plain progress lines when stderr is not a terminal."""
+
+
+LABEL_MIN, LABEL_MAX = 16, 40
+"""A bar's label keeps its first :data:`LABEL_MIN` characters however narrow the terminal, and shows at most
+:data:`LABEL_MAX`."""
+
+FIELDS = ("count", "eta", "label", "rate", "bar", "elapsed")
+"""What a bar line shows beside its label's first characters, most useful first: the count and the time left;
+``label``, the rest of a long label; then the success rate, the bar itself (the count says as much) and the
+elapsed time, which go first when space runs out."""
+
+WIDTHS = {"eta": 12, "rate": 14, "bar": 16, "elapsed": 8}
+"""Columns each field takes (times sized for up to 99 hours: ``ETA 99:59:59``); the count's is measured."""
+
+SHOWN_IN = ("bar", "count", "rate", "elapsed", "eta")
+"""The order in which the kept fields appear on the line, after the label."""
+
+
+def fit_fields(width: int, label: int, count: int) -> tuple[int, list[str]]:
+    """The label's width and the fields of a bar line that fit ``width`` columns, for a label of ``label``
+    characters and a count ``count`` wide: the longest prefix of :data:`FIELDS` that fits, a space between fields."""
+    sizes = {**WIDTHS, "count": count}
+    shown = min(label, LABEL_MIN, width)
+    fields: list[str] = []
+    for name in FIELDS:
+        if name == "label":
+            shown = min(label, width - _used(0, fields, sizes))
+        elif _used(shown, [*fields, name], sizes) <= width:
+            fields.append(name)
+        else:
+            break
+    return min(label, width - _used(0, fields, sizes)), fields  # room left over goes to the label too
+
+
+def _used(label: int, fields: list[str], sizes: dict[str, int]) -> int:
+    """Columns a line takes: the label, then each field after a space."""
+    return label + sum(1 + sizes[name] for name in fields)
+
+
+def shorten(text: str, width: int) -> str:
+    """``text`` in at most ``width`` characters, cut in the middle with ``…``; both ends stay readable."""
+    if len(text) <= width:
+        return text
+    if width <= 1:
+        return text[:width]
+    head = width // 2
+    return text[:head] + "…" + text[len(text) - (width - 1 - head) :]
+
+
+class _Label(ProgressColumn):
+    """A task's description shortened to a fixed width (:func:`shorten`), so every bar starts in one column."""
+
+    def __init__(self, width: int) -> None:
+        super().__init__(table_column=Column(width=width, no_wrap=True))
+        self.width = width
+
+    def render(self, task: Task) -> Text:
+        return Text(shorten(task.description, self.width))
+
+
+class _Eta(TimeRemainingColumn):
+    """``ETA 0:06:01``: the time left, named."""
+
+    def render(self, task: Task) -> Text:
+        return Text.assemble("ETA ", super().render(task))
+
+
+def bar_columns(label: int, kept: list[str]) -> list[ProgressColumn]:
+    """The columns of a bar line: the label ``label`` characters wide, then the ``kept`` fields in display order."""
+    make = {
+        "bar": lambda: BarColumn(bar_width=WIDTHS["bar"]),
+        "count": MofNCompleteColumn,
+        "rate": lambda: TextColumn("{task.fields[rate]}"),
+        "elapsed": TimeElapsedColumn,
+        "eta": _Eta,
+    }
+    return [_Label(label), *(make[name]() for name in SHOWN_IN if name in kept)]
+
+
+class _FittedProgress(Progress):
+    """Progress bars whose columns are chosen at every redraw for the console's width then (:func:`fit_fields`)."""
+
+    def __init__(self, label: int, console: Console, disable: bool) -> None:
+        self.label, self.screen = label, console  # set first: the base class draws once while it is set up
+        super().__init__(*bar_columns(label, []), console=console, disable=disable, transient=False)
+
+    def make_tasks_table(self, tasks: Iterable[Task]) -> Table:
+        tasks = list(tasks)
+        count = max((2 * len(str(int(t.total or 0))) + 1 for t in tasks), default=3)
+        self.columns = tuple(bar_columns(*fit_fields(self.screen.width, self.label, count)))
+        return super().make_tasks_table(tasks)
 
 
 def _clock(seconds: float) -> str:
@@ -60,20 +160,8 @@ class BenchProgress:
         self.pending: list[int] = []
         self.done = [0] * len(keys)
         self._stack = ExitStack()
-        width = max([len(k.label) for k in keys] + [len("all planners")])
-        self.width = min(width, 40)
-        self.progress = Progress(
-            TextColumn(f"{{task.description:<{self.width}}}"),
-            BarColumn(bar_width=16),
-            MofNCompleteColumn(),
-            TextColumn("{task.fields[rate]}"),
-            TimeElapsedColumn(),
-            TextColumn("ETA"),
-            TimeRemainingColumn(),
-            console=console,
-            disable=quiet or self.plain,
-            transient=False,
-        )
+        label = min(max([len(k.label) for k in keys] + [len("all planners")]), LABEL_MAX)
+        self.progress = _FittedProgress(label, console, disable=quiet or self.plain)
         self.tasks: list[TaskID] = []
         self.overall: TaskID | None = None
 
@@ -100,7 +188,7 @@ class BenchProgress:
         if sum(pending) and len(self.keys) > 1:
             self.overall = self.progress.add_task("all planners", total=sum(pending), rate="")
         for i, (key, n) in enumerate(zip(self.keys, pending, strict=True)):
-            self.tasks.append(self.progress.add_task(key.label[: self.width], total=n, rate=self._rate(i)))
+            self.tasks.append(self.progress.add_task(key.label, total=n, rate=self._rate(i)))
 
     def unit(self, key: SpecKey, outcomes: list[TrialOutcome]) -> None:
         """Advance ``key``'s bar by a finished unit."""
