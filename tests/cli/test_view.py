@@ -1,7 +1,7 @@
 """``satplanner view``: the trace page, offline and self-contained, driven in a real headless Chromium.
 
-The browser test needs Debian's ``chromium`` and ``chromium-driver`` (``.ci/run`` installs them) and
-Selenium (the test extra); without them it is skipped with the reason.
+The browser (``conftest.py``) needs Debian's ``chromium`` and ``chromium-driver`` and Selenium; without them the
+browser test is skipped with the reason.
 """
 
 from __future__ import annotations
@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -19,8 +18,6 @@ from test_cli import run
 from satplanner.testing.llm_server import SECRET, FakeLLMServer, greedy
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import write_map
-
-CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 
 
 @pytest.fixture
@@ -60,23 +57,6 @@ def test_bad_view_input_exits_2(map_file: Path, tmp_path: Path, args: list[str],
     (tmp_path / "t.jsonl").write_text('{"kind": "turn"}\n')
     out = run("view", *[a.format(tmp=tmp_path, map=map_file) for a in args])
     assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
-
-
-@pytest.fixture
-def browser():
-    if not (CHROMIUM and DRIVER):
-        pytest.skip("needs Debian's chromium and chromium-driver (apt-get install chromium chromium-driver)")
-    webdriver = pytest.importorskip("selenium.webdriver", reason="needs selenium (the test extra)")
-    from selenium.webdriver.chrome.service import Service
-
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    flags = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1300,900")
-    for flag in flags:
-        options.add_argument(flag)
-    driver = webdriver.Chrome(service=Service(DRIVER), options=options)
-    yield driver
-    driver.quit()
 
 
 def test_stepping_through_an_llm_trace_in_a_real_browser(browser, map_file: Path, tmp_path: Path, monkeypatch) -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -224,11 +225,14 @@ def _headers(t: BenchTable) -> tuple[list[str], list[str]]:
     return ours + robot, ["Success", "Path length", "Search space"]
 
 
-def _first_column(t: BenchTable, row: TableRow, previous: TableRow | None) -> list[str]:
-    label = escape(row.key.label)  # user text (planner options): never markup
+def _first_column(
+    t: BenchTable, row: TableRow, previous: TableRow | None, text: Callable[[str], str] = escape
+) -> list[str]:
+    """The row's group (family or ablation) and label, passed through ``text`` (rich's escape by default)."""
+    label = text(row.key.label)  # user text (planner options): never markup
     if t.kind == "table2":
-        return [escape(row.paper.method) if row.paper else label, label]
-    family = escape(FAMILY_TITLES.get(row.key.family, row.key.family))
+        return [text(row.paper.method) if row.paper else label, label]
+    family = text(FAMILY_TITLES.get(row.key.family, row.key.family))
     show = previous is None or previous.key.family != row.key.family
     return [family if show else "", label]
 
@@ -237,6 +241,35 @@ def _title(t: BenchTable) -> str:
     what = "Table I — planners" if t.kind == "table1" else "Table II — SATPlanner ablations"
     n = max((r.metrics.trials for r in t.rows), default=0)
     return f"{what} on {n} of {t.dataset_trials} trials (dataset {t.dataset_hash[:12]})"
+
+
+@dataclass(frozen=True)
+class TextTable:
+    """A table's title, headers, rows and caption as plain text, escaped for no format: for renderings that escape
+    for their own (the HTML report), with the same columns and cells as the terminal's and the Markdown table."""
+
+    title: str
+    headers: list[str]
+    """The group and planner columns, ours, then the paper's (``paper: ...``)."""
+    paper_columns: int
+    """How many of the last columns are the paper's."""
+    rows: list[list[str]]
+    labels: list[str]
+    """Each row's spec label."""
+    caption: list[str]
+
+
+def text_table(t: BenchTable) -> TextTable:
+    """The table as plain text cells (see :class:`TextTable`)."""
+    ours, paper = _headers(t)
+    first = ["Family" if t.kind == "table1" else "Ablation", "Planner"]
+    rows, previous = [], None
+    for row in t.rows:
+        mine, theirs = _cells(t, row)
+        rows.append([*_first_column(t, row, previous, str), *mine, *theirs])
+        previous = row
+    headers = first + ours + [f"paper: {h}" for h in paper]
+    return TextTable(_title(t), headers, len(paper), rows, [r.key.label for r in t.rows], _caption(t).splitlines())
 
 
 def rich_table(t: BenchTable) -> Table:
@@ -306,18 +339,11 @@ def llm_markdown(t: BenchTable) -> str:
 
 def markdown_table(t: BenchTable) -> str:
     """The table as GitHub Markdown, with the same columns and caption."""
-    ours, paper = _headers(t)
-    first = ["Family" if t.kind == "table1" else "Ablation", "Planner"]
-    header = first + ours + [f"paper: {h}" for h in paper]
-    lines = [f"**{_title(t)}**", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    previous = None
-    for row in t.rows:
-        mine, theirs = _cells(t, row)
-        group, label = _first_column(t, row, previous)
-        cells = [group, f"`{label}`", *mine, *theirs]
-        lines.append("| " + " | ".join(cells) + " |")
-        previous = row
-    lines += ["", *(_caption(t).splitlines())]
+    text = text_table(t)
+    lines = [f"**{text.title}**", "", "| " + " | ".join(text.headers) + " |", "|" + "---|" * len(text.headers)]
+    for group, label, *cells in text.rows:
+        lines.append("| " + " | ".join([group, f"`{label}`", *cells]) + " |")
+    lines += ["", *text.caption]
     return "\n".join(lines) + "\n" + llm_markdown(t)
 
 

@@ -89,6 +89,11 @@ COMMANDS = (
         "Write TRACE as an HTML page: a slider through the turns, the window, path, Self-Check and LLM calls.",
     ),
     LazyCommand(
+        "report",
+        "satplanner.cli.report:report",
+        "Write DB as an HTML page: Tables I and II beside the paper's, the trade-off and trial plots, filters.",
+    ),
+    LazyCommand(
         "planners",
         "satplanner.cli.catalog:planners",
         "List every planner and reasoner (built-in and plugins) with its options, types, defaults, ranges and help.",

@@ -1,0 +1,250 @@
+"""A results database as one self-contained HTML page (``satplanner report DB --out report.html``).
+
+The page shows, over the runs it names at its top, Table I and Table II with the paper's numbers beside
+(the cells of :func:`~satplanner.bench.tables.text_table`, the same as the terminal's), the LLM rows' usage
+when there are LLM rows, the path/cells trade-off (:mod:`satplanner.bench.tradeoff`, against A* on the full
+map when a run holds it), a per-trial scatter of search space against path length and a list of the
+trials, with filters by planner, map and outcome (success or failure kind). A SATPlanner trace (``plan
+--trace``) given in ``traces`` is written as its trace view (:mod:`satplanner.agent.trace_html`) beside
+the page and linked from the stored trials that drove its path on its map.
+
+The plots are hand-written SVG drawn by a few hundred lines of inline JavaScript, not a plotting library:
+the page stays small (plotly's bundle alone would be about 3.5 MB per page) and needs no network, and two
+scatters with log axes, tooltips and filters need nothing more. The data travels as JSON inside a
+``<script type="application/json">`` with every ``<``, ``>`` and ``&`` written as a ``\\u`` escape, so no
+stored text (a trial id, a spec label) can close the script; the script puts text in as text only.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import re
+from dataclasses import dataclass
+from importlib.resources import files
+from pathlib import Path
+from typing import Any
+from urllib.parse import quote
+
+import matplotlib
+
+from satplanner.agent.trace import TraceView
+from satplanner.agent.trace_html import write_trace_html
+from satplanner.bench.figures import planner_colour
+from satplanner.bench.leaderboard import Outcome
+from satplanner.bench.llm_usage import usage_cells, usage_headers
+from satplanner.bench.specs import SpecKey
+from satplanner.bench.store import ResultsDB, RunInfo
+from satplanner.bench.tables import BenchTable, compute_table, text_table
+from satplanner.bench.tradeoff import REFERENCE, TradeoffPoint, cells_used, paper_points, tradeoff_point
+from satplanner.errors import InputError
+
+TEMPLATE = "report_view.html"
+"""The page (HTML, CSS and JavaScript, beside this module) with ``__TITLE__``, ``__BODY__`` and ``__DATA__``."""
+
+KINDS = ("table1", "table2", "tradeoff", "llm", "agent")
+"""The run kinds a report covers by default (the latest run of each that the database holds)."""
+
+TABLE_KINDS = ("table1", "table2")
+
+TraceKey = tuple[str, tuple[tuple[int, int], ...]]
+"""A trial as a trace knows it: the map's name and the path driven."""
+
+
+@dataclass(frozen=True)
+class ReportRun:
+    """One run of the report: its record and, for Table I and II runs, its computed table."""
+
+    info: RunInfo
+    table: BenchTable | None
+
+
+def report_runs(db: ResultsDB, run_ids: list[int] | None = None) -> list[ReportRun]:
+    """The runs ``run_ids`` names, else the latest run of each of :data:`KINDS` the database holds."""
+    if run_ids:
+        infos = [db.run(rid) for rid in dict.fromkeys(run_ids)]
+    else:
+        infos = []
+        for kind in KINDS:
+            try:
+                infos.append(db.run(None, kind))
+            except InputError:  # no run of that kind
+                continue
+        if not infos:
+            infos = [db.run()]  # the latest run whatever its kind, or the store's one-line error
+    return [ReportRun(i, compute_table(db, i) if i.kind in TABLE_KINDS else None) for i in infos]
+
+
+def map_of(trial_id: str) -> str:
+    """The map a trial ran on, as its scenario file names it (``hex-0-007.map.scen#3`` -> ``hex-0-007.map``)."""
+    scen = trial_id.rpartition("#")[0]
+    return scen.removesuffix(".scen")
+
+
+def trace_links(traces: Path, out: Path) -> dict[TraceKey, str]:
+    """Write every trace in the folder ``traces`` as its trace view beside ``out``; the href of each by trial."""
+    paths = sorted(traces.glob("*.jsonl")) if traces.is_dir() else []
+    if not paths:
+        raise InputError("no trace (*.jsonl) in this folder", traces)
+    folder = out.with_name(out.stem + "-traces")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot make the folder of the trace views: {exc.strerror}", folder) from None
+    links = {}
+    for path in paths:
+        view = TraceView(path)
+        driven = tuple((int(x), int(y)) for x, y in (view.result or {}).get("path") or [view.start])
+        page = write_trace_html(path, folder / (path.stem + ".html"))
+        links[(str(view.header["map"].get("name", "")), driven)] = f"{quote(folder.name)}/{quote(page.name)}"
+    return links
+
+
+def _colours(keys: list[SpecKey]) -> list[str]:
+    """Each spec's colour: its planner's (as in every figure) for the first spec of a planner, then unused ones."""
+    spare = [str(matplotlib.colors.to_hex(c)) for c in matplotlib.colormaps["tab20b"].colors]
+    used: set[str] = set()
+    out = []
+    for key in keys:
+        colour = planner_colour(key.spec.name)
+        if colour in used:
+            colour = next((c for c in spare if c not in used), colour)
+        used.add(colour)
+        out.append(colour)
+    return out
+
+
+def _unique_keys(runs: list[ReportRun]) -> list[tuple[SpecKey, str]]:
+    """Every (spec, dataset) of the runs once, in run order (a spec in two runs on one dataset is one set)."""
+    seen: dict[tuple[str, str, str, str], tuple[SpecKey, str]] = {}
+    for run in runs:
+        for key in run.info.keys:
+            ident = (key.spec.name, key.config_hash, key.prompt_version, run.info.dataset_hash)
+            seen.setdefault(ident, (key, run.info.dataset_hash))
+    return list(seen.values())
+
+
+def _trial_row(spec: int, maps: dict[str, int], row: dict[str, Any], trace: str | None) -> list[Any]:
+    """One trial as the page's compact array (see ``COLUMNS`` in the page's script)."""
+    kind = row["failure_kind"]
+    return [
+        spec, maps.setdefault(map_of(row["trial_id"]), len(maps)), row["trial_id"], int(bool(row["success"])),
+        row["path_length"], row["search_space"], cells_used(row), round(1000 * row["wall_time_s"], 3),
+        None if kind is None else kind.value, trace,
+    ]  # fmt: skip
+
+
+def page_data(db: ResultsDB, runs: list[ReportRun], links: dict[TraceKey, str]) -> dict[str, Any]:
+    """What the page's script draws: specs, maps, trials and trade-off points."""
+    keys = _unique_keys(runs)
+    maps: dict[str, int] = {}
+    trials = []
+    outcomes = {}
+    for i, (key, dataset) in enumerate(keys):
+        outcomes[i] = db.outcomes(key, dataset)
+        for row in outcomes[i]:
+            driven = tuple((int(x), int(y)) for x, y in Outcome.from_stored(row).path)
+            trace = links.get((map_of(row["trial_id"]), driven)) if key.spec.name == "satplanner" else None
+            trials.append(_trial_row(i, maps, row, trace))
+    return {
+        "specs": [
+            {"label": k.label, "name": k.spec.name, "colour": c}
+            for (k, _), c in zip(keys, _colours([k for k, _ in keys]), strict=True)
+        ],
+        "maps": list(maps),
+        "trials": trials,
+        "tradeoff": _tradeoff(keys, outcomes),
+    }
+
+
+def _tradeoff(keys: list[tuple[SpecKey, str]], outcomes: dict[int, list[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """The trade-off points of every spec on a dataset where A* on the full map is stored, then the paper's."""
+    reference = {d: i for i, (k, d) in enumerate(keys) if k.spec == REFERENCE}
+    out = []
+    for i, (key, dataset) in enumerate(keys):
+        if dataset not in reference or i == reference[dataset]:
+            continue
+        point = tradeoff_point(key, outcomes[i], outcomes[reference[dataset]])
+        if point is not None:
+            out.append(_point(point, i))
+    return out + [_point(p, None) for p in paper_points()]
+
+
+def _point(p: TradeoffPoint, spec: int | None) -> dict[str, Any]:
+    return {
+        "spec": spec, "label": p.label, "detail": p.detail, "source": p.source, "x": p.cells_ratio,
+        "y": p.path_ratio, "solved": p.solved, "trials": p.trials,
+    }  # fmt: skip
+
+
+def embed_json(data: Any) -> str:
+    """``data`` as JSON safe inside a ``<script>``: ``<``, ``>`` and ``&`` as ``\\u`` escapes (JSON reads them)."""
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def _html_table(headers: list[str], rows: list[list[str]], labels: list[str], paper: int = 0) -> str:
+    """An HTML table of text cells (escaped); each row carries its spec label for the planner filter."""
+    e = html.escape
+    first_paper = len(headers) - paper
+    head = "".join(f"<th{' class=paper' if i >= first_paper else ''}>{e(h)}</th>" for i, h in enumerate(headers))
+    body = "".join(
+        f'<tr data-planner="{e(label)}">'
+        + "".join(f"<td{' class=paper' if i >= first_paper else ''}>{e(c)}</td>" for i, c in enumerate(row))
+        + "</tr>"
+        for row, label in zip(rows, labels, strict=True)
+    )
+    return f"<div class=wide><table class=bench><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>"
+
+
+def _table_section(run: ReportRun) -> str:
+    """A Table I or II run's section: the table with the paper's columns, its caption and its LLM rows' usage."""
+    assert run.table is not None
+    t = text_table(run.table)
+    e = html.escape
+    parts = [f"<h2>{e(t.title)}</h2>", f"<p class=run>{e(_run_line(run.info))}</p>"]
+    parts.append(_html_table(t.headers, t.rows, t.labels, t.paper_columns))
+    parts += [f"<p class=caption>{e(line)}</p>" for line in t.caption]
+    llm = [r for r in run.table.rows if r.llm is not None]
+    if llm:
+        parts.append("<h3>LLM rows: who decided, calls, tokens, latency, cost</h3>")
+        cells = [[r.key.label, *usage_cells(r.llm)] for r in llm if r.llm is not None]
+        parts.append(_html_table(["Planner", *usage_headers()], cells, [r.key.label for r in llm]))
+    return "<section>" + "".join(parts) + "</section>"
+
+
+def _run_line(info: RunInfo) -> str:
+    state = "" if info.finished else ", unfinished"
+    return (
+        f"Run {info.run_id} ({info.kind}, {len(info.keys)} planner specs, dataset {info.dataset_hash[:12]}{state}): "
+        f"{info.command}"
+    )
+
+
+def render_report(db: ResultsDB, runs: list[ReportRun], links: dict[TraceKey, str]) -> str:
+    """The page's HTML."""
+    e = html.escape
+    scope = "".join(f"<li>{e(_run_line(r.info))}</li>" for r in runs)
+    body = f"<p>The runs shown:</p><ul id=runs>{scope}</ul>" + "".join(_table_section(r) for r in runs if r.table)
+    template = files("satplanner.bench").joinpath(TEMPLATE).read_text(encoding="utf-8")
+    values = {
+        "TITLE": e(f"satplanner results: {db.path.name}"),
+        "BODY": body,
+        "DATA": embed_json(page_data(db, runs, links)),
+    }
+    return re.sub("__(TITLE|BODY|DATA)__", lambda m: values[m.group(1)], template)  # one pass: nothing filled is read
+
+
+def write_report(db_path: Path, out: Path, run_ids: list[int] | None = None, traces: Path | None = None) -> Path:
+    """Write the report of the database ``db_path`` to ``out`` (.html); traces' views go beside it."""
+    if out.suffix.lower() not in (".html", ".htm"):
+        raise InputError(f"--out must end in .html, got {out.name!r}")
+    with ResultsDB(db_path, create=False) as db:
+        runs = report_runs(db, run_ids)
+        links = {} if traces is None else trace_links(traces, out)
+        page = render_report(db, runs, links)
+    try:
+        out.write_text(page, encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot write the page: {exc.strerror}", out) from None
+    return out

@@ -1,0 +1,25 @@
+"""``satplanner report``: a results database as one interactive HTML page that works offline."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+def report(
+    db: Annotated[Path, typer.Argument(metavar="DB", help="A results database written by satplanner bench.")],
+    out: Annotated[Path, typer.Option(help="The page to write (.html, self-contained: no server, no network).")],
+    run: Annotated[
+        list[int] | None, typer.Option(help="Run ids to show (repeatable; default: the latest run of each kind).")
+    ] = None,
+    traces: Annotated[
+        Path | None,
+        typer.Option(help="A folder of SATPlanner traces (plan --trace): their views are linked from their trials."),
+    ] = None,
+) -> None:
+    """Write DB as an HTML page: Tables I and II beside the paper's, the trade-off and trial plots, filters."""
+    from satplanner.bench.report import write_report
+
+    typer.echo(f"wrote {write_report(db, out, run, traces)}")
