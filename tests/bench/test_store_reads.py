@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from satplanner.bench.specs import PlannerSpec, resolve
-from satplanner.bench.store import ResultsDB
+from satplanner.bench.store import ResultsDB, StoredRow, checksum
 from satplanner.bench.trial import TrialOutcome
 from satplanner.errors import InputError
 from satplanner.failure import FailureKind
@@ -27,6 +27,17 @@ def ok(trial_id: str) -> TrialOutcome:
 
 def failed(trial_id: str) -> TrialOutcome:
     return TrialOutcome(trial_id, False, None, 12, 0.002, "stuck at (1, 2)", FailureKind.STUCK)
+
+
+def rewrite(db: ResultsDB, trial_id: str, **values: object) -> None:
+    """Change a stored row's values as a newer version would write them (its checksum computed anew)."""
+    columns = ", ".join(StoredRow._fields)
+    row = StoredRow._make(db.conn.execute(f"SELECT {columns} FROM trials WHERE trial_id=?", (trial_id,)).fetchone())
+    row = row._replace(**values)
+    with db.conn:
+        db.conn.execute("DELETE FROM trials WHERE trial_id=?", (trial_id,))
+        db.conn.execute(f"INSERT INTO trials ({columns}, checksum) VALUES ({', '.join('?' * 16)})",
+                        (*row, checksum(row)))  # fmt: skip
 
 
 def test_done_trials_are_those_of_the_same_dataset_and_prompt_version(tmp_path: Path) -> None:
@@ -67,8 +78,7 @@ def test_failure_kinds_read_back_and_an_unknown_one_reads_as_unknown(tmp_path: P
     key = resolve(PlannerSpec("apf"))
     with ResultsDB(tmp_path / "r.sqlite") as db:
         db.add(key, "d", [ok("t#0"), failed("t#1"), failed("t#2")])
-        db.conn.execute("UPDATE trials SET failure_kind = 'from-the-future' WHERE trial_id = 't#2'")
-        db.conn.commit()
+        rewrite(db, "t#2", failure_kind="from-the-future")
         kinds = {r.trial_id: r.failure_kind for r in db.records(key, "d")}
         stored = {o["trial_id"]: o["failure_kind"] for o in db.outcomes(key, "d")}
     assert kinds == stored == {"t#0": None, "t#1": FailureKind.STUCK, "t#2": FailureKind.UNKNOWN}

@@ -48,6 +48,8 @@ FAULTS: dict[str, str] = {
     "db-truncated": "Results database: truncated file",
     "db-readonly": "Results database: read-only file and folder",
     "db-foreign": "Results database: foreign SQLite schema, not SQLite",
+    "db-row-values": "Results database: one bit of a row's values flipped (success, path length, any byte of a row)",
+    "db-disk-full": "Results database: the disk full during bench",
     "db-orphans": "Benchmark: parent killed -9, workers left",
     # files
     "file-special": "Files: FIFO, /dev/zero, a directory as map or .scen",

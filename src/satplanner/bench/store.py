@@ -19,21 +19,35 @@ file read-only, so a database in a read-only folder or a read-only file still gi
 a writer on such a file is refused with one line.
 
 A failed trial's :class:`~satplanner.failure.FailureKind` has its own column, ``failure_kind``
-(last, so databases written before it existed are upgraded in place by one ``ALTER TABLE``
-plus one ``UPDATE`` that reads the kind their reasons then began with).
+(after the first fourteen, so databases written before it existed are upgraded in place by one
+``ALTER TABLE`` plus one ``UPDATE`` that reads the kind their reasons then began with).
+
+Every trial row carries a ``checksum`` (last column) over its fifteen stored values, checked on
+every read: ``integrity_check`` verifies the file's structure but not what a row says, so a flipped
+bit that turns a success into a failure, or a path length 12 into 13, would otherwise be counted.
+A row whose values do not match is left out of every read (tables, exports, figures, resume) and
+named on stderr when the database is closed; a bench run over it runs those trials again and stores
+them afresh. A database written before checksums is upgraded by its first writer, which computes
+the checksums of the rows it holds (from then on they are protected; what was damaged before
+cannot be told); a reader, which never writes, reads such a file's rows as they are.
+
+A full disk (``SQLITE_FULL``) is said as such: SQLite rolls the unfinished transaction back, so the
+database keeps every trial stored before, and a rerun resumes once there is space.
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
 import sqlite3
 import stat
+import sys
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ParamSpec, TypeVar
+from typing import Any, NamedTuple, ParamSpec, TypeVar
 from urllib.parse import quote
 
 from satplanner.bench.metrics import TrialRecord
@@ -60,6 +74,7 @@ CREATE TABLE IF NOT EXISTS trials (
     details TEXT NOT NULL,
     finished_at REAL NOT NULL,
     failure_kind TEXT,
+    checksum TEXT,
     PRIMARY KEY (planner, config_hash, prompt_version, dataset_hash, trial_id)
 );
 CREATE TABLE IF NOT EXISTS configs (
@@ -114,8 +129,17 @@ _R = TypeVar("_R")
 
 
 def _database_error(exc: Exception, path: Path) -> InputError:
-    """One clear line for an SQLite failure (damage, read-only, not a database)."""
-    text = str(exc)
+    """One clear line for an SQLite failure (damage, read-only, not a database, a full disk).
+
+    A damaged schema can make SQLite's own message undecodable: it is then shown with the bad bytes replaced.
+    """
+    text = exc.object.decode("utf-8", "replace") if isinstance(exc, UnicodeDecodeError) else str(exc)
+    if getattr(exc, "sqlite_errorcode", None) == sqlite3.SQLITE_FULL or "disk is full" in text:
+        return InputError(
+            "the disk is full: the results database is kept as it was, with every trial stored before; "
+            "free some space and rerun the same command to resume",
+            path,
+        )
     if "not a database" in text:
         return InputError("not a satplanner results database (not an SQLite file)", path)
     if "readonly" in text or "read-only" in text:
@@ -148,6 +172,10 @@ class ResultsDB:
 
     def __init__(self, path: str | Path, create: bool = True) -> None:
         self.path = Path(path)
+        self.damaged: dict[tuple[str, ...], str] = {}
+        """Rows read whose checksum does not match, by primary key: their spec label and trial id."""
+        self.stored_again = 0
+        """How many of :attr:`damaged` were replaced by a fresh result (:meth:`add`)."""
         if self.path.exists() or self.path.is_symlink():
             try:
                 mode = self.path.stat().st_mode
@@ -164,7 +192,7 @@ class ResultsDB:
                 raise InputError(f"cannot create the results database's folder: {exc.strerror}", self.path) from None
         try:
             self.conn = self._connect(create)
-        except sqlite3.DatabaseError as exc:
+        except (sqlite3.DatabaseError, UnicodeDecodeError) as exc:
             raise _database_error(exc, self.path) from None
         try:
             self._check()
@@ -173,7 +201,7 @@ class ResultsDB:
                 self.conn.execute("PRAGMA synchronous=NORMAL")
                 self.conn.executescript(SCHEMA)
                 self._upgrade()
-        except sqlite3.DatabaseError as exc:
+        except (sqlite3.DatabaseError, UnicodeDecodeError) as exc:
             self.conn.close()
             raise _database_error(exc, self.path) from None
         except InputError:
@@ -206,6 +234,7 @@ class ResultsDB:
                 raise InputError(
                     f"not a satplanner results database (its trials table lacks {', '.join(missing)})", self.path
                 )
+        self._checksummed = not tables or "checksum" in columns
         problems = [row[0] for row in self.conn.execute("PRAGMA integrity_check(3)")]
         if problems != ["ok"]:
             raise InputError(
@@ -215,20 +244,46 @@ class ResultsDB:
 
     @_guarded
     def _upgrade(self) -> None:
-        """Give a database from before typed failure kinds its ``failure_kind`` column, filled in."""
+        """Give a database from before typed failure kinds or checksums those columns, filled in (in that order)."""
         columns = {row[1] for row in self.conn.execute("PRAGMA table_info(trials)")}
-        if "failure_kind" in columns:
-            return
-        with self.conn:
-            self.conn.execute("ALTER TABLE trials ADD COLUMN failure_kind TEXT")
-            cases = " ".join(f"WHEN failure_reason LIKE '{prefix}%' THEN '{kind}'" for prefix, kind in _LEGACY_PREFIXES)
-            self.conn.execute(
-                f"UPDATE trials SET failure_kind = CASE {cases} ELSE '{FailureKind.UNKNOWN}' END WHERE success = 0"
-            )
+        if "failure_kind" not in columns:
+            with self.conn:
+                self.conn.execute("ALTER TABLE trials ADD COLUMN failure_kind TEXT")
+                cases = " ".join(
+                    f"WHEN failure_reason LIKE '{prefix}%' THEN '{kind}'" for prefix, kind in _LEGACY_PREFIXES
+                )
+                self.conn.execute(
+                    f"UPDATE trials SET failure_kind = CASE {cases} ELSE '{FailureKind.UNKNOWN}' END WHERE success = 0"
+                )
+        if "checksum" not in columns:
+            with self.conn:
+                self.conn.execute("ALTER TABLE trials ADD COLUMN checksum TEXT")
+                rows = self.conn.execute(f"SELECT rowid, {_COLUMNS} FROM trials").fetchall()
+                self.conn.executemany(
+                    "UPDATE trials SET checksum = ? WHERE rowid = ?", [(checksum(r[1:]), r[0]) for r in rows]
+                )
+            self._checksummed = True
 
     def close(self) -> None:
-        """Close the connection (everything is already committed)."""
+        """Close the connection (everything is already committed); name on stderr any row that failed its checksum."""
         self.conn.close()
+        note = self.damage_note()
+        if note:
+            sys.stderr.write(f"warning: {note}\n")
+
+    def damage_note(self) -> str | None:
+        """One line on the rows read so far that failed their checksum (left out of every count), else None."""
+        parts = []
+        if self.damaged:
+            names = list(self.damaged.values())
+            listed = ", ".join(names[:10]) + (f" and {len(names) - 10} more" if len(names) > 10 else "")
+            parts.append(
+                f"{len(names)} stored trials fail their checksum (their values were altered on disk) and are left out "
+                f"of every count and export; rerun the bench to run them again: {listed}"
+            )
+        if self.stored_again:
+            parts.append(f"{self.stored_again} stored trials that failed their checksum were run and stored again")
+        return "; ".join(parts) or None
 
     def __enter__(self) -> ResultsDB:
         return self
@@ -288,82 +343,88 @@ class ResultsDB:
 
     @_guarded
     def add(self, key: SpecKey, dataset_hash: str, outcomes: Iterable[TrialOutcome]) -> int:
-        """Store finished trials in one transaction; already-stored keys are ignored. Returns rows added."""
-        rows = [
-            (
-                key.spec.name,
-                key.config_hash,
-                key.prompt_version,
-                dataset_hash,
-                o.trial_id,
-                int(o.success),
-                o.path_length,
-                o.search_space,
-                o.wall_time_s,
-                o.failure_reason,
-                o.warning,
-                json.dumps(o.path),
-                _dump(o.details),
-                time.time(),
-                None if o.failure_kind is None else o.failure_kind.value,
-            )
-            for o in outcomes
-            if o.error is None
-        ]
+        """Store finished trials in one transaction; already-stored keys are ignored. Returns rows added.
+
+        A stored row that failed its checksum when read (:attr:`damaged`) is replaced by the new outcome.
+        """
+        rows = [_stored_row(key, dataset_hash, o) for o in outcomes if o.error is None]
+        stale = [row[:5] for row in rows if row[:5] in self.damaged]
         with self.conn:
+            self.conn.executemany(
+                "DELETE FROM trials WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? "
+                "AND trial_id=?",
+                stale,
+            )
             before = self.conn.total_changes
-            self.conn.executemany("INSERT OR IGNORE INTO trials VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", rows)
-            return self.conn.total_changes - before
+            self.conn.executemany(
+                "INSERT OR IGNORE INTO trials VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                [(*row, checksum(row)) for row in rows],
+            )
+            added = self.conn.total_changes - before
+        for pk in stale:
+            del self.damaged[pk]
+        self.stored_again += len(stale)
+        return added
 
     # --- reading ------------------------------------------------------------------------------
 
     @_guarded
+    def _rows(self, key: SpecKey, dataset_hash: str) -> list[StoredRow]:
+        """The stored rows of one configuration on one dataset in trial order, less those failing their checksum.
+
+        Every reader below reads through here, so a damaged row is counted nowhere; it is kept in :attr:`damaged`.
+        Text is decoded leniently here, so a bit flip that breaks a row's UTF-8 fails that row's checksum alone.
+        """
+        self.conn.text_factory = _lenient_text
+        try:
+            found = self.conn.execute(
+                f"SELECT {_COLUMNS}, {'checksum' if self._checksummed else 'NULL'} FROM trials "
+                "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id",
+                (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
+            ).fetchall()
+        finally:
+            self.conn.text_factory = str
+        rows = []
+        for *values, stored in found:
+            if self._checksummed and stored != checksum(values):
+                self.damaged[tuple(values[:5])] = f"{key.label} {values[4]}"
+            else:
+                rows.append(StoredRow._make(values))
+        return rows
+
     def done_trials(self, key: SpecKey, dataset_hash: str) -> set[str]:
         """Trial ids already stored for this configuration on this dataset."""
-        cur = self.conn.execute(
-            "SELECT trial_id FROM trials WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=?",
-            (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
-        )
-        return {row[0] for row in cur}
+        return {row.trial_id for row in self._rows(key, dataset_hash)}
 
-    @_guarded
     def tally(self, key: SpecKey, dataset_hash: str) -> tuple[int, int]:
         """(stored trials, successes) of one configuration on one dataset."""
-        row = self.conn.execute(
-            "SELECT COUNT(*), COALESCE(SUM(success), 0) FROM trials "
-            "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=?",
-            (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
-        ).fetchone()
-        return int(row[0]), int(row[1])
+        rows = self._rows(key, dataset_hash)
+        return len(rows), sum(row.success for row in rows)
 
-    @_guarded
     def records(self, key: SpecKey, dataset_hash: str) -> list[TrialRecord]:
         """The stored trials of one configuration as metric records (labelled by the spec), in trial order."""
-        cur = self.conn.execute(
-            "SELECT trial_id, success, path_length, search_space, wall_time_s, failure_kind FROM trials "
-            "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id",
-            (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
-        )
-        return [TrialRecord(key.label, tid, bool(ok), pl, ss, wt, _kind(fk)) for tid, ok, pl, ss, wt, fk in cur]
+        return [
+            TrialRecord(key.label, r.trial_id, bool(r.success), r.path_length, r.search_space, r.wall_time_s,
+                        _kind(r.failure_kind))
+            for r in self._rows(key, dataset_hash)
+        ]  # fmt: skip
 
     @_guarded
     def outcomes(self, key: SpecKey, dataset_hash: str) -> list[dict[str, Any]]:
         """Full stored rows (path and details included) of one configuration, for figures."""
-        cur = self.conn.execute(
-            "SELECT trial_id, success, path_length, search_space, wall_time_s, failure_kind, failure_reason, path, "
-            "details FROM trials WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? "
-            "ORDER BY trial_id",
-            (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
-        )
-        names = ("trial_id", "success", "path_length", "search_space", "wall_time_s", "failure_kind", "failure_reason")
         return [
             {
-                **dict(zip(names, row[:7], strict=True)),
-                "failure_kind": _kind(row[5]),
-                "path": json.loads(row[7]),
-                "details": json.loads(row[8]),
+                "trial_id": r.trial_id,
+                "success": r.success,
+                "path_length": r.path_length,
+                "search_space": r.search_space,
+                "wall_time_s": r.wall_time_s,
+                "failure_kind": _kind(r.failure_kind),
+                "failure_reason": r.failure_reason,
+                "path": json.loads(r.path),
+                "details": json.loads(r.details),
             }
-            for row in cur
+            for r in self._rows(key, dataset_hash)
         ]
 
     @_guarded
@@ -401,11 +462,60 @@ class ResultsDB:
         )  # fmt: skip
 
 
+class StoredRow(NamedTuple):
+    """One ``trials`` row's stored values, in column order (the checksum aside)."""
+
+    planner: str
+    config_hash: str
+    prompt_version: str
+    dataset_hash: str
+    trial_id: str
+    success: int
+    path_length: int | None
+    search_space: int | None
+    wall_time_s: float
+    failure_reason: str | None
+    warning: str | None
+    path: str
+    details: str
+    finished_at: float
+    failure_kind: str | None
+
+
+_COLUMNS = ", ".join(StoredRow._fields)
+"""The checksummed columns, for a SELECT."""
+
+
+def _stored_row(key: SpecKey, dataset_hash: str, o: TrialOutcome) -> StoredRow:
+    """What :meth:`ResultsDB.add` stores for ``o``, typed as SQLite gives it back (so its checksum reads the same)."""
+    return StoredRow(
+        key.spec.name, key.config_hash, key.prompt_version, dataset_hash, o.trial_id, int(o.success),
+        _int(o.path_length), _int(o.search_space), float(o.wall_time_s), o.failure_reason, o.warning,
+        json.dumps(o.path), _dump(o.details), time.time(), None if o.failure_kind is None else o.failure_kind.value,
+    )  # fmt: skip
+
+
+def checksum(values: Sequence[Any]) -> str:
+    """A trials row's checksum: BLAKE2b-128 of its fifteen stored values as JSON (a changed bit changes it)."""
+    return hashlib.blake2b(json.dumps(list(values)).encode(), digest_size=16).hexdigest()
+
+
+def _lenient_text(data: bytes) -> str:
+    """Stored text as a string even when it is not UTF-8 (undecodable bytes kept as surrogates, never equal)."""
+    return data.decode("utf-8", "surrogateescape")
+
+
+def _int(value: int | None) -> int | None:
+    """An INTEGER column's value as SQLite returns it."""
+    return None if value is None else int(value)
+
+
 _TRIAL_COLUMNS = frozenset(
     {"planner", "config_hash", "prompt_version", "dataset_hash", "trial_id", "success", "path_length",
      "search_space", "wall_time_s", "failure_reason", "warning", "path", "details", "finished_at"}
 )  # fmt: skip
-"""The ``trials`` columns every version has had (``failure_kind`` is added by :meth:`ResultsDB._upgrade`)."""
+"""The ``trials`` columns every version has had (``failure_kind`` and ``checksum`` are added by
+:meth:`ResultsDB._upgrade`)."""
 
 _LEGACY_PREFIXES: tuple[tuple[str, FailureKind], ...] = (
     ("budget", FailureKind.BUDGET),

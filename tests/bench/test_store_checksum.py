@@ -1,0 +1,98 @@
+"""Each stored trial carries a checksum of its values: an altered row is named and counted nowhere.
+
+``integrity_check`` sees a damaged file, not a row whose success or path length changed; the
+checksum does. A database from before checksums still reads, and its first writer adds them.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from satplanner.bench.specs import PlannerSpec, SpecKey, resolve
+from satplanner.bench.store import ResultsDB, StoredRow, checksum
+from satplanner.bench.trial import TrialOutcome
+
+
+def stored(path: Path) -> tuple[SpecKey, SpecKey]:
+    """A database of A* and Dijkstra on three trials each (all successes); their keys."""
+    astar, dijkstra = resolve(PlannerSpec("astar")), resolve(PlannerSpec("dijkstra"))
+    with ResultsDB(path) as db:
+        for key in (astar, dijkstra):
+            db.add(key, "d", [TrialOutcome(f"t#{i}", True, 3 + i, 30, 0.001, path=[[0, 0]]) for i in range(3)])
+    return astar, dijkstra
+
+
+def alter(path: Path, sql: str) -> None:
+    """Change stored values behind the store's back, as a flipped bit on disk would."""
+    with sqlite3.connect(path) as conn:
+        conn.execute(sql)
+
+
+def test_an_altered_row_is_named_and_left_out_of_every_read(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    path = tmp_path / "r.sqlite"
+    astar, dijkstra = stored(path)
+    alter(path, "UPDATE trials SET success = 0 WHERE planner = 'astar' AND trial_id = 't#1'")
+    alter(path, "UPDATE trials SET path_length = path_length + 1 WHERE planner = 'dijkstra' AND trial_id = 't#2'")
+    with ResultsDB(path, create=False) as db:
+        assert db.tally(astar, "d") == (2, 2)
+        assert db.done_trials(astar, "d") == {"t#0", "t#2"}
+        assert [r.trial_id for r in db.records(dijkstra, "d")] == ["t#0", "t#1"]
+        assert [o["trial_id"] for o in db.outcomes(dijkstra, "d")] == ["t#0", "t#1"]
+        assert list(db.damaged.values()) == ["astar t#1", "dijkstra t#2"]
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "2 stored trials fail their checksum" in err and err.endswith("t#1, dijkstra t#2\n")
+
+
+def test_a_missing_checksum_or_undecodable_text_is_damage_too(tmp_path: Path) -> None:
+    path = tmp_path / "r.sqlite"
+    astar, _ = stored(path)
+    alter(path, "UPDATE trials SET checksum = NULL WHERE planner = 'astar' AND trial_id = 't#0'")
+    alter(path, "UPDATE trials SET path = CAST(X'5bff5d' AS TEXT) WHERE planner = 'astar' AND trial_id = 't#2'")
+    with ResultsDB(path, create=False) as db:
+        assert [r.trial_id for r in db.records(astar, "d")] == ["t#1"]
+        assert sorted(db.damaged.values()) == ["astar t#0", "astar t#2"]
+        db.damaged.clear()  # reported above: keep the test's output quiet
+
+
+def test_bench_stores_a_damaged_trial_again(tmp_path: Path) -> None:
+    path = tmp_path / "r.sqlite"
+    astar, _ = stored(path)
+    alter(path, "UPDATE trials SET success = 0 WHERE planner = 'astar' AND trial_id = 't#1'")
+    with ResultsDB(path) as db:
+        assert db.done_trials(astar, "d") == {"t#0", "t#2"}  # what resume reruns: t#1
+        assert db.add(astar, "d", [TrialOutcome("t#1", True, 4, 30, 0.001)]) == 1
+        assert db.tally(astar, "d") == (3, 3) and db.damaged == {}
+        assert db.damage_note() == "1 stored trials that failed their checksum were run and stored again"
+        db.stored_again = 0
+
+
+def test_a_database_from_before_checksums_reads_and_its_first_writer_adds_them(tmp_path: Path) -> None:
+    path = tmp_path / "old.sqlite"
+    astar, _ = stored(path)
+    alter(path, "ALTER TABLE trials DROP COLUMN checksum")
+    before = path.read_bytes()
+    with ResultsDB(path, create=False) as db:  # a reader writes nothing: the rows are read as they are
+        assert db.tally(astar, "d") == (3, 3) and db.damaged == {}
+    assert path.read_bytes() == before
+    with ResultsDB(path) as db:
+        assert db.tally(astar, "d") == (3, 3) and db.damaged == {}
+        columns = ", ".join(StoredRow._fields)
+        rows = db.conn.execute(f"SELECT {columns}, checksum FROM trials").fetchall()
+    assert len(rows) == 6 and all(row[-1] == checksum(row[:-1]) for row in rows)
+    alter(path, "UPDATE trials SET wall_time_s = 0.5 WHERE planner = 'astar' AND trial_id = 't#0'")
+    with ResultsDB(path, create=False) as db:  # protected from then on
+        assert db.tally(astar, "d") == (2, 2)
+        db.damaged.clear()
+
+
+def test_the_checksum_covers_every_stored_value() -> None:
+    row = StoredRow("astar", "c", "-", "d", "t#0", 1, 3, 30, 0.001, None, None, "[]", "{}", 1.0, None)
+    sums = {checksum(row)}
+    for i, value in enumerate(row):
+        changed = list(row)
+        changed[i] = "x" if value is None else (value + 1 if isinstance(value, int | float) else value + "x")
+        sums.add(checksum(changed))
+    assert len(sums) == len(row) + 1
