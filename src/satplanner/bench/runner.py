@@ -19,6 +19,7 @@ import os
 import queue
 import signal
 import statistics
+import sys
 import threading
 import time
 from collections import deque
@@ -255,7 +256,7 @@ class _LocalRun:
         return statistics.median(self.rates) * self.left
 
     def _start_pool(self) -> None:
-        ctx = multiprocessing.get_context("forkserver")
+        ctx = pool_context()
         with self.lock:
             if self.stop.is_set():
                 return
@@ -289,6 +290,20 @@ class _LocalRun:
             _shutdown(self.pool, True)
         if not abort and self.thread.is_alive():
             self.thread.join()
+
+
+def pool_context() -> multiprocessing.context.BaseContext:
+    """How worker processes start: ``forkserver``, or ``fork`` when ``__main__`` names a file that is not there.
+
+    A forkserver (or spawn) worker first re-imports the parent's ``__main__`` from its file. Code read from
+    standard input (``python - <<EOF``, ``python < script.py``) has ``__file__ == "<stdin>"``, which no worker
+    can open: each would die at start and the pool break. Forked workers copy the parent instead and read no
+    file; they never need the parent's ``__main__`` (a unit is a spec and trials, rebuilt from the registries).
+    A notebook's kernel and ``python -c`` have no ``__file__`` at all, so they keep the forkserver.
+    """
+    main_file = getattr(sys.modules["__main__"], "__file__", None)
+    method = "forkserver" if main_file is None or os.path.isfile(main_file) else "fork"
+    return multiprocessing.get_context(method)
 
 
 def _shutdown(pool: Executor, abort: bool) -> None:

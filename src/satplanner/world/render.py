@@ -4,6 +4,9 @@ All cells are drawn at once as one ``PolyCollection`` built from vectorised vert
 arrays, so a 200×200 map (40,000 hexagons) renders in about a second. Coordinates are
 odd-r offset cells; the picture uses :func:`satplanner.world.hexgrid.center` (unit spacing
 between neighbouring centres) with rows growing downwards, as in the map file.
+
+The module never picks a matplotlib backend: :func:`render_problem` draws on a bare ``Figure`` (saved
+without one), and the ``draw_*`` helpers take any ``Axes``, so in a notebook they draw inline.
 """
 
 from __future__ import annotations
@@ -13,12 +16,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.collections import PolyCollection
+from matplotlib.figure import Figure
 
 from satplanner.world.hexgrid import SQRT3, Offset
 from satplanner.world.hexmap import HexMap
@@ -144,7 +144,9 @@ def render_problem(
     of them). With no start and goal, only the map is drawn.
     """
     scale = max(hexmap.width, hexmap.height * SQRT3 / 2) / 40.0
-    fig, ax = plt.subplots(figsize=(max(6.0, 8.0 * min(scale, 3.0)), max(6.0, 8.0 * min(scale, 3.0))))
+    side = max(6.0, 8.0 * min(scale, 3.0))
+    fig = Figure(figsize=(side, side))
+    ax = fig.subplots()
     draw_map(ax, hexmap)
     for result in results:
         if shade is not None and result.planner == shade and result.explored:
@@ -162,5 +164,4 @@ def render_problem(
     ax.set_title(title or name)
     out_path = Path(out)
     fig.savefig(out_path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
     return out_path
