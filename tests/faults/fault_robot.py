@@ -16,10 +16,11 @@ from typing import Any
 
 from satplanner.robot.actuators import KinematicActuators
 from satplanner.robot.calibration import gait_model
-from satplanner.robot.protocol import KEY_ENV, Timings
+from satplanner.robot.keys import KEY_ENV
+from satplanner.robot.protocol import Timings
 
 ROOT = Path(__file__).resolve().parents[2]
-KEY_HEX = "6661756c74732d73756974652d6b6579"
+KEY_HEX = "4a0b7b0968b8aa83358f756bb713a083"
 KEY = bytes.fromhex(KEY_HEX)
 FAST = Timings(retransmit=0.02, retransmit_max=0.08, heartbeat=0.08, link_timeout=1.0, connect_timeout=1.5)
 MODEL = gait_model()

@@ -28,8 +28,8 @@ from satplanner.robot.client import RobotClient
 from satplanner.robot.commands import CableCommand, StepOutcome
 from satplanner.robot.controller import Controller, roll_path
 from satplanner.robot.faultlink import Faults
+from satplanner.robot.keys import KEY_ENV
 from satplanner.robot.protocol import (
-    KEY_ENV,
     MAX_DATAGRAM,
     TO_ROBOT,
     LinkError,

@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 
 from satplanner.robot.faultlink import Faults, FaultyLink
-from satplanner.robot.protocol import KEY_ENV
+from satplanner.robot.keys import KEY_ENV
 from satplanner.world.hexgrid import neighbors
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import write_map
 
 ROOT = Path(__file__).resolve().parents[2]
-KEY = "6e61762d746573742d6b65792d393837"
+KEY = "e4c1207e275ca8d5590560708401bcc1"
 START, GOAL = "1,6", "18,6"
 
 

@@ -18,11 +18,11 @@ from typer.testing import CliRunner
 from figure_checks import assert_real_figure
 from satplanner.cli.main import app
 from satplanner.errors import InputError
-from satplanner.robot.protocol import KEY_ENV
+from satplanner.robot.keys import KEY_ENV
 
 ROOT = Path(__file__).resolve().parents[2]
 PATH = "0,0;1,0;2,0;2,1;2,2"
-KEY = "636c692d746573742d6b65792d303132"
+KEY = "7a5abb2d377cd5a97968af7c79e39c84"
 
 
 def satplanner(*args: str, **kw) -> subprocess.Popen:
@@ -107,7 +107,8 @@ def test_serve_and_drive_over_loopback(tmp_path: Path) -> None:
             app, ["robot", "drive", "--robot", f"127.0.0.1:{port}", "--path", "0,0;1,0"], env={KEY_ENV: KEY}
         )
         assert env.exit_code == 0, env.output
-        wrong = satplanner("robot", "drive", "--robot", f"127.0.0.1:{port}", "--path", PATH, "--key", "00112233" * 4,
+        other = "4c356cdb7e261546383e8ec66374a5ec"  # a good key, not the robot's
+        wrong = satplanner("robot", "drive", "--robot", f"127.0.0.1:{port}", "--path", PATH, "--key", other,
                            stderr=subprocess.PIPE, stdout=subprocess.PIPE)  # fmt: skip
         _, err = wrong.communicate(timeout=60)
         assert wrong.returncode != 0 and "wrong key" in err

@@ -12,7 +12,6 @@ from satplanner.robot.commands import CableCommand
 from satplanner.robot.protocol import (
     CLIENT_TYPES,
     HELLO,
-    KEY_ENV,
     NOTE,
     ROBOT_TYPES,
     TO_CONTROLLER,
@@ -24,8 +23,6 @@ from satplanner.robot.protocol import (
     ReplayWindow,
     SessionKeys,
     Timings,
-    decode_key,
-    load_key,
     notice,
     open_frame,
     read_frame,
@@ -127,69 +124,6 @@ def test_notices() -> None:
     assert read_notice(b"SATNnot json") is None
     assert read_notice(b"SATN" + b"x" * 500) is None
     assert read_notice(seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)) is None
-
-
-HEX = "00112233445566778899aabbccddeeff"
-
-
-@pytest.mark.parametrize(
-    ("text", "key"),
-    [
-        (HEX, bytes.fromhex(HEX)),
-        ("  " + HEX.upper() + "\r\n", bytes.fromhex(HEX)),
-        ("ABEiM0RVZneImaq7zN3u_w", bytes.fromhex(HEX)),  # urlsafe base64, unpadded
-        ("ABEiM0RVZneImaq7zN3u/w==", bytes.fromhex(HEX)),  # standard base64
-    ],
-)
-def test_keys_are_hex_or_base64_of_128_bits(text: str, key: bytes) -> None:
-    assert decode_key(text) == key
-
-
-@pytest.mark.parametrize(
-    ("text", "cause"),
-    [
-        ("a-long-enough-looking-passphrase", "hex or base64"),  # 32 characters, but a password
-        ("0123456789abcdef0123456789abcd", "too short: 120 bits"),
-        ("ABEiM0RVZneImaq7zN3u", "too short"),
-        ("00" * 16, "repeated"),
-        ("", "hex or base64"),
-    ],
-)
-def test_weak_keys_are_refused(text: str, cause: str) -> None:
-    with pytest.raises(InputError, match=cause):
-        decode_key(text)
-
-
-def test_keys_from_every_source_are_stripped_alike(tmp_path, monkeypatch) -> None:
-    monkeypatch.delenv(KEY_ENV, raising=False)
-    with pytest.raises(InputError, match="no robot key"):
-        load_key()
-    f = tmp_path / "k"
-    f.write_text(f"\n {HEX} \n")
-    f.chmod(0o600)
-    warnings: list[str] = []
-    assert load_key(key_file=f, warn=warnings.append) == bytes.fromhex(HEX) and not warnings
-    monkeypatch.setenv(KEY_ENV, f"\t{HEX}\n")
-    assert load_key() == bytes.fromhex(HEX)
-    assert load_key(f" {HEX}\n") == bytes.fromhex(HEX)
-    monkeypatch.setenv(KEY_ENV, "  ")
-    with pytest.raises(InputError, match="no robot key"):
-        load_key()
-    with pytest.raises(InputError, match="either"):
-        load_key(HEX, f)
-    with pytest.raises(InputError, match="cannot read"):
-        load_key(key_file=tmp_path / "missing")
-    with pytest.raises(InputError, match="not a regular file"):
-        load_key(key_file=tmp_path)
-
-
-def test_a_key_file_readable_by_others_is_warned_about(tmp_path) -> None:
-    f = tmp_path / "k"
-    f.write_text(HEX)
-    f.chmod(0o644)
-    warnings: list[str] = []
-    assert load_key(key_file=f, warn=warnings.append) == bytes.fromhex(HEX)
-    assert len(warnings) == 1 and "readable by group or others" in warnings[0] and "644" in warnings[0]
 
 
 def test_refusals_are_logged_per_peer_per_interval(caplog) -> None:

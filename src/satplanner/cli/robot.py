@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -104,9 +105,31 @@ def simulate(
 
 def read_key(key: str | None, key_file: Path | None) -> bytes:
     """The robot key from --key, --key-file or the environment; a readable-by-others key file is warned about."""
-    from satplanner.robot.protocol import load_key
+    from satplanner.robot.keys import load_key
 
     return load_key(key, key_file, warn=lambda text: typer.echo(f"warning: {text}", err=True))
+
+
+@app.command("new-key")
+def new_key(
+    out: Annotated[Path | None, typer.Option(help="Write the key to this new file (mode 600), not stdout.")] = None,
+) -> None:
+    """Make a robot key: 128 random bits as 32 hex digits (give the same key to the robot and its Controller)."""
+    from satplanner.robot.keys import new_key as make_key
+
+    key = make_key()
+    if out is None:
+        typer.echo(key)
+        return
+    try:
+        fd = os.open(out, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        raise InputError("the key file exists already (a key is never overwritten)", out) from None
+    except OSError as exc:
+        raise InputError(f"cannot write the key file: {exc.strerror}", out) from None
+    with os.fdopen(fd, "w") as f:
+        f.write(key + "\n")
+    typer.echo(f"wrote a new robot key to {out} (mode 600)")
 
 
 @app.command()

@@ -18,19 +18,13 @@ robot's short ``SATN`` notice telling a sender that its signature was refused (a
 
 from __future__ import annotations
 
-import base64
-import binascii
 import json
 import logging
 import os
-import re
 import secrets
-import stat
 import time
 from collections import Counter
-from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from cryptography.exceptions import InvalidTag
@@ -48,9 +42,6 @@ NONCE_BYTES = 12
 TAG_BYTES = 16
 HEADER_BYTES = len(MAGIC) + 1 + 1 + SID_BYTES + 8
 MAX_DATAGRAM = 1400
-KEY_ENV = "SATPLANNER_ROBOT_KEY"
-MIN_KEY_BYTES = 16
-"""128 bits: the least key material accepted (after decoding its hex or base64 text)."""
 
 # Frame kinds: who sends it and under which key. Each direction has its own kinds and keys.
 HELLO = 1
@@ -104,79 +95,6 @@ class Timings:
             raise InputError("timings need 0 < retransmit <= retransmit_max < link_timeout")
         if not 0 < self.heartbeat < self.link_timeout:
             raise InputError("timings need 0 < heartbeat < link_timeout")
-
-
-# --- keys ----------------------------------------------------------------------------------------
-
-_HEX = re.compile(r"[0-9a-fA-F]+")
-_B64 = re.compile(r"[A-Za-z0-9+/_-]+={0,2}")
-
-
-def decode_key(text: str) -> bytes:
-    """The key material of a key written as hex or base64; InputError if it holds under 128 bits.
-
-    Entropy is judged by the decoded length, not by the characters typed: 32 hex digits
-    (``secrets.token_hex(16)``) or 22+ base64 characters (``secrets.token_urlsafe(16)``) are
-    accepted, a password is refused. Hex is tried first, so a string means one key; a base64
-    key must mix upper and lower case, as random base64 does (a single-case string of words
-    would otherwise pass as base64).
-    """
-    text = text.strip()
-    raw: bytes | None = None
-    if _HEX.fullmatch(text) and len(text) % 2 == 0:
-        raw = bytes.fromhex(text)
-    elif _B64.fullmatch(text) and not (text.islower() or text.isupper()):  # random base64 mixes cases
-        padded = text.rstrip("=")
-        padded += "=" * (-len(padded) % 4)
-        try:
-            raw = base64.urlsafe_b64decode(padded.replace("+", "-").replace("/", "_"))
-        except (binascii.Error, ValueError):
-            raw = None
-    hint = "generate one with: python -c 'import secrets; print(secrets.token_hex(16))'"
-    if raw is None:
-        raise InputError(f"robot key must be written in hex or base64 (128 bits or more); {hint}")
-    if len(raw) < MIN_KEY_BYTES:
-        raise InputError(
-            f"robot key too short: {8 * len(raw)} bits, need at least {8 * MIN_KEY_BYTES} "
-            f"({2 * MIN_KEY_BYTES} hex digits); {hint}"
-        )
-    if len(set(raw)) == 1:
-        raise InputError(f"robot key is one byte repeated, not a secret; {hint}")
-    return raw
-
-
-def load_key(key: str | None = None, key_file: Path | None = None, warn: Callable[[str], None] | None = None) -> bytes:
-    """The shared key from ``key``, else ``key_file``, else $SATPLANNER_ROBOT_KEY (see :func:`decode_key`).
-
-    Whitespace around the key is stripped the same way for all three. A key file readable by
-    group or others is used but ``warn`` is told (as ssh does for private keys).
-    """
-    if key is not None and key_file is not None:
-        raise InputError("give either a key or a key file, not both")
-    if key is not None:
-        text = key
-    elif key_file is not None:
-        path = Path(key_file)
-        try:
-            mode = path.stat().st_mode
-            if not stat.S_ISREG(mode):
-                raise InputError("key file is not a regular file", path)
-            data = path.read_bytes()[:4096]
-        except OSError as exc:
-            raise InputError(f"cannot read key file: {exc.strerror}", path) from None
-        if mode & 0o077:
-            (warn or logging.getLogger("satplanner.robot").warning)(
-                f"key file {path} is readable by group or others (mode {stat.S_IMODE(mode):o}): chmod 600 it"
-            )
-        try:
-            text = data.decode()
-        except UnicodeDecodeError:
-            raise InputError("key file is not text (expected hex or base64)", path) from None
-    elif os.environ.get(KEY_ENV, "").strip():
-        text = os.environ[KEY_ENV]
-    else:
-        raise InputError(f"no robot key: give --key-file (or --key) or set {KEY_ENV}")
-    return decode_key(text)
 
 
 def new_nonce() -> str:
