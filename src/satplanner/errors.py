@@ -41,12 +41,11 @@ def did_you_mean(word: str, known: Iterable[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def read_text_file(path: str | Path, kind: str, limit: int = MAX_TEXT_BYTES) -> str:
-    """Read a UTF-8 text file, turning every failure into an :class:`InputError` naming it.
+def read_file_bytes(path: str | Path, kind: str, limit: int = MAX_TEXT_BYTES) -> bytes:
+    """The bytes of a file, turning every failure into an :class:`InputError` naming it.
 
-    ``kind`` names the file in the message ("map file", "scenario file", ...). Only a regular
-    file is opened (a FIFO would block forever, ``/dev/zero`` never ends), at most ``limit``
-    bytes are read, and a UTF-8 byte-order mark (as Windows editors write) is dropped.
+    ``kind`` names the file in the message ("map file", "map image", ...). Only a regular file is
+    opened (a FIFO would block forever, ``/dev/zero`` never ends) and at most ``limit`` bytes are read.
     """
     p = Path(path)
     try:
@@ -58,9 +57,17 @@ def read_text_file(path: str | Path, kind: str, limit: int = MAX_TEXT_BYTES) -> 
         raise InputError(f"{kind} not found", p) from None
     except OSError as exc:
         raise InputError(f"cannot read {kind}: {exc.strerror}", p) from None
+    except ValueError:  # what the OS cannot take as a file name: a NUL byte in it
+        raise InputError(f"cannot read {kind}: its name holds a NUL byte", repr(str(p))) from None
     if len(data) > limit:
-        raise InputError(f"{kind} is too large (over {limit // (1024 * 1024)} MB)", p)
+        raise InputError(f"{kind} is too large (over {limit / (1024 * 1024):g} MB)", p)
+    return data
+
+
+def read_text_file(path: str | Path, kind: str, limit: int = MAX_TEXT_BYTES) -> str:
+    """Read a UTF-8 text file as :func:`read_file_bytes` does; a UTF-8 byte-order mark (Windows editors') is dropped."""
+    data = read_file_bytes(path, kind, limit)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise InputError(f"cannot read {kind}: not UTF-8 text (byte {exc.start})", p) from None
+        raise InputError(f"cannot read {kind}: not UTF-8 text (byte {exc.start})", path) from None

@@ -69,7 +69,7 @@ def test_an_octile_map_imports_and_a_trace_exports(tmp_path: Path) -> None:
     ("args", "message"),
     [
         (["map", "import", "{ros}", "--out", "{tmp}/x.map"], "needs --cell-size"),
-        (["map", "import", "{ros}", "--out", "{tmp}/x.map", "--cell-size", "-1"], "bad --cell-size -1.0"),
+        (["map", "import", "{ros}", "--out", "{tmp}/x.map", "--cell-size", "-1"], "bad --cell-size -1:"),
         (["map", "import", "{ros}", "--out", "{tmp}/x.map", "--cell-size", "1", "--unknown", "maybe"], "--unknown"),
         (["map", "import", "{tmp}/missing.map", "--out", "{tmp}/x.map"], "map file not found"),
         (["path", "export", "{ros}", "--out", "{tmp}/x.csv"], "neither JSON nor JSON lines"),

@@ -1,4 +1,4 @@
-"""ROS map_server maps in: PGM parsing, map_server's occupancy rule per mode, and the hex map in metres."""
+"""ROS map_server maps in: images read with Pillow, map_server's occupancy rule per mode, and the hex map in metres."""
 
 from __future__ import annotations
 
@@ -48,12 +48,12 @@ def test_text_pgm_and_16_bit_pgm_read_like_the_binary_one(tmp_path: Path) -> Non
 @pytest.mark.parametrize(
     ("yaml", "message"),
     [
-        ("image: map.pgm\nresolution: -1\norigin: [0, 0, 0]\n", "'resolution' must be positive"),
+        ("image: map.pgm\nresolution: -1\norigin: [0, 0, 0]\n", "'resolution' must be metres per pixel from 1 µm"),
         ("image: map.pgm\nresolution: 0.1\norigin: [0, 0]\n", "'origin' must be [x, y, yaw]"),
         ("image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0.5]\n", "rotated map"),
         ("image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nmode: fancy\n", "unknown mode 'fancy'"),
         ("image: map.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nfree_thresh: 0.9\n", "free_thresh < occupied_thresh"),
-        ("image: gone.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n", "cannot read the map image"),
+        ("image: gone.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n", "map image not found"),
         ("resolution: 0.1\n", "needs 'image'"),
     ],
 )
@@ -64,14 +64,16 @@ def test_bad_map_yaml_names_the_cause(tmp_path: Path, yaml: str, message: str) -
         read_ros_map(tmp_path / "map.yaml")
 
 
-def test_a_bad_pgm_is_refused(tmp_path: Path) -> None:
-    (tmp_path / "map.pgm").write_bytes(b"P6\n2 2\n255\n" + bytes(12))
+def test_a_bad_image_is_refused_and_a_colour_one_averaged(tmp_path: Path) -> None:
     (tmp_path / "map.yaml").write_text("image: map.pgm\nresolution: 1\norigin: [0, 0, 0]\n")
-    with pytest.raises(InputError, match="not a PGM"):
+    (tmp_path / "map.pgm").write_bytes(b"P7\n2 2\n255\n" + bytes(12))
+    with pytest.raises(InputError, match="not a map image"):
         read_ros_map(tmp_path / "map.yaml")
     (tmp_path / "map.pgm").write_bytes(b"P5\n4 4\n255\n" + bytes(3))
-    with pytest.raises(InputError, match="too short"):
+    with pytest.raises(InputError, match="cannot decode the map image"):
         read_ros_map(tmp_path / "map.yaml")
+    (tmp_path / "map.pgm").write_bytes(b"P6\n2 1\n255\n" + bytes([0, 0, 0, 255, 255, 252]))  # map_server averages
+    assert read_ros_map(tmp_path / "map.yaml").data.tolist() == [[OCCUPIED, FREE]]
 
 
 @settings(max_examples=40, deadline=None)
@@ -121,6 +123,6 @@ def test_the_frame_side_file_round_trips(tmp_path: Path) -> None:
     assert (back.cell_size, back.origin, back.frame_id) == (0.25, (-9.875, 9.875), "odom")
     assert frame_for_map(tmp_path / "none.map") == MetricFrame()
     side.write_text("cell_size: -2\n")
-    with pytest.raises(InputError, match="positive number of metres"):
+    with pytest.raises(InputError, match="cell size must be metres from 1 µm"):
         read_frame(side)
     np.testing.assert_allclose(back.to_metres([(0, 0), (1, 1)]), [[-9.875, 9.875], [-9.5, 9.875 - 0.25 * 3**0.5 / 2]])

@@ -104,7 +104,8 @@ class Benchmark:
     ``db``: the SQLite results database (default :func:`~satplanner.bench.store.default_db`). ``kind`` labels the run
     (``table1``, ``table2``, or an experiment's name). ``workers`` local processes (default: all
     cores), or ``dask_scheduler``; LLM-bound specs run in ``llm_concurrency`` threads.
-    ``executor``: the robot (module docstring); ``limit``: only the first N trials.
+    ``executor``: the robot (module docstring); ``limit``: only the first N trials. ``maps_root``: the folder
+    the scenarios' maps must lie in (default: each ``.scen``'s own, :func:`~satplanner.world.scenario.load_trials`).
     """
 
     def __init__(
@@ -121,6 +122,7 @@ class Benchmark:
         octile: bool = False,
         executor: str = "grid",
         limit: int | None = None,
+        maps_root: str | Path | None = None,
     ) -> None:
         given: dict[PlannerSpec, Planner | None] = {}
         for p in planners:
@@ -132,7 +134,9 @@ class Benchmark:
             raise InputError("a benchmark needs at least one planner")
         self.specs = list(given)
         self.files = scenario_files(scen)
-        self.trials = trials if trials is not None else [t for f in self.files for t in load_trials(f, octile)]
+        if trials is None:
+            trials = [t for f in self.files for t in load_trials(f, octile, maps_root)]
+        self.trials = trials
         if limit is not None:
             if limit < 1:
                 raise InputError(f"--limit must be at least 1, got {limit}")
@@ -233,7 +237,7 @@ class Benchmark:
     def rows(self, store: ResultsDB | None = None) -> list[dict[str, Any]]:
         """One dict per stored trial (``pandas.DataFrame(bench.rows())`` works): spec, keys, metrics, kind."""
         with self._opened(store) as store:
-            return trial_rows(store, self._info(store))
+            return trial_rows(store, self._info(store).pairs)
 
     @contextmanager
     def _opened(self, store: ResultsDB | None) -> Iterator[ResultsDB]:

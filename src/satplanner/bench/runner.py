@@ -17,6 +17,7 @@ import logging
 import multiprocessing
 import os
 import queue
+import re
 import signal
 import statistics
 import sys
@@ -31,7 +32,7 @@ from typing import Any
 
 from satplanner.bench.specs import PlannerSpec
 from satplanner.bench.trial import TrialOutcome, run_trial
-from satplanner.errors import SatplannerError
+from satplanner.errors import InputError, SatplannerError
 from satplanner.planners.base import Planner
 from satplanner.world.scenario import Trial
 
@@ -119,12 +120,26 @@ def default_workers() -> int:
     return os.cpu_count() or 1
 
 
+SCHEDULER_ADDRESS = re.compile(r"(?:[a-z][a-z0-9+]*://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.\-]+):(\d{1,5})")
+"""A Dask scheduler's address as a Client takes it: ``[PROTOCOL://]HOST:PORT`` (an IPv6 host in brackets)."""
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` when it is a scheduler address (:data:`SCHEDULER_ADDRESS`, port 1-65535); else an InputError."""
+    match = SCHEDULER_ADDRESS.fullmatch(address)
+    if match is None or not 0 < int(match.group(1)) < 65536:
+        raise InputError(
+            f"bad --dask-scheduler {address[:80]!r}: expected [PROTOCOL://]HOST:PORT, e.g. tcp://10.0.0.5:8786"
+        )
+    return address
+
+
 class Runner:
     """Dispatches work units to the configured backends and yields them back as they finish."""
 
     def __init__(self, workers: int | None = None, dask_scheduler: str | None = None, llm_concurrency: int = 4):
         self.workers = max(1, workers or default_workers())
-        self.dask_scheduler = dask_scheduler
+        self.dask_scheduler = None if dask_scheduler is None else check_scheduler_address(dask_scheduler)
         self.llm_concurrency = max(1, llm_concurrency)
 
     def run(self, units: list[WorkUnit]) -> Iterator[tuple[WorkUnit, list[TrialOutcome]]]:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from satplanner.bench.specs import DEFAULT_REASONER
+from satplanner.cli.outputs import in_existing_folder
 from satplanner.errors import InputError
 
 if TYPE_CHECKING:
@@ -66,16 +67,31 @@ def export_trials(rows_of: list[dict[str, object]], csv: Path | None, parquet: P
 
 
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print the table as a JSON list on stdout.")]
-MarkdownOut = Annotated[Path | None, typer.Option("--markdown", help="Also write the table as Markdown to FILE.")]
+MarkdownOut = Annotated[
+    Path | None,
+    typer.Option("--markdown", callback=in_existing_folder, help="Also write the table as Markdown to FILE."),
+]
 SummaryCsvOut = Annotated[
-    Path | None, typer.Option("--summary-csv", help="Also write the table (one line per planner) as CSV to FILE.")
+    Path | None,
+    typer.Option(
+        "--summary-csv", callback=in_existing_folder, help="Also write the table (one line per planner) as CSV to FILE."
+    ),
 ]
 CsvOut = Annotated[
     Path | None,
-    typer.Option("--csv", help="Write every trial (spec, keys, metrics, failure kind) as CSV to FILE."),
+    typer.Option(
+        "--csv",
+        callback=in_existing_folder,
+        help="Write every trial (spec, keys, metrics, failure kind) as CSV to FILE.",
+    ),
 ]
 ParquetOut = Annotated[
-    Path | None, typer.Option("--parquet", help="Write every trial as Parquet to FILE (needs satplanner[parquet]).")
+    Path | None,
+    typer.Option(
+        "--parquet",
+        callback=in_existing_folder,
+        help="Write every trial as Parquet to FILE (needs satplanner[parquet]).",
+    ),
 ]
 ScenOpt = Annotated[
     list[Path] | None,
@@ -111,6 +127,10 @@ def bench(
     ] = None,
     llm_concurrency: Annotated[int, typer.Option(min=1, help="Concurrent trials of LLM-bound configurations.")] = 4,
     octile: Annotated[bool, typer.Option(help="Read MovingAI 'type octile' maps as hex-odd-r.")] = False,
+    maps_root: Annotated[
+        Path | None,
+        typer.Option(help="Let a .scen name maps anywhere under DIR (default: only in the .scen's own folder)."),
+    ] = None,
     executor: Annotated[
         str,
         typer.Option(
@@ -158,7 +178,7 @@ def bench(
     bench_ = Benchmark(
         specs, [*(scen or []), *(scenarios or [])], db, kind="table2" if table2 else "table1", workers=workers,
         dask_scheduler=dask_scheduler, llm_concurrency=llm_concurrency, octile=octile, executor=executor,
-        limit=limit,
+        limit=limit, maps_root=maps_root,
     )  # fmt: skip
     with ResultsDB(bench_.db_path) as store:  # once, after every spec and scenario file was checked
         report = run_benchmark(bench_, quiet, err, store)

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from satplanner.cli.bench import exit_on_errors, run_benchmark
+from satplanner.cli.outputs import in_existing_folder
 from satplanner.errors import InputError
 
 if TYPE_CHECKING:
@@ -36,8 +37,13 @@ def llm_leaderboard(
     llm_concurrency: Annotated[
         int, typer.Option(min=1, help="Concurrent trials of a model row (one local server answers one at a time).")
     ] = 1,
-    markdown: Annotated[Path | None, typer.Option(help="Also write the leaderboard as Markdown to FILE.")] = None,
-    csv: Annotated[Path | None, typer.Option(help="Also write every row as CSV to FILE.")] = None,
+    markdown: Annotated[
+        Path | None,
+        typer.Option(callback=in_existing_folder, help="Also write the leaderboard as Markdown to FILE."),
+    ] = None,
+    csv: Annotated[
+        Path | None, typer.Option(callback=in_existing_folder, help="Also write every row as CSV to FILE.")
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the rows as JSON ({dataset: [rows]}).")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
 ) -> None:

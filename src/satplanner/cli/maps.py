@@ -11,6 +11,7 @@ from typing import Annotated, Any
 
 import typer
 
+from satplanner.cli.outputs import in_existing_folder
 from satplanner.errors import InputError, read_text_file
 
 Cell = tuple[int, int]
@@ -32,7 +33,12 @@ def _origin(text: str | None) -> tuple[float, float] | None:
 @map_app.command("import")
 def import_map(
     source: Annotated[Path, typer.Argument(metavar="SOURCE", help="A ROS map_server map.yaml, or a MovingAI .map.")],
-    out: Annotated[Path, typer.Option(help="The hex .map to write (its frame goes to NAME.frame.yaml beside it).")],
+    out: Annotated[
+        Path,
+        typer.Option(
+            callback=in_existing_folder, help="The hex .map to write (its frame goes to NAME.frame.yaml beside it)."
+        ),
+    ],
     cell_size: Annotated[
         float | None,
         typer.Option(help="Metres between neighbouring hex centres (needed for map.yaml; a MovingAI cell: 1)."),
@@ -73,8 +79,10 @@ def import_map(
 
 
 def _cell_size(value: float) -> float:
-    if not value > 0:
-        raise InputError(f"bad --cell-size {value}: must be a positive number of metres")
+    from satplanner.world.metric import SIZES, sensible_size
+
+    if not sensible_size(value):
+        raise InputError(f"bad --cell-size {value:g}: must be metres {SIZES}")
     return value
 
 
@@ -107,7 +115,12 @@ def read_path_source(source: Path) -> tuple[list[Cell], str]:
 
 @path_app.command("export")
 def export(
-    out: Annotated[Path, typer.Option(help="Output: .csv, .geojson, .path (MovingAI cells), else a ROS 2 bag dir.")],
+    out: Annotated[
+        Path,
+        typer.Option(
+            callback=in_existing_folder, help="Output: .csv, .geojson, .path (MovingAI cells), else a ROS 2 bag dir."
+        ),
+    ],
     source: Annotated[
         Path | None, typer.Argument(metavar="[SOURCE]", help="plan --json output, or a trace (JSONL).")
     ] = None,

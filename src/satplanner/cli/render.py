@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from satplanner.cli.outputs import in_existing_folder
 from satplanner.cli.plan import cell_arg
 from satplanner.errors import InputError
 
@@ -19,7 +20,9 @@ if TYPE_CHECKING:
 
 
 def render(
-    out: Annotated[Path, typer.Option(help="Output picture (.png or .svg; .gif with --trace).")],
+    out: Annotated[
+        Path, typer.Option(callback=in_existing_folder, help="Output picture (.png or .svg; .gif with --trace).")
+    ],
     map_file: Annotated[Path | None, typer.Argument(metavar="[MAP]", help="A .map file (type hex-odd-r).")] = None,
     trace: Annotated[
         Path | None, typer.Option(help="Draw this SATPlanner trace (JSONL) as Fig. 5-like panels.")

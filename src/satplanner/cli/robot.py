@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
+from satplanner.cli.outputs import in_existing_folder
 from satplanner.errors import InputError
 
 if TYPE_CHECKING:
@@ -62,7 +63,7 @@ def execution_summary(m: dict[str, Any]) -> str:
 @app.command()
 def simulate(
     path: PathOption,
-    out: Annotated[Path, typer.Option(help="Trajectory CSV to write.")],
+    out: Annotated[Path, typer.Option(callback=in_existing_folder, help="Trajectory CSV to write.")],
     backend: Annotated[str, typer.Option(help="Simulated robot: kinematic or mujoco.")] = "kinematic",
     plot: Annotated[Path | None, typer.Option(help="Also draw the hex path, prediction and trace (.png/.svg).")] = None,
     video: Annotated[Path | None, typer.Option(help="Mujoco backend: also write an animated .gif.")] = None,

@@ -22,15 +22,32 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.errors import InputError, read_text_file
+from satplanner.errors import InputError
+from satplanner.world.flatyaml import load_flat_yaml, shown
 from satplanner.world.hexgrid import SQRT3, Offset, points_to_cells
 
 FRAME_SUFFIX = ".frame.yaml"
+
+MIN_METRES, MAX_METRES = 1e-6, 1e7
+"""The sensible range of a map's lengths: sizes (a cell, a pixel) from 1 µm up, coordinates within
+10,000 km of the frame's zero. Beyond it a value is a mistake (``1.0e+308``, ``.inf``) and the float
+arithmetic of cells stops being exact enough to tell neighbouring cells apart."""
+SIZES = "from 1 µm to 10,000 km"
+COORDINATES = "within ±10,000 km"
+
+
+def sensible_size(value: object) -> bool:
+    """A real number of metres in ``[MIN_METRES, MAX_METRES]``."""
+    return isinstance(value, int | float) and not isinstance(value, bool) and MIN_METRES <= value <= MAX_METRES
+
+
+def sensible_coordinate(value: object) -> bool:
+    """A real number of metres within ``MAX_METRES`` of zero (never inf or nan)."""
+    return isinstance(value, int | float) and not isinstance(value, bool) and abs(value) <= MAX_METRES
 
 
 @dataclass(frozen=True)
@@ -43,8 +60,10 @@ class MetricFrame:
     source: str = ""
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.cell_size, int | float) and np.isfinite(self.cell_size) and self.cell_size > 0):
-            raise InputError(f"the cell size must be a positive number of metres, got {self.cell_size!r}")
+        if not sensible_size(self.cell_size):
+            raise InputError(f"the cell size must be metres {SIZES}, got {self.cell_size!r}")
+        if not all(sensible_coordinate(v) for v in self.origin):
+            raise InputError(f"the origin must be metres {COORDINATES}, got {self.origin!r}")
 
     def to_metres(self, cells: Sequence[Offset]) -> npt.NDArray[np.float64]:
         """``(n, 2)`` metric centres ``(X, Y)`` of odd-r offset ``cells``."""
@@ -86,17 +105,10 @@ def write_frame(frame: MetricFrame, map_path: str | Path) -> Path:
 
 def read_frame(path: str | Path) -> MetricFrame:
     """Read a ``.frame.yaml`` side file; errors name the file and the bad key."""
-    import yaml  # a dependency only the metric side of the package needs; imported when used
-
-    try:
-        data: Any = yaml.safe_load(read_text_file(path, "frame file"))
-    except yaml.YAMLError as exc:
-        raise InputError(f"not YAML: {exc}", path) from None
-    if not isinstance(data, dict):
-        raise InputError("a frame file holds a mapping with cell_size and origin", path)
+    data = load_flat_yaml(path, "frame file")
     origin = data.get("origin", [0.0, 0.0])
     if not (isinstance(origin, list) and len(origin) in (2, 3) and all(isinstance(v, int | float) for v in origin)):
-        raise InputError(f"'origin' must be [x, y] in metres, got {origin!r}", path)
+        raise InputError(f"'origin' must be [x, y] in metres, got {shown(origin)}", path)
     try:
         return MetricFrame(
             data.get("cell_size", 1.0), (float(origin[0]), float(origin[1])), str(data.get("frame_id", "map"))

@@ -12,9 +12,12 @@ A hex cell of the chosen size is blocked when any pixel inside it (or the pixel 
 is occupied — the map's own thresholds decide, so a robot never plans through a wall pixel — and,
 by default, when any is unknown or in between (``unknown="free"`` treats those as free instead).
 
-Images: PGM (P5 binary and P2 text, 8 or 16 bit, the format map_saver writes) is parsed here with
-numpy — the format is a short text header and a raw array, not worth a dependency; other formats
-(PNG, ...) are read with Pillow when it is installed.
+The yaml is read without trusting it (:mod:`satplanner.world.flatyaml`: no aliases, no deep nesting),
+every value is checked for its kind before it is converted, lengths must be sensible
+(:data:`~satplanner.world.metric.MIN_METRES`, :data:`~satplanner.world.metric.MAX_METRES`), and the image is read with Pillow within its
+decompression-bomb limit (:mod:`satplanner.world.mapimage`). The hex map's size is checked before it
+is made: it must fit a ``.map`` file the map reader accepts. Pixels are handled in blocks, so memory
+stays bounded by the image and the hex map themselves.
 """
 
 from __future__ import annotations
@@ -27,14 +30,18 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.errors import InputError, read_text_file
+from satplanner.errors import MAX_TEXT_BYTES, InputError
+from satplanner.world.flatyaml import load_flat_yaml, shown
 from satplanner.world.hexgrid import SQRT3
 from satplanner.world.hexmap import HexMap
-from satplanner.world.metric import MetricFrame
+from satplanner.world.mapimage import read_grey
+from satplanner.world.metric import COORDINATES, SIZES, MetricFrame, sensible_coordinate, sensible_size
 
 OCCUPIED, FREE, UNKNOWN = 100, 0, -1
 MODES = ("trinary", "scale", "raw")
 UNKNOWN_POLICIES = ("blocked", "free")
+BLOCK = 1 << 20
+"""Pixels (or hex cells) handled at once: the arrays of one block take tens of MB, whatever the map's size."""
 
 
 @dataclass(frozen=True)
@@ -48,110 +55,68 @@ class OccupancyGrid:
     source: str = ""
 
 
-def read_pgm(path: Path) -> npt.NDArray[np.int64]:
-    """Pixel values of a binary (P5) or text (P2) PGM image, scaled to 0–255, row 0 at the top."""
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(f"cannot read the map image: {exc.strerror}", path) from None
-    fields: list[bytes] = []
-    pos = 0
-    while len(fields) < 4:  # magic, width, height, maxval; '#' starts a comment up to the line's end
-        while pos < len(raw) and raw[pos : pos + 1].isspace():
-            pos += 1
-        if raw[pos : pos + 1] == b"#":
-            pos = raw.find(b"\n", pos) + 1 or len(raw)
-            continue
-        end = pos
-        while end < len(raw) and not raw[end : end + 1].isspace():
-            end += 1
-        if end == pos:
-            raise InputError("truncated PGM header", path)
-        fields.append(raw[pos:end])
-        pos = end
-    magic = fields[0]
-    if magic not in (b"P5", b"P2"):
-        raise InputError(f"not a PGM image (magic {magic.decode(errors='replace')!r}, expected P5 or P2)", path)
-    try:
-        width, height, maxval = (int(f) for f in fields[1:])
-    except ValueError:
-        raise InputError("bad PGM header: width, height and maxval must be integers", path) from None
-    if width < 1 or height < 1 or not 0 < maxval < 65536:
-        raise InputError(f"bad PGM header: {width}x{height}, maxval {maxval}", path)
-    if magic == b"P5":
-        dtype = np.dtype(np.uint8) if maxval < 256 else np.dtype(">u2")
-        body = raw[pos + 1 : pos + 1 + width * height * dtype.itemsize]  # one whitespace byte ends the header
-        if len(body) < width * height * dtype.itemsize:
-            raise InputError(f"PGM data too short for {width}x{height} pixels", path)
-        values = np.frombuffer(body, dtype=dtype).astype(np.int64)
-    else:
-        try:
-            values = np.array(raw[pos:].split(), dtype=np.int64)
-        except ValueError:
-            raise InputError("P2 PGM data must be integers", path) from None
-        if values.size < width * height:
-            raise InputError(f"PGM data too short for {width}x{height} pixels", path)
-        values = values[: width * height]
-    scaled: npt.NDArray[np.int64] = (values.reshape(height, width) * 255 + maxval // 2) // maxval
-    return scaled
-
-
-def _read_image(path: Path) -> npt.NDArray[np.int64]:
-    """Grey values 0–255 of the map image (channels averaged, as map_server does)."""
-    if path.suffix.lower() == ".pgm":
-        return read_pgm(path)
-    try:
-        from PIL import Image
-    except ImportError:
-        raise InputError(f"reading {path.suffix} map images needs Pillow (pip install pillow)", path) from None
-    try:
-        with Image.open(path) as image:
-            pixels = np.asarray(image.convert("RGB"), dtype=np.int64)
-    except OSError as exc:
-        raise InputError(f"cannot read the map image: {exc}", path) from None
-    grey: npt.NDArray[np.int64] = pixels.mean(axis=2).round().astype(np.int64)
-    return grey
-
-
-def _number(data: dict[str, Any], key: str, path: Path, default: float | None = None) -> float:
-    value = data.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InputError(f"'{key}' must be a number, got {value!r}", path)
-    return float(value)
-
-
 def read_ros_map(yaml_path: str | Path) -> OccupancyGrid:
     """Read a map_server ``map.yaml`` and its image into an :class:`OccupancyGrid`."""
-    import yaml  # a dependency only this reader and the metric frame need; imported when used
-
     path = Path(yaml_path)
-    try:
-        data = yaml.safe_load(read_text_file(path, "map yaml"))
-    except yaml.YAMLError as exc:
-        raise InputError(f"not YAML: {exc}", path) from None
-    if not isinstance(data, dict) or "image" not in data:
+    data = load_flat_yaml(path, "map yaml")
+    if "image" not in data:
         raise InputError("a map_server yaml needs 'image', 'resolution' and 'origin'", path)
+    image = data["image"]
+    if not isinstance(image, str) or not image or "\0" in image:
+        raise InputError(f"'image' must be a file name, got {shown(image)}", path)
     resolution = _number(data, "resolution", path)
-    if resolution <= 0:
-        raise InputError(f"'resolution' must be positive, got {resolution}", path)
-    origin = data.get("origin")
-    if not (isinstance(origin, list) and len(origin) == 3 and all(isinstance(v, int | float) for v in origin)):
-        raise InputError(f"'origin' must be [x, y, yaw], got {origin!r}", path)
-    if origin[2] != 0:
-        raise InputError(f"a rotated map (origin yaw {origin[2]}) is not supported: hex rows follow image rows", path)
+    if not sensible_size(resolution):
+        raise InputError(f"'resolution' must be metres per pixel {SIZES}, got {resolution:g}", path)
+    origin = _origin(data.get("origin"), path)
     occupied_thresh = _number(data, "occupied_thresh", path, 0.65)
     free_thresh = _number(data, "free_thresh", path, 0.196)
     if not 0 <= free_thresh < occupied_thresh <= 1:
         raise InputError(f"need 0 <= free_thresh < occupied_thresh <= 1, got {free_thresh}, {occupied_thresh}", path)
     negate = data.get("negate", 0)
-    if negate not in (0, 1, True, False):
-        raise InputError(f"'negate' must be 0 or 1, got {negate!r}", path)
-    mode = str(data.get("mode", "trinary"))
+    if isinstance(negate, float) or negate not in (0, 1):
+        raise InputError(f"'negate' must be 0 or 1, got {shown(negate)}", path)
+    mode = data.get("mode", "trinary")
     if mode not in MODES:
-        raise InputError(f"unknown mode {mode!r} (map_server's modes: {', '.join(MODES)})", path)
-    pixels = _read_image(path.parent / str(data["image"]))
-    occupancy = occupancy_of(pixels, mode, occupied_thresh, free_thresh, bool(negate))
-    return OccupancyGrid(occupancy, resolution, (float(origin[0]), float(origin[1])), path.name)
+        raise InputError(f"unknown mode {shown(mode)} (map_server's modes: {', '.join(MODES)})", path)
+    pixels = read_grey(path.parent / image)
+    rows, cols = pixels.shape
+    for corner, extent in ((origin[0], cols * resolution), (origin[1], rows * resolution)):
+        if not sensible_coordinate(corner + extent):
+            raise InputError(f"the map must lie {COORDINATES}: {cols}x{rows} pixels of {resolution:g} m reach beyond", path)
+    occupancy = np.concatenate(
+        [occupancy_of(pixels[r], mode, occupied_thresh, free_thresh, bool(negate)) for r in _row_blocks(rows, cols)]
+    )
+    return OccupancyGrid(occupancy, resolution, origin, path.name)
+
+
+def _number(data: dict[Any, Any], key: str, path: Path, default: float | None = None) -> float:
+    """``data[key]`` as a float: a finite real number (a bool, text, a list or an overflowing int is refused)."""
+    value = data.get(key, default)
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        try:
+            if math.isfinite(value):
+                return float(value)
+        except OverflowError:  # an int too large for a float
+            pass
+    raise InputError(f"'{key}' must be a finite number, got {shown(value)}", path)
+
+
+def _origin(origin: Any, path: Path) -> tuple[float, float]:
+    """map_server's ``origin`` ``[x, y, yaw]``: sensible metres and no rotation."""
+    if not (isinstance(origin, list) and len(origin) == 3):
+        raise InputError(f"'origin' must be [x, y, yaw], got {shown(origin)}", path)
+    x, y, yaw = (_number({"origin": v}, "origin", path) for v in origin)
+    if not (sensible_coordinate(x) and sensible_coordinate(y)):
+        raise InputError(f"'origin' must be metres {COORDINATES}, got [{x:g}, {y:g}]", path)
+    if yaw != 0:
+        raise InputError(f"a rotated map (origin yaw {yaw:g}) is not supported: hex rows follow image rows", path)
+    return x, y
+
+
+def _row_blocks(rows: int, cols: int) -> list[slice]:
+    """Consecutive row ranges of a ``rows`` x ``cols`` array, about :data:`BLOCK` items each."""
+    step = max(1, BLOCK // max(1, cols))
+    return [slice(r, min(r + step, rows)) for r in range(0, rows, step)]
 
 
 def occupancy_of(
@@ -178,25 +143,37 @@ def hex_from_occupancy(grid: OccupancyGrid, cell_size: float, unknown: str = "bl
     )
     width = max(1, math.ceil(extent_x / cell_size))
     height = max(1, math.floor(max(0.0, extent_y - cell_size) / (cell_size * SQRT3 / 2)) + 1)
+    if (width + 1) * height > MAX_TEXT_BYTES:
+        raise InputError(
+            f"cells of {cell_size:g} m make a {width}x{height} hex map, larger than a .map file holds "
+            f"({MAX_TEXT_BYTES // (1024 * 1024)} MB): choose a larger cell size"
+        )
     bad = grid.data == OCCUPIED
     if unknown == "blocked":
         bad |= grid.data != FREE
-    # Every pixel votes for the cell under its centre ...
-    r, c = np.mgrid[0:rows, 0:cols]
-    xs = grid.origin[0] + (c + 0.5) * grid.resolution
-    ys = grid.origin[1] + (rows - r - 0.5) * grid.resolution
-    cells = frame.to_cells(np.stack([xs.ravel(), ys.ravel()], axis=1))
     blocked = np.zeros((height, width), dtype=bool)
-    on = (cells[:, 0] >= 0) & (cells[:, 0] < width) & (cells[:, 1] >= 0) & (cells[:, 1] < height)
-    hits = cells[on & bad.ravel()]
-    blocked[hits[:, 1], hits[:, 0]] = True
-    # ... and every cell reads the pixel under its own centre (cells smaller than a pixel get none).
-    hy, hx = np.mgrid[0:height, 0:width]
+    for block in _row_blocks(rows, cols):  # every bad pixel votes for the cell under its centre ...
+        r, c = np.nonzero(bad[block])
+        xs = grid.origin[0] + (c + 0.5) * grid.resolution
+        ys = grid.origin[1] + (rows - (r + block.start) - 0.5) * grid.resolution
+        cells = frame.to_cells(np.stack([xs, ys], axis=1))
+        on = (cells[:, 0] >= 0) & (cells[:, 0] < width) & (cells[:, 1] >= 0) & (cells[:, 1] < height)
+        blocked[cells[on, 1], cells[on, 0]] = True
+    for block in _row_blocks(height, width):  # ... and every cell reads the pixel under its own centre
+        blocked[block] |= _centre_bad(grid, frame, bad, block, width, unknown == "blocked")
+    return HexMap(blocked, name=grid.source), frame
+
+
+def _centre_bad(
+    grid: OccupancyGrid, frame: MetricFrame, bad: npt.NDArray[np.bool_], block: slice, width: int, outside: bool
+) -> npt.NDArray[np.bool_]:
+    """Whether the pixel under each centre of hex rows ``block`` is bad (``outside`` off the image)."""
+    rows, cols = bad.shape
+    hy, hx = np.mgrid[block, 0:width]
     centres = frame.to_metres(np.stack([hx.ravel(), hy.ravel()], axis=1))
     pc = np.floor((centres[:, 0] - grid.origin[0]) / grid.resolution).astype(np.int64)
     pr = rows - 1 - np.floor((centres[:, 1] - grid.origin[1]) / grid.resolution).astype(np.int64)
     inside = (pc >= 0) & (pc < cols) & (pr >= 0) & (pr < rows)
-    centre_bad = np.full(centres.shape[0], unknown == "blocked")
+    centre_bad = np.full(centres.shape[0], outside)
     centre_bad[inside] = bad[pr[inside], pc[inside]]
-    blocked |= centre_bad.reshape(height, width)
-    return HexMap(blocked, name=grid.source), frame
+    return centre_bad.reshape(-1, width)

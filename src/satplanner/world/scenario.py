@@ -5,8 +5,11 @@ Format: a first line ``version 1``, then one tab-separated line per problem::
     bucket  map-file  width  height  start-x  start-y  goal-x  goal-y  optimal-length
 
 Coordinates are odd-r offset ``(x, y)``; the optimal length is in moves (-1 when the
-goal is unreachable). The map file name is resolved relative to the ``.scen`` file (an
-absolute path is refused: a scenario names maps beside it, not any file on the machine).
+goal is unreachable). The map file name is resolved relative to the ``.scen`` file, and the map
+must lie in the ``.scen``'s folder or below it once ``..`` and symbolic links are followed (an
+absolute path is refused): a scenario names maps beside it, not any file on the machine. A wider
+folder is allowed only when the caller passes it (``maps_root``; ``satplanner bench --maps-root``).
+Nothing is opened outside that folder, so an error never tells whether a file exists there.
 """
 
 from __future__ import annotations
@@ -94,13 +97,15 @@ def write_scen(entries: list[ScenarioEntry], path: str | Path) -> None:
     Path(path).write_text(format_scen(entries), encoding="utf-8")
 
 
-def load_trials(path: str | Path, reinterpret_octile: bool = False) -> list[Trial]:
+def load_trials(path: str | Path, reinterpret_octile: bool = False, maps_root: str | Path | None = None) -> list[Trial]:
     """Read a ``.scen`` file and its maps, checking every start and goal.
 
-    Raises :class:`InputError` naming the ``.scen`` file and line when a map is missing
-    or malformed, its size disagrees, or a start or goal is off the map or blocked.
+    ``maps_root``: the folder the maps must lie in (default: the ``.scen``'s own). Raises
+    :class:`InputError` naming the ``.scen`` file and line when a map is outside it, missing or
+    malformed, its size disagrees, or a start or goal is off the map or blocked.
     """
     p = Path(path)
+    root = p.parent if maps_root is None else Path(maps_root)
     text = read_text_file(p, "scenario file")
     entries = parse_scen(text, p)
     if not entries:
@@ -112,7 +117,7 @@ def load_trials(path: str | Path, reinterpret_octile: bool = False) -> list[Tria
     for index, entry in enumerate(entries):
         lineno = line_of[index]
         if entry.map_file not in maps:
-            map_path = p.parent / entry.map_file
+            map_path = map_file_path(p, entry.map_file, root, lineno)
             if not map_path.exists():
                 raise InputError(f"map file {entry.map_file!r} not found (looked in {p.parent})", p, lineno)
             maps[entry.map_file] = read_map(map_path, reinterpret_octile)
@@ -131,3 +136,21 @@ def load_trials(path: str | Path, reinterpret_octile: bool = False) -> list[Tria
                 raise InputError(exc.cause, p, lineno) from None
         trials.append(Trial(hexmap, entry.start, entry.goal, entry.optimal_length, str(p), index))
     return trials
+
+
+def map_file_path(scen: Path, name: str, root: Path, lineno: int) -> Path:
+    """Where map ``name`` (line ``lineno`` of ``scen``) is: beside the ``.scen``, and inside ``root``.
+
+    Both are compared with ``..`` and symbolic links resolved, before anything of the map is opened;
+    a map outside is an :class:`InputError`.
+    """
+    candidate = scen.parent / name
+    try:
+        inside = candidate.resolve().is_relative_to(root.resolve())
+    except (OSError, RuntimeError, ValueError):  # a link loop, a NUL byte in the name
+        inside = False
+    if not inside:
+        folder = "the .scen's folder" if root == scen.parent else repr(str(root))
+        widen = "satplanner bench --maps-root DIR allows maps anywhere under DIR"
+        raise InputError(f"map file {name[:60]!r} is outside {folder} ({widen})", scen, lineno)
+    return candidate
