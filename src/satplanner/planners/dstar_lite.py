@@ -13,10 +13,11 @@ The search runs backwards from the goal: ``g`` and ``rhs`` are goal distances, t
 priority queue holds the locally inconsistent cells keyed by
 ``[min(g, rhs) + h(start, s) + km, min(g, rhs)]`` with ``h`` the hex distance (consistent
 for unit moves) and ``km`` the key modifier that keeps old keys valid as the robot moves.
-The queue is a binary heap with lazy deletion (a cell's current key lives in a dict; stale
-heap entries are skipped when they surface), so nothing is ever scanned linearly. Keys
-are integers, so ties and equalities are exact. Next-move ties break in direction order
-(E, NE, NW, W, SW, SE).
+Keys are integers, so ties and equalities are exact; queue ties go to the lower cell index.
+Next-move ties break in direction order (E, NE, NW, W, SW, SE). The search is one compiled
+kernel (:mod:`satplanner.planners.dstar_kernel`: flat stamped arrays, an indexed heap) that makes
+the decisions of the plain-Python search it replaced (:mod:`satplanner.planners.dstar_lite_reference`,
+the option ``reference=true``); ``satplanner experiment scale`` measures both in one run.
 
 Search space = vertex expansions summed over the first search and every repair; the cells
 the LiDAR observed are reported too (``details["observed_cells"]``).
@@ -24,203 +25,160 @@ the LiDAR observed are reported too (``details["observed_cells"]``).
 
 from __future__ import annotations
 
-import heapq
-import math
-from array import array
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
+import numpy.typing as npt
 
 from satplanner.failure import Failure, FailureKind
+from satplanner.planners import dstar_kernel as dk
 from satplanner.planners.base import OnlinePlanner, PlanResult
+from satplanner.planners.dstar_lite_reference import ReferenceDStarLite
 from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
-from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap
+from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap, Scan
 from satplanner.spec import Checked
-from satplanner.world.hexgrid import OFFSET_STEPS, Offset
+from satplanner.world.graphsearch import compiled_kernel
+from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import CellList
 
-INF = math.inf
-Key = tuple[float, float]
+
+class Search(Protocol):
+    """What :func:`navigate` drives: :class:`DStarLite`, or :class:`ReferenceDStarLite` with the same decisions."""
+
+    @property
+    def start(self) -> int: ...
+    @property
+    def expansions(self) -> int: ...
+    @property
+    def pushes(self) -> int: ...
+    @property
+    def expanded(self) -> npt.ArrayLike: ...
+    def block(self, cells: list[int]) -> None: ...
+    def compute_shortest_path(self) -> None: ...
+    def next_cell(self) -> int | None: ...
+    def move_to(self, cell: int) -> None: ...
+    def planned_path(self) -> list[int] | None: ...
+
+
+_NO_CELLS = np.zeros(0, np.int64)
 
 
 class DStarLite:
-    """The incremental search state of D* Lite on a ``width`` x ``height`` hex grid (flat cell indices).
+    """The incremental search state of D* Lite on a ``width`` x ``height`` hex grid (flat cell indices), compiled.
 
     Cells start unknown, hence free; :meth:`block` reports newly seen obstacles,
     :meth:`compute_shortest_path` repairs, :meth:`next_cell` and :meth:`move_to` move the robot.
+    The state lives in arrays the kernel updates (:mod:`satplanner.planners.dstar_kernel`).
     """
 
     def __init__(self, width: int, height: int, start: Offset, goal: Offset, first_direction: int = 0) -> None:
         self.width, self.height = width, height
         self.first_direction = first_direction
         """Next-move ties break in direction order starting here (0: E, NE, NW, W, SW, SE)."""
-        self.blocked: set[int] = set()
-        # g and rhs are flat arrays of doubles (8 bytes a cell, filled by one memset, no Python object per
-        # cell) and neighbours are computed from coordinates: setting up costs no per-cell Python work.
-        self.g = array("d", [INF]) * (width * height)
-        self.rhs = array("d", [INF]) * (width * height)
-        self.start = start[1] * width + start[0]
         self.goal = goal[1] * width + goal[0]
-        self.last = self.start
-        self.km = 0
-        self.heap: list[tuple[float, float, int]] = []
-        self.key_of: dict[int, Key] = {}
-        """The open list: cell -> its current key; heap entries that disagree are stale."""
-        self.expansions = 0
-        self.pushes = 0
-        self.expanded = array("q")
-        """Distinct expanded cells, in first-expansion order (for drawing): 8 bytes each, no Python objects."""
-        self._was_expanded = bytearray(width * height)
-        self.rhs[self.goal] = 0
-        self._push(self.goal, (self.h(self.start, self.goal), 0))
+        self._ws = dk.workspace(width * height)
+        self._stamp = self._ws.lend(self)
+        self._st = np.zeros(7, np.int64)
+        self._st[dk.START] = self._st[dk.LAST] = start[1] * width + start[0]
+        self._hk, self._hn, self._order = (np.empty(64, np.int64) for _ in range(3))
+        self._run(dk.OP_INIT)
 
-    # --- the priority queue (heap with lazy deletion) -------------------------------------
-
-    def _push(self, u: int, key: Key) -> None:
-        if self.key_of.get(u) != key:
-            self.key_of[u] = key
-            heapq.heappush(self.heap, (key[0], key[1], u))
-            self.pushes += 1
-
-    def _top(self) -> tuple[Key, int] | None:
-        """The smallest current entry, dropping stale ones; None when the queue is empty."""
-        heap, key_of = self.heap, self.key_of
-        while heap:
-            k1, k2, u = heap[0]
-            if key_of.get(u) == (k1, k2):
-                return (k1, k2), u
-            heapq.heappop(heap)
-        return None
-
-    # --- D* Lite proper ---------------------------------------------------------------------
-
-    def h(self, a: int, b: int) -> int:
-        """Hex distance between flat cells ``a`` and ``b`` (the consistent heuristic)."""
-        ra, xa = divmod(a, self.width)
-        rb, xb = divmod(b, self.width)
-        dq, dr = (xa - (ra - (ra & 1)) // 2) - (xb - (rb - (rb & 1)) // 2), ra - rb
-        return (abs(dq) + abs(dr) + abs(dq + dr)) // 2
-
-    def nbrs(self, u: int, first: int = 0) -> list[int]:
-        """The on-map neighbours of flat cell ``u`` in direction order (E, NE, NW, W, SW, SE) from ``first``."""
-        w, hgt = self.width, self.height
-        y, x = divmod(u, w)
-        out = []
-        steps = OFFSET_STEPS[y & 1]
-        for dx, dy in steps[first:] + steps[:first] if first else steps:
-            nx, ny = x + dx, y + dy
-            if 0 <= nx < w and 0 <= ny < hgt:
-                out.append(ny * w + nx)
-        return out
-
-    def cost(self, u: int, v: int) -> float:
-        """Edge cost between neighbours: 1 when both are believed free, else infinite."""
-        blocked = self.blocked
-        return INF if u in blocked or v in blocked else 1
-
-    def key(self, u: int) -> Key:
-        m = min(self.g[u], self.rhs[u])
-        return m + self.h(self.start, u) + self.km, m
-
-    def update_vertex(self, u: int) -> None:
-        if self.g[u] != self.rhs[u]:
-            self._push(u, self.key(u))
-        else:
-            self.key_of.pop(u, None)
-
-    def best_successor(self, u: int) -> tuple[float, int]:
-        """``min over s' of c(u, s') + g(s')`` and the first ``s'`` attaining it (direction order).
-
-        The order starts at :attr:`first_direction`; the minimum does not depend on it, only the tie-break.
-        """
-        best, arg = INF, -1
-        g = self.g
-        nbrs = self.nbrs(u, self.first_direction)
-        for s in nbrs:
-            c = self.cost(u, s) + g[s]
-            if c < best:
-                best, arg = c, s
-        return best, arg
-
-    def compute_shortest_path(self) -> None:
-        """Process inconsistent cells until the start's goal distance is settled."""
-        g, rhs, goal = self.g, self.rhs, self.goal
+    def _run(self, op: int, arg: int = 0, cells: npt.NDArray[np.int64] = _NO_CELLS) -> int:
+        """Run the kernel's operation ``op``, doubling the heap and the expansion order while it asks to."""
+        ws, kernel = self._ws, compiled_kernel(dk.dstar_kernel)
+        scalars = (self.width, self.height, self.goal, self.first_direction, self._stamp)
         while True:
-            top = self._top()
-            start_key = self.key(self.start)
-            if top is None or not (top[0] < start_key or rhs[self.start] > g[self.start]):
-                return
-            k_old, u = top
-            k_new = self.key(u)
-            if k_old < k_new:
-                self._push(u, k_new)
-                continue
-            self.expansions += 1
-            if not self._was_expanded[u]:
-                self._was_expanded[u] = 1
-                self.expanded.append(u)
-            if g[u] > rhs[u]:
-                g[u] = rhs[u]
-                del self.key_of[u]
-                for s in self.nbrs(u):
-                    if s != goal:
-                        rhs[s] = min(rhs[s], self.cost(s, u) + g[u])
-                        self.update_vertex(s)
-            else:
-                g_old = g[u]
-                g[u] = INF
-                for s in self.nbrs(u):
-                    if s != goal and rhs[s] == self.cost(s, u) + g_old:
-                        rhs[s] = self.best_successor(s)[0]
-                    self.update_vertex(s)
-                self.update_vertex(u)
+            arrays = (ws.mark, ws.g, ws.rhs, ws.pos, ws.flags, self._hk, self._hn, self._order, self._st)
+            out = int(kernel(op, arg, cells, *scalars, *arrays))
+            if out != dk.GROW:
+                return out
+            self._hk, self._hn, self._order = (_doubled(a) for a in (self._hk, self._hn, self._order))
+
+    @property
+    def start(self) -> int:
+        """The robot's cell."""
+        return int(self._st[dk.START])
+
+    @property
+    def expansions(self) -> int:
+        """Vertex expansions so far (the search space)."""
+        return int(self._st[dk.EXPANSIONS])
+
+    @property
+    def pushes(self) -> int:
+        """Queue insertions and key changes so far (the generated count)."""
+        return int(self._st[dk.PUSHES])
+
+    @property
+    def expanded(self) -> npt.NDArray[np.int64]:
+        """Distinct expanded cells, in first-expansion order (for drawing)."""
+        return self._order[: self._st[dk.EXPANDED]]
+
+    @property
+    def g(self) -> _Distances:
+        """Goal distances ``g``, read cell by cell."""
+        return _Distances(self._ws.g, self._ws.mark, self._stamp)
+
+    @property
+    def rhs(self) -> _Distances:
+        """One-step lookahead goal distances ``rhs``, read cell by cell."""
+        return _Distances(self._ws.rhs, self._ws.mark, self._stamp)
 
     def block(self, cells: list[int]) -> None:
         """Newly seen obstacles: every edge touching them goes from cost 1 to infinity; repair ``rhs``.
 
         Edges that were already infinite (towards cells known blocked before) are unchanged.
         """
-        new = [c for c in cells if c not in self.blocked]
-        if not new:
+        if not cells:
             return
-        self.km += self.h(self.last, self.start)
-        self.last = self.start
-        fresh = set(new)
-        self.blocked.update(new)
-        rhs, g = self.rhs, self.g
-        for b in new:
-            for u in self.nbrs(b):
-                if u in self.blocked and u not in fresh:
-                    continue
-                # Edge u -> b rose from 1 to infinity.
-                if u != self.goal and rhs[u] == 1 + g[b]:
-                    rhs[u] = self.best_successor(u)[0]
-                self.update_vertex(u)
-            # Every edge b -> * is now infinite.
-            if b != self.goal:
-                rhs[b] = INF
-            self.update_vertex(b)
+        while len(self._hk) < self._st[dk.SIZE] + dk.HEAP_PER_CELL * len(cells):
+            self._hk, self._hn = _doubled(self._hk), _doubled(self._hn)
+        self._run(dk.OP_BLOCK, cells=np.array(cells, np.int64))
+
+    def compute_shortest_path(self) -> None:
+        """Process inconsistent cells until the start's goal distance is settled."""
+        self._run(dk.OP_SEARCH)
+
+    def best_successor(self, u: int) -> int:
+        """The first neighbour ``s`` of ``u`` minimising ``c(u, s) + g(s)``, directions from :attr:`first_direction`."""
+        return self._run(dk.OP_SUCCESSOR, u)
 
     def next_cell(self) -> int | None:
         """The robot's next cell on its current shortest path, or None if the goal is cut off."""
-        if self.rhs[self.start] == INF:
-            return None
-        return self.best_successor(self.start)[1]
+        nxt = self._run(dk.OP_NEXT)
+        return None if nxt < 0 else nxt
 
     def move_to(self, cell: int) -> None:
-        self.start = cell
+        self._st[dk.START] = cell
 
     def planned_path(self) -> list[int] | None:
         """The current shortest path from the robot to the goal (flat cells), following ``g``; None if none."""
-        if self.rhs[self.start] == INF:
+        if self.rhs[self.start] == np.inf:
             return None
         path, u = [self.start], self.start
         while u != self.goal and len(path) <= self.width * self.height:
-            u = self.best_successor(u)[1]
+            u = self.best_successor(u)
             path.append(u)
         return path
+
+
+class _Distances:
+    """One of a search's goal-distance arrays read cell by cell: ``inf`` where infinite or not touched by the search."""
+
+    def __init__(self, values: npt.NDArray[np.int32], mark: npt.NDArray[np.int32], stamp: int) -> None:
+        self.values, self.mark, self.stamp = values, mark, stamp
+
+    def __getitem__(self, u: int) -> float:
+        value = int(self.values[u]) if self.mark[u] == self.stamp else dk.INF
+        return np.inf if value >= dk.INF else value
+
+
+def _doubled(a: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    return np.concatenate([a, np.empty_like(a)])
 
 
 @dataclass
@@ -230,36 +188,41 @@ class Navigation:
     path: list[Offset]
     reached: bool
     failure: Failure | None
-    search: DStarLite
+    search: Search
     belief: BeliefMap
     replans: int
+    observed: int
+    """Cells the robot has seen (or bumped into), counted as they were learnt: no whole-map count."""
 
 
 def navigate(
     executor: Executor,
     problem: NavigationProblem,
     max_steps: int,
-    on_replan: Callable[[DStarLite, BeliefMap], None] | None = None,
+    on_replan: Callable[[Search, BeliefMap], None] | None = None,
     first_direction: int = 0,
+    search_type: Callable[..., Search] = DStarLite,
 ) -> Navigation:
     """Drive the started ``executor``'s robot from ``problem.start`` to ``problem.goal``, sensing and repairing.
 
     ``on_replan`` is called after the first search and after every repair (the regression
-    tests check each plan there).
+    tests check each plan there). ``search_type`` is :class:`DStarLite` or the reference.
     """
     start, goal = problem.start, problem.goal
     w, h = problem.map_size
-    search = DStarLite(w, h, start, goal, first_direction)
+    search = search_type(w, h, start, goal, first_direction)
     belief = BeliefMap(w, h)
-    pos, path, replans = start, [start], 0
+    pos, path, replans, observed = start, [start], 0, 0
 
     def sense(bumped: Offset | None = None) -> bool:
+        nonlocal observed
         scan = executor.observe()
-        new = [y * w + x for x, y in scan.blocked if belief.state[y, x] != BLOCKED]
+        new = _fresh_obstacles(scan, belief)
         if bumped is not None:
+            observed += int(belief.state[bumped[1], bumped[0]] == UNKNOWN)
             belief.mark_blocked(bumped)
             new.append(bumped[1] * w + bumped[0])
-        belief.update(scan)
+        observed += belief.update(scan)
         search.block(new)
         return bool(new)
 
@@ -290,7 +253,16 @@ def navigate(
             search.compute_shortest_path()
             if on_replan:
                 on_replan(search, belief)
-    return Navigation(path, failure is None, failure, search, belief, replans)
+    return Navigation(path, failure is None, failure, search, belief, replans, observed)
+
+
+def _fresh_obstacles(scan: Scan, belief: BeliefMap) -> list[int]:
+    """Flat indices of the cells ``scan`` saw blocked that ``belief`` does not hold blocked yet, in the scan's order."""
+    w = belief.width
+    if scan.codes is not None and scan.slots is not None and "numba" in sys.modules:
+        fresh = compiled_kernel(dk.fresh_obstacles)(*scan.slots, scan.codes, belief.state, w)
+        return fresh.tolist()  # type: ignore[no-any-return]
+    return [y * w + x for x, y in scan.blocked if belief.state[y, x] != BLOCKED]
 
 
 @dataclass(frozen=True)
@@ -303,6 +275,8 @@ class DStarLiteOptions(Checked):
     """Moves before giving up; 0 = 4 per map cell."""
     first_direction: int = field(default=0, metadata={"keyed_if_set": True, "min": 0, "max": 5})
     """Next-move ties break in direction order from this direction (0 E, 1 NE, 2 NW, 3 W, 4 SW, 5 SE)."""
+    reference: bool = field(default=False, metadata={"keyed_if_set": True})
+    """Search with the plain-Python D* Lite the compiled one reproduces (same decisions, slower): for measuring."""
 
 
 class DStarLitePlanner(OnlinePlanner):
@@ -312,10 +286,18 @@ class DStarLitePlanner(OnlinePlanner):
     family = "search-based"
     Options = DStarLiteOptions
 
+    def load(self) -> None:
+        """Load the compiled search (numba's on-disk cache, or a compile on the first run): one-off, timed apart."""
+        if not self.options.reference:
+            DStarLite(1, 1, (0, 0), (0, 0)).compute_shortest_path()
+
     def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
         w, h = problem.map_size
         max_steps = self.options.max_steps or 4 * w * h
-        nav = navigate(executor, problem, max_steps, first_direction=self.options.first_direction)
+        search_type = ReferenceDStarLite if self.options.reference else DStarLite
+        nav = navigate(
+            executor, problem, max_steps, first_direction=self.options.first_direction, search_type=search_type
+        )
         search = nav.search
         return PlanResult(
             planner=self.name,
@@ -327,10 +309,10 @@ class DStarLitePlanner(OnlinePlanner):
             failure_kind=None if nav.failure is None else nav.failure.kind,
             details={
                 "setting": "unknown map",
-                "observed_cells": int(np.count_nonzero(nav.belief.state != UNKNOWN)),
+                "observed_cells": nav.observed,
                 "repairs": nav.replans,
                 "moves": len(nav.path) - 1,
                 "lidar_range": self.options.lidar_range,
             },
-            explored=CellList(np.frombuffer(search.expanded, dtype=np.int64), w),
+            explored=CellList(np.array(search.expanded, dtype=np.int64), w),
         )
