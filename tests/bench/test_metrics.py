@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -49,11 +50,65 @@ def test_common_success_uses_trials_all_planners_solved() -> None:
 
 def test_confidence_intervals() -> None:
     ci = MeanCI.of([1.0, 2.0, 3.0, 4.0])
-    assert ci is not None and ci.low < 2.5 < ci.high
+    assert ci is not None and ci.low < 2.5 < ci.high and ci.n == 4
     assert ci.high - 2.5 == pytest.approx(3.182446 * math.sqrt(1.6666667 / 4), rel=1e-5)
+    assert 2.5 - ci.low == pytest.approx(ci.high - 2.5)
     lo, hi = wilson_interval(1000, 1000)
     assert hi == 1.0 and 0.99 < lo < 1.0
     assert MeanCI.of([]) is None
+    assert MeanCI.of([3.0]) == MeanCI(3.0, 3.0, 3.0, 1)  # one value: no spread to estimate
+
+
+def test_the_wilson_interval_of_reference_proportions() -> None:
+    assert wilson_interval(5, 10) == pytest.approx((0.236593, 0.763407), abs=1e-6)
+    assert wilson_interval(0, 10) == (0.0, pytest.approx(0.277533, abs=1e-6))
+    assert wilson_interval(0, 0) == (0.0, 0.0)  # no trials: no proportion, an empty interval
+    for n in range(1, 200):  # the bounds stay in [0, 1] where rounding would push them past it
+        assert wilson_interval(n, n)[1] <= 1.0 and wilson_interval(0, n)[0] >= 0.0
+    assert wilson_interval(16, 16)[1] == 1.0  # 1 + 2e-16 before the clamp
+
+
+def test_the_wilson_interval_is_scipys() -> None:
+    """The hand-written Wilson score interval against scipy's, for every count of a few trial numbers."""
+    stats = pytest.importorskip("scipy.stats")
+    for n in (1, 2, 3, 10, 16, 101, 1000):
+        for k in sorted({*range(0, n + 1, max(1, n // 8)), n}):
+            theirs = stats.binomtest(k, n).proportion_ci(method="wilson")
+            assert wilson_interval(k, n) == pytest.approx((theirs.low, theirs.high), rel=1e-12, abs=1e-15), (k, n)
+
+
+def test_the_summary_interval_and_wall_time_are_over_every_trial() -> None:
+    """The success interval counts every trial, and the wall time averages failures too (they take time)."""
+    records = [rec("a", str(i), i < 3, 10 + i, 100) for i in range(7)]
+    records = [dataclasses.replace(r, wall_time_s=1.0 if r.success else 5.0) for r in records]
+    (a,) = summarize(records)
+    assert (a.trials, a.successes, a.success_rate) == (7, 3, 3 / 7)
+    assert a.success_ci == wilson_interval(3, 7)
+    assert a.wall_time_s == MeanCI.of([1.0] * 3 + [5.0] * 4)
+
+
+def test_every_field_of_the_json_row() -> None:
+    records = [rec("a", "1", True, 10, 100), rec("a", "2", True, 14, 40), rec("a", "3", False), rec("b", "1", True, 9)]
+    a = summarize(records)[0]
+    lengths, spaces = MeanCI.of([10.0, 14.0]), MeanCI.of([100.0, 40.0])
+    assert lengths is not None and spaces is not None
+    assert a.to_dict() == {
+        "planner": "a",
+        "trials": 3,
+        "successes": 2,
+        "success_rate": 2 / 3,
+        "success_rate_ci95": list(wilson_interval(2, 3)),
+        "path_length": 12.0,
+        "path_length_ci95": [lengths.low, lengths.high],
+        "search_space": 70.0,
+        "search_space_ci95": [spaces.low, spaces.high],
+        "weighted_search_space": 12.0 * 70.0,
+        "common_path_length": 10.0,
+        "common_trials": 1,
+        "wall_time_s": pytest.approx(0.01),
+        "failure_kinds": {"stuck": 1},
+    }
+    assert summarize([]) == []
 
 
 @pytest.mark.parametrize("p", [0.5, 0.6, 0.9, 0.975, 0.995, 0.9995])
@@ -66,6 +121,6 @@ def test_the_t_quantile_is_scipys(p: float) -> None:
 
 
 def test_the_t_quantile_refuses_what_it_does_not_compute() -> None:
-    for p, df in [(0.4, 3), (1.0, 3), (0.975, 0)]:
-        with pytest.raises(ValueError):
+    for p, df in [(0.4, 3), (1.0, 3), (1.5, 3), (0.975, 0)]:
+        with pytest.raises(ValueError, match=rf"need 0.5 <= p < 1 and df >= 1, got p={p}, df={df}"):
             student_t_quantile(p, df)

@@ -75,6 +75,9 @@ def student_t_quantile(p: float, df: int) -> float:
 
     Written out rather than taken from scipy: ``scipy.stats`` costs about 0.25 s of CPU to import, more than
     a whole ``satplanner bench`` run of a fast planner spends on its trials, all for one number per mean.
+    (Measured again with scipy 1.17: importing ``scipy.stats`` costs 5 to 7 times what numpy's import does,
+    1.3-1.9 s against 0.25 s of CPU at a load average of 11, and ``scipy.special``, whose ``stdtrit`` would do,
+    2.5 times; the command around one trial, ``bench --limit 1``, costs 0.37-0.50 s in all.)
     From :data:`T_SERIES_DF` degrees of freedom on, the Cornish-Fisher expansion of ``t`` in the normal
     quantile (Abramowitz & Stegun 26.7.5, four terms) is within 3e-14 of it. Below, the central
     probability ``P(|T| <= t)`` is a finite sum (A&S 26.7.3-4: positive terms, no cancellation) solved for
@@ -126,7 +129,12 @@ def _t_central(t: float, df: int) -> float:
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """95% Wilson score interval of a success proportion."""
+    """95% Wilson score interval of a success proportion; ``(0, 0)`` without trials.
+
+    Written out for the reason :func:`student_t_quantile` is (scipy's is ``binomtest(k, n).proportion_ci(method=
+    "wilson")``, in ``scipy.stats``); the tests check it against scipy's to 1e-12. The bounds are clamped to
+    ``[0, 1]``, which rounding can leave by 2e-16 at ``0`` or ``n`` successes.
+    """
     if n == 0:
         return 0.0, 0.0
     p = successes / n

@@ -1,0 +1,160 @@
+"""Mutation testing of the core modules with mutmut, one module at a time, in a copy of the tree.
+
+    .venv/bin/python benchmarks/mutation.py [--module NAME ...] [--rev REV] [--workdir DIR] [--list]
+
+(mutmut is in the ``mutation`` extra: ``pip install -e '.[mutation]'``.) For each module the tree's ``src``,
+``tests`` and ``pyproject.toml`` (as they are in the working tree, or as committed at ``--rev``) are copied to a
+folder of their own (``--workdir``/NAME, a temporary folder by default), a ``[tool.mutmut]`` section naming the
+module's files and its test selection is added to the copy's ``pyproject.toml``, and ``mutmut run`` runs there,
+niced, with one worker. mutmut writes only below the folder it runs in (``mutants/``), so the working tree is
+never touched, even while others edit it. mutmut maps every function to the selected tests that call it and
+runs, for each mutant, only those (``pytest -x``). (Never ``mutmut apply`` in the working tree: it writes a
+mutant into the source.)
+
+Prints, per module, the mutants, how many the tests killed (a failing test or a timeout), the score killed /
+mutants, then each survivor (including those no selected test reaches) with the lines it changes.
+docs/results/mutation.md holds the figures and why each survivor is equivalent or killed since.
+
+The hand-kept ``scripts/mutation_check.py`` stays beside it: its mutants are the fault suite's (the robot link,
+the LLM answers, files), outside these modules and each checked by a chosen fault test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PKG = "src/satplanner/"
+
+
+@dataclass(frozen=True)
+class Target:
+    """The files mutmut mutates and the tests (pytest arguments) that should kill their mutants."""
+
+    files: tuple[str, ...]
+    tests: tuple[str, ...]
+
+
+TARGETS = {
+    "hexgrid": Target((PKG + "world/hexgrid.py",), ("tests/world/test_hexgrid.py",)),
+    "sim": Target(
+        (PKG + "sim/grid.py", PKG + "sim/executor.py", PKG + "sim/sensors.py"),
+        ("tests/sim/test_executor_conformance.py", "tests/sim/test_sensors_env.py", "tests/sim/test_lidar_kernel.py"),
+    ),
+    "selfcheck": Target((PKG + "agent/selfcheck.py",), ("tests/agent/test_selfcheck.py",)),
+    "metrics": Target((PKG + "bench/metrics.py",), ("tests/bench/test_metrics.py",)),
+    "store": Target(
+        (PKG + "bench/store.py",),
+        ("tests/bench/test_store.py", "tests/bench/test_store_reads.py", "tests/bench/test_resume.py"),
+    ),
+    "dstar_lite": Target((PKG + "planners/dstar_lite.py",), ("tests/planners/test_dstar_lite.py",)),
+}
+
+KILLED = {"killed", "timeout", "segfault", "caught by type check"}
+"""mutmut's statuses that count as caught (a crash or a hang is a test noticing the mutant)."""
+
+
+def prepare(tree: Path, target: Target, rev: str | None) -> None:
+    """Copy the tree (the working tree, or commit ``rev``) into ``tree`` and configure mutmut there for ``target``."""
+    if rev is None:
+        ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache", ".hypothesis", "mutants")
+        for part in ("src", "tests"):
+            shutil.copytree(ROOT / part, tree / part, ignore=ignore)
+        text = (ROOT / "pyproject.toml").read_text()
+    else:
+        archive = subprocess.run(
+            ["git", "-C", str(ROOT), "archive", "--format=tar", rev, "src", "tests", "pyproject.toml"],
+            capture_output=True,
+            check=True,
+        ).stdout
+        with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+            tar.extractall(tree, filter="data")
+        text = (tree / "pyproject.toml").read_text()
+    (tree / "docs").mkdir()
+    config = {
+        "source_paths": ["src"],
+        "only_mutate": list(target.files),
+        "pytest_add_cli_args_test_selection": list(target.tests),
+        "pytest_add_cli_args": ["-p", "no:cacheprovider"],
+    }
+    lines = [f"{key} = {json.dumps(value)}" for key, value in config.items()]
+    (tree / "pyproject.toml").write_text(text + "\n[tool.mutmut]\n" + "\n".join(lines) + "\n")
+
+
+def statuses(tree: Path, target: Target) -> dict[str, str]:
+    """Each mutant's mutmut status, read from the ``.meta`` files mutmut leaves beside the mutated copies."""
+    from mutmut.stats import status_by_exit_code
+
+    found: dict[str, str] = {}
+    for file in target.files:
+        meta = json.loads((tree / "mutants" / (file + ".meta")).read_text())
+        found.update({name: status_by_exit_code[code] for name, code in meta["exit_code_by_key"].items()})
+    return found
+
+
+def mutmut(tree: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """``mutmut ARGS`` in ``tree``, niced (the machine is shared)."""
+    cmd = ["nice", "-n", "19", sys.executable, "-m", "mutmut", *args]
+    return subprocess.run(cmd, cwd=tree, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": ""})
+
+
+def changed_lines(tree: Path, mutant: str) -> list[str]:
+    """The lines ``mutant`` removes (``-``) and adds (``+``), from ``mutmut show``."""
+    diff = mutmut(tree, "show", mutant).stdout.splitlines()
+    return [line for line in diff if line[:1] in "-+" and line[:3] not in ("---", "+++")]
+
+
+def run(name: str, target: Target, tree: Path, rev: str | None) -> dict[str, str]:
+    """Mutate ``target`` in a fresh copy at ``tree``; print its score and survivors; return the statuses."""
+    prepare(tree, target, rev)
+    t0 = time.monotonic()
+    out = mutmut(tree, "run", "--max-children", "1")
+    if out.returncode != 0:
+        sys.exit(f"{name}: mutmut run failed ({out.returncode}) in {tree}\n{out.stdout[-3000:]}\n{out.stderr[-3000:]}")
+    found = statuses(tree, target)
+    killed = sum(status in KILLED for status in found.values())
+    survivors = sorted(m for m, status in found.items() if status not in KILLED)
+    score = f"{100 * killed / len(found):.1f}%" if found else "-"
+    print(f"{name}: {killed} of {len(found)} mutants killed ({score}), {time.monotonic() - t0:.0f} s", flush=True)
+    for mutant in survivors:
+        print(f"  {found[mutant]}: {mutant}")
+        for line in changed_lines(tree, mutant):
+            print(f"    {line}")
+    return found
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--module", action="append", choices=sorted(TARGETS), help="module to mutate (default: all)")
+    ap.add_argument("--rev", help="mutate this commit's tree instead of the working tree (e.g. HEAD)")
+    ap.add_argument("--workdir", type=Path, help="where the copies go (kept); default: a temporary folder")
+    ap.add_argument("--list", action="store_true", help="list the modules, their files and tests, and exit")
+    args = ap.parse_args(argv)
+    names = args.module or list(TARGETS)
+    if args.list:
+        for name in names:
+            print(f"{name}: {' '.join(TARGETS[name].files)} <- {' '.join(TARGETS[name].tests)}")
+        return 0
+    with tempfile.TemporaryDirectory(prefix="satplanner-mutmut-") as tmp:
+        base = args.workdir or Path(tmp)
+        for name in names:
+            tree = base / name
+            if tree.exists():
+                shutil.rmtree(tree)
+            run(name, TARGETS[name], tree, args.rev)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
