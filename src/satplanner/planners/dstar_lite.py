@@ -41,7 +41,7 @@ from satplanner.sim.env import DEFAULT_LIDAR_RANGE
 from satplanner.sim.executor import Executor, MoveStatus, NavigationProblem, record_arrival
 from satplanner.sim.sensors import BLOCKED, UNKNOWN, BeliefMap, Scan
 from satplanner.spec import Checked
-from satplanner.world.graphsearch import compiled_kernel
+from satplanner.world.compiled import compiled_kernel
 from satplanner.world.hexgrid import Offset
 from satplanner.world.hexmap import CellList
 
@@ -285,11 +285,6 @@ class DStarLitePlanner(OnlinePlanner):
     name = "dstar-lite"
     family = "search-based"
     Options = DStarLiteOptions
-
-    def load(self) -> None:
-        """Load the compiled search (numba's on-disk cache, or a compile on the first run): one-off, timed apart."""
-        if not self.options.reference:
-            DStarLite(1, 1, (0, 0), (0, 0)).compute_shortest_path()
 
     def _drive(self, executor: Executor, problem: NavigationProblem) -> PlanResult:
         w, h = problem.map_size
