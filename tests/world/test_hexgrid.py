@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import math
+import re
 
+import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from satplanner.world import hexgrid as hg
+from satplanner.world.dataset import DEFAULT_CONFIG, generate_map
 
 coord = st.integers(-200, 200)
 cells = st.tuples(coord, coord)
@@ -136,3 +141,53 @@ def test_neighbors_toward_are_the_neighbours_closer_to_the_goal() -> None:
 def test_neighbors_toward_far_and_near_goals(cell: hg.Offset, goal: hg.Offset) -> None:
     expected = [n for n in hg.neighbors(cell) if hg.distance(n, goal) < hg.distance(cell, goal)]
     assert hg.neighbors_toward(cell, goal) == expected
+
+
+@pytest.mark.parametrize("radius", range(8))
+def test_the_axial_disc_is_the_disc_around_the_origin(radius: int) -> None:
+    """3k(k+1)+1 offsets, each once, the cells of :func:`disc` (the generator's clusters, the LiDAR's tables)."""
+    offsets = list(hg.iter_disc_axial(radius))
+    assert len(offsets) == len(set(offsets)) == 3 * radius * (radius + 1) + 1
+    assert {hg.axial_to_offset(a) for a in offsets} == set(hg.disc((0, 0), radius))
+
+
+def test_a_ring_needs_a_radius_and_a_cube_coordinate_needs_its_invariant() -> None:
+    with pytest.raises(ValueError, match="radius must be >= 0"):
+        hg.axial_ring((0, 0), -1)
+    for bad in [(1, 1, 1), (1, 0, 0), (0, 0, -1)]:
+        with pytest.raises(ValueError, match=re.escape(f"not a cube coordinate: {bad} (q + r + s must be 0)")):
+            hg.cube_to_axial(bad)
+
+
+points = st.tuples(st.floats(-300, 300), st.floats(-300, 300))
+
+
+@given(st.lists(points, min_size=1, max_size=40))
+def test_points_to_cells_is_point_to_cell_on_every_point(batch: list[tuple[float, float]]) -> None:
+    assert hg.points_to_cells(batch).tolist() == [list(hg.point_to_cell(x, y)) for x, y in batch]
+
+
+def test_points_to_cells_is_point_to_cell_near_every_kind_of_cell_edge() -> None:
+    """20,000 points scattered round cell centres of both row parities: every rounding branch, every corner."""
+    rng = np.random.default_rng(5)
+    centres = np.array([hg.center((int(x), int(y))) for x, y in rng.integers(-50, 50, (20_000, 2))])
+    batch = centres + rng.uniform(-0.6, 0.6, centres.shape)
+    assert hg.points_to_cells(batch).tolist() == [list(hg.point_to_cell(x, y)) for x, y in batch]
+    assert hg.points_to_cells([]).shape == (0, 2)
+
+
+@given(st.floats(-50, 50), st.floats(-50, 50))
+def test_cube_round_keeps_the_invariant_and_finds_the_hexagon_holding_the_point(q: float, r: float) -> None:
+    rq, rr, rs = hg.cube_round(q, r, -q - r)
+    assert rq + rr + rs == 0
+    x, y = hg.center(hg.axial_to_offset((rq, rr)))
+    assert math.hypot(q + r / 2 - x, r * math.sqrt(3) / 2 - y) <= 1 / math.sqrt(3) + 1e-9  # the hexagon's radius
+
+
+def test_a_generated_map_is_the_golden_one() -> None:
+    """The default generator's map of seed 7, bit for bit: its clusters are discs of :func:`hg.iter_disc_axial` and
+    its shapes axial lines turned into offset cells, so a change in that geometry changes the dataset."""
+    hexmap = generate_map(np.random.default_rng(7), DEFAULT_CONFIG)
+    assert (hexmap.width, hexmap.height, int(hexmap.blocked.sum())) == (39, 39, 236)
+    digest = hashlib.sha256(np.packbits(hexmap.blocked).tobytes()).hexdigest()
+    assert digest == "1493e794c8591c585714046f09385b151200e1b65d35625b057ee21d7dd6f7a0"
