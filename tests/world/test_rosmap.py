@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from rosmap_files import write_ros_map
 
 from satplanner.errors import InputError
+from satplanner.world import rosmap
 from satplanner.world.metric import MetricFrame, frame_for_map, frame_path, read_frame, write_frame
 from satplanner.world.rosmap import (
     FREE,
@@ -126,3 +127,17 @@ def test_the_frame_side_file_round_trips(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="cell size must be metres from 1 µm"):
         read_frame(side)
     np.testing.assert_allclose(back.to_metres([(0, 0), (1, 1)]), [[-9.875, 9.875], [-9.5, 9.875 - 0.25 * 3**0.5 / 2]])
+
+
+def test_pixels_handled_in_blocks_give_the_map_of_one_block(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Blocks of one row, or of a few rows with a short last block, make the occupancy and hex map of one block."""
+    rng = np.random.default_rng(7)
+    pixels = rng.choice([0, 128, 254], size=(23, 17), p=[0.2, 0.1, 0.7])
+    yaml = write_ros_map(tmp_path, pixels)
+    whole = read_ros_map(yaml)
+    one_block = hex_from_occupancy(whole, 0.07)
+    for block in (7, 40):  # 17 pixels (13 cells) a row: 1 row per block, or 2 (3) rows
+        monkeypatch.setattr(rosmap, "BLOCK", block)
+        blocks = read_ros_map(yaml)
+        assert (blocks.data == whole.data).all()
+        assert hex_from_occupancy(blocks, 0.07) == one_block
