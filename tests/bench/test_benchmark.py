@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import os
 import subprocess
 import sys
@@ -88,12 +89,13 @@ def test_bench_and_figures_say_where_they_write(small_dataset: Path, tmp_path: P
     ran = CliRunner().invoke(app, ["bench", "--scen", str(small_dataset), "--planner", "astar", "--db", str(db), "-q"])
     assert f"results: {db}" in ran.stderr
     invoke("bench", "--scen", str(small_dataset), "--planner", "dijkstra", "--db", str(db), "-q")
+    dataset = json.loads(invoke("table", str(db), "--json"))[0]["dataset_hash"]
     drawn = CliRunner().invoke(
         app, ["figures", "--scen", str(small_dataset), "--db", str(db), "--run", "1", "--out", str(out)]
     )
     assert drawn.exit_code == 0, drawn.output
     assert (
         f"figures: writing to {out}" in drawn.stderr
-        and "scatter drawn from run 1 (table1, 1 planner specs" in drawn.stderr
+        and f"scatter drawn from run 1 (Table I, 1 planner spec on dataset {dataset[:12]}) of {db}" in drawn.stderr
     )
     assert (out / "search-space-scatter.png").exists()

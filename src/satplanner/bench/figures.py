@@ -8,7 +8,7 @@ the search-space scatter.
 * :func:`step_sequence` — one SATPlanner trial traced and drawn turn by turn, with the
   agent's own trace renderer (:mod:`satplanner.agent.trace_render`).
 * :func:`search_space_scatter` — search space against path length, one point per
-  successful trial and one colour per planner, over a stored benchmark run (log–log).
+  successful trial and one colour per planner, over stored trials (every one, or chosen runs'; log–log).
 
 Both draw with the hex helpers of :mod:`satplanner.world.render` and write PNG and SVG.
 """
@@ -27,8 +27,8 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import ScalarFormatter
 
-from satplanner.bench.specs import PlannerSpec
-from satplanner.bench.store import ResultsDB, RunInfo
+from satplanner.bench.specs import PlannerSpec, SpecKey
+from satplanner.bench.store import ResultsDB
 from satplanner.bench.tables import table1_position
 from satplanner.bench.trial import trial_seed
 from satplanner.planners.base import PlanResult, Problem
@@ -134,17 +134,18 @@ def step_sequence(trial: Trial, stem: Path, spec: PlannerSpec, panels: int = 6) 
     return [render_trace(trace, stem.with_suffix(suffix), panels=panels) for suffix in (".png", ".svg")]
 
 
-def search_space_scatter(db: ResultsDB, run: RunInfo, stem: Path) -> list[Path]:
-    """Search space against path length, one point per successful stored trial of ``run``.
+def search_space_scatter(db: ResultsDB, pairs: list[tuple[SpecKey, str]], stem: Path) -> list[Path]:
+    """Search space against path length, one point per successful stored trial of these (spec key, dataset) pairs.
 
-    Small multiples, one panel per planner on shared log–log axes: the planner's trials in its
-    colour with their binned median, every other planner's trials in light grey behind them.
+    Small multiples, one panel per planner spec (its trials on every dataset given) on shared log–log axes: the
+    spec's trials in its colour with their binned median, every other spec's trials in light grey behind them.
     """
-    keys = sorted(run.keys, key=lambda k: table1_position(k.spec.name, k.family))  # the panel's order
+    by_key: dict[SpecKey, list[dict]] = {}
+    for key, dataset in pairs:
+        by_key.setdefault(key, []).extend(r for r in db.outcomes(key, dataset) if r["success"] and r["search_space"])
     data = {}
-    for key in keys:
-        rows = [r for r in db.outcomes(key, run.dataset_hash) if r["success"] and r["search_space"]]
-        if rows:
+    for key in sorted(by_key, key=lambda k: table1_position(k.spec.name, k.family)):  # the panel's order
+        if rows := by_key[key]:
             data[key] = (
                 np.array([r["path_length"] for r in rows], float),
                 np.array([r["search_space"] for r in rows], float),
@@ -187,7 +188,7 @@ def search_space_scatter(db: ResultsDB, run: RunInfo, stem: Path) -> list[Path]:
         ax.set_ylabel("search space (cells)")
         ax.yaxis.set_major_formatter(ScalarFormatter())
     fig.suptitle(
-        f"Search space against path length over {db.dataset_trials(run.dataset_hash)} trials "
+        f"Search space against path length over {sum(db.dataset_trials(d) for d in {d for _, d in pairs})} trials "
         "(successful trials; line: binned median; grey: all planners)",
         fontsize=10,
     )

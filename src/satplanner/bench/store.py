@@ -123,6 +123,11 @@ class RunInfo:
     command: str
     finished: bool
 
+    @property
+    def pairs(self) -> list[tuple[SpecKey, str]]:
+        """The run's (spec key, dataset) pairs: what it stored trials under."""
+        return [(key, self.dataset_hash) for key in self.keys]
+
 
 _P = ParamSpec("_P")
 _R = TypeVar("_R")
@@ -449,6 +454,42 @@ class ResultsDB:
         rid, rkind, dataset, specs, command, finished = row
         keys = [self._key(s) for s in json.loads(specs)]
         return RunInfo(rid, rkind, dataset, keys, command, finished is not None)
+
+    @_guarded
+    def runs(self) -> list[RunInfo]:
+        """Every recorded run, oldest first."""
+        ids = [row[0] for row in self.conn.execute("SELECT run_id FROM runs ORDER BY run_id")]
+        return [self.run(run_id) for run_id in ids]
+
+    @_guarded
+    def stored_pairs(self) -> list[tuple[SpecKey, str]]:
+        """Every (spec key, dataset) the database holds trials of, in the order they were first stored.
+
+        A key is read as the first run that recorded its configuration wrote it, else from ``configs`` (an
+        experiment that stores trials without a run), else as the bare planner name.
+        """
+        recorded: dict[tuple[str, str], dict[str, Any]] = {}
+        for (specs,) in self.conn.execute("SELECT specs FROM runs ORDER BY run_id"):
+            for entry in json.loads(specs):
+                recorded.setdefault((entry["config_hash"], entry["prompt_version"]), entry)
+        found = self.conn.execute(
+            "SELECT planner, config_hash, prompt_version, dataset_hash FROM trials "
+            "GROUP BY planner, config_hash, prompt_version, dataset_hash ORDER BY MIN(rowid)"
+        ).fetchall()
+        return [
+            (self._key(recorded.get((config_hash, prompt)) or self._entry(planner, config_hash, prompt)), dataset)
+            for planner, config_hash, prompt, dataset in found
+        ]
+
+    def _entry(self, planner: str, config_hash: str, prompt_version: str) -> dict[str, Any]:
+        """A run's spec entry for a configuration no run recorded, from its ``configs`` row when there is one."""
+        row = self.conn.execute("SELECT family, options, config FROM configs WHERE config_hash=?", (config_hash,))
+        family, options, config = row.fetchone() or ("", "[]", "{}")
+        return {
+            "planner": planner, "options": json.loads(options), "family": family, "config_hash": config_hash,
+            "prompt_version": prompt_version, "network_bound": False,
+            "executor": json.loads(config).get("executor", "grid"),
+        }  # fmt: skip
 
     @_guarded
     def _key(self, entry: dict[str, Any]) -> SpecKey:

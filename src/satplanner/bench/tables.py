@@ -365,10 +365,11 @@ TRIAL_COLUMNS = (
 """The columns of a per-trial row (:func:`trial_rows`, ``table --csv`` / ``--parquet``)."""
 
 
-def trial_rows(db: ResultsDB, run: RunInfo) -> list[dict[str, Any]]:
-    """Every stored trial of a run's specs, one flat dict each (:data:`TRIAL_COLUMNS`, ``options`` as text)."""
+def trial_rows(db: ResultsDB, pairs: list[tuple[SpecKey, str]]) -> list[dict[str, Any]]:
+    """Every stored trial of these (spec key, dataset) pairs, one flat dict each (:data:`TRIAL_COLUMNS`, ``options``
+    as text): a run's :attr:`~satplanner.bench.store.RunInfo.pairs`, or a :mod:`~satplanner.bench.selection`'s."""
     rows = []
-    for key in run.keys:
+    for key, dataset in pairs:
         spec = {
             "planner": key.label,
             "name": key.spec.name,
@@ -376,9 +377,9 @@ def trial_rows(db: ResultsDB, run: RunInfo) -> list[dict[str, Any]]:
             "family": key.family,
             "config_hash": key.config_hash,
             "prompt_version": key.prompt_version,
-            "dataset_hash": run.dataset_hash,
+            "dataset_hash": dataset,
         }
-        for o in db.outcomes(key, run.dataset_hash):
+        for o in db.outcomes(key, dataset):
             rows.append({**spec, **{c: o[c] for c in TRIAL_COLUMNS if c in o}, "success": bool(o["success"])})
     return rows
 

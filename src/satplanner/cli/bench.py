@@ -157,6 +157,7 @@ def bench(
 
     from satplanner.bench.ablation import ablation_specs
     from satplanner.bench.benchmark import Benchmark
+    from satplanner.bench.selection import of_runs
     from satplanner.bench.specs import default_planners, parse_spec_list
     from satplanner.bench.store import ResultsDB
 
@@ -184,7 +185,9 @@ def bench(
         report = run_benchmark(bench_, quiet, err, store)
         emit(bench_.table(store), as_json, markdown, summary_csv)
         if csv or parquet:
-            export_trials(bench_.rows(store), csv, parquet)
+            rows = bench_.rows(store)
+            export_trials(rows, csv, parquet)
+            err.print(f"{len(rows):,} trials exported: {of_runs([store.run(bench_.run_id)]).what}")
     exit_on_errors(report, err)
 
 
@@ -219,8 +222,15 @@ def exit_on_errors(report: RunReport, err: Console) -> None:
 
 def table(
     db: Annotated[Path, typer.Argument(metavar="DB", help="A results database written by satplanner bench.")],
-    run: Annotated[int | None, typer.Option(help="Run id (default: the latest run).")] = None,
-    table2: Annotated[bool, typer.Option("--table2", help="The latest Table II run.")] = False,
+    run: Annotated[
+        list[int] | None,
+        typer.Option(
+            help="Run id, repeatable: the table and the exports of these runs (default: the table of the "
+            "latest run, the exports of every stored trial)."
+        ),
+    ] = None,
+    latest: Annotated[bool, typer.Option("--latest", help="Export only the latest run's trials.")] = False,
+    table2: Annotated[bool, typer.Option("--table2", help="The latest Table II run (its table and trials).")] = False,
     as_json: JsonFlag = False,
     markdown: MarkdownOut = None,
     summary_csv: SummaryCsvOut = None,
@@ -233,13 +243,23 @@ def table(
         float, typer.Option(min=0, help="LLM rows: your price in USD per million completion tokens.")
     ] = 0.0,
 ) -> None:
-    """Rebuild a run's Table I or II from the database, without running anything; export its trials."""
+    """Rebuild a run's Table I or II from the database, without running anything; export stored trials.
+
+    Says on stderr, in one line, which run the table is of and which trials were exported.
+    """
+    from satplanner.bench.selection import chosen_runs, of_runs, one_table, select
     from satplanner.bench.store import ResultsDB
     from satplanner.bench.tables import compute_table, trial_rows
 
     with ResultsDB(db, create=False) as store:
-        info = store.run(run, "table2" if table2 else None)
-        result = compute_table(store, info, price_in, price_out)
-        rows = trial_rows(store, info) if csv or parquet else []
+        runs = chosen_runs(store, run, latest or table2, "table2" if table2 else None)
+        tabled = runs or [store.run()]
+        result = compute_table(store, one_table(tabled), price_in, price_out)
+        rows, said = [], [f"table of {of_runs(tabled).what}"]
+        if csv or parquet:
+            exported = select(store, runs)
+            rows = trial_rows(store, exported.pairs)
+            said.append(f"{len(rows):,} trials exported: {exported.what}")
+    typer.echo("; ".join(said), err=True)
     emit(result, as_json, markdown, summary_csv)
     export_trials(rows, csv, parquet)
