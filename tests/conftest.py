@@ -1,5 +1,8 @@
 """Suite-wide hooks and fixtures: the fault suite's rows are gathered across workers and written to
-docs/results/faults.md; ``serve`` starts scripted OpenAI-compatible servers for the LLM and fault tests."""
+docs/results/faults.md; ``serve`` starts scripted OpenAI-compatible servers for the LLM and fault tests;
+``browser`` is a real headless Chromium for the pages the commands write (it needs Debian's ``chromium``
+and ``chromium-driver``, which ``.ci/run`` installs, and Selenium, the test extra; without them a test
+that asks for it is skipped with the reason)."""
 
 from __future__ import annotations
 
@@ -29,6 +32,28 @@ def serve() -> Iterator[object]:
             return servers.enter_context(FakeLLMServer(responder, **kwargs))  # type: ignore[arg-type]
 
         yield start
+
+
+CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
+
+
+@pytest.fixture
+def browser():
+    """A headless Chromium driven by Selenium, keeping the page's console (``browser.get_log("browser")``)."""
+    if not (CHROMIUM and DRIVER):
+        pytest.skip("needs Debian's chromium and chromium-driver (apt-get install chromium chromium-driver)")
+    webdriver = pytest.importorskip("selenium.webdriver", reason="needs selenium (the test extra)")
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    flags = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1300,900")
+    for flag in flags:
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service(DRIVER), options=options)
+    yield driver
+    driver.quit()
 
 
 def pytest_configure(config: pytest.Config) -> None:

@@ -59,6 +59,7 @@ FAULTS: dict[str, str] = {
     "file-empty-scen": "Files: .scen with only its header",
     "file-map-path": "Files: .scen naming a map elsewhere, or a non-map file",
     "file-markup": "Files: rich markup in file names",
+    "view-hostile-text": "Trace page: <!--<script>, </script>, markup and entities in every text field",
 }
 
 

@@ -108,13 +108,28 @@ def trace_payload(view: TraceView) -> dict[str, Any]:
     }
 
 
+def embed_json(data: Any) -> str:
+    """``data`` as JSON that cannot end or change the ``<script>`` element holding it.
+
+    Every ``<``, ``>`` and ``&`` is written as a ``\\u`` escape (they occur only inside strings), so
+    no text — ``</script>``, or ``<!--<script>``, after which the browser would read the rest of
+    the page as script — is markup, and JSON.parse gives back the same strings. A number that
+    is not finite (JSON.parse refuses NaN) raises ValueError.
+    """
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
 def write_trace_html(trace: str | Path, out: str | Path) -> Path:
     """Write the interactive page of ``trace`` to ``out`` (.html)."""
     out_path = Path(out)
     if out_path.suffix.lower() not in (".html", ".htm"):
         raise InputError(f"--out must end in .html, got {out_path.name!r}")
     view = TraceView(trace)
-    data = json.dumps(trace_payload(view), separators=(",", ":")).replace("</", "<\\/")
+    try:
+        data = embed_json(trace_payload(view))
+    except ValueError:
+        raise InputError("the trace holds a number that is not finite (NaN or infinity)", trace) from None
     title = f"SATPlanner trace: {view.header['map'].get('name') or Path(trace).name}"
     template = files("satplanner.agent").joinpath(TEMPLATE).read_text(encoding="utf-8")
     page = template.replace("__TITLE__", html.escape(title)).replace("__DATA__", data)

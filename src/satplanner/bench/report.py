@@ -18,7 +18,6 @@ stored text (a trial id, a spec label) can close the script; the script puts tex
 from __future__ import annotations
 
 import html
-import json
 import re
 from dataclasses import dataclass
 from importlib.resources import files
@@ -29,7 +28,7 @@ from urllib.parse import quote
 import matplotlib
 
 from satplanner.agent.trace import TraceView
-from satplanner.agent.trace_html import write_trace_html
+from satplanner.agent.trace_html import embed_json, write_trace_html
 from satplanner.bench.figures import planner_colour
 from satplanner.bench.leaderboard import Outcome
 from satplanner.bench.llm_usage import usage_cells, usage_headers
@@ -175,12 +174,6 @@ def _point(p: TradeoffPoint, spec: int | None) -> dict[str, Any]:
         "spec": spec, "label": p.label, "detail": p.detail, "source": p.source, "x": p.cells_ratio,
         "y": p.path_ratio, "solved": p.solved, "trials": p.trials,
     }  # fmt: skip
-
-
-def embed_json(data: Any) -> str:
-    """``data`` as JSON safe inside a ``<script>``: ``<``, ``>`` and ``&`` as ``\\u`` escapes (JSON reads them)."""
-    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
-    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
 def _html_table(headers: list[str], rows: list[list[str]], labels: list[str], paper: int = 0) -> str:
