@@ -25,6 +25,7 @@ import argparse
 import io
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -58,8 +59,16 @@ TARGETS = {
         (PKG + "bench/store.py",),
         ("tests/bench/test_store.py", "tests/bench/test_store_reads.py", "tests/bench/test_resume.py"),
     ),
-    "dstar_lite": Target((PKG + "planners/dstar_lite.py",), ("tests/planners/test_dstar_lite.py",)),
+    # The compiled kernel (planners/dstar_kernel.py) is numba's to compile, not mutmut's to rewrite: the reference
+    # search makes its decisions, and the tests run both.
+    "dstar_lite": Target(
+        (PKG + "planners/dstar_lite.py", PKG + "planners/dstar_lite_reference.py"),
+        ("tests/planners/test_dstar_lite.py", "tests/planners/test_dstar_lite_pins.py"),
+    ),
 }
+
+KERNEL = re.compile(r"compiled_kernel\((?:\w+\.)?(\w+)\)")
+"""A function handed to numba (``compiled_kernel(f)``): numba cannot compile mutmut's trampoline in its place."""
 
 KILLED = {"killed", "timeout", "segfault", "caught by type check"}
 """mutmut's statuses that count as caught (a crash or a hang is a test noticing the mutant)."""
@@ -82,6 +91,8 @@ def prepare(tree: Path, target: Target, rev: str | None) -> None:
             tar.extractall(tree, filter="data")
         text = (tree / "pyproject.toml").read_text()
     (tree / "docs").mkdir()
+    for file in target.files:
+        spare_kernels(tree / file)
     config = {
         "source_paths": ["src"],
         "only_mutate": list(target.files),
@@ -90,6 +101,17 @@ def prepare(tree: Path, target: Target, rev: str | None) -> None:
     }
     lines = [f"{key} = {json.dumps(value)}" for key, value in config.items()]
     (tree / "pyproject.toml").write_text(text + "\n[tool.mutmut]\n" + "\n".join(lines) + "\n")
+
+
+def spare_kernels(path: Path) -> None:
+    """Mark the compiled kernels defined in ``path`` (the copy) ``# pragma: no mutate block``, so mutmut leaves them
+    as they are."""
+    text = path.read_text()
+    for name in set(KERNEL.findall(text)):
+        text = re.sub(
+            rf"^(\s*def {name}\(.*?:)([^\n]*)$", r"\1\2  # pragma: no mutate block", text, count=1, flags=re.M
+        )
+    path.write_text(text)
 
 
 def statuses(tree: Path, target: Target) -> dict[str, str]:
