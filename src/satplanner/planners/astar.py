@@ -13,6 +13,7 @@ from __future__ import annotations
 from satplanner.failure import FailureKind
 from satplanner.planners.base import Planner, PlanResult, Problem
 from satplanner.world.graphsearch import SearchOutcome, best_first, load_kernels
+from satplanner.world.hexmap import CellList
 
 
 class GraphSearchPlanner(Planner):
@@ -42,15 +43,11 @@ class AStarHex(AStar):
 
 
 def search_result(name: str, problem: Problem, out: SearchOutcome) -> PlanResult:
-    """Turn a graph-search outcome into a :class:`PlanResult`."""
-    hexmap = problem.hexmap
+    """Turn a graph-search outcome into a :class:`PlanResult` (path and explored cells stay flat indices until read)."""
+    explored = CellList(out.closed, problem.hexmap.width)
+    if out.path is not None:
+        return PlanResult(name, True, out.path, out.expanded, out.generated, explored=explored)
     return PlanResult(
-        planner=name,
-        success=out.path is not None,
-        path=out.path or [],
-        search_space=out.expanded,
-        nodes_generated=out.generated,
-        failure_reason=None if out.path is not None else "unreachable: the search exhausted the start's component",
-        failure_kind=None if out.path is not None else FailureKind.UNREACHABLE,
-        explored=hexmap.cells(out.closed),
-    )
+        name, False, [], out.expanded, out.generated, explored=explored, failure_kind=FailureKind.UNREACHABLE,
+        failure_reason="unreachable: the search exhausted the start's component",
+    )  # fmt: skip

@@ -65,7 +65,8 @@ class PlanResult:
 
     planner: str
     success: bool
-    path: list[Offset]
+    path: Sequence[Offset]
+    """Start to goal (a graph search's is a :class:`~satplanner.world.hexmap.CellList`, converted when read)."""
     search_space: int | None
     nodes_generated: int | None = None
     wall_time_s: float = 0.0
@@ -130,19 +131,22 @@ class Planner(ABC, Configurable):
         :func:`~satplanner.world.compiled.one_off_seconds`), so ``wall_time_s`` is the warm time of the
         search itself.
         """
-        return self._timed(lambda: self._plan(problem))
+        return self._timed(self._plan, problem)
 
-    def _timed(self, solve: Callable[[], PlanResult]) -> PlanResult:
-        """Run ``solve`` after the one-off :meth:`load`, timing both apart (see :meth:`plan`)."""
+    _loaded = False
+    """Whether :meth:`load` has run (a class default, so the first read needs no ``getattr`` fallback)."""
+
+    def _timed(self, solve: Callable[..., PlanResult], *args: Any) -> PlanResult:
+        """Run ``solve(*args)`` after the one-off :meth:`load`, timing both apart (see :meth:`plan`)."""
         load_s = 0.0
-        if not getattr(self, "_loaded", False):
+        if not self._loaded:
             t0 = time.perf_counter()
             self.load()
             self._loaded = True
             load_s = time.perf_counter() - t0
         booked = one_off_seconds()
         t0 = time.perf_counter()
-        result = solve()
+        result = solve(*args)
         wall_s = time.perf_counter() - t0
         paid = one_off_seconds() - booked  # kernels first loaded (or compiled) inside this search
         result.wall_time_s = wall_s - paid

@@ -16,17 +16,22 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-_ledger = threading.local()
+class _Ledger(threading.local):
+    seconds = 0.0
+    """A class attribute, so a thread that booked nothing reads 0 without an AttributeError (1-2 µs a read)."""
+
+
+_ledger = _Ledger()
 _jitted: dict[Callable[..., Any], Callable[..., Any]] = {}
 
 
 def one_off_seconds() -> float:
     """Seconds this thread has spent importing numba and loading or compiling kernels (only ever grows)."""
-    return float(getattr(_ledger, "seconds", 0.0))
+    return _ledger.seconds
 
 
 def _book(seconds: float) -> None:
-    _ledger.seconds = one_off_seconds() + seconds
+    _ledger.seconds += seconds
 
 
 def compiled_kernel(fn: Callable[..., Any]) -> Callable[..., Any]:

@@ -24,11 +24,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from satplanner.world.compiled import compiled_kernel
 from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
-from satplanner.world.hexmap import HexMap
+from satplanner.world.hexmap import CellList, HexMap
 
 HEURISTICS = ("euclidean", "hex")
 """A*'s heuristics: the paper's Euclidean distance between cell centres (Eq. 2), or the exact
@@ -50,7 +49,8 @@ _STEPS = np.array(OFFSET_STEPS, dtype=np.int64).reshape(-1)
 class SearchOutcome:
     """Result of one search: the path (odd-r offset cells), expanded and generated counts."""
 
-    path: list[Offset] | None
+    path: CellList | None
+    """Start to goal, converted from the kernel's flat indices when first read (most callers only count it)."""
     expanded: int
     generated: int
     closed: np.ndarray
@@ -62,15 +62,21 @@ class _Buffers:
 
     A query does not refill them: ``seen[v] == stamp`` says ``g[v]``/``parent[v]``/``pos[v]`` belong
     to the current query, ``seen[v] == -stamp`` that ``v`` is closed; the stamp grows by one per query.
+    ``ints`` holds the rows seen, g, parent, pos and the heap's nodes: one argument instead of five saves
+    0.6 µs of numba's argument unboxing per query (of 2.7 µs for a 15-move query on 1024²). ``order`` has
+    room for the closed cells and, after them, the path (every path cell is closed: at most ``2n``).
     """
 
     def __init__(self, n: int, as_lists: bool = False) -> None:
-        def new(dtype: type) -> Any:
-            return [0] * n if as_lists else np.zeros(n, dtype)  # lists: the uncompiled kernels index them faster
-
-        self.seen, self.g, self.parent, self.pos, self.order = (new(np.int64) for _ in range(5))
-        self.heap_key, self.heap_node = new(np.float64), new(np.int64)
+        if as_lists:  # the uncompiled kernels index lists faster
+            self.ints: Any = [[0] * n for _ in range(5)]
+            self.order: Any = [0] * (2 * n)
+            self.heap_key: Any = [0.0] * n
+        else:
+            self.ints, self.order, self.heap_key = np.zeros((5, n), np.int64), np.zeros(2 * n, np.int64), np.zeros(n)
         self.stamp = 0
+        self.blocked: Any = None
+        """The map's flat occupancy, set by :func:`_buffers`."""
 
     def next_stamp(self) -> int:
         self.stamp += 1
@@ -85,6 +91,7 @@ def _buffers(hexmap: HexMap) -> _Buffers:
     buf: _Buffers | None = getattr(local, "buffers", None)
     if buf is None:
         buf = local.buffers = _Buffers(hexmap.width * hexmap.height)
+        buf.blocked = hexmap.blocked.reshape(-1)  # kept: a new view per query costs 0.2 µs (7% of a short query)
     return buf
 
 
@@ -113,7 +120,9 @@ def load_kernels(force: bool = False) -> None:
 
 def _compiled_wanted(cells: int) -> bool:
     """True when this query should run compiled (see :func:`load_kernels`); loads the kernels if so."""
-    if not _compiled and cells <= SMALL_MAP_CELLS and _interpreted_s < INTERPRETED_BUDGET_S:
+    if _compiled:
+        return True
+    if cells <= SMALL_MAP_CELLS and _interpreted_s < INTERPRETED_BUDGET_S:
         return False
     load_kernels(force=True)
     return True
@@ -134,32 +143,34 @@ def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | Non
     blocked: Any
     steps: Any
     if compiled:
-        kernel, blocked, steps, buf = compiled_kernel(fn), hexmap.blocked.reshape(-1), _STEPS, _buffers(hexmap)
+        buf = _buffers(hexmap)
+        kernel, blocked, steps = compiled_kernel(fn), buf.blocked, _STEPS
     else:
         kernel, blocked, steps, buf = fn, hexmap.blocked.reshape(-1).tolist(), _STEPS.tolist(), _Buffers(w * h, True)
     stamp = buf.next_stamp()
     t0 = time.perf_counter()
     if heuristic is None:
-        nclosed, generated = kernel(blocked, w, h, steps, s, t, stamp, buf.seen, buf.parent, buf.order)
+        nclosed, generated, moves = kernel(blocked, w, h, steps, s, t, stamp, buf.ints, buf.order)
     else:
-        nclosed, generated = kernel(
-            blocked, w, h, steps, s, t, heuristic == "hex", stamp,
-            buf.seen, buf.g, buf.parent, buf.pos, buf.order, buf.heap_key, buf.heap_node,
-        )  # fmt: skip
+        nclosed, generated, moves = kernel(
+            blocked, w, h, steps, s, t, heuristic == "hex", stamp, buf.ints, buf.order, buf.heap_key
+        )
     if not compiled:
         _interpreted_s += time.perf_counter() - t0
-    order = np.array(buf.order[:nclosed], dtype=np.int64)
-    found = nclosed > 0 and order[-1] == t
-    return SearchOutcome(_walk_back(hexmap, buf.parent, s, t) if found else None, int(nclosed), int(generated), order)
+    # The closed cells, then the path if any, in one copy (the buffers serve the next query).
+    cells = buf.order[: nclosed + moves + 1].copy() if compiled else np.array(buf.order[: nclosed + moves + 1])
+    path = CellList(cells[nclosed:], w) if moves >= 0 else None
+    return SearchOutcome(path, nclosed, generated, cells[:nclosed])
 
 
-def _astar(blocked, w, h, steps, s, t, use_hex, stamp, seen, g, parent, pos, order, hkey, hnode):  # type: ignore[no-untyped-def]
-    """A* over flat indices; returns (closed count, generated). Closed cells land in ``order``.
+def _astar(blocked, w, h, steps, s, t, use_hex, stamp, ints, order, hkey):  # type: ignore[no-untyped-def]
+    """A* over flat indices; returns (closed count, generated, moves). See :func:`_dijkstra` for ``order``.
 
     The open list is an indexed binary heap on ``(g + (1+1e-9) h, index)`` with decrease-key: it
     pops cells in the order a heap of tuples with lazy deletion pops their live entries, so the
     expansion order (and the generated count, one per improvement of ``g``) is unchanged.
     """
+    seen, g, parent, pos, hnode = ints[0], ints[1], ints[2], ints[3], ints[4]
     c = SQRT3 / 2.0
     ty = t // w
     tx = t - ty * w
@@ -197,8 +208,16 @@ def _astar(blocked, w, h, steps, s, t, use_hex, stamp, seen, g, parent, pos, ord
         seen[u] = -stamp
         order[nclosed] = u
         nclosed += 1
-        if u == t:
-            break
+        if u == t:  # walk the path back into order[nclosed:] (inlined: numba compiles one function)
+            moves, v = 0, t
+            while v != s:
+                v = parent[v]
+                moves += 1
+            v = t
+            for i in range(nclosed + moves, nclosed - 1, -1):
+                order[i] = v
+                v = parent[v]
+            return nclosed, generated, moves
         gu = g[u] + 1
         uy = u // w
         ux = u - uy * w
@@ -240,16 +259,19 @@ def _astar(blocked, w, h, steps, s, t, use_hex, stamp, seen, g, parent, pos, ord
             hkey[i] = key
             hnode[i] = v
             pos[v] = i
-    return nclosed, generated
+    return nclosed, generated, -1
 
 
-def _dijkstra(blocked, w, h, steps, s, t, stamp, seen, parent, queue):  # type: ignore[no-untyped-def]
+def _dijkstra(blocked, w, h, steps, s, t, stamp, ints, queue):  # type: ignore[no-untyped-def]
     """Dijkstra for unit costs with a FIFO bucket queue (Dial's algorithm); stops when the goal is expanded.
 
     A FIFO queue pops nodes in non-decreasing g and, within equal g, in insertion order:
     the expansion order of a heap Dijkstra keyed by (g, insertion), without the log factor.
-    Returns (expanded count, generated); the expanded cells are ``queue[:expanded]``.
+    Returns (expanded count, generated, moves): the expanded cells are ``queue[:expanded]``, and when the
+    goal was reached (``moves`` ≥ 0; -1: unreachable) the path from start to goal follows them. The path is
+    walked back here rather than in Python: on a 128-move maze path that loop cost more than the search.
     """
+    seen, parent = ints[0], ints[2]
     head, tail = 0, 1
     queue[0] = s
     seen[s] = stamp
@@ -257,8 +279,16 @@ def _dijkstra(blocked, w, h, steps, s, t, stamp, seen, parent, queue):  # type: 
     while head < tail:
         u = queue[head]
         head += 1
-        if u == t:
-            break
+        if u == t:  # walk the path back into queue[head:] (inlined: numba compiles one function)
+            moves, v = 0, t
+            while v != s:
+                v = parent[v]
+                moves += 1
+            v = t
+            for i in range(head + moves, head - 1, -1):
+                queue[i] = v
+                v = parent[v]
+            return head, tail, moves
         uy = u // w
         ux = u - uy * w
         par = uy & 1
@@ -273,16 +303,7 @@ def _dijkstra(blocked, w, h, steps, s, t, stamp, seen, parent, queue):  # type: 
                 parent[v] = u
                 queue[tail] = v
                 tail += 1
-    return head, tail
-
-
-def _walk_back(hexmap: HexMap, parent: npt.NDArray[np.int64], s: int, t: int) -> list[Offset]:
-    chain = [t]
-    u = t
-    while u != s:
-        u = int(parent[u])
-        chain.append(u)
-    return list(reversed(hexmap.cells(chain)))
+    return head, tail, -1
 
 
 def bfs_distances(hexmap: HexMap, source: Offset) -> np.ndarray:
@@ -301,3 +322,16 @@ def bfs_distances(hexmap: HexMap, source: Offset) -> np.ndarray:
                 dist[v] = du
                 queue.append(v)
     return np.array(dist, dtype=np.int64).reshape(hexmap.height, hexmap.width)
+
+
+def bare_kernel(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | None) -> Callable[[], object]:
+    """A call of the compiled kernel alone on this query, with everything :func:`best_first` prepares done once:
+    the reference against which ``satplanner experiment scale`` measures what the Python around it costs."""
+    load_kernels(force=True)
+    best_first(hexmap, start, goal, heuristic)  # the kernel's first call: the registry then holds numba's dispatcher
+    buf, s, t, w, h = _buffers(hexmap), hexmap.index(start), hexmap.index(goal), hexmap.width, hexmap.height
+    if heuristic is None:
+        dijkstra = compiled_kernel(_dijkstra)
+        return lambda: dijkstra(buf.blocked, w, h, _STEPS, s, t, buf.next_stamp(), buf.ints, buf.order)
+    astar, use_hex = compiled_kernel(_astar), heuristic == "hex"
+    return lambda: astar(buf.blocked, w, h, _STEPS, s, t, use_hex, buf.next_stamp(), buf.ints, buf.order, buf.heap_key)
