@@ -46,7 +46,7 @@ def good_db(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
         conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
     table = CliRunner().invoke(app, ["table", str(db), "--json"])
     assert table.exit_code == 0, table.output
-    return db, table.output
+    return db, table.stdout
 
 
 def satplanner(*args: str) -> subprocess.CompletedProcess[str]:

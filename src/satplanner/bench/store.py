@@ -378,17 +378,24 @@ class ResultsDB:
         """The stored rows of one configuration on one dataset in trial order, less those failing their checksum.
 
         Every reader below reads through here, so a damaged row is counted nowhere; it is kept in :attr:`damaged`.
-        Text is decoded leniently here, so a bit flip that breaks a row's UTF-8 fails that row's checksum alone.
+        Text that is not UTF-8 (a bit flip can make it so) is read again leniently, so it fails that row's checksum
+        alone rather than the whole read.
         """
-        self.conn.text_factory = _lenient_text
+        query = (
+            f"SELECT {_COLUMNS}, {'checksum' if self._checksummed else 'NULL'} FROM trials "
+            "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id"
+        )
+        args = (key.spec.name, key.config_hash, key.prompt_version, dataset_hash)
         try:
-            found = self.conn.execute(
-                f"SELECT {_COLUMNS}, {'checksum' if self._checksummed else 'NULL'} FROM trials "
-                "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id",
-                (key.spec.name, key.config_hash, key.prompt_version, dataset_hash),
-            ).fetchall()
-        finally:
-            self.conn.text_factory = str
+            found = self.conn.execute(query, args).fetchall()
+        except sqlite3.OperationalError as exc:
+            if "decode" not in str(exc):
+                raise
+            self.conn.text_factory = _lenient_text
+            try:
+                found = self.conn.execute(query, args).fetchall()
+            finally:
+                self.conn.text_factory = str
         rows = []
         for *values, stored in found:
             if self._checksummed and stored != checksum(values):
@@ -537,8 +544,11 @@ def _stored_row(key: SpecKey, dataset_hash: str, o: TrialOutcome) -> StoredRow:
 
 
 def checksum(values: Sequence[Any]) -> str:
-    """A trials row's checksum: BLAKE2b-128 of its fifteen stored values as JSON (a changed bit changes it)."""
-    return hashlib.blake2b(json.dumps(list(values)).encode(), digest_size=16).hexdigest()
+    """A trials row's checksum: BLAKE2b-128 of its fifteen stored values' Python ``repr`` (a changed bit changes it).
+
+    ``repr`` tells the types apart (``1``, ``1.0``, ``'1'``) and gives floats exactly.
+    """
+    return hashlib.blake2b(repr(list(values)).encode(), digest_size=16).hexdigest()
 
 
 def _lenient_text(data: bytes) -> str:
