@@ -59,6 +59,17 @@ FAULTS: dict[str, str] = {
     "file-empty-scen": "Files: .scen with only its header",
     "file-map-path": "Files: .scen naming a map elsewhere, or a non-map file",
     "file-markup": "Files: rich markup in file names",
+    "map-header-size": "Files: .map header of 10^12 columns or rows over one short row",
+    "scen-climbing": "Files: .scen map paths climbing out (../../ok.map, ../../../../etc/passwd, a link out)",
+    # map import and command-line input
+    "import-special-image": "Map import: the image a FIFO, /dev/zero, a folder or over 64 MB",
+    "import-hostile-values": "Map import: mode 5,000 deep, a 23-digit pixel, resolution 1e308 or 1e6, "
+    "--cell-size 1e-9, a NUL in the image name, a 200 M-pixel PNG, a 5,000-digit number",
+    "import-alias-bomb": "Map import: a YAML alias bomb (9 levels x 9 aliases), one alias",
+    "import-origin": "Map import: origin .inf, .nan, 1e300, a map reaching past 10,000 km; a frame file's .inf",
+    "spec-depth": "Planner spec nested 500 deep",
+    "output-folders": "Command line: --out, --csv, --parquet, --markdown into a missing folder; "
+    "--dask-scheduler 'not a url'",
     "view-hostile-text": "Trace page: <!--<script>, </script>, markup and entities in every text field",
 }
 

@@ -7,30 +7,17 @@ error echoes a line of a file that is not a map; file names are printed literall
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from fault_cli import assert_one_line_error, satplanner
 from fault_table import record
 
 from satplanner.errors import InputError
 from satplanner.world.mapio import read_map
 from satplanner.world.scenario import load_trials
 
-ROOT = Path(__file__).resolve().parents[2]
 MAP = "type hex-odd-r\nheight 2\nwidth 3\nmap\n...\n.@.\n"
-
-
-def satplanner(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-    return subprocess.run([sys.executable, "-m", "satplanner", *args], capture_output=True, text=True, env=env,
-                          timeout=60, cwd=cwd)  # fmt: skip
-
-
-def assert_one_line_error(out: subprocess.CompletedProcess[str], cause: str) -> None:
-    assert out.returncode == 2, out.stdout + out.stderr
-    assert "Traceback" not in out.stderr and out.stderr.count("error:") == 1 and cause in out.stderr, out.stderr
 
 
 def scen(path: Path, *lines: str, bom: bool = False) -> Path:
@@ -108,8 +95,11 @@ def test_map_paths_are_relative_to_the_scenario_and_non_maps_are_not_echoed(tmp_
         load_trials(scen(inner / "abs.scen", line(str(secret))))
     with pytest.raises(InputError, match="absolute"):
         load_trials(scen(inner / "etc.scen", line("/etc/passwd")))
-    with pytest.raises(InputError) as info:  # relative, but not a map: nothing of it is echoed
-        load_trials(scen(inner / "rel.scen", line("../secret.txt")))
+    with pytest.raises(InputError, match="outside"):  # relative, but out of the .scen's folder: not opened
+        load_trials(scen(inner / "up.scen", line("../secret.txt")))
+    (inner / "notes.txt").write_text(secret.read_text())
+    with pytest.raises(InputError) as info:  # beside the .scen, but not a map: nothing of it is echoed
+        load_trials(scen(inner / "rel.scen", line("notes.txt")))
     assert "hunter2" not in str(info.value) and "map file" in str(info.value)
     out = satplanner("bench", "--scen", str(inner / "rel.scen"), "--db", str(tmp_path / "r.sqlite"))
     assert_one_line_error(out, "is this a map file")
@@ -118,7 +108,7 @@ def test_map_paths_are_relative_to_the_scenario_and_non_maps_are_not_echoed(tmp_
     assert_one_line_error(out, "is this a map file")
     assert "hunter2" not in out.stderr
     assert len(load_trials(scen(inner / "ok.scen", line()))) == 1  # a map beside the .scen still loads
-    record("file-map-path", 5, "absolute paths refused; a non-map named: nothing of it echoed")
+    record("file-map-path", 6, "absolute paths refused; a non-map named: nothing of it echoed")
 
 
 def test_file_names_are_printed_literally(tmp_path: Path) -> None:
