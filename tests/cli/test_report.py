@@ -10,11 +10,18 @@ import pytest
 from test_cli import run
 
 from satplanner.bench.report import embed_json
+from satplanner.bench.store import ResultsDB
+from satplanner.testing.llm_server import SECRET, FakeLLMServer, greedy
 from satplanner.world.dataset import write_dataset
 from satplanner.world.scenario import load_trials
 
-PLANNERS = ("astar", "satplanner", "satplanner:max_steps=3")
-"""A* (the trade-off's reference), SATPlanner, and SATPlanner out of moves (failures of kind ``budget``)."""
+PLANNERS = (
+    "astar",
+    "satplanner",
+    "satplanner:max_steps=3",
+    "satplanner:reasoner=llm(model=M,base_url={url},max_calls=60)",
+)
+"""A* (the trade-off's reference), SATPlanner, SATPlanner out of moves (failures of kind ``budget``), and an LLM."""
 
 
 @pytest.fixture(scope="module")
@@ -22,8 +29,11 @@ def results(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A folder with a 2-map, 6-trial benchmark database (``r.sqlite``) and the trace of its first trial."""
     root = tmp_path_factory.mktemp("report")
     write_dataset(root / "data", maps=2, pairs=3, seed=1)
-    bench = run("bench", "--scen", str(root / "data"), *(f"--planner={p}" for p in PLANNERS), "--db",
-                str(root / "r.sqlite"), "--workers", "1", "-q")  # fmt: skip
+    with pytest.MonkeyPatch.context() as env, FakeLLMServer(greedy()) as server:
+        env.setenv("OPENAI_API_KEY", SECRET)
+        planners = [f"--planner={p.format(url=server.url)}" for p in PLANNERS]
+        bench = run("bench", "--scen", str(root / "data"), *planners, "--db", str(root / "r.sqlite"), "--workers",
+                    "1", "-q")  # fmt: skip
     assert bench.returncode == 0, bench.stderr
     first = load_trials(sorted((root / "data").glob("*.scen"))[0])[0]
     (root / "traces").mkdir()
@@ -34,6 +44,11 @@ def results(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return root
 
 
+def page_json(page: Path) -> dict:
+    """The data a written page embeds."""
+    return json.loads(re.search(r'<script type="application/json" id="data">(.*?)</script>', page.read_text(), re.S)[1])
+
+
 def write(results: Path, *extra: str) -> Path:
     out = run("report", str(results / "r.sqlite"), "--out", str(results / "report.html"), *extra)
     assert out.returncode == 0, out.stderr
@@ -41,23 +56,31 @@ def write(results: Path, *extra: str) -> Path:
 
 
 def test_the_page_holds_the_tables_and_is_self_contained(results: Path) -> None:
-    page = write(results).read_text()
+    data = page_json(write(results))
+    page = (results / "report.html").read_text()
     assert "Table I — planners on 6 of 6 trials" in page and "paper: Success" in page and "25.97" in page
-    assert "<script src" not in page and "<link" not in page and "url(" not in page
-    assert set(re.findall(r"https?://[^\"' )]+", page)) == {"http://www.w3.org/2000/svg"}  # a namespace, not a fetch
-    data = json.loads(re.search(r'<script type="application/json" id="data">(.*?)</script>', page, re.S).group(1))
-    assert [s["label"] for s in data["specs"]] == list(PLANNERS)
-    assert len(data["trials"]) == 3 * 6 and len(data["maps"]) == 2
-    assert {t[8] for t in data["trials"]} == {None, "budget"}
+    assert "<script src" not in page and "<link" not in page and "url(" not in page and "@import" not in page
+    assert not re.search(r"(src|href|action)\s*=\s*[\"']?\w+:", page)  # nothing fetched (the LLM's URL is text)
+    assert [s["label"].split("(")[0] for s in data["specs"]] == [p.split("(")[0] for p in PLANNERS]
+    assert len(data["trials"]) == 4 * 6 and len(data["maps"]) == 2
+    assert "LLM rows: who decided" in page and "give their scenario files (--scen)" in page
+    assert "The plots and the trials: every stored trial (4 planner specs on dataset" in page
+    assert {t[8] for t in data["trials"]} >= {None, "budget"}
     assert {p["label"] for p in data["tradeoff"]} >= {"satplanner", "paper, Table I"}
 
 
 def test_a_stored_trace_is_linked_from_its_trial(results: Path) -> None:
-    page = write(results, "--traces", str(results / "traces")).read_text()
-    data = json.loads(re.search(r'id="data">(.*?)</script>', page, re.S).group(1))
+    data = page_json(write(results, "--traces", str(results / "traces")))
     linked = [(data["specs"][t[0]]["label"], t[9]) for t in data["trials"] if t[9]]
     assert linked == [("satplanner", "report-traces/first.html")]  # the default spec's first trial only
     assert "turn-number" in (results / "report-traces" / "first.html").read_text()
+
+
+def test_with_the_scenario_files_the_llm_leaderboard_is_drawn(results: Path) -> None:
+    page = write(results, "--scen", str(results / "data")).read_text()
+    board = page[page.index("LLM leaderboard on dataset") :]
+    assert "6 trials" in board and "SPL" in board and "model share" in board
+    assert re.search(r"<tr data-planner=\"satplanner:reasoner=llm\(model=M,[^\"]*\"><td>satplanner:reasoner", board)
 
 
 def test_embedded_data_cannot_close_its_script() -> None:
@@ -74,10 +97,12 @@ def test_embedded_data_cannot_close_its_script() -> None:
         (["{db}", "--out", "{tmp}/x.png"], "--out must end in .html"),
         (["{db}", "--out", "{tmp}/x.html", "--run", "99"], "the database has no run 99"),
         (["{db}", "--out", "{tmp}/x.html", "--traces", "{tmp}"], "no trace (*.jsonl) in this folder"),
+        (["{tmp}/empty.sqlite", "--out", "{tmp}/x.html"], "the database holds no trial"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(results: Path, tmp_path: Path, args: list[str], message: str) -> None:
     (tmp_path / "junk.sqlite").write_text("not a database\n")
+    ResultsDB(tmp_path / "empty.sqlite").close()
     out = run("report", *[a.format(tmp=tmp_path, db=results / "r.sqlite") for a in args])
     assert out.returncode == 2 and message in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert not (tmp_path / "x.html").exists()
@@ -88,20 +113,23 @@ def test_the_filters_change_what_the_page_shows(browser, results: Path) -> None:
     from selenium.webdriver.support.ui import Select
 
     page = write(results, "--traces", str(results / "traces"))
+    trials, specs, tradeoff = (page_json(page)[k] for k in ("trials", "specs", "tradeoff"))
+    drawn = [t for t in trials if t[3] and t[4] and t[5]]  # successful, with a search space
     browser.get(page.as_uri())
     find, every = browser.find_element, browser.find_elements
     dots = lambda: len(every(By.CSS_SELECTOR, "#scatter circle"))  # noqa: E731
     listed = lambda column: [r.text for r in every(By.CSS_SELECTOR, f"#trials tbody td:nth-child({column})")]  # noqa: E731
-    assert find(By.ID, "shown").text == "18 of 18 trials" and dots() == 12  # the budget runs' trials failed
+    assert find(By.ID, "shown").text == f"{len(trials)} of {len(trials)} trials" and dots() == len(drawn)
     find(By.CSS_SELECTOR, "#f-planners input[value='astar']").click()  # A* off: its points, rows and table row go
-    assert dots() == 6 and "astar" not in listed(1)
+    assert dots() == len([t for t in drawn if specs[t[0]]["label"] != "astar"]) and "astar" not in listed(1)
     assert not find(By.CSS_SELECTOR, "table.bench tr[data-planner='astar']").is_displayed()
-    assert len(every(By.CSS_SELECTOR, "#tradeoff circle")) == 3  # satplanner and the paper's two
+    assert len(every(By.CSS_SELECTOR, "#tradeoff circle")) == len(tradeoff)  # A* is the reference, not a point
     Select(find(By.ID, "f-kind")).select_by_visible_text("failed: budget")
-    assert set(listed(4)) == {"budget"} and len(listed(4)) == 6 and dots() == 0
+    assert listed(4) == ["budget"] * 6 and dots() == 0
     Select(find(By.ID, "f-kind")).select_by_index(0)
     Select(find(By.ID, "f-map")).select_by_index(1)
-    assert len(set(listed(2))) == 1 and find(By.ID, "shown").text == "6 of 18 trials"
+    on_map = [t for t in trials if t[1] == 0 and specs[t[0]]["label"] != "astar"]
+    assert len(set(listed(2))) == 1 and find(By.ID, "shown").text == f"{len(on_map)} of {len(trials)} trials"
     find(By.CSS_SELECTOR, "#scatter circle").click()  # a picked trial heads the list
     assert find(By.CSS_SELECTOR, "#trials tbody tr").get_attribute("class") == "chosen"
     errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]

@@ -171,10 +171,14 @@ def board_row(
         fail_distance=_mean([distance(o.path[-1], trials[o.trial_id].goal) for o in failed]),
         unreachable_accuracy=_mean([o.failure_kind == FailureKind.UNREACHABLE.value for o in cut]),
     )
-    llm = [o.details.get("reasoner_stats", {}) for o in outcomes]
-    if not any("calls" in s for s in llm):
+    if not prompted_a_model(outcomes):
         return row
-    return _with_model_columns(row, outcomes, llm)
+    return _with_model_columns(row, outcomes, [o.details.get("reasoner_stats", {}) for o in outcomes])
+
+
+def prompted_a_model(outcomes: Sequence[Outcome]) -> bool:
+    """True when the trials' reasoner called a model (its stats count calls): a row with the model's columns."""
+    return any("calls" in o.details.get("reasoner_stats", {}) for o in outcomes)
 
 
 def _identity(label: str, outcomes: Sequence[Outcome]) -> dict[str, str]:
@@ -279,39 +283,43 @@ def bound_outcomes(bound: str, reasoner: str, mode: str, trials: Sequence[Trial]
 # --- rendering ----------------------------------------------------------------------------------------
 
 
+BOARD_HEADERS = (
+    "row", "model", "reasoner", "mode", "success", "SPL", "optimal", "feasible", "dist. on failure", "model share",
+    "illegal", "identical", "calls", "prompt tok", "latency med / p95 s", "agrees with rule", "label A (blind)",
+)  # fmt: skip
+"""The leaderboard's columns, as every rendering heads them (:func:`board_cells`)."""
+
+
+def board_cells(r: BoardRow) -> list[str]:
+    """One row's cells under :data:`BOARD_HEADERS`, as text (the label cut by :func:`short_label`)."""
+    return [
+        short_label(r.label),
+        r.model,
+        r.reasoner,
+        r.mode,
+        _pct(r.success),
+        _num(r.spl, ".3f"),
+        _pct(r.optimal),
+        _pct(r.feasible),
+        _num(r.fail_distance, ".1f"),
+        _pct(r.model_share),
+        _pct(r.illegal),
+        str(r.identical) if r.calls is not None else "—",
+        _num(r.calls, ".1f"),
+        _num(r.prompt_tokens, ".0f"),
+        "—" if r.latency_median_s is None else f"{r.latency_median_s:.1f} / {r.latency_p95_s or 0:.1f}",
+        _pct(r.agrees_with_rule),
+        "—" if r.first_label is None else f"{_pct(r.first_label)} ({_pct(r.first_label_blind)})",
+    ]
+
+
 def markdown(rows: Sequence[BoardRow], title: str) -> str:
     """The leaderboard as a Markdown table (the classical and bound rows, then the models)."""
-    head = (
-        "| row | model | reasoner | mode | success | SPL | optimal | feasible | dist. on failure | model share | "
-        "illegal | identical | calls | prompt tok | latency med / p95 s | agrees with rule | label A (blind) |"
-    )
-    lines = [f"**{title}**", "", head, "|" + "---|" * (head.count("|") - 1)]
+    head = "| " + " | ".join(BOARD_HEADERS) + " |"
+    lines = [f"**{title}**", "", head, "|" + "---|" * len(BOARD_HEADERS)]
     for r in rows:
-        lines.append(
-            "| "
-            + " | ".join(
-                [
-                    f"`{short_label(r.label)}`",
-                    r.model,
-                    r.reasoner,
-                    r.mode,
-                    _pct(r.success),
-                    _num(r.spl, ".3f"),
-                    _pct(r.optimal),
-                    _pct(r.feasible),
-                    _num(r.fail_distance, ".1f"),
-                    _pct(r.model_share),
-                    _pct(r.illegal),
-                    str(r.identical) if r.calls is not None else "—",
-                    _num(r.calls, ".1f"),
-                    _num(r.prompt_tokens, ".0f"),
-                    "—" if r.latency_median_s is None else f"{r.latency_median_s:.1f} / {r.latency_p95_s or 0:.1f}",
-                    _pct(r.agrees_with_rule),
-                    "—" if r.first_label is None else f"{_pct(r.first_label)} ({_pct(r.first_label_blind)})",
-                ]
-            )
-            + " |"
-        )
+        label, *cells = board_cells(r)
+        lines.append("| " + " | ".join([f"`{label}`", *cells]) + " |")
     return "\n".join(lines) + "\n"
 
 

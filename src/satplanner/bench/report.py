@@ -1,12 +1,15 @@
 """A results database as one self-contained HTML page (``satplanner report DB --out report.html``).
 
-The page shows, over the runs it names at its top, Table I and Table II with the paper's numbers beside
-(the cells of :func:`~satplanner.bench.tables.text_table`, the same as the terminal's), the LLM rows' usage
-when there are LLM rows, the path/cells trade-off (:mod:`satplanner.bench.tradeoff`, against A* on the full
-map when a run holds it), a per-trial scatter of search space against path length and a list of the
-trials, with filters by planner, map and outcome (success or failure kind). A SATPlanner trace (``plan
---trace``) given in ``traces`` is written as its trace view (:mod:`satplanner.agent.trace_html`) beside
-the page and linked from the stored trials that drove its path on its map.
+The page shows Table I and Table II of the latest run of each (or of the runs named) with the paper's
+numbers beside (the cells of :func:`~satplanner.bench.tables.text_table`, the same as the terminal's) and
+the LLM rows' usage; then, over every stored trial (or the named runs', :mod:`satplanner.bench.selection`,
+said on the page), the path/cells trade-off (:mod:`satplanner.bench.tradeoff`, against A* on the full map
+where it is stored), a per-trial scatter of search space against path length and a list of the trials, with
+filters by planner, map and outcome (success or failure kind). Given the trials' scenario files, it adds the
+LLM leaderboard (:mod:`satplanner.bench.leaderboard`, whose feasibility and distances need the maps). A
+SATPlanner trace (``plan --trace``) given in ``traces`` is written as its trace view
+(:mod:`satplanner.agent.trace_html`) beside the page and linked from the stored trials that drove its path
+on its map.
 
 The plots are hand-written SVG drawn by a few hundred lines of inline JavaScript, not a plotting library:
 the page stays small (plotly's bundle alone would be about 3.5 MB per page) and needs no network, and two
@@ -29,22 +32,31 @@ import matplotlib
 
 from satplanner.agent.trace import TraceView
 from satplanner.agent.trace_html import embed_json, write_trace_html
+from satplanner.bench.benchmark import scenario_files
 from satplanner.bench.figures import planner_colour
-from satplanner.bench.leaderboard import Outcome
+from satplanner.bench.leaderboard import (
+    BASELINES,
+    BOARD_HEADERS,
+    Outcome,
+    board_cells,
+    board_row,
+    prompted_a_model,
+    shortest_lengths,
+)
 from satplanner.bench.llm_usage import usage_cells, usage_headers
+from satplanner.bench.selection import chosen_runs, select
 from satplanner.bench.specs import SpecKey
 from satplanner.bench.store import ResultsDB, RunInfo
 from satplanner.bench.tables import BenchTable, compute_table, text_table
 from satplanner.bench.tradeoff import REFERENCE, TradeoffPoint, cells_used, paper_points, tradeoff_point
 from satplanner.errors import InputError
+from satplanner.world.scenario import Trial, load_trials
 
 TEMPLATE = "report_view.html"
 """The page (HTML, CSS and JavaScript, beside this module) with ``__TITLE__``, ``__BODY__`` and ``__DATA__``."""
 
-KINDS = ("table1", "table2", "tradeoff", "llm", "agent")
-"""The run kinds a report covers by default (the latest run of each that the database holds)."""
-
 TABLE_KINDS = ("table1", "table2")
+"""The run kinds that are a table: by default the page shows the latest run of each."""
 
 TraceKey = tuple[str, tuple[tuple[int, int], ...]]
 """A trial as a trace knows it: the map's name and the path driven."""
@@ -59,18 +71,12 @@ class ReportRun:
 
 
 def report_runs(db: ResultsDB, run_ids: list[int] | None = None) -> list[ReportRun]:
-    """The runs ``run_ids`` names, else the latest run of each of :data:`KINDS` the database holds."""
+    """The runs ``run_ids`` names, else the latest Table I and Table II runs the database holds."""
     if run_ids:
-        infos = [db.run(rid) for rid in dict.fromkeys(run_ids)]
+        infos = chosen_runs(db, run_ids, latest=False)
     else:
-        infos = []
-        for kind in KINDS:
-            try:
-                infos.append(db.run(None, kind))
-            except InputError:  # no run of that kind
-                continue
-        if not infos:
-            infos = [db.run()]  # the latest run whatever its kind, or the store's one-line error
+        latest = {info.kind: info for info in db.runs()}
+        infos = [latest[kind] for kind in TABLE_KINDS if kind in latest]
     return [ReportRun(i, compute_table(db, i) if i.kind in TABLE_KINDS else None) for i in infos]
 
 
@@ -113,16 +119,6 @@ def _colours(keys: list[SpecKey]) -> list[str]:
     return out
 
 
-def _unique_keys(runs: list[ReportRun]) -> list[tuple[SpecKey, str]]:
-    """Every (spec, dataset) of the runs once, in run order (a spec in two runs on one dataset is one set)."""
-    seen: dict[tuple[str, str, str, str], tuple[SpecKey, str]] = {}
-    for run in runs:
-        for key in run.info.keys:
-            ident = (key.spec.name, key.config_hash, key.prompt_version, run.info.dataset_hash)
-            seen.setdefault(ident, (key, run.info.dataset_hash))
-    return list(seen.values())
-
-
 def _trial_row(spec: int, maps: dict[str, int], row: dict[str, Any], trace: str | None) -> list[Any]:
     """One trial as the page's compact array (see ``COLUMNS`` in the page's script)."""
     kind = row["failure_kind"]
@@ -133,37 +129,52 @@ def _trial_row(spec: int, maps: dict[str, int], row: dict[str, Any], trace: str 
     ]  # fmt: skip
 
 
-def page_data(db: ResultsDB, runs: list[ReportRun], links: dict[TraceKey, str]) -> dict[str, Any]:
+@dataclass(frozen=True)
+class Stored:
+    """The stored trials a page shows: (spec key, dataset) pairs, each pair's outcomes (read once), and which."""
+
+    pairs: list[tuple[SpecKey, str]]
+    outcomes: list[list[dict[str, Any]]]
+    what: str
+    """What the trials are, in words (:class:`~satplanner.bench.selection.Selection`)."""
+
+    @classmethod
+    def read(cls, db: ResultsDB, runs: list[RunInfo]) -> Stored:
+        """The trials of ``runs``, or every stored trial when ``runs`` is empty."""
+        chosen = select(db, runs)
+        if not chosen.pairs:
+            raise InputError("the database holds no trial (run satplanner bench first)", db.path)
+        return cls(chosen.pairs, [db.outcomes(key, dataset) for key, dataset in chosen.pairs], chosen.what)
+
+
+def page_data(stored: Stored, links: dict[TraceKey, str]) -> dict[str, Any]:
     """What the page's script draws: specs, maps, trials and trade-off points."""
-    keys = _unique_keys(runs)
     maps: dict[str, int] = {}
     trials = []
-    outcomes = {}
-    for i, (key, dataset) in enumerate(keys):
-        outcomes[i] = db.outcomes(key, dataset)
-        for row in outcomes[i]:
+    for i, ((key, _), rows) in enumerate(zip(stored.pairs, stored.outcomes, strict=True)):
+        for row in rows:
             driven = tuple((int(x), int(y)) for x, y in Outcome.from_stored(row).path)
             trace = links.get((map_of(row["trial_id"]), driven)) if key.spec.name == "satplanner" else None
             trials.append(_trial_row(i, maps, row, trace))
+    keys = [key for key, _ in stored.pairs]
     return {
         "specs": [
-            {"label": k.label, "name": k.spec.name, "colour": c}
-            for (k, _), c in zip(keys, _colours([k for k, _ in keys]), strict=True)
+            {"label": k.label, "name": k.spec.name, "colour": c} for k, c in zip(keys, _colours(keys), strict=True)
         ],
         "maps": list(maps),
         "trials": trials,
-        "tradeoff": _tradeoff(keys, outcomes),
+        "tradeoff": _tradeoff(stored),
     }
 
 
-def _tradeoff(keys: list[tuple[SpecKey, str]], outcomes: dict[int, list[dict[str, Any]]]) -> list[dict[str, Any]]:
+def _tradeoff(stored: Stored) -> list[dict[str, Any]]:
     """The trade-off points of every spec on a dataset where A* on the full map is stored, then the paper's."""
-    reference = {d: i for i, (k, d) in enumerate(keys) if k.spec == REFERENCE}
+    reference = {d: i for i, (k, d) in enumerate(stored.pairs) if k.spec == REFERENCE}
     out = []
-    for i, (key, dataset) in enumerate(keys):
+    for i, (key, dataset) in enumerate(stored.pairs):
         if dataset not in reference or i == reference[dataset]:
             continue
-        point = tradeoff_point(key, outcomes[i], outcomes[reference[dataset]])
+        point = tradeoff_point(key, stored.outcomes[i], stored.outcomes[reference[dataset]])
         if point is not None:
             out.append(_point(point, i))
     return out + [_point(p, None) for p in paper_points()]
@@ -214,30 +225,79 @@ def _run_line(info: RunInfo) -> str:
     )
 
 
-def render_report(db: ResultsDB, runs: list[ReportRun], links: dict[TraceKey, str]) -> str:
-    """The page's HTML."""
+def _leaderboards(stored: Stored, trials: dict[str, Trial]) -> str:
+    """The LLM leaderboard of each dataset whose specs include A* on the full map and a model's row, over ``trials``.
+
+    The oracle and random bounds are left out: they are not stored, ``satplanner experiment llm`` runs them.
+    """
+    astar = BASELINES[0]
+    parts = []
+    for dataset in dict.fromkeys(d for _, d in stored.pairs):
+        mine = [(k, [Outcome.from_stored(o) for o in rows if o["trial_id"] in trials])
+                for (k, d), rows in zip(stored.pairs, stored.outcomes, strict=True) if d == dataset]  # fmt: skip
+        reference = next((outs for k, outs in mine if k.spec == astar and outs), None)
+        if reference is None or not any(prompted_a_model(outs) for _, outs in mine):
+            continue
+        shortest = shortest_lengths(reference)
+        rows = [board_row(k.label, outs, trials, shortest, "model" if prompted_a_model(outs) else "classical")
+                for k, outs in mine if outs]  # fmt: skip
+        title = f"LLM leaderboard on dataset {dataset[:12]} ({len(reference)} trials; bounds: experiment llm)"
+        table = _html_table(list(BOARD_HEADERS), [board_cells(r) for r in rows], [r.label for r in rows])
+        parts.append(f"<section><h2>{html.escape(title)}</h2>{table}</section>")
+    return "".join(parts)
+
+
+def _leaderboard_note(stored: Stored) -> str:
+    """Without scenario files: a line saying the leaderboard needs them, when some row called a model."""
+    if not any(prompted_a_model([Outcome.from_stored(o) for o in rows]) for rows in stored.outcomes):
+        return ""
+    return "<p class=note>The LLM leaderboard needs the maps of the trials: give their scenario files (--scen).</p>"
+
+
+def render_report(
+    db: ResultsDB, runs: list[ReportRun], stored: Stored, links: dict[TraceKey, str], trials: dict[str, Trial] | None
+) -> str:
+    """The page's HTML: the tables of ``runs``, then ``stored``'s trials; with ``trials`` (by id), the leaderboard."""
     e = html.escape
-    scope = "".join(f"<li>{e(_run_line(r.info))}</li>" for r in runs)
-    body = f"<p>The runs shown:</p><ul id=runs>{scope}</ul>" + "".join(_table_section(r) for r in runs if r.table)
+    scope = "".join(f"<li>{e(_run_line(r.info))}</li>" for r in runs) or "<li>no Table I or II run</li>"
+    body = (
+        f"<p>The tables:</p><ul id=runs>{scope}</ul><p id=trials-read>The plots and the trials: {e(stored.what)}.</p>"
+        + "".join(_table_section(r) for r in runs if r.table)
+    )
+    body += _leaderboard_note(stored) if trials is None else _leaderboards(stored, trials)
     template = files("satplanner.bench").joinpath(TEMPLATE).read_text(encoding="utf-8")
     values = {
         "TITLE": e(f"satplanner results: {db.path.name}"),
         "BODY": body,
-        "DATA": embed_json(page_data(db, runs, links)),
+        "DATA": embed_json(page_data(stored, links)),
     }
     return re.sub("__(TITLE|BODY|DATA)__", lambda m: values[m.group(1)], template)  # one pass: nothing filled is read
 
 
-def write_report(db_path: Path, out: Path, run_ids: list[int] | None = None, traces: Path | None = None) -> Path:
-    """Write the report of the database ``db_path`` to ``out`` (.html); traces' views go beside it."""
+def write_report(
+    db_path: Path,
+    out: Path,
+    run_ids: list[int] | None = None,
+    traces: Path | None = None,
+    scen: list[Path] | None = None,
+) -> str:
+    """Write the report of the database ``db_path`` to ``out`` (.html), traces' views beside it; returns which
+    trials it shows, in words.
+
+    ``scen`` (scenario files or folders) gives the trials' maps, for the LLM leaderboard.
+    """
     if out.suffix.lower() not in (".html", ".htm"):
         raise InputError(f"--out must end in .html, got {out.name!r}")
+    trials = None
+    if scen:
+        trials = {t.trial_id: t for f in scenario_files(scen) for t in load_trials(f)}
     with ResultsDB(db_path, create=False) as db:
         runs = report_runs(db, run_ids)
+        stored = Stored.read(db, [r.info for r in runs] if run_ids else [])
         links = {} if traces is None else trace_links(traces, out)
-        page = render_report(db, runs, links)
+        page = render_report(db, runs, stored, links, trials)
     try:
         out.write_text(page, encoding="utf-8")
     except OSError as exc:
         raise InputError(f"cannot write the page: {exc.strerror}", out) from None
-    return out
+    return stored.what

@@ -18,8 +18,14 @@ def report(
         Path | None,
         typer.Option(help="A folder of SATPlanner traces (plan --trace): their views are linked from their trials."),
     ] = None,
+    scen: Annotated[
+        list[Path] | None,
+        typer.Option(help="Scenario files or folders of the trials (repeatable): the maps the LLM leaderboard needs."),
+    ] = None,
 ) -> None:
     """Write DB as an HTML page: Tables I and II beside the paper's, the trade-off and trial plots, filters."""
     from satplanner.bench.report import write_report
 
-    typer.echo(f"wrote {write_report(db, out, run, traces)}")
+    shown = write_report(db, out, run, traces, scen)
+    typer.echo(f"report: the plots and the trial list show {shown}", err=True)
+    typer.echo(f"wrote {out}")
