@@ -5,6 +5,8 @@ worker builds the planner and receives the map once per unit). CPU-bound units s
 once in a thread of this process; ``workers - 1`` worker processes (one thread each) join
 only when the work left would outlast their start-up (:class:`_LocalRun`), so small runs
 never pay for a pool. With a scheduler address they go to an existing Dask cluster instead.
+A task sent to a worker process or a Dask worker is a batch of units sized from the measured
+cost per trial (:mod:`satplanner.bench.unitsize`), so a task's dispatch is a small part of it.
 Units of network-bound (LLM) configurations hold one trial each and run in a thread pool of
 ``llm_concurrency`` threads, since they wait on the network rather than the CPU. Whatever
 the backend, finished units come back to the caller's thread one by one (:meth:`Runner.run`
@@ -23,7 +25,6 @@ import statistics
 import sys
 import threading
 import time
-from collections import deque
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -32,6 +33,7 @@ from typing import Any
 
 from satplanner.bench.specs import PlannerSpec
 from satplanner.bench.trial import TrialOutcome, run_trial
+from satplanner.bench.unitsize import UnitSizer
 from satplanner.errors import InputError, SatplannerError
 from satplanner.planners.base import Planner
 from satplanner.world.scenario import Trial
@@ -76,6 +78,17 @@ def run_unit(
         if warm_up and trials:
             run_trial(planner, trials[0])
     return [run_trial(planner, t, executor) for t in trials]
+
+
+def run_batch(units: list[WorkUnit]) -> list[tuple[list[TrialOutcome], float]]:
+    """Run a task's units one after another (see :mod:`satplanner.bench.unitsize`): each unit's outcomes
+    and the CPU seconds it took here, which size the next tasks."""
+    out = []
+    for u in units:
+        t0 = time.thread_time()
+        outcomes = run_unit(u.spec, u.trials, executor=u.executor)
+        out.append((outcomes, time.thread_time() - t0))
+    return out
 
 
 def _init_worker(parent: int) -> None:
@@ -147,13 +160,15 @@ class Runner:
         done: queue.Queue[tuple[WorkUnit, Any]] = queue.Queue()
         closers: list[Closer] = []
         finished = False
-        local: _LocalRun | None = None
+        local: _LocalRun | _DaskRun | None = None
         try:
             for unit, future in self._submit(units, closers):
                 future.add_done_callback(lambda f, u=unit: done.put((u, f)))
             cpu = [u for u in units if not u.network_bound]
-            if cpu and not self.dask_scheduler:
-                local = _LocalRun(cpu, self.workers, done)
+            if cpu:
+                local = (
+                    _DaskRun(cpu, self._client(), done) if self.dask_scheduler else _LocalRun(cpu, self.workers, done)
+                )
                 closers.append(local.close)
             for _ in units:
                 unit, future = _next(done)
@@ -166,29 +181,29 @@ class Runner:
                 close(not finished)
 
     def _submit(self, units: list[WorkUnit], closers: list[Closer]) -> Iterator[tuple[WorkUnit, Any]]:
-        """Submit each unit to its backend, registering how to shut each backend down."""
-        cpu = [u for u in units if not u.network_bound]
+        """Submit the network-bound units to their thread pool, registering how to shut it down."""
         net = [u for u in units if u.network_bound]
         if net:
             threads = ThreadPoolExecutor(self.llm_concurrency, thread_name_prefix="satplanner-llm")
             closers.append(lambda abort: threads.shutdown(wait=not abort, cancel_futures=True))
             yield from ((u, threads.submit(run_unit, u.spec, u.trials, False, u.executor)) for u in net)
-        if cpu and self.dask_scheduler:
-            yield from self._submit_dask(cpu, closers)
 
-    def _submit_dask(self, units: list[WorkUnit], closers: list[Closer]) -> Iterator[tuple[WorkUnit, Any]]:
-        """Submit units to the Dask scheduler at ``dask_scheduler``."""
+    def _cpu_backend(self, units: list[WorkUnit], done: queue.Queue[tuple[WorkUnit, Any]]) -> _LocalRun | _DaskRun:
+        """The Dask cluster when a scheduler is given, else this machine."""
+        if self.dask_scheduler:
+            return _DaskRun(units, self._client(), done)
+        return _LocalRun(units, self.workers, done)
+
+    def _client(self) -> Any:
+        """A client of the Dask scheduler at ``dask_scheduler``."""
         try:
             from distributed import Client
         except ImportError:
             raise SatplannerError("--dask-scheduler needs dask[distributed]: install satplanner[cluster]") from None
         try:
-            client = Client(self.dask_scheduler, timeout=10, set_as_default=False)  # type: ignore[no-untyped-call]
+            return Client(self.dask_scheduler, timeout=10, set_as_default=False)  # type: ignore[no-untyped-call]
         except OSError as exc:
             raise SatplannerError(f"cannot reach the Dask scheduler {self.dask_scheduler}: {exc}") from None
-        closers.append(lambda abort: client.close())  # type: ignore[no-untyped-call]
-        for u in units:
-            yield u, client.submit(run_unit, u.spec, u.trials, True, u.executor, pure=False)
 
 
 POOL_WORTH_S = float(os.environ.get("SATPLANNER_POOL_AFTER_S", "3.0"))
@@ -216,7 +231,7 @@ class _LocalRun:
     """
 
     def __init__(self, units: list[WorkUnit], workers: int, done: queue.Queue[tuple[WorkUnit, Any]]) -> None:
-        self.todo = deque(units)
+        self.sizer = UnitSizer(units, workers)
         self.left = sum(len(u.trials) for u in units)
         self.workers = workers
         self.done = done
@@ -234,17 +249,19 @@ class _LocalRun:
         else:
             self.thread.start()
 
-    def _take(self) -> WorkUnit | None:
+    def _take(self, batch: bool = False) -> list[WorkUnit]:
+        """The next unit (the thread's), or the next sized batch (a pool task's); empty when none is left."""
         with self.lock:
-            if self.stop.is_set() or not self.todo:
-                return None
-            unit = self.todo.popleft()
-            self.left -= len(unit.trials)
-            return unit
+            if self.stop.is_set() or not self.sizer.todo:
+                return []
+            units = self.sizer.take() if batch else [self.sizer.todo.popleft()]
+            self.left -= sum(len(u.trials) for u in units)
+            return units
 
     def _work(self) -> None:
         """The in-process thread: run units until none are left, deciding after each whether a pool pays."""
-        while (unit := self._take()) is not None:
+        while units := self._take():
+            unit = units[0]
             warm = unit.spec in _PLANNERS
             future: Future[list[TrialOutcome]] = Future()
             t0 = time.thread_time()
@@ -256,6 +273,7 @@ class _LocalRun:
                 elapsed = time.thread_time() - t0
                 self.seconds += elapsed
                 self.rates.append(elapsed / max(1, len(unit.trials)))
+                self.sizer.observe(unit.spec, len(unit.trials), elapsed)
             self.done.put((unit, future))
             if (
                 self.pool is None
@@ -286,16 +304,16 @@ class _LocalRun:
         if pool is None:
             return
         with self.feeding:
-            while self.in_pool < 2 * (self.workers - 1) and (unit := self._take()) is not None:
+            while self.in_pool < 2 * (self.workers - 1) and (units := self._take(batch=True)):
                 with self.lock:
                     self.in_pool += 1
-                future = pool.submit(run_unit, unit.spec, unit.trials, True, unit.executor)
-                future.add_done_callback(lambda f, u=unit: self._returned(u, f))
+                future = pool.submit(run_batch, units)
+                future.add_done_callback(lambda f, b=units: self._returned(b, f))
 
-    def _returned(self, unit: WorkUnit, future: Future[list[TrialOutcome]]) -> None:
+    def _returned(self, units: list[WorkUnit], future: Future[Any]) -> None:
         with self.lock:
             self.in_pool -= 1
-        self.done.put((unit, future))
+            _deliver(units, future, self.sizer, self.done)
 
     def close(self, abort: bool) -> None:
         """Stop taking units and stop the pool's processes at once: on abort nobody stores what they
@@ -305,6 +323,54 @@ class _LocalRun:
             _shutdown(self.pool, True)
         if not abort and self.thread.is_alive():
             self.thread.join()
+
+
+class _DaskRun:
+    """CPU-bound units on a Dask cluster: sized batches (:mod:`satplanner.bench.unitsize`), two per worker
+    thread in flight, the next ones sized by what the returned ones measured."""
+
+    def __init__(self, units: list[WorkUnit], client: Any, done: queue.Queue[tuple[WorkUnit, Any]]) -> None:
+        self.client, self.done = client, done
+        self.slots = 2 * max(1, sum(client.nthreads().values()))
+        self.sizer = UnitSizer(units, self.slots // 2)
+        self.lock = threading.Lock()
+        self.in_flight = 0
+        self.refill()
+
+    def refill(self) -> None:
+        """Submit batches until every slot holds one (called after each result, and at the start)."""
+        with self.lock:
+            while self.in_flight < self.slots and (units := self.sizer.take()):
+                self.in_flight += 1
+                future = self.client.submit(run_batch, units, pure=False)
+                future.add_done_callback(lambda f, b=units: self._returned(b, f))
+
+    def _returned(self, units: list[WorkUnit], future: Any) -> None:
+        with self.lock:
+            self.in_flight -= 1
+            _deliver(units, future, self.sizer, self.done)
+
+    def close(self, abort: bool) -> None:
+        """Close the client (the cluster keeps running: it is not ours)."""
+        self.client.close()
+
+
+def _deliver(units: list[WorkUnit], batch: Any, sizer: UnitSizer, done: queue.Queue[tuple[WorkUnit, Any]]) -> None:
+    """Hand a finished batch's units to the caller one by one (a failed batch fails each of its units),
+    recording the measured seconds of each unit that ran on a warm planner."""
+    try:
+        results = batch.result()
+    except BaseException as exc:
+        results = [exc] * len(units)
+    for unit, result in zip(units, results, strict=True):
+        future: Future[list[TrialOutcome]] = Future()
+        if isinstance(result, BaseException):
+            future.set_exception(result)
+        else:
+            outcomes, seconds = result
+            sizer.observe(unit.spec, len(unit.trials), seconds)
+            future.set_result(outcomes)
+        done.put((unit, future))
 
 
 def pool_context() -> multiprocessing.context.BaseContext:
