@@ -43,8 +43,8 @@ class ContextNavEnv(gym.Env[np.ndarray, np.int64]):
     """Feature-vector observations; truncated when stuck (``patience``) or at ``max_steps``.
 
     ``info["truncation"]`` says which rule ended a truncated episode: "stuck" or "budget";
-    ``info["is_success"]`` is True on reaching the goal (stable-baselines3 counts it).
-    ``info["scan"]``, ``info["position"]`` and ``info["collision"]`` come from :class:`HexNavEnv`.
+    ``info["is_success"]`` (True on reaching the goal, which stable-baselines3 counts), ``info["scan"]``,
+    ``info["position"]`` and ``info["collision"]`` come from :class:`HexNavEnv`.
     """
 
     metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 - gymnasium's convention
@@ -86,7 +86,6 @@ class ContextNavEnv(gym.Env[np.ndarray, np.int64]):
         obs, reward, terminated, _, info = self.nav.step(action)
         features = self.encoder.encode(obs, int(action), info["collision"])
         truncation = self.rules.after_move(distance(self.nav.position, self.nav.goal), self.nav.steps, terminated)
-        info["is_success"] = terminated
         if truncation is not None:
             info["truncation"] = truncation
         return features, reward, terminated, truncation is not None, info

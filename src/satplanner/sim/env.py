@@ -14,9 +14,14 @@ The episode terminates at the goal or when the agent calls :meth:`HexNavEnv.decl
 and is truncated at the step budget (``gymnasium.make`` wraps it in a ``TimeLimit`` of
 :data:`satplanner.MAX_EPISODE_STEPS` moves; pass ``max_episode_steps=`` to change it).
 
+``info["is_success"]`` is True once the robot stands on the goal (what Stable-Baselines3's ``Monitor``,
+``EvalCallback`` and success-rate logs read), False on every other step.
+
 ``render_mode="rgb_array"`` returns the belief map as an RGB image (numpy, no plotting library):
 seen free cells white, seen obstacles black, unseen cells grey (hidden obstacles a darker grey),
-the cells driven so far blue, the robot red and the goal green.
+the cells driven so far blue, the robot red and the goal green. ``render_mode="human"`` shows that
+image after every reset and step, at ``metadata["render_fps"]``, in a window or in a notebook's cell,
+and is refused where there is no screen (:mod:`satplanner.sim.human_view`).
 
 Registration: ``import satplanner`` registers ``satplanner/HexNav-v0`` with Gymnasium (lazily, when
 Gymnasium is imported; see :mod:`satplanner`); ``gymnasium.make("satplanner:satplanner/HexNav-v0")``
@@ -36,6 +41,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from satplanner.sim.human_view import HumanView
 from satplanner.sim.sensors import BLOCKED, DEFAULT_LIDAR_RANGE, FREE, BeliefMap, Lidar, Scan, scan_from_codes
 from satplanner.world.dataset import GeneratorConfig, generate_problems
 from satplanner.world.hexgrid import Offset, center, distance, neighbor
@@ -63,7 +69,7 @@ class RewardConfig:
 class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
     """Hex-grid navigation in an unknown map (see the module docstring)."""
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}  # noqa: RUF012 - gymnasium's convention
+    metadata: dict[str, Any] = {"render_modes": ["human", "rgb_array"], "render_fps": 4}  # noqa: RUF012 - gymnasium's way
 
     def __init__(
         self,
@@ -78,8 +84,9 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         render_scale: int = 12,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r} (choose 'rgb_array' or None)")
+            raise ValueError(f"unknown render_mode {render_mode!r} (choose 'human', 'rgb_array' or None)")
         self.render_mode = render_mode
+        self._view = HumanView() if render_mode == "human" else None
         self.render_scale = render_scale
         self._raster: HexRaster | None = None
         self.belief: BeliefMap | None = None
@@ -132,7 +139,9 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
             self.belief = BeliefMap(hexmap.width, hexmap.height)
             if self._raster is None or (self._raster.width, self._raster.height) != (hexmap.width, hexmap.height):
                 self._raster = HexRaster(hexmap.width, hexmap.height, self.render_scale)
-        return self._observe(), self._info(collision=False)
+        observed = self._observe(), self._info(collision=False)
+        self._show()
+        return observed
 
     def step(self, action: Any) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """Try the move ``action`` (0..5); refused moves into obstacles count as collisions."""
@@ -158,7 +167,9 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         if terminated:
             reward += cfg.goal
         truncated = not terminated and self.max_steps is not None and self.steps >= self.max_steps
-        return self._observe(), float(reward), terminated, bool(truncated), self._info(collision)
+        observed = self._observe(), float(reward), terminated, bool(truncated), self._info(collision)
+        self._show()
+        return observed
 
     def declare_unreachable(self, reason: str) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """The agent ends the episode by declaring the goal unreachable (terminated, no reward)."""
@@ -167,9 +178,31 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         return self._observe(scan=False), 0.0, True, False, info
 
     def render(self) -> np.ndarray | None:  # type: ignore[override]
-        """With ``render_mode="rgb_array"``: the belief, the trail, the robot and the goal as an RGB image."""
+        """With ``render_mode="rgb_array"``: the belief, the trail, the robot and the goal as an RGB image.
+        With ``"human"``: that image is shown on the screen (module docstring) and nothing is returned."""
         if self.render_mode is None:
             return None
+        frame = self._frame()
+        if self._view is None:
+            return frame
+        self._view.show(frame, self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        """Close the ``human`` window, if one is open."""
+        if self._view is not None:
+            self._view.close()
+        super().close()
+
+    # --- helpers ---------------------------------------------------------------------------
+
+    def _show(self) -> None:
+        """In ``human`` mode every reset and step shows its frame (Gymnasium's convention)."""
+        if self._view is not None:
+            self.render()
+
+    def _frame(self) -> np.ndarray:
+        """The belief, the trail, the robot and the goal as an RGB image."""
         assert self.hexmap is not None and self.belief is not None and self._raster is not None, "call reset() first"
         colors = np.empty((self.hexmap.height, self.hexmap.width, 3), dtype=np.uint8)
         colors[...] = _UNSEEN_FREE
@@ -181,8 +214,6 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         colors[self.goal[1], self.goal[0]] = _GOAL
         colors[self.position[1], self.position[0]] = _ROBOT
         return self._raster.draw(colors)
-
-    # --- helpers ---------------------------------------------------------------------------
 
     def _observe(self, scan: bool = True) -> dict[str, np.ndarray]:
         assert self.hexmap is not None
@@ -201,6 +232,7 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
             "collision": collision,
             "steps": self.steps,
             "collisions": self.collisions,
+            "is_success": self.position == self.goal,
         }
 
 

@@ -3,8 +3,10 @@
 Drawing a frame with matplotlib costs tens of milliseconds; a Gymnasium ``rgb_array`` frame is
 requested every step, so it is a raster instead. :class:`HexRaster` works out once, for every
 pixel, which cell's hexagon it lies in (the inverse of :func:`~satplanner.world.hexgrid.center`,
-vectorised by :func:`~satplanner.world.hexgrid.points_to_cells`); a frame is then one fancy-index
-of a per-cell colour array, a few hundred microseconds on a 39×39 map.
+vectorised by :func:`~satplanner.world.hexgrid.points_to_cells`); a frame is then one ``np.take`` of
+a per-cell colour array (outlines and background are two more palette entries), about 0.3 ms on a 24×24
+map at 12 pixels a cell (``benchmarks/env_step_cost.py``; boolean-mask painting the outlines after a
+fancy-index gather took six times as long).
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ class HexRaster:
         edge[1:, :] |= self.index[1:, :] != self.index[:-1, :]
         self.edge: npt.NDArray[np.bool_] = edge
         """Pixels on a hexagon's outline, drawn in :data:`OUTLINE`."""
+        self.lookup: npt.NDArray[np.int64] = np.where(edge, width * height + 1, self.index)
+        """Palette slot per pixel: its cell's, the background's (``width * height``) or the outline's (one more)."""
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -50,7 +54,6 @@ class HexRaster:
         """The ``(rows, columns, 3)`` uint8 image of per-cell ``colors`` (shape ``(height, width, 3)``)."""
         if colors.shape != (self.height, self.width, 3):
             raise ValueError(f"colors must have shape {(self.height, self.width, 3)}, got {colors.shape}")
-        palette = np.concatenate([colors.reshape(-1, 3).astype(np.uint8), BACKGROUND[None]], axis=0)
-        image: npt.NDArray[np.uint8] = palette[self.index]
-        image[self.edge] = OUTLINE
+        palette = np.concatenate([colors.reshape(-1, 3).astype(np.uint8), BACKGROUND[None], OUTLINE[None]], axis=0)
+        image: npt.NDArray[np.uint8] = np.take(palette, self.lookup, axis=0)
         return image
