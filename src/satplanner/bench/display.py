@@ -15,7 +15,7 @@ in its middle, where ablations of one planner differ least (``satplanner:memo…
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from contextlib import ExitStack
 from types import TracebackType
 
@@ -108,7 +108,7 @@ class _Eta(TimeRemainingColumn):
 
 def bar_columns(label: int, kept: list[str]) -> list[ProgressColumn]:
     """The columns of a bar line: the label ``label`` characters wide, then the ``kept`` fields in display order."""
-    make = {
+    make: dict[str, Callable[[], ProgressColumn]] = {
         "bar": lambda: BarColumn(bar_width=WIDTHS["bar"]),
         "count": MofNCompleteColumn,
         "rate": lambda: TextColumn("{task.fields[rate]}"),
