@@ -111,13 +111,23 @@ def test_every_field_of_the_json_row() -> None:
     assert summarize([]) == []
 
 
+def test_the_json_row_leaves_what_does_not_apply_empty() -> None:
+    """No search space (a real-time planner), no trial solved by all, no success at all: those fields are None."""
+    no_space, failed = (row.to_dict() for row in summarize([rec("b", "1", True, 9), rec("c", "1", False)]))
+    for key in ("search_space", "search_space_ci95", "weighted_search_space", "common_trials"):
+        assert no_space[key] is None, key
+    for key in ("path_length", "path_length_ci95", "common_path_length", "common_trials"):
+        assert failed[key] is None, key
+    assert failed["success_rate_ci95"] == list(wilson_interval(0, 1)) and failed["failure_kinds"] == {"stuck": 1}
+
+
 @pytest.mark.parametrize("p", [0.5, 0.6, 0.9, 0.975, 0.995, 0.9995])
 def test_the_t_quantile_is_scipys(p: float) -> None:
     """The hand-written Student's t quantile against scipy's, over the sum's range, its switch and the series."""
     stats = pytest.importorskip("scipy.stats")
-    for df in [*range(1, 1100), 1999, 5000, 20_000, 10**5, 10**7]:
-        ours, theirs = student_t_quantile(p, df), float(stats.t.ppf(p, df))
-        assert ours == pytest.approx(theirs, rel=1e-12, abs=1e-15), df
+    dfs = [*range(1, 1100), 1999, 5000, 20_000, 10**5, 10**7]
+    for df, theirs in zip(dfs, stats.t.ppf(p, dfs), strict=True):  # scipy's in one call: a third of the time
+        assert student_t_quantile(p, df) == pytest.approx(float(theirs), rel=1e-12, abs=1e-15), df
 
 
 def test_the_t_quantile_refuses_what_it_does_not_compute() -> None:
