@@ -9,6 +9,7 @@ a foreign SQLite file taken for a results database.
 from __future__ import annotations
 
 import dataclasses
+import shutil
 import sqlite3
 from pathlib import Path
 
@@ -111,3 +112,23 @@ def test_a_foreign_sqlite_file_is_refused_and_left_unchanged(tmp_path: Path) -> 
         with pytest.raises(InputError, match=r"not a satplanner results database .*customers"):
             ResultsDB(foreign, create=create)
     assert foreign.read_bytes() == before
+
+
+def sqlite_error(code: int, name: str) -> sqlite3.OperationalError:
+    exc = sqlite3.OperationalError("disk I/O error" if name.startswith("SQLITE_IOERR") else "database or disk is full")
+    exc.sqlite_errorcode, exc.sqlite_errorname = code, name
+    return exc
+
+
+def test_a_full_disk_or_a_failing_one_is_not_called_damage(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """On a full disk SQLite's first failure is often an I/O error (its shared-memory file): free space decides."""
+    from satplanner.bench import store
+
+    def said(code: int, name: str, free: int) -> str:
+        monkeypatch.setattr(store.shutil, "disk_usage", lambda _: shutil._ntuple_diskusage(10**9, 10**9 - free, free))
+        return str(store._database_error(sqlite_error(code, name), tmp_path / "r.sqlite"))
+
+    assert "the disk is full" in said(sqlite3.SQLITE_FULL, "SQLITE_FULL", 10**8)
+    assert "the disk is full" in said(4874, "SQLITE_IOERR_SHMSIZE", 4096)
+    failing = said(778, "SQLITE_IOERR_WRITE", 10**8)
+    assert "the disk failed" in failing and "SQLITE_IOERR_WRITE" in failing and "damaged" not in failing

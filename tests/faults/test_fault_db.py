@@ -295,6 +295,43 @@ def test_foreign_and_non_sqlite_files_are_refused_and_left_alone(tmp_path: Path)
 
 
 @contextlib.contextmanager
+def tiny_disk(folder: Path, kilobytes: int):
+    """A ``kilobytes`` tmpfs mounted on ``folder`` (root only; skipped where it cannot be mounted)."""
+    folder.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={kilobytes}k", "tmpfs", str(folder)],
+                             capture_output=True, check=False)  # fmt: skip
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here (needs root)")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", "--lazy", str(folder)], capture_output=True, check=False)  # even if still open
+
+
+@pytest.mark.parametrize("left_kb", [0, 64])
+def test_a_real_full_disk_is_said_and_the_database_kept(tmp_path: Path, left_kb: int) -> None:
+    """A disk really full: at 0 kB left SQLite fails making its shared-memory file (an I/O error), at 64 kB
+    mid-run appending to its log (SQLITE_FULL); both are the disk full, one line, and the rerun resumes."""
+    write_dataset(tmp_path / "data", maps=2, pairs=5, seed=3)
+    with tiny_disk(tmp_path / "disk", 384) as disk:
+        db = disk / "r.sqlite"
+        args = ["bench", "--scen", str(tmp_path / "data"), "--db", str(db), "--workers", "1", "--quiet", "--json"]
+        assert satplanner(*args, "--planner", "astar").returncode == 0
+        with contextlib.closing(sqlite3.connect(db)) as conn:
+            conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+        filler = disk / "filler"
+        filler.write_bytes(bytes(max(0, shutil.disk_usage(disk).free - 1024 * left_kb)))
+        full = satplanner(*args, "--planner", "dijkstra,apf")
+        assert_refused(full, "the disk is full")
+        assert "damaged" not in full.stderr
+        filler.unlink()
+        kept = satplanner("table", str(db), "--run", "1", "--json")  # the run stored before the disk filled
+        assert kept.returncode == 0 and json.loads(kept.stdout)[0]["trials"] == 10, kept.stderr
+        resumed = satplanner(*args, "--planner", "dijkstra,apf")
+        assert resumed.returncode == 0 and [r["trials"] for r in json.loads(resumed.stdout)] == [10, 10]
+
+
+@contextlib.contextmanager
 def read_only(*paths: Path):
     """Make ``paths`` read-only even for root (who ignores permission bits): immutable, else chmod."""
     root = os.geteuid() == 0

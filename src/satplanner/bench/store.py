@@ -40,6 +40,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import shutil
 import sqlite3
 import stat
 import sys
@@ -139,10 +140,17 @@ def _database_error(exc: Exception, path: Path) -> InputError:
     A damaged schema can make SQLite's own message undecodable: it is then shown with the bad bytes replaced.
     """
     text = exc.object.decode("utf-8", "replace") if isinstance(exc, UnicodeDecodeError) else str(exc)
-    if getattr(exc, "sqlite_errorcode", None) == sqlite3.SQLITE_FULL or "disk is full" in text:
+    code = getattr(exc, "sqlite_errorcode", 0)
+    if code == sqlite3.SQLITE_FULL or (code & 0xFF == sqlite3.SQLITE_IOERR and _nearly_full(path)):
         return InputError(
             "the disk is full: the results database is kept as it was, with every trial stored before; "
             "free some space and rerun the same command to resume",
+            path,
+        )
+    if code & 0xFF == sqlite3.SQLITE_IOERR:
+        return InputError(
+            f"the disk failed reading or writing the results database ({getattr(exc, 'sqlite_errorname', text)}); "
+            "check the disk: the database itself may be whole",
             path,
         )
     if "not a database" in text:
@@ -152,6 +160,19 @@ def _database_error(exc: Exception, path: Path) -> InputError:
     if "unable to open" in text:
         return InputError("cannot open the results database (is its folder readable and writable?)", path)
     return InputError(f"the results database is damaged ({text}); restore it from a copy or start a new one", path)
+
+
+FULL_BELOW = 1024 * 1024
+"""Free bytes under which a disk I/O error is taken for a full disk: SQLite's first write on a full disk (its
+shared-memory file) fails as an I/O error, not as SQLITE_FULL."""
+
+
+def _nearly_full(path: Path) -> bool:
+    """True when the database's folder has under :data:`FULL_BELOW` bytes free."""
+    try:
+        return shutil.disk_usage(path.parent).free < FULL_BELOW
+    except OSError:
+        return False
 
 
 def _guarded(method: Callable[_P, _R]) -> Callable[_P, _R]:
