@@ -12,6 +12,7 @@ import random
 
 import pytest
 
+from satplanner.agent import knowledge
 from satplanner.agent.knowledge import optimistic_astar, weighted_optimistic_astar
 from satplanner.agent.obstacles import ObstacleLog
 from satplanner.world.hexgrid import Offset
@@ -55,3 +56,14 @@ def test_the_compiled_search_follows_a_growing_and_a_changing_obstacle_set() -> 
             assert optimistic_astar(start, goal, blocked, size) == weighted_optimistic_astar(
                 start, goal, blocked, {}, size
             ), (start, goal, sorted(blocked))
+
+
+def test_the_compiled_search_grows_its_open_list_and_still_returns_the_reference_path() -> None:
+    """From an open list of 8 entries: the searches that outgrow it run again, larger, and find the same path."""
+    size = (200, 200)
+    wall = frozenset((x, 100) for x in range(199))
+    optimistic_astar((0, 0), (1, 1), wall, size)  # the workspace for this map size
+    knowledge._local.workspace.heap = knowledge._open_list(8)
+    for start, goal in [((0, 0), (0, 199)), ((150, 20), (3, 180)), ((199, 199), (0, 0))]:
+        assert optimistic_astar(start, goal, wall, size) == weighted_optimistic_astar(start, goal, wall, {}, size)
+    assert len(knowledge._local.workspace.heap[0]) > 8

@@ -71,6 +71,7 @@ def optimistic_astar(
     Runs as a compiled kernel on per-map-size work arrays that persist between calls: the
     obstacle grid is updated by the cells that changed since the last call, and the search
     arrays are stamped per call instead of refilled, so a call costs the cells it expands.
+    The open list is sized to what the searches need (it doubles when full), not to the map.
     """
     if start in blocked or goal in blocked:
         return None
@@ -78,8 +79,12 @@ def optimistic_astar(
     ws.sync(blocked)
     w = map_size[0]
     s, t = start[1] * w + start[0], goal[1] * w + goal[0]
-    ws.stamp += 1
-    length = _kernel()(ws.grid, w, map_size[1], s, t, ws.stamp, ws.seen, ws.g, ws.parent, ws.pos, *ws.heap)
+    while True:
+        ws.stamp += 1
+        length = _kernel()(ws.grid, w, map_size[1], s, t, ws.stamp, ws.seen, ws.parent, ws.pos, *ws.heap)
+        if length >= 0:
+            break
+        ws.grow_heap()  # the open list was full: search again with twice the room (a few times per process)
     if length == 0:
         return None
     ys, xs = np.divmod(ws.pos[length - 1 :: -1], w)
@@ -164,20 +169,28 @@ def wall_continuations(
 
 
 class _Workspace:
-    """Work arrays of :func:`optimistic_astar` for one map size, and the obstacle set its grid holds."""
+    """Work arrays of :func:`optimistic_astar` for one map size, and the obstacle set its grid holds.
+
+    10 bytes a cell (the grid, int32 stamps and heap positions, the parent as a direction; no array of ``g``)
+    and an open list that grows with what the searches hold: 10.5 MB at 1024² where nine map-sized int64 and
+    float64 arrays took 73 MB, the most of a first SATPlanner trial's peak (``satplanner experiment targets``).
+    """
 
     def __init__(self, width: int, height: int) -> None:
         n = width * height
         self.width, self.height = width, height
         self.grid = np.zeros(n, np.bool_)
         self.marked: Set[Offset] = frozenset()
-        self.seen = np.zeros(n, np.int64)
-        self.g = np.zeros(n, np.int64)
-        self.parent = np.zeros(n, np.int64)
-        self.pos = np.zeros(n, np.int64)
-        self.heap = (np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.float64), *np.zeros((2, n), np.int64))
+        self.seen = np.zeros(n, np.int32)
+        self.parent = np.zeros(n, np.int8)
+        """The direction (0-5) of the step into a reached cell from its parent."""
+        self.pos = np.zeros(n, np.int32)
+        self.heap = _open_list(1024)
         """The open list's columns: ``g + h``, ``h``, ``e``, ``x * height + y`` (the key) and the flat index."""
         self.stamp = 0
+
+    def grow_heap(self) -> None:
+        self.heap = _open_list(2 * len(self.heap[0]))
 
     def sync(self, blocked: Set[Offset]) -> None:
         """Make the grid hold exactly the on-map cells of ``blocked`` (touching only the changes).
@@ -197,6 +210,12 @@ class _Workspace:
         for x, y in cells:
             if 0 <= x < w and 0 <= y < h:
                 grid[y * w + x] = value
+
+
+def _open_list(capacity: int) -> tuple[np.ndarray, ...]:
+    """Empty columns of an open list of ``capacity`` entries (see :attr:`_Workspace.heap`)."""
+    return (np.zeros(capacity, np.int32), np.zeros(capacity, np.int32), np.zeros(capacity, np.float64),
+            np.zeros(capacity, np.int32), np.zeros(capacity, np.int32))  # fmt: skip
 
 
 _local = threading.local()
@@ -222,10 +241,11 @@ _STEPS = OFFSET_STEPS
 """Offset steps per row parity, a global tuple the kernel reads as a compile-time constant."""
 
 
-def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, he, hc, hn):  # type: ignore[no-untyped-def]
-    """The search of :func:`optimistic_astar` over flat indices; the path's length (0: none), path in ``pos``.
+def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, parent, pos, hf, hh, he, hc, hn):  # type: ignore[no-untyped-def]
+    """The search of :func:`optimistic_astar` over flat indices; the path's length (0: none, -1: the open list
+    is full), path in ``pos``.
 
-    ``seen[v] == stamp``: ``v`` is open or reached in this call (``g``, ``parent``, ``pos`` valid);
+    ``seen[v] == stamp``: ``v`` is open in this call (``parent``, ``pos`` valid, ``g`` is its key's ``f - h``);
     ``-stamp``: closed. The open list is an indexed binary heap with decrease-key, keyed by
     ``(hf, hh, he, hc)`` = ``(g + h, h, e, x * height + y)``: it pops cells in the order a heap of key
     tuples with lazy deletion pops its live entries (a cell's newest entry is its smallest), so the
@@ -244,13 +264,12 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, 
     dq0, dr0 = sx - (sy - (sy & 1)) // 2 - tq, sy - ty
     h0 = (abs(dq0) + abs(dr0) + abs(dq0 + dr0)) // 2
     seen[s] = stamp
-    g[s] = 0
-    parent[s] = -1
     hf[0], hh[0], he[0], hc[0], hn[0] = h0, h0, 0.0, sx * hgt + sy, s
     pos[s] = 0
     size = 1
     while size > 0:
         u = hn[0]
+        gu = hf[0] - hh[0] + 1  # g(u) + 1: an open cell's g is its key's f - h (no array of g)
         size -= 1
         if size > 0:  # the last entry sifts down from the root
             kf, kh, ke, kc, kn = hf[size], hh[size], he[size], hc[size], hn[size]
@@ -285,11 +304,12 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, 
             while u != s:
                 pos[n] = u
                 n += 1
-                u = parent[u]
+                uy = u // w  # back one step: the neighbour in the direction opposite the parent's step
+                k = (parent[u] + 3) % 6
+                u = (uy + _STEPS[uy & 1][k][1]) * w + u - uy * w + _STEPS[uy & 1][k][0]
             pos[n] = s
             return n + 1
         seen[u] = -stamp
-        gu = g[u] + 1
         uy = u // w
         ux = u - uy * w
         odd = uy & 1
@@ -300,10 +320,9 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, 
                 continue
             v = vy * w + vx
             sv = seen[v]
-            if grid[v] or sv == -stamp or (sv == stamp and gu >= g[v]):
+            if grid[v] or sv == -stamp or (sv == stamp and gu >= hf[pos[v]] - hh[pos[v]]):
                 continue
-            g[v] = gu
-            parent[v] = u
+            parent[v] = k
             dq, dr = vx - (vy - (vy & 1)) // 2 - tq, vy - ty
             kh = (abs(dq) + abs(dr) + abs(dq + dr)) // 2
             kf = gu + kh
@@ -350,6 +369,8 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, g, parent, pos, hf, hh, 
             if sv == stamp:
                 i = pos[v]
             else:
+                if size == hn.shape[0]:
+                    return -1
                 seen[v] = stamp
                 i = size
                 size += 1
