@@ -40,6 +40,8 @@ class Mutant:
 
 LINK = "tests/faults/test_fault_link.py"
 PROTO = "tests/robot/test_robot_protocol.py"
+IMPORT = "tests/faults/test_fault_mapimport.py"
+INPUTS = "tests/faults/test_fault_inputs.py"
 MUTANTS = [
     # robot link
     Mutant("client-replay-window", PKG + "robot/client.py", 'if not self.window.accept(message["seq"]):',
@@ -107,6 +109,23 @@ MUTANTS = [
            "(is this a map file?) {lines[0]!r}\", path, 1)", ("tests/faults/test_fault_files.py", "-k", "relative")),
     Mutant("markup-in-names", PKG + "cli/bench.py", 'err.print(f"results: {escape(str(bench_.db_path))}',
            'err.print(f"results: {bench_.db_path}', ("tests/faults/test_fault_files.py", "-k", "literally")),
+    # hostile map imports, map headers, specs, outputs and scenario paths
+    Mutant("yaml-aliases", PKG + "world/flatyaml.py", "        if isinstance(event, yaml.AliasEvent):",
+           "        if False:", (IMPORT, "-k", "alias")),
+    Mutant("yaml-depth", PKG + "world/flatyaml.py", "            if depth > MAX_DEPTH:", "            if False:",
+           (IMPORT, "-k", "overflow")),
+    Mutant("bomb-warning-only", PKG + "world/mapimage.py",
+           '            warnings.simplefilter("error", Image.DecompressionBombWarning)', "            pass",
+           (IMPORT, "-k", "overflow")),
+    Mutant("far-origin", PKG + "world/metric.py", " and abs(value) <= MAX_METRES", "", (IMPORT, "-k", "origins")),
+    Mutant("grid-before-rows", PKG + "world/mapio.py", "        if len(row) != width:  # ask for more memory",
+           "        if False:", (INPUTS, "-k", "header")),
+    Mutant("spec-nesting", PKG + "spec.py", "        if self.depth == MAX_NESTING:", "        if False:",
+           (INPUTS, "-k", "nested")),
+    Mutant("output-folder", PKG + "cli/outputs.py", "    if value is not None and not value.parent.is_dir():",
+           "    if False:", (INPUTS, "-k", "missing_folders")),
+    Mutant("maps-outside", PKG + "world/scenario.py", "    if not inside:", "    if False:",
+           (INPUTS, "-k", "stay_under")),
     # the mutants an earlier mutation run found surviving
     Mutant("selfcheck-first-move-only", PKG + "agent/selfcheck.py",
            "        if direction_between(prev, target) is None:",

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from satplanner.bench.specs import PlannerSpec, parse_spec_list, resolve
 from satplanner.errors import InputError
 from satplanner.planners import make_planner
-from satplanner.spec import Spec, format_spec, parse_assignments, parse_spec, parse_specs
+from satplanner.spec import MAX_NESTING, Spec, format_spec, parse_assignments, parse_spec, parse_specs
 
 
 def test_a_list_of_specs_with_nested_reasoner_options() -> None:
@@ -65,6 +65,18 @@ def test_malformed_specs_name_the_problem_and_where(text: str, words: str) -> No
     with pytest.raises(InputError, match="bad planner spec") as caught:
         parse_specs(text)
     assert words in str(caught.value)
+
+
+def test_specs_nest_up_to_the_limit_and_no_deeper() -> None:
+    def nested(depth: int) -> str:
+        return "satplanner:reasoner=" + "r(a=" * depth + "x" + ")" * depth
+
+    deepest = parse_spec(nested(MAX_NESTING))
+    assert format_spec(deepest) == nested(MAX_NESTING)
+    with pytest.raises(InputError, match=f"specs nested more than {MAX_NESTING} deep"):
+        parse_spec(nested(MAX_NESTING + 1))
+    siblings = parse_spec(nested(MAX_NESTING) + ",other=" + nested(MAX_NESTING).split("=", 1)[1])
+    assert len(siblings.options) == 2  # the depth is of one value's nesting, not of all the values before it
 
 
 def test_the_canonical_label_keeps_only_non_defaults_in_field_order() -> None:

@@ -38,6 +38,7 @@ FAULTS: dict[str, str] = {
     "kill-robot": "Robot link: kill -9 of the robot mid-drive, restart, drive",
     "long-session": "Robot link: one 10,000-move session, then a new hello",
     "refusal-log": "Robot link: refusal log under a flood",
+    "replayed-hellos": "Robot link: recorded hellos replayed after a restart, and after a busy",
     "weak-keys": "Robot link: weak keys (odd-length hex, zeros, patterns, words, counting, text as hex)",
     # LLM
     "llm-bad-shapes": "LLM: every bad response shape",
@@ -64,7 +65,7 @@ FAULTS: dict[str, str] = {
     # map import and command-line input
     "import-special-image": "Map import: the image a FIFO, /dev/zero, a folder or over 64 MB",
     "import-hostile-values": "Map import: mode 5,000 deep, a 23-digit pixel, resolution 1e308 or 1e6, "
-    "--cell-size 1e-9, a NUL in the image name, a 200 M-pixel PNG, a 5,000-digit number",
+    "--cell-size 1e-9, a NUL in the image name, PNGs of 100 and 200 M pixels, a 5,000-digit number",
     "import-alias-bomb": "Map import: a YAML alias bomb (9 levels x 9 aliases), one alias",
     "import-origin": "Map import: origin .inf, .nan, 1e300, a map reaching past 10,000 km; a frame file's .inf",
     "spec-depth": "Planner spec nested 500 deep",

@@ -49,6 +49,7 @@ def test_values_that_overflow_recurse_or_explode_are_refused(tmp_path: Path) -> 
     (tmp_path / "map.pgm").write_text(PGM)
     (tmp_path / "wide.pgm").write_text("P2\n2 2\n255\n99999999999999999999999 255\n255 0\n")
     Image.new("1", (20000, 10000), 1).save(tmp_path / "bomb.png", optimize=True)  # 200 M pixels in a small file
+    Image.new("1", (10000, 10000), 1).save(tmp_path / "warn.png", optimize=True)  # where Pillow only warns
     assert (tmp_path / "bomb.png").stat().st_size < 100_000
     cases = [
         (ros_map(tmp_path, "deep", mode="[" * 5000 + "]" * 5000), "nested deeper than 2 levels", ()),
@@ -58,6 +59,7 @@ def test_values_that_overflow_recurse_or_explode_are_refused(tmp_path: Path) -> 
         (ros_map(tmp_path, "fine"), "bad --cell-size 1e-09", ("--cell-size", "1e-9")),
         (ros_map(tmp_path, "nul", "a\\0.pgm"), "'image' must be a file name", ()),
         (ros_map(tmp_path, "png", "bomb.png"), "decompression-bomb limit", ()),
+        (ros_map(tmp_path, "warn", "warn.png"), "decompression-bomb limit", ()),
         (ros_map(tmp_path, "digits", resolution="9" * 5000), "not YAML", ()),
     ]
     for yaml, cause, options in cases:
@@ -74,7 +76,7 @@ def test_a_yaml_alias_bomb_is_refused_before_anything_is_built(tmp_path: Path) -
     bomb.write_text("\n".join(levels) + "\n" + bomb.read_text())  # 9 levels x 9 aliases: 9^10 values
     one_alias = ros_map(tmp_path, "alias", mode="*m")
     one_alias.write_text("m: &m trinary\n" + one_alias.read_text())
-    for yaml in (bomb, one_alias):
+    for yaml in (one_alias, bomb):
         import_refused(yaml, "YAML aliases (*name) are not accepted")
     record("import-alias-bomb", 2, "refused from the event stream, before a value is built: one line, exit 2")
 
