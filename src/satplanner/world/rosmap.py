@@ -13,11 +13,11 @@ is occupied — the map's own thresholds decide, so a robot never plans through 
 by default, when any is unknown or in between (``unknown="free"`` treats those as free instead).
 
 The yaml is read without trusting it (:mod:`satplanner.world.flatyaml`: no aliases, no deep nesting),
-every value is checked for its kind before it is converted, lengths must be sensible
-(:data:`~satplanner.world.metric.MIN_METRES`, :data:`~satplanner.world.metric.MAX_METRES`), and the image is read with Pillow within its
-decompression-bomb limit (:mod:`satplanner.world.mapimage`). The hex map's size is checked before it
-is made: it must fit a ``.map`` file the map reader accepts. Pixels are handled in blocks, so memory
-stays bounded by the image and the hex map themselves.
+every value is checked for its kind before it is converted, lengths must be sensible (from
+:data:`~satplanner.world.metric.MIN_METRES` to :data:`~satplanner.world.metric.MAX_METRES`), and the
+image is read with Pillow within its decompression-bomb limit (:mod:`satplanner.world.mapimage`).
+The hex map's size is checked before it is made: it must fit a ``.map`` file the map reader accepts.
+Pixels are handled in blocks, so memory stays bounded by the image and the hex map themselves.
 """
 
 from __future__ import annotations
@@ -82,7 +82,8 @@ def read_ros_map(yaml_path: str | Path) -> OccupancyGrid:
     rows, cols = pixels.shape
     for corner, extent in ((origin[0], cols * resolution), (origin[1], rows * resolution)):
         if not sensible_coordinate(corner + extent):
-            raise InputError(f"the map must lie {COORDINATES}: {cols}x{rows} pixels of {resolution:g} m reach beyond", path)
+            reach = f"{cols}x{rows} pixels of {resolution:g} m reach beyond"
+            raise InputError(f"the map must lie {COORDINATES}: {reach}", path)
     occupancy = np.concatenate(
         [occupancy_of(pixels[r], mode, occupied_thresh, free_thresh, bool(negate)) for r in _row_blocks(rows, cols)]
     )
