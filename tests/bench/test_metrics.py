@@ -7,7 +7,14 @@ import math
 
 import pytest
 
-from satplanner.bench.metrics import MeanCI, TrialRecord, student_t_quantile, summarize, wilson_interval
+from satplanner.bench.metrics import (
+    T_SERIES_DF,
+    MeanCI,
+    TrialRecord,
+    student_t_quantile,
+    summarize,
+    wilson_interval,
+)
 from satplanner.bench.paper import TABLE_I
 from satplanner.failure import FailureKind
 
@@ -128,6 +135,8 @@ def test_the_t_quantile_is_scipys(p: float) -> None:
     dfs = [*range(1, 1100), 1999, 5000, 20_000, 10**5, 10**7]
     for df, theirs in zip(dfs, stats.t.ppf(p, dfs), strict=True):  # scipy's in one call: a third of the time
         assert student_t_quantile(p, df) == pytest.approx(float(theirs), rel=1e-12, abs=1e-15), df
+        if df >= T_SERIES_DF:  # the series' own error is below 3e-14: every one of its terms shows
+            assert student_t_quantile(p, df) == pytest.approx(float(theirs), rel=5e-14, abs=1e-15), df
 
 
 def test_the_t_quantile_refuses_what_it_does_not_compute() -> None:
