@@ -38,6 +38,7 @@ FAULTS: dict[str, str] = {
     "kill-robot": "Robot link: kill -9 of the robot mid-drive, restart, drive",
     "long-session": "Robot link: one 10,000-move session, then a new hello",
     "refusal-log": "Robot link: refusal log under a flood",
+    "replayed-hellos": "Robot link: recorded hellos replayed after a restart, and after a busy",
     "weak-keys": "Robot link: weak keys (odd-length hex, zeros, patterns, words, counting, text as hex)",
     # LLM
     "llm-bad-shapes": "LLM: every bad response shape",

@@ -21,7 +21,7 @@ from satplanner.robot.client import RobotClient
 from satplanner.robot.commands import CableCommand
 from satplanner.robot.controller import Controller, roll_path
 from satplanner.robot.faultlink import Faults, FaultyLink
-from satplanner.robot.protocol import TO_ROBOT, LinkError, SessionKeys, Timings, seal_session
+from satplanner.robot.protocol import TO_ROBOT, VERSION, LinkError, SessionKeys, Timings, seal_session
 from satplanner.robot.server import RobotServer
 from satplanner.world.hexgrid import neighbor
 
@@ -144,7 +144,7 @@ def test_garbage_and_replays_are_refused_and_never_executed(servers) -> None:
     attacks = [
         os.urandom(3),
         os.urandom(200),
-        b"SATR\x02\x03" + os.urandom(80),
+        b"SATR" + bytes([VERSION, TO_ROBOT]) + os.urandom(80),
     ]
     recorded: list[bytes] = []
 
@@ -173,7 +173,7 @@ def test_garbage_and_replays_are_refused_and_never_executed(servers) -> None:
     assert_executed_once(server, controller.finish()["commands"])
     assert server.refusals["malformed"] >= 2 and server.refusals["bad-signature"] >= 2
     assert server.refusals["replay"] >= len(replays)
-    assert server.refusals["unknown-session"] >= len(replays) - 1  # all but the hello, after the session
+    assert server.refusals["unknown-session"] >= len(replays) - 2  # all but the two hellos, after the session
     assert server.session is None
 
 

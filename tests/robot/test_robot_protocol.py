@@ -16,6 +16,8 @@ from satplanner.robot.protocol import (
     ROBOT_TYPES,
     TO_CONTROLLER,
     TO_ROBOT,
+    VERSION,
+    Challenges,
     HandshakeKeys,
     ProtocolError,
     RateLimit,
@@ -81,15 +83,27 @@ def test_types_are_distinct_per_direction() -> None:
     [
         (seal_session(SessionKeys.derive(os.urandom(16), NONCE, SID).to_robot, TO_ROBOT, SID, 1, CMD), "bad-signature"),
         (seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)[:-1], "bad-signature"),
-        (b"SATR\x02\x03" + b"\0" * 60, "bad-signature"),
+        (b"SATR" + bytes([VERSION, TO_ROBOT]) + b"\0" * 60, "bad-signature"),
         (b"garbage", "malformed"),
         (b"", "malformed"),
         (b"SATR\x01" + seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)[5:], "malformed"),
-        (b"SATR\x02\x09" + seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)[6:], "malformed"),
+        (b"SATR\x02" + seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)[5:], "malformed"),
+        (b"SATR" + bytes([VERSION, 9]) + seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, CMD)[6:], "malformed"),
         (seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, {"t": "welcome"}), "malformed"),
         (seal_session(KEYS.to_robot, TO_ROBOT, SID, 1, {"no": "type"}), "malformed"),
     ],
-    ids=["other-key", "truncated", "zero-tag", "garbage", "empty", "old-version", "bad-kind", "robot-type", "no-type"],
+    ids=[
+        "other-key",
+        "truncated",
+        "zero-tag",
+        "garbage",
+        "empty",
+        "version-1",
+        "version-2",
+        "bad-kind",
+        "robot-type",
+        "no-type",
+    ],
 )
 def test_bad_datagrams_are_refused(data: bytes, reason: str) -> None:
     with pytest.raises(ProtocolError) as info:
@@ -158,3 +172,15 @@ def test_timings_and_commands_are_validated() -> None:
     good = CableCommand((10, 4), 0.45, 0.1, 0.5, 0.005, 1.0, move=3, step=1, last=True)
     assert good.cable == (4, 10)
     assert CableCommand.from_dict(good.to_dict()) == good
+
+
+def test_a_challenge_cookie_binds_the_nonce_this_run_of_the_robot_and_the_time() -> None:
+    challenges = Challenges(lifetime=10.0)
+    cookie = challenges.issue(NONCE, now=100.0)
+    assert challenges.check(NONCE, cookie, now=105.0)
+    assert not challenges.check(NONCE, cookie, now=110.5)  # expired
+    assert not challenges.check("ef" * 16, cookie, now=105.0)  # another nonce
+    assert not Challenges(lifetime=10.0).check(NONCE, cookie, now=105.0)  # the robot restarted
+    altered = cookie[:-1] + ("1" if cookie[-1] == "0" else "0")
+    for bad in (None, 7, "", "zz" * 24, altered, cookie + "00"):
+        assert not challenges.check(NONCE, bad, now=105.0)

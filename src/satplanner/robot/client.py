@@ -51,6 +51,7 @@ from satplanner.robot.protocol import (
 log = logging.getLogger("satplanner.robot.client")
 
 _ERRORS = frozenset({"error"})
+_HANDSHAKE_NOTES = frozenset({"challenge", "error"})
 _WELCOME = frozenset({"welcome"})
 
 
@@ -96,20 +97,23 @@ class RobotClient(Actuators):
     def connect(self) -> dict[str, Any]:
         """Open a session; returns the robot's welcome (face, timings, what the previous session did).
 
-        The ``hello`` is retransmitted (same nonce, so the robot can answer a lost welcome again)
-        until the connect timeout; after a ``busy`` the next ``hello`` has a fresh nonce, so a
-        Controller that waited for the robot to be free gets in. A refusal notice is only a
-        hint (anyone can send one): the handshake goes on, and the notice is reported only if
-        no authenticated answer came.
+        The ``hello`` is answered by the robot's challenge, and sent again with its cookie; that
+        one is retransmitted (same nonce and cookie, so the robot can answer a lost welcome again)
+        until the connect timeout. After a ``busy`` the next ``hello`` has a fresh nonce (and needs
+        a fresh challenge), so a Controller that waited for the robot to be free gets in. A refusal
+        notice is only a hint (anyone can send one): the handshake goes on, and the notice is
+        reported only if no authenticated answer came.
         """
         t = self.timings
-        nonce = new_nonce()
+        nonce, cookie = new_nonce(), None
         deadline = time.monotonic() + t.connect_timeout
         wait, busy, refused = t.retransmit, False, False
         while time.monotonic() < deadline:
-            self._sendto(seal_handshake(self.handshake.hello, HELLO, None, {"t": "hello", "nonce": nonce}))
+            hello = {"t": "hello", "nonce": nonce} | ({"cookie": cookie} if cookie else {})
+            self._sendto(seal_handshake(self.handshake.hello, HELLO, None, hello))
             end = min(deadline, time.monotonic() + wait)
-            while (left := end - time.monotonic()) > 0:
+            challenged = False
+            while not challenged and (left := end - time.monotonic()) > 0:
                 data = self._recv(left)
                 if data is None:
                     break
@@ -119,11 +123,14 @@ class RobotClient(Actuators):
                 message = self._handshake_answer(data, nonce)
                 if message is None:
                     continue
-                if message["t"] == "error":  # busy: wait, then try again as a new Controller
-                    busy, nonce = message.get("reason") == "busy", new_nonce()
-                    continue
-                return self._open(message, nonce)
-            wait = min(2 * wait, t.retransmit_max)
+                if message["t"] == "challenge":  # answer it at once (a duplicate of it changes nothing)
+                    challenged = isinstance(message.get("cookie"), str) and message["cookie"] != cookie
+                    cookie = message["cookie"] if challenged else cookie
+                elif message["t"] == "error":  # busy: wait, then try again as a new Controller
+                    busy, nonce, cookie = message.get("reason") == "busy", new_nonce(), None
+                else:
+                    return self._open(message, nonce)
+            wait = t.retransmit if challenged else min(2 * wait, t.retransmit_max)
         if busy:
             raise LinkError("busy", f"the robot at {self.where} is busy with another controller")
         if refused:
@@ -139,7 +146,7 @@ class RobotClient(Actuators):
         )
 
     def _handshake_answer(self, data: bytes, nonce: str) -> dict[str, Any] | None:
-        """A welcome for ``nonce`` (sealed under the keys it implies) or a ``busy`` for it; else None."""
+        """A welcome for ``nonce`` (sealed under the keys it implies), or a challenge or ``busy`` for it; else None."""
         try:
             frame = read_frame(data)
             if frame.kind == TO_CONTROLLER:
@@ -147,7 +154,7 @@ class RobotClient(Actuators):
                 message = open_frame(keys.to_controller, frame, _WELCOME)
                 message["keys"] = keys
             elif frame.kind == NOTE:
-                message = open_frame(self.handshake.note, frame, _ERRORS)
+                message = open_frame(self.handshake.note, frame, _HANDSHAKE_NOTES)
             else:
                 raise ProtocolError("wrong-direction", f"frame kind {frame.kind}")
         except ProtocolError as exc:

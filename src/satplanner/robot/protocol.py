@@ -18,6 +18,8 @@ robot's short ``SATN`` notice telling a sender that its signature was refused (a
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import json
 import logging
 import os
@@ -36,7 +38,8 @@ from satplanner.errors import InputError, SatplannerError
 
 MAGIC = b"SATR"
 NOTICE_MAGIC = b"SATN"
-VERSION = 2
+VERSION = 3
+"""Version 3 added the robot's challenge to the handshake (version 2 robots and Controllers are refused)."""
 SID_BYTES = 16
 NONCE_BYTES = 12
 TAG_BYTES = 16
@@ -47,7 +50,7 @@ MAX_DATAGRAM = 1400
 HELLO = 1
 """Controller → robot, handshake key: ``hello``."""
 NOTE = 2
-"""Robot → Controller, handshake key: session-less answers (``busy``, ``unknown-session``)."""
+"""Robot → Controller, handshake key: session-less answers (``challenge``, ``busy``, ``unknown-session``)."""
 TO_ROBOT = 3
 """Controller → robot, the session's controller-to-robot key."""
 TO_CONTROLLER = 4
@@ -55,10 +58,10 @@ TO_CONTROLLER = 4
 
 CLIENT_TYPES = frozenset({"hello", "cmd", "hb", "bye"})
 """Message types the Controller sends (the robot may accept more: :meth:`RobotServer.add_request`)."""
-ROBOT_TYPES = frozenset({"welcome", "ack", "status", "error", "closed"})
+ROBOT_TYPES = frozenset({"challenge", "welcome", "ack", "status", "error", "closed"})
 """Message types the robot sends (disjoint from :data:`CLIENT_TYPES`)."""
 
-_LABEL = b"satplanner robot link v2 "
+_LABEL = b"satplanner robot link v3 "
 
 
 class ProtocolError(SatplannerError):
@@ -100,6 +103,40 @@ class Timings:
 def new_nonce() -> str:
     """A fresh random 128-bit value as hex (client nonces, session ids)."""
     return secrets.token_hex(SID_BYTES)
+
+
+class Challenges:
+    """The robot's challenges: stateless cookies that bind a ``hello`` to this run of the robot, and to now.
+
+    A cookie is ``issued (ms, 8 bytes) | HMAC-SHA256(secret, issued | client nonce)[:16]`` under a
+    secret drawn when the robot starts, so it proves that this robot, since it started and within
+    :attr:`lifetime` seconds, challenged this nonce; a hello recorded earlier (before a restart, or
+    whose cookie expired) gets a new challenge and opens nothing. Nothing is stored per challenge:
+    a flood of hellos costs no memory.
+    """
+
+    def __init__(self, lifetime: float = 10.0) -> None:
+        self.lifetime = lifetime
+        self._secret = secrets.token_bytes(32)
+
+    def issue(self, nonce: str, now: float | None = None) -> str:
+        """A cookie for client ``nonce`` (hex)."""
+        issued = int(1000 * (time.monotonic() if now is None else now)).to_bytes(8, "big")
+        return (issued + self._mac(issued, nonce)).hex()
+
+    def check(self, nonce: str, cookie: object, now: float | None = None) -> bool:
+        """Whether ``cookie`` is one this robot issued for ``nonce`` less than :attr:`lifetime` ago."""
+        if not isinstance(cookie, str) or len(cookie) != 48:
+            return False
+        try:
+            raw = bytes.fromhex(cookie)
+        except ValueError:
+            return False
+        age = (time.monotonic() if now is None else now) - int.from_bytes(raw[:8], "big") / 1000
+        return 0 <= age <= self.lifetime and hmac.compare_digest(raw[8:], self._mac(raw[:8], nonce))
+
+    def _mac(self, issued: bytes, nonce: str) -> bytes:
+        return hmac.new(self._secret, issued + nonce.encode(), hashlib.sha256).digest()[:16]
 
 
 def _hkdf(psk: bytes, salt: bytes | None, label: str) -> bytes:

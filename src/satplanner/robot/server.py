@@ -34,6 +34,7 @@ from satplanner.robot.protocol import (
     NOTICE_MAGIC,
     TO_CONTROLLER,
     TO_ROBOT,
+    Challenges,
     HandshakeKeys,
     ProtocolError,
     RateLimit,
@@ -147,7 +148,12 @@ class RobotServer:
         self.refusal_log = RefusalLog(log, log_interval)
         self.largest_sent = 0
         """Size of the largest datagram sent so far (bytes), for tests of the bound."""
-        self.recent_nonces: deque[str] = deque(maxlen=1024)
+        self.challenges = Challenges(max(10.0, 2 * self.timings.connect_timeout))
+        self.spent: dict[str, tuple[float, str]] = {}
+        """Client nonces of hellos whose cookie was good, with when and what came of them (``opened``, ``busy``).
+
+        Kept as long as a cookie lives: after that a replay of their hello fails its cookie anyway.
+        """
         self._requests: dict[str, tuple[str, RequestHandler]] = {"hb": ("status", self._status)}
         self._abort = threading.Event()
         self._worker: threading.Thread | None = None
@@ -262,23 +268,41 @@ class RobotServer:
         return None
 
     def _hello(self, message: dict[str, Any], address: Address) -> None:
+        """The handshake (docs/protocol.md): a challenge first, a session only for a hello with a fresh cookie.
+
+        A hello without a good cookie (none, forged, expired, or from before a restart) gets a
+        challenge and opens nothing; a nonce whose hello carried a good cookie is spent: its
+        retransmission gets the same answer (the welcome again from the session's address, or
+        ``busy``), a replay of it nothing.
+        """
         nonce = message.get("nonce")
         if not isinstance(nonce, str) or len(nonce) != 32 or not _is_hex(nonce):
             return self._refuse("malformed", address)
         with self.lock:
-            session = self.session
-            if session is not None and session.nonce == nonce and session.address == address:
-                return self._welcome(session)  # its welcome was lost; not a sign of life (it may be a replay)
-            if nonce in self.recent_nonces:
+            self._forget_spent()
+            session, (_, spent) = self.session, self.spent.get(nonce, (0.0, ""))
+            fresh = self.challenges.check(nonce, message.get("cookie"))
+            if spent == "opened":
+                if fresh and session is not None and session.nonce == nonce and session.address == address:
+                    return self._welcome(session)  # its welcome was lost; not a sign of life (it may be a replay)
                 return self._refuse("replay", address)
-            if session is not None:  # the nonce is not used up: its retransmission may get in later
+            if not fresh:
+                return self._send_note({"t": "challenge", "nonce": nonce, "cookie": self.challenges.issue(nonce)},
+                                       None, address)  # fmt: skip
+            if session is not None or spent == "busy":  # the Controller tries again with a fresh nonce
+                self.spent[nonce] = (time.monotonic(), "busy")
                 self._refuse("busy", address)
                 return self._send_note({"t": "error", "nonce": nonce, "reason": "busy"}, None, address)
-            self.recent_nonces.append(nonce)
+            self.spent[nonce] = (time.monotonic(), "opened")
             sid = new_nonce()
             self.session = Session(sid, nonce, address, time.monotonic(), SessionKeys.derive(self.key, nonce, sid))
             log.info("session %s opened by %s:%d", sid, *address)
             return self._welcome(self.session)
+
+    def _forget_spent(self) -> None:
+        """Drop the spent nonces whose cookies have expired (their hellos are refused by the cookie now)."""
+        oldest = time.monotonic() - self.challenges.lifetime
+        self.spent = {n: v for n, v in self.spent.items() if v[0] >= oldest}
 
     def _welcome(self, session: Session) -> None:
         state = self.actuators.observe()
