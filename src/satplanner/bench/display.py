@@ -9,7 +9,7 @@ count and success rate. LLM trials also print one line per turn (:mod:`satplanne
 
 A bar's line fits the terminal's width, refitted at every redraw (a resized terminal too): a narrow
 terminal drops the least useful fields first (:func:`fit_fields`), and only then shortens a long label
-in its middle, where ablations of one planner differ least (``satplanner:memo…self_check=false``).
+in its middle, so the planner's name and its last option both stay readable (``satplanner:memo…self_check=false``).
 """
 
 from __future__ import annotations
