@@ -43,7 +43,8 @@ def test_an_altered_row_is_named_and_left_out_of_every_read(tmp_path: Path, caps
         assert [o["trial_id"] for o in db.outcomes(dijkstra, "d")] == ["t#0", "t#1"]
         assert list(db.damaged.values()) == ["astar t#1", "dijkstra t#2"]
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "2 stored trials fail their checksum" in err and err.endswith("t#1, dijkstra t#2\n")
+    assert err.count("\n") == 1 and err.startswith("warning: stored trials that fail their checksum")
+    assert err.endswith("rerun the bench to run them again (2): astar t#1, dijkstra t#2\n")
 
 
 def test_a_missing_checksum_or_undecodable_text_is_damage_too(tmp_path: Path) -> None:
@@ -65,7 +66,7 @@ def test_bench_stores_a_damaged_trial_again(tmp_path: Path) -> None:
         assert db.done_trials(astar, "d") == {"t#0", "t#2"}  # what resume reruns: t#1
         assert db.add(astar, "d", [TrialOutcome("t#1", True, 4, 30, 0.001)]) == 1
         assert db.tally(astar, "d") == (3, 3) and db.damaged == {}
-        assert db.damage_note() == "1 stored trials that failed their checksum were run and stored again"
+        assert db.damage_note() == "stored trials that failed their checksum, run and stored again: 1"
         db.stored_again = 0
 
 

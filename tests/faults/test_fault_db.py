@@ -197,9 +197,7 @@ def test_a_flipped_bit_in_a_rows_values_is_named_and_never_counted(good_db, tmp_
     args = ["bench", "--scen", str(db.parent / "data"), "--planner", "astar", "--planner", "dijkstra",
             "--db", str(repaired), "--workers", "1", "--quiet"]  # fmt: skip
     rerun = CliRunner().invoke(app, args)
-    assert (
-        rerun.exit_code == 0 and "1 stored trials that failed their checksum were run and stored again" in rerun.stderr
-    )
+    assert rerun.exit_code == 0 and "failed their checksum, run and stored again: 1" in rerun.stderr
     after = CliRunner().invoke(app, ["table", str(repaired), "--json"])
     assert after.exit_code == 0 and DAMAGED not in after.stderr
     assert _without_times(json.loads(after.stdout)) == _without_times(json.loads(expected))

@@ -304,11 +304,11 @@ class ResultsDB:
             names = list(self.damaged.values())
             listed = ", ".join(names[:10]) + (f" and {len(names) - 10} more" if len(names) > 10 else "")
             parts.append(
-                f"{len(names)} stored trials fail their checksum (their values were altered on disk) and are left out "
-                f"of every count and export; rerun the bench to run them again: {listed}"
+                "stored trials that fail their checksum (their values were altered on disk) are left out of every "
+                f"count and export; rerun the bench to run them again ({len(names)}): {listed}"
             )
         if self.stored_again:
-            parts.append(f"{self.stored_again} stored trials that failed their checksum were run and stored again")
+            parts.append(f"stored trials that failed their checksum, run and stored again: {self.stored_again}")
         return "; ".join(parts) or None
 
     def __enter__(self) -> ResultsDB:
