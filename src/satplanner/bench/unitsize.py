@@ -15,19 +15,29 @@ import os
 import statistics
 from collections import Counter, deque
 from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from typing import Any, Generic, Protocol, TypeVar
 
 from satplanner.bench.specs import PlannerSpec
-
-if TYPE_CHECKING:
-    from satplanner.bench.runner import WorkUnit
 
 TASK_S = float(os.environ.get("SATPLANNER_TASK_S", "0.25"))
 """CPU seconds of work per task (``$SATPLANNER_TASK_S`` overrides it): with a task's dispatch measured at
 1-10 ms (``satplanner experiment scaleout``), a quarter second keeps it to a few percent."""
 
 
-class UnitSizer:
+class Unit(Protocol):
+    """What sizing reads of a :class:`~satplanner.bench.runner.WorkUnit` (its module imports this one)."""
+
+    @property
+    def spec(self) -> PlannerSpec: ...
+
+    @property
+    def trials(self) -> tuple[Any, ...]: ...
+
+
+WorkUnit = TypeVar("WorkUnit", bound=Unit)
+
+
+class UnitSizer(Generic[WorkUnit]):
     """Measured seconds per trial, per spec, and the batches of units they size (module docstring)."""
 
     def __init__(self, units: Iterable[WorkUnit], workers: int) -> None:

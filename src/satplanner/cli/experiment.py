@@ -6,6 +6,9 @@
 * ``agent``: SATPlanner (rule) and its ablations against A* on the full map, with a free-space navigation reference;
 * ``scale``: CPU time against map cells (64² to 1024²) and moves, peak memory, and C / networkx peers;
 * ``llm``: the LLM leaderboard (:mod:`satplanner.cli.experiment_llm`);
+* ``overhead``: astar-hex's ``plan()`` against its bare kernel, the MuJoCo executor's step against ``mj_step``;
+* ``scaleout``: per-task overhead, serial part and start-up measured, the speed-up on N workers projected
+  (both in :mod:`satplanner.cli.experiment_speed`);
 * ``robot-physics``: a seeded hex path rolled in MuJoCo, against the calibrated and the rigid kinematic predictions;
 * ``robot-loop``: a long navigation on the robot executor (closed loop) against the same cells rolled open loop;
 * ``robot-link``: navigations over a lossy, duplicating, reordering loopback link, commands counted on both sides.
@@ -28,6 +31,7 @@ from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS
 from satplanner.bench.specs import DEFAULT_REASONER
 from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmark
 from satplanner.cli.experiment_llm import llm_leaderboard
+from satplanner.cli.experiment_speed import overhead, scaleout
 from satplanner.errors import InputError
 
 if TYPE_CHECKING:
@@ -37,6 +41,8 @@ if TYPE_CHECKING:
 
 experiment_app = typer.Typer(no_args_is_help=True, help="Experiments of the paper beyond Table I.")
 experiment_app.command("llm")(llm_leaderboard)
+experiment_app.command()(overhead)
+experiment_app.command()(scaleout)
 
 
 def default_complexity_specs() -> list[PlannerSpec]:

@@ -1,0 +1,103 @@
+"""What the code around a compiled core costs, against the core alone (``satplanner experiment overhead``).
+
+Two cores, each measured against itself in the same run, in CPU seconds (a ratio, so a loaded machine
+distorts it less than a wall-clock figure):
+
+* ``plan()`` of ``astar-hex`` against its compiled kernel called directly on the same query (buffers,
+  start and goal prepared once: :func:`~satplanner.world.graphsearch.bare_kernel`), on the scale
+  experiment's 15-move query of the 1024² random map and on the long query of the 128² and 1024² mazes;
+  the two are interleaved, round by round, and each figure is the median of the rounds;
+* the MuJoCo executor's step (a command's ramp, lift test, release and settling, over two rolls) against
+  the ``mj_step`` calls inside it: the same rolls run twice, once timed as a whole and once with each
+  ``mj_step`` timed (the trajectories are identical, so are the steps).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+from satplanner.bench.scale import make_map, pair_at
+from satplanner.planners.base import Problem
+from satplanner.planners.registry import make_planner
+from satplanner.world.graphsearch import bare_kernel
+
+QUERIES: tuple[tuple[str, int, int], ...] = (("random", 1024, 15), ("maze", 128, 0), ("maze", 1024, 0))
+"""Map kind, size and path length (0: the long pair, about the map's width) of the measured queries."""
+ROUNDS = 7
+
+
+def _cpu_per_call(fn: Callable[[], object], calls: int) -> float:
+    t0 = time.process_time()
+    for _ in range(calls):
+        fn()
+    return (time.process_time() - t0) / calls
+
+
+def search_wrapper(rounds: int = ROUNDS) -> list[dict[str, Any]]:
+    """Per query: CPU seconds of ``plan()`` and of the bare kernel, medians of interleaved rounds, and their ratio."""
+    planner = make_planner("astar-hex")
+    rows = []
+    for kind, n, length in QUERIES:
+        hexmap = make_map(kind, n, 0)
+        start, goal, moves = pair_at(hexmap, length or n)
+        problem = Problem(hexmap, start, goal)
+        kernel = bare_kernel(hexmap, start, goal, "hex")
+        planner.plan(problem)
+        calls = max(20, 20_000 // moves)
+        plan_s, kernel_s = [], []
+        for _ in range(rounds):
+            plan_s.append(_cpu_per_call(lambda p=problem: planner.plan(p), calls))
+            kernel_s.append(_cpu_per_call(kernel, calls))
+        p, k = statistics.median(plan_s), statistics.median(kernel_s)
+        rows.append({"query": f"{kind}-{n}", "moves": moves, "plan_us": p * 1e6, "kernel_us": k * 1e6, "ratio": p / k})
+    return rows
+
+
+def mujoco_step(rolls: int = 2) -> dict[str, Any] | None:
+    """CPU microseconds per executor step and per ``mj_step`` inside it, and their ratio (None without MuJoCo)."""
+    try:
+        import mujoco
+    except ImportError:
+        return None
+    plain, timed = _rolls(rolls, None), _rolls(rolls, mujoco.mj_step)
+    if plain["digest"] != timed["digest"]:
+        raise RuntimeError("the timed run rolled differently from the plain one")
+    steps = plain["steps"]
+    step_us, mj_us = plain["cpu_s"] / steps * 1e6, timed["mj_step_s"] / steps * 1e6
+    return {"steps": steps, "step_us": step_us, "mj_step_us": mj_us, "ratio": step_us / mj_us}
+
+
+def _rolls(rolls: int, mj_step: Any) -> dict[str, Any]:
+    """The executor rolls ``rolls`` rolls off its start face; with ``mj_step`` given, each step is timed."""
+    import hashlib
+
+    from satplanner.robot.calibration import gait_model
+    from satplanner.robot.commands import CableCommand
+    from satplanner.robot.physics import MujocoActuators
+
+    model = gait_model()
+    robot = MujocoActuators(model, model.rest(model.robot.equilateral_faces[0]))
+    inner = [0.0]
+    if mj_step is not None:
+
+        def timed_step(m: Any, d: Any) -> None:
+            t0 = time.process_time()
+            mj_step(m, d)
+            inner[0] += time.process_time() - t0
+
+        robot.mujoco_module = type("TimedMujoco", (), {"mj_step": staticmethod(timed_step)})
+    params = robot.robot.params
+    commands = [
+        CableCommand.for_tip(params, tip.cable, robot.robot.is_equilateral(tip.face))
+        for roll in model.rolls(robot.observe().face)[:rolls]
+        for tip in roll.tips
+    ]
+    sim0, t0 = robot.data.time, time.process_time()
+    outcomes = [robot.execute(c) for c in commands]
+    cpu_s = time.process_time() - t0
+    digest = hashlib.sha256(robot.data.qpos.tobytes() + repr(outcomes).encode()).hexdigest()
+    steps = round((robot.data.time - sim0) / params.timestep)
+    return {"steps": steps, "cpu_s": cpu_s, "mj_step_s": inner[0], "digest": digest}
