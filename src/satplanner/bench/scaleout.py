@@ -155,14 +155,17 @@ def _dask_worker() -> Iterator[Any]:
         cluster.close()  # type: ignore[no-untyped-call]
 
 
-def projection(terms: Terms, backend: str, workers: tuple[int, ...] = WORKERS) -> list[dict[str, float]]:
-    """Projected seconds, speed-up and efficiency on each worker count (module docstring)."""
+def projection(
+    terms: Terms, backend: str, workers: tuple[int, ...] = WORKERS, unit_tasks: bool = False
+) -> list[dict[str, float]]:
+    """Projected seconds, speed-up and efficiency on each worker count (module docstring); ``unit_tasks``:
+    with one map unit per task, as tasks were before they were sized from the measured cost."""
     fixed = terms.serial_s + terms.startup_s
     one = fixed + terms.work_s
-    overhead = terms.overhead_s[backend]
+    dispatch = (terms.units if unit_tasks else terms.tasks) * terms.overhead_s[backend]
     rows = []
     for n in workers:
-        t = one if n == 1 else fixed + (terms.work_s + terms.tasks * overhead) / n
+        t = one if n == 1 else fixed + (terms.work_s + dispatch) / n
         rows.append({"workers": n, "seconds": t, "speedup": one / t, "efficiency": one / t / n})
     return rows
 

@@ -60,6 +60,11 @@ def scaleout(
     for backend, rows in projections.items():
         typer.echo(f"{backend}: a task's round trip {terms.overhead_s[backend] * 1000:.2f} ms "
                    f"(min {terms.overhead_min_s[backend] * 1000:.2f} ms)")  # fmt: skip
-        typer.echo("  " + "  ".join(f"N={int(r['workers'])}: {r['speedup']:.2f}x" for r in rows))
+        typer.echo("  sized tasks:           " + _speedups(rows))
+        typer.echo("  one map unit per task: " + _speedups(so.projection(terms, backend, unit_tasks=True)))
         n = so.stops_paying(rows)
         typer.echo(f"  more workers stop paying at N={n} (efficiency under 50%)" if n else "  pays up to every N shown")
+
+
+def _speedups(rows: list[dict[str, float]]) -> str:
+    return "  ".join(f"N={int(r['workers'])}: {r['speedup']:.2f}x" for r in rows)
