@@ -4,7 +4,8 @@ The ``xllamacpp`` package (a prebuilt CPU wheel, extra ``satplanner[local-llm]``
 llama.cpp's own OpenAI-compatible HTTP server. :class:`LocalModelServer` starts it in a
 child process on 127.0.0.1 and a free port, waits until ``/health`` answers, and stops it
 when the run ends — also when the run fails or is interrupted, and (through a parent
-watchdog in the child) even when the parent process is killed outright.
+watchdog in the child) even when the parent process is killed outright. Reasoners of one process that
+serve the same model file share one server (:func:`acquire_server`).
 
 Run as a module (``python -m satplanner.llm.local_server --model F --port P``) it is that
 child: it serves until it receives SIGTERM or its parent disappears.
@@ -176,6 +177,49 @@ class LocalModelServer:
         self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
     ) -> None:
         self.stop()
+
+
+class _Shared:
+    """One running server and how many reasoners hold it."""
+
+    def __init__(self, server: LocalModelServer) -> None:
+        self.server = server
+        self.holders = 0
+
+
+_SHARED: dict[tuple[str, int, int], _Shared] = {}
+_SHARED_LOCK = threading.Lock()
+
+
+def acquire_server(model_path: str | Path, *, n_ctx: int, threads: int | None) -> LocalModelServer:
+    """The process's server for this model, context and thread count, started on first use.
+
+    A benchmark builds one reasoner per planner spec (Table II: four), and each used to start its own
+    server: four copies of the weights in memory, four loads, four processes competing for the cores.
+    Reasoners with the same model file, context and threads now share one (llama.cpp queues the requests;
+    its prefix cache still serves the common system prompt). Pair every call with :func:`release_server`.
+    """
+    key = (str(Path(model_path).resolve()), n_ctx, threads or default_threads())
+    with _SHARED_LOCK:
+        shared = _SHARED.get(key)
+        if shared is None:
+            server = LocalModelServer(model_path, n_ctx=n_ctx, threads=threads)
+            server.start()
+            shared = _SHARED[key] = _Shared(server)
+        shared.holders += 1
+        return shared.server
+
+
+def release_server(server: LocalModelServer) -> None:
+    """Let go of a server from :func:`acquire_server`; the last holder stops it."""
+    with _SHARED_LOCK:
+        for key, shared in list(_SHARED.items()):
+            if shared.server is server:
+                shared.holders -= 1
+                if shared.holders == 0:
+                    del _SHARED[key]
+                    server.stop()
+                return
 
 
 # --- the child process ---------------------------------------------------------------------------

@@ -64,7 +64,7 @@ from satplanner.llm.cache import ReplayMissError, ResponseCache
 from satplanner.llm.choice import Candidate, candidate_routes, choice_schema, labelled, parse_choice, record
 from satplanner.llm.client import ChatReply, ClientOptions, LLMClient, LLMRequestError, LLMUnavailableError, api_key
 from satplanner.llm.grammar import decision_schema
-from satplanner.llm.local_server import LocalModelServer
+from satplanner.llm.local_server import LocalModelServer, acquire_server, release_server
 from satplanner.llm.options import UNKEYED, LLMReasonerOptions
 from satplanner.llm.parsing import (
     SUMMARY_SCHEMA,
@@ -246,8 +246,7 @@ class LLMReasoner(Reasoner):
         o = self.options
         model, base_url = o.model, o.base_url or None
         if o.local_model:
-            self._server = LocalModelServer(o.local_model, n_ctx=o.context, threads=o.local_threads or None)
-            self._server.start()
+            self._server = acquire_server(o.local_model, n_ctx=o.context, threads=o.local_threads or None)
             model, base_url = model or self._server.model_name, self._server.base_url
         cache = ResponseCache(o.llm_cache, read_only=self.replay) if o.llm_cache else None
         if self.replay and not model and cache is not None:
@@ -291,7 +290,7 @@ class LLMReasoner(Reasoner):
             self._client.close()
             self._client = None
         if self._server is not None:
-            self._server.stop()
+            release_server(self._server)
             self._server = None
 
     # --- decisions -------------------------------------------------------------------------------
