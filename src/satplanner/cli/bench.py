@@ -90,7 +90,7 @@ ParquetOut = Annotated[
     typer.Option(
         "--parquet",
         callback=in_existing_folder,
-        help="Write every trial as Parquet to FILE (needs satplanner[parquet]).",
+        help="Write every trial as Parquet to FILE (needs pyarrow: pip install 'satplanner\\[parquet]').",
     ),
 ]
 ScenOpt = Annotated[
