@@ -60,9 +60,15 @@ def euclid(a: Offset, b: Offset) -> float:
 
 
 def optimistic_astar(
-    start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int]
+    start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int], horizon: int = 0
 ) -> list[Offset] | None:
     """A* from ``start`` to ``goal`` (odd-r offset) on the map's bounds with ``blocked`` cells removed.
+
+    With a ``horizon`` (moves; 0: none) the search stops at the first cell it closes that far from ``start``
+    and returns the path to it, the start of a shortest path when nothing known lies beyond: a search then
+    costs the horizon, not the path left. A search that closes more than :data:`FLOOD_FACTOR` times the
+    horizon's cells (known obstacles in the way) searches to the goal after all, so a goal cut off is still
+    found cut off. A goal closer than the horizon gets the full search's path.
 
     The compiled form of :func:`weighted_optimistic_astar` without prices, the reference: the same
     heap key, the same expansions, the same path (``tests/agent/test_astar_reference.py`` checks it on
@@ -79,12 +85,18 @@ def optimistic_astar(
     ws.sync(blocked)
     w = map_size[0]
     s, t = start[1] * w + start[0], goal[1] * w + goal[0]
+    budget = FLOOD_FACTOR * horizon
     while True:
         ws.stamp += 1
-        length = _kernel()(ws.grid, w, map_size[1], s, t, ws.stamp, ws.seen, ws.parent, ws.pos, *ws.heap)
-        if length >= 0:
+        length = _kernel()(
+            ws.grid, w, map_size[1], s, t, horizon, budget, ws.stamp, ws.seen, ws.parent, ws.pos, *ws.heap
+        )
+        if length == FLOODED:
+            horizon = budget = 0
+        elif length == FULL:
+            ws.grow_heap()  # search again with twice the room (a few times per process)
+        else:
             break
-        ws.grow_heap()  # the open list was full: search again with twice the room (a few times per process)
     if length == 0:
         return None
     ys, xs = np.divmod(ws.pos[length - 1 :: -1], w)
@@ -239,11 +251,16 @@ def _kernel() -> Callable[..., int]:
 
 _STEPS = OFFSET_STEPS
 """Offset steps per row parity, a global tuple the kernel reads as a compile-time constant."""
+FULL, FLOODED = -1, -2
+"""The kernel's answers besides a path length: the open list is full; the horizon's search closed too many cells."""
+FLOOD_FACTOR = 8
+"""A search with a horizon closes at most this many cells per move of it before it searches to the goal instead."""
 
 
-def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, parent, pos, hf, hh, he, hc, hn):  # type: ignore[no-untyped-def]
-    """The search of :func:`optimistic_astar` over flat indices; the path's length (0: none, -1: the open list
-    is full), path in ``pos``.
+def _optimistic_kernel(grid, w, hgt, s, t, horizon, budget, stamp, seen, parent, pos, hf, hh, he, hc, hn):  # type: ignore[no-untyped-def]
+    """The search of :func:`optimistic_astar` over flat indices; the path's length (0: none), path in ``pos``; or
+    :data:`FULL` (the open list is full) or :data:`FLOODED` (more than ``budget`` cells closed, when it is not 0).
+    ``horizon`` > 0: the path ends at the first cell closed that far from ``s``, if one comes before ``t``.
 
     ``seen[v] == stamp``: ``v`` is open in this call (``parent``, ``pos`` valid, ``g`` is its key's ``f - h``);
     ``-stamp``: closed. The open list is an indexed binary heap with decrease-key, keyed by
@@ -267,6 +284,7 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, parent, pos, hf, hh, he,
     hf[0], hh[0], he[0], hc[0], hn[0] = h0, h0, 0.0, sx * hgt + sy, s
     pos[s] = 0
     size = 1
+    closed = 0
     while size > 0:
         u = hn[0]
         gu = hf[0] - hh[0] + 1  # g(u) + 1: an open cell's g is its key's f - h (no array of g)
@@ -299,7 +317,7 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, parent, pos, hf, hh, he,
                 i = j
             hf[i], hh[i], he[i], hc[i], hn[i] = kf, kh, ke, kc, kn
             pos[kn] = i
-        if u == t:  # the path, goal first, into pos (no longer needed by the search)
+        if u == t or (horizon > 0 and gu > horizon):  # the path, goal first, into pos (no longer needed)
             n = 0
             while u != s:
                 pos[n] = u
@@ -310,6 +328,9 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, parent, pos, hf, hh, he,
             pos[n] = s
             return n + 1
         seen[u] = -stamp
+        closed += 1
+        if budget > 0 and closed > budget:
+            return FLOODED
         uy = u // w
         ux = u - uy * w
         odd = uy & 1
@@ -370,7 +391,7 @@ def _optimistic_kernel(grid, w, hgt, s, t, stamp, seen, parent, pos, hf, hh, he,
                 i = pos[v]
             else:
                 if size == hn.shape[0]:
-                    return -1
+                    return FULL
                 seen[v] = stamp
                 i = size
                 size += 1

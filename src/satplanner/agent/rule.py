@@ -22,6 +22,12 @@ It makes the decisions the paper asks the LLM to make, from the :class:`TurnInpu
   finite map this reaches every reachable goal (each surprise adds an obstacle, and there
   are finitely many), and when no path exists even with every unseen cell free, the goal
   is provably unreachable and is declared so, with the reason.
+* **Plan horizon**: a plan searches at most :data:`PLAN_HORIZON` moves ahead (the first moves of a shortest
+  path when nothing known lies beyond them; known obstacles in the way make it search to the goal), and is
+  renewed when half of it is walked, so a re-plan costs the horizon, not the path left: a move costs the same
+  at the start of a 1,500-move trial as at its end. A goal nearer than the horizon (every trial of the default
+  set and the hard maps) gets the full search's plan. The argument above covers plans to the goal; a trial
+  whose plans stop at the horizon is bounded by the move budget.
 
 The known obstacles and the optimistic path are :mod:`satplanner.agent.knowledge`'s (Self-Check uses them too).
 
@@ -220,7 +226,8 @@ class RuleReasoner(Reasoner):
         at = cache.index.get(start)
         if cache.goal == goal and cache.map_size == map_size and at is not None and cache.prices == prices:
             new = added_obstacles(cache.planned_with, blocked)
-            if new is not None and all(cache.index.get(c, -1) < at for c in new):
+            ahead = cache.plan[-1] == goal or len(cache.plan) - 1 - at > PLAN_HORIZON // 2
+            if ahead and new is not None and all(cache.index.get(c, -1) < at for c in new):
                 return cache.plan[at:]
         cache.replans += 1
         if prices:
@@ -232,6 +239,11 @@ class RuleReasoner(Reasoner):
         cache.prices = prices
         return path
 
+
+PLAN_HORIZON = 128
+"""Moves a plan of the free-space assumption searches ahead (see the module docstring). Longer than every plan on
+the default set and the hard maps (73 at most), so their decisions are the full search's; on the scale
+experiment's 1,540-move trial a re-plan searched 750 cells on average without it."""
 
 RECALLED_PLANS = 64
 """How many plans on small obstacle sets :meth:`_PlanCache.recall` keeps (oldest dropped first)."""
@@ -263,7 +275,7 @@ class _PlanCache:
     def recall(
         self, start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int]
     ) -> list[Offset] | None:
-        """:func:`optimistic_astar`'s path, recalled when it was computed on the same obstacles from the same cell.
+        """:func:`optimistic_astar`'s path to the horizon, recalled when computed on the same obstacles and cell.
 
         The search is a function of its inputs, so this changes nothing but its cost. Without Memory the
         obstacles are the window's, and an agent that keeps re-deciding in place sees the same few sets
@@ -272,12 +284,12 @@ class _PlanCache:
         the first 40 default trials) and about 20% more CPU time.
         """
         if not isinstance(blocked, frozenset):
-            return optimistic_astar(start, goal, blocked, map_size)
+            return optimistic_astar(start, goal, blocked, map_size, PLAN_HORIZON)
         key = (start, goal, map_size, blocked)
         if key in self.recent:
             path = self.recent[key]
             return None if path is None else list(path)
-        path = optimistic_astar(start, goal, blocked, map_size)
+        path = optimistic_astar(start, goal, blocked, map_size, PLAN_HORIZON)
         if len(self.recent) >= RECALLED_PLANS:
             del self.recent[next(iter(self.recent))]
         self.recent[key] = None if path is None else list(path)
@@ -343,7 +355,10 @@ def _move(turn: TurnInput, path: list[Offset], frontier: Frontier | None) -> Dec
     nxt = path[1]
     d = direction_between(turn.position, nxt)
     name = DIRECTION_NAMES[d] if d is not None else "?"
-    rationale = f"fast thinking: move {name} to {nxt}, {len(path) - 1} moves to the goal on what has been shown"
+    planned = (
+        f"{len(path) - 1} moves to the goal" if path[-1] == turn.goal else f"the first {len(path) - 1} moves planned"
+    )
+    rationale = f"fast thinking: move {name} to {nxt}, {planned} on what has been shown"
     side = None
     ahead = tuple(path[2 : 2 + turn.lookahead])
     request = WindowRequest(1, DISC, reason="open space", plan=ahead)
