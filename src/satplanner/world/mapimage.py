@@ -61,7 +61,8 @@ def _grey(image: Image.Image) -> npt.NDArray[np.uint8]:
         return np.asarray(image, dtype=np.uint8)
     if image.mode in WIDE_GREY:
         wide = np.clip(np.asarray(image), 0, 65535).astype(np.uint32)
-        return ((wide * 255 + 32767) // 65535).astype(np.uint8)
-    rgb = np.asarray(image.convert("RGB"), dtype=np.uint8)
-    total = rgb.sum(axis=2, dtype=np.uint16)
-    return ((total + 1) // 3).astype(np.uint8)  # the rounded mean: a sum's third is never exactly half-way
+        scaled: npt.NDArray[np.uint8] = ((wide * 255 + 32767) // 65535).astype(np.uint8)
+        return scaled
+    total = np.asarray(image.convert("RGB"), dtype=np.uint8).sum(axis=2, dtype=np.uint16)
+    mean: npt.NDArray[np.uint8] = ((total + 1) // 3).astype(np.uint8)  # rounded: a third is never half-way
+    return mean

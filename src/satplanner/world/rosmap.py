@@ -121,7 +121,7 @@ def _row_blocks(rows: int, cols: int) -> list[slice]:
 
 
 def occupancy_of(
-    pixels: npt.NDArray[np.int64], mode: str, occupied_thresh: float, free_thresh: float, negate: bool
+    pixels: npt.NDArray[np.integer[Any]], mode: str, occupied_thresh: float, free_thresh: float, negate: bool
 ) -> npt.NDArray[np.int8]:
     """map_server's pixel → occupancy rule (see the module docstring)."""
     if mode == "raw":
