@@ -1,5 +1,5 @@
 """HexNav-v0 keeps the conventions RL tools rely on: ``info["is_success"]`` as Stable-Baselines3 reads it, and a
-``human`` render mode that shows frames in a window or a notebook and is refused where there is no screen."""
+``human`` render mode that shows frames in a window or a notebook, and where there is no screen says so and runs on."""
 
 from __future__ import annotations
 
@@ -58,12 +58,24 @@ def test_is_success_is_true_only_on_the_goal() -> None:
     assert terminated  # the goal is reached well within 400 random moves on an open 5x5 map
 
 
-def test_human_is_refused_without_a_screen() -> None:
+def test_human_without_a_screen_shows_nothing_and_says_so_once() -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MPLBACKEND")}
-    code = f"import gymnasium as gym, satplanner; gym.make({ENV_ID!r}, render_mode='human')"
+    code = f"""
+import gymnasium as gym, satplanner
+from gymnasium.utils.env_checker import check_env
+env = gym.make({ENV_ID!r}, render_mode="human")
+env.reset(seed=0)
+for action in range(6):
+    env.step(action)
+assert env.render() is None
+check_env(gym.make({ENV_ID!r}).unwrapped)  # makes the env in every declared render mode, human too
+print("ran")
+"""
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
-    assert out.returncode == 1
-    assert "render_mode='human' needs a screen" in out.stderr and "Use render_mode='rgb_array'" in out.stderr
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["ran"]
+    assert out.stderr.count("render_mode='human' shows nothing here: there is no screen") == 1
+    assert "Use render_mode='rgb_array'" in out.stderr
 
 
 HUMAN = f"""

@@ -21,7 +21,7 @@ and is truncated at the step budget (``gymnasium.make`` wraps it in a ``TimeLimi
 seen free cells white, seen obstacles black, unseen cells grey (hidden obstacles a darker grey),
 the cells driven so far blue, the robot red and the goal green. ``render_mode="human"`` shows that
 image after every reset and step, at ``metadata["render_fps"]``, in a window or in a notebook's cell,
-and is refused where there is no screen (:mod:`satplanner.sim.human_view`).
+and shows nothing (one logged warning says so) where there is no screen (:mod:`satplanner.sim.human_view`).
 
 Registration: ``import satplanner`` registers ``satplanner/HexNav-v0`` with Gymnasium (lazily, when
 Gymnasium is imported; see :mod:`satplanner`); ``gymnasium.make("satplanner:satplanner/HexNav-v0")``
@@ -182,10 +182,9 @@ class HexNavEnv(gym.Env[dict[str, np.ndarray], np.int64]):
         With ``"human"``: that image is shown on the screen (module docstring) and nothing is returned."""
         if self.render_mode is None:
             return None
-        frame = self._frame()
         if self._view is None:
-            return frame
-        self._view.show(frame, self.metadata["render_fps"])
+            return self._frame()
+        self._view.show(self._frame, self.metadata["render_fps"])
         return None
 
     def close(self) -> None:
