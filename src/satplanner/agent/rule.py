@@ -22,12 +22,12 @@ It makes the decisions the paper asks the LLM to make, from the :class:`TurnInpu
   finite map this reaches every reachable goal (each surprise adds an obstacle, and there
   are finitely many), and when no path exists even with every unseen cell free, the goal
   is provably unreachable and is declared so, with the reason.
-* **Plan horizon**: a plan searches at most :data:`PLAN_HORIZON` moves ahead (the first moves of a shortest
-  path when nothing known lies beyond them; known obstacles in the way make it search to the goal), and is
-  renewed when half of it is walked, so a re-plan costs the horizon, not the path left: a move costs the same
-  at the start of a 1,500-move trial as at its end. A goal nearer than the horizon (every trial of the default
-  set and the hard maps) gets the full search's plan. The argument above covers plans to the goal; a trial
-  whose plans stop at the horizon is bounded by the move budget.
+* **Plan horizon**: a plan searches at most ``plan_horizon`` moves ahead (:data:`PLAN_HORIZON` by default):
+  the first moves of a shortest path when nothing known lies beyond them (known obstacles in the way make it
+  search to the goal). It is renewed when half of it is walked, so a re-plan costs the horizon, not the path
+  left: a move costs the same at the start of a 1,500-move trial as at its end. A goal nearer than the horizon
+  (every trial of the default set and the hard maps) gets the full search's plan. The argument above covers
+  plans to the goal; a trial whose plans stop at the horizon is bounded by the move budget.
 
 The known obstacles and the optimistic path are :mod:`satplanner.agent.knowledge`'s (Self-Check uses them too).
 
@@ -73,6 +73,11 @@ from satplanner.world.hexgrid import (
     neighbors_toward,
 )
 
+PLAN_HORIZON = 128
+"""Moves a plan of the free-space assumption searches ahead (see the module docstring). Longer than every plan on
+the default set and the hard maps (73 at most), so their decisions are the full search's; on the scale
+experiment's 1,540-move trial a re-plan searched 750 cells on average without it."""
+
 
 @dataclass(frozen=True)
 class RuleOptions(Checked):
@@ -90,6 +95,8 @@ class RuleOptions(Checked):
     walls go on, so a plan through a wall's hidden continuation is a guess against it); 1: no such prior."""
     wall_reach: int = field(default=WALL_REACH, metadata={"min": 1})
     """How many cells past a shown wall ``wall_cost``'s prior predicts it to go on."""
+    plan_horizon: int = field(default=PLAN_HORIZON, metadata={"min": 0, "keyed_if_set": True})
+    """Moves a plan searches ahead at most (0: to the goal, every time); see the module docstring."""
 
 
 class RuleReasoner(Reasoner):
@@ -226,24 +233,19 @@ class RuleReasoner(Reasoner):
         at = cache.index.get(start)
         if cache.goal == goal and cache.map_size == map_size and at is not None and cache.prices == prices:
             new = added_obstacles(cache.planned_with, blocked)
-            ahead = cache.plan[-1] == goal or len(cache.plan) - 1 - at > PLAN_HORIZON // 2
+            ahead = cache.plan[-1] == goal or len(cache.plan) - 1 - at > self.options.plan_horizon // 2
             if ahead and new is not None and all(cache.index.get(c, -1) < at for c in new):
                 return cache.plan[at:]
         cache.replans += 1
         if prices:
             path = weighted_optimistic_astar(start, goal, blocked, prices, map_size)
         else:
-            path = cache.recall(start, goal, blocked, map_size)
+            path = cache.recall(start, goal, blocked, map_size, self.options.plan_horizon)
         cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), blocked, goal, map_size
         cache.index = dict(zip(cache.plan, range(len(cache.plan)), strict=True))
         cache.prices = prices
         return path
 
-
-PLAN_HORIZON = 128
-"""Moves a plan of the free-space assumption searches ahead (see the module docstring). Longer than every plan on
-the default set and the hard maps (73 at most), so their decisions are the full search's; on the scale
-experiment's 1,540-move trial a re-plan searched 750 cells on average without it."""
 
 RECALLED_PLANS = 64
 """How many plans on small obstacle sets :meth:`_PlanCache.recall` keeps (oldest dropped first)."""
@@ -267,13 +269,13 @@ class _PlanCache:
     goal: Offset | None = None
     map_size: tuple[int, int] | None = None
     replans: int = 0
-    recent: dict[tuple[Offset, Offset, tuple[int, int], frozenset[Offset]], list[Offset] | None] = field(
+    recent: dict[tuple[Offset, Offset, tuple[int, int], frozenset[Offset], int], list[Offset] | None] = field(
         default_factory=dict
     )
     """The last plans computed on small obstacle sets, by what they were computed with (see :meth:`recall`)."""
 
     def recall(
-        self, start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int]
+        self, start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int], horizon: int
     ) -> list[Offset] | None:
         """:func:`optimistic_astar`'s path to the horizon, recalled when computed on the same obstacles and cell.
 
@@ -284,12 +286,12 @@ class _PlanCache:
         the first 40 default trials) and about 20% more CPU time.
         """
         if not isinstance(blocked, frozenset):
-            return optimistic_astar(start, goal, blocked, map_size, PLAN_HORIZON)
-        key = (start, goal, map_size, blocked)
+            return optimistic_astar(start, goal, blocked, map_size, horizon)
+        key = (start, goal, map_size, blocked, horizon)
         if key in self.recent:
             path = self.recent[key]
             return None if path is None else list(path)
-        path = optimistic_astar(start, goal, blocked, map_size, PLAN_HORIZON)
+        path = optimistic_astar(start, goal, blocked, map_size, horizon)
         if len(self.recent) >= RECALLED_PLANS:
             del self.recent[next(iter(self.recent))]
         self.recent[key] = None if path is None else list(path)
