@@ -13,6 +13,10 @@ from benchutil import invoke
 from typer.testing import CliRunner
 
 from satplanner.bench import Benchmark
+from satplanner.bench.selection import every_trial
+from satplanner.bench.specs import PlannerSpec, resolve
+from satplanner.bench.store import ResultsDB
+from satplanner.bench.trial import TrialOutcome
 from satplanner.cli.main import app
 
 
@@ -89,3 +93,18 @@ def test_the_python_api_rows_go_into_pandas(two_runs, small_dataset: Path) -> No
     db, _ = two_runs
     frame = pd.DataFrame(Benchmark(["dijkstra", "apf"], [small_dataset], db, workers=1).rows())
     assert frame.groupby("planner")["success"].count().to_dict() == {"apf": 20, "dijkstra": 20}
+
+
+def test_every_stored_trial_includes_those_no_run_recorded(tmp_path: Path) -> None:
+    """An experiment stores trials without a run (its configurations registered), a test may register nothing."""
+    registered, bare = resolve(PlannerSpec.parse("rrtstar:iterations=100")), resolve(PlannerSpec("astar"))
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        db.register([registered], "scale-data", 1, "experiment scale")
+        db.add(registered, "scale-data", [TrialOutcome("t#0", True, 3, 30, 0.001)])
+        db.add(bare, "other-data", [TrialOutcome("t#0", True, 3, 30, 0.001)])
+        chosen = every_trial(db)
+    assert [(k.label, k.family, k.config_hash, d) for k, d in chosen.pairs] == [
+        ("rrtstar:iterations=100", "sample-based", registered.config_hash, "scale-data"),
+        ("astar", "", bare.config_hash, "other-data"),
+    ]
+    assert chosen.what == "every stored trial (2 planner specs on 2 datasets)"
