@@ -96,6 +96,6 @@ def test_origins_that_are_not_finite_or_not_sensible_are_refused(tmp_path: Path)
     frame.write_text("cell_size: 1\norigin: [.inf, 0]\n")
     out = satplanner("path", "export", "--path", "0,0;1,0", "--map", str(tmp_path / "hex.map"), "--out",
                      str(tmp_path / "p.csv"))  # fmt: skip
-    assert_one_line_error(out, "the origin must be metres within ±10,000 km")
+    assert_one_line_error(out, "'origin' must be [x, y] in metres within ±10,000 km")
     assert not (tmp_path / "p.csv").exists()
     record("import-origin", len(cases) + 1, "refused with one line, exit 2 (it was a 100%-blocked map); no file")

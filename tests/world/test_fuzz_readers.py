@@ -1,4 +1,4 @@
-"""Property-based fuzzing of the readers that take files from outside: ROS map_server maps and ``.scen`` files.
+"""Property-based fuzzing of the readers that take files from outside: ROS maps, metric frames, ``.scen`` files.
 
 Whatever the bytes, a reader returns what it promises or raises :class:`InputError`: never another
 exception, never a hang. Each test is seeded (``derandomize``: the same examples on every run, no
@@ -20,6 +20,7 @@ from PIL import Image
 from satplanner.errors import InputError
 from satplanner.world.hexmap import HexMap
 from satplanner.world.mapio import format_map
+from satplanner.world.metric import read_frame, sensible_coordinate, sensible_size
 from satplanner.world.rosmap import hex_from_occupancy, read_ros_map
 from satplanner.world.scenario import load_trials
 
@@ -107,6 +108,17 @@ def test_the_ros_map_reader_returns_a_map_or_refuses(
     except InputError:
         return
     assert hexmap.blocked.shape == (hexmap.height, hexmap.width) and frame.cell_size == cell
+
+
+@FUZZ
+@given(fields=st.dictionaries(st.sampled_from(["cell_size", "origin", "frame_id", "map", "x"]), VALUES, max_size=4))
+def test_the_frame_reader_returns_a_sensible_frame_or_refuses(tmp_path: Path, fields: dict[str, object]) -> None:
+    (tmp_path / "hex.frame.yaml").write_text(yaml_text(fields))
+    try:
+        frame = read_frame(tmp_path / "hex.frame.yaml")
+    except InputError:
+        return
+    assert sensible_size(frame.cell_size) and all(sensible_coordinate(v) for v in frame.origin)
 
 
 MAP = HexMap(np.array([[False, False, False], [False, True, False]]), name="m.map")

@@ -61,9 +61,9 @@ class MetricFrame:
 
     def __post_init__(self) -> None:
         if not sensible_size(self.cell_size):
-            raise InputError(f"the cell size must be metres {SIZES}, got {self.cell_size!r}")
+            raise InputError(f"the cell size must be metres {SIZES}, got {shown(self.cell_size)}")
         if not all(sensible_coordinate(v) for v in self.origin):
-            raise InputError(f"the origin must be metres {COORDINATES}, got {self.origin!r}")
+            raise InputError(f"the origin must be metres {COORDINATES}, got {shown(self.origin)}")
 
     def to_metres(self, cells: Sequence[Offset]) -> npt.NDArray[np.float64]:
         """``(n, 2)`` metric centres ``(X, Y)`` of odd-r offset ``cells``."""
@@ -106,13 +106,13 @@ def write_frame(frame: MetricFrame, map_path: str | Path) -> Path:
 def read_frame(path: str | Path) -> MetricFrame:
     """Read a ``.frame.yaml`` side file; errors name the file and the bad key."""
     data = load_flat_yaml(path, "frame file")
-    origin = data.get("origin", [0.0, 0.0])
-    if not (isinstance(origin, list) and len(origin) in (2, 3) and all(isinstance(v, int | float) for v in origin)):
-        raise InputError(f"'origin' must be [x, y] in metres, got {shown(origin)}", path)
+    origin, frame_id = data.get("origin", [0.0, 0.0]), data.get("frame_id", "map")
+    if not (isinstance(origin, list) and len(origin) in (2, 3) and all(sensible_coordinate(v) for v in origin)):
+        raise InputError(f"'origin' must be [x, y] in metres {COORDINATES}, got {shown(origin)}", path)
+    if not isinstance(frame_id, str):
+        raise InputError(f"'frame_id' must be a name, got {shown(frame_id)}", path)
     try:
-        return MetricFrame(
-            data.get("cell_size", 1.0), (float(origin[0]), float(origin[1])), str(data.get("frame_id", "map"))
-        )
+        return MetricFrame(data.get("cell_size", 1.0), (float(origin[0]), float(origin[1])), frame_id)
     except InputError as exc:
         raise InputError(exc.cause, path) from None
 
