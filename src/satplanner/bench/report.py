@@ -44,7 +44,7 @@ from satplanner.bench.leaderboard import (
     shortest_lengths,
 )
 from satplanner.bench.llm_usage import usage_cells, usage_headers
-from satplanner.bench.selection import chosen_runs, select
+from satplanner.bench.selection import TABLE_KINDS, chosen_runs, select
 from satplanner.bench.specs import SpecKey
 from satplanner.bench.store import ResultsDB, RunInfo
 from satplanner.bench.tables import BenchTable, compute_table, text_table
@@ -54,9 +54,6 @@ from satplanner.world.scenario import Trial, load_trials
 
 TEMPLATE = "report_view.html"
 """The page (HTML, CSS and JavaScript, beside this module) with ``__TITLE__``, ``__BODY__`` and ``__DATA__``."""
-
-TABLE_KINDS = ("table1", "table2")
-"""The run kinds that are a table: by default the page shows the latest run of each."""
 
 TraceKey = tuple[str, tuple[tuple[int, int], ...]]
 """A trial as a trace knows it: the map's name and the path driven."""
@@ -120,7 +117,7 @@ def _colours(keys: list[SpecKey]) -> list[str]:
 
 
 def _trial_row(spec: int, maps: dict[str, int], row: dict[str, Any], trace: str | None) -> list[Any]:
-    """One trial as the page's compact array (see ``COLUMNS`` in the page's script)."""
+    """One trial as the page's compact array (its script names the columns: ``SPEC``, ``MAP``, ``ID``, ...)."""
     kind = row["failure_kind"]
     return [
         spec, maps.setdefault(map_of(row["trial_id"]), len(maps)), row["trial_id"], int(bool(row["success"])),
