@@ -7,6 +7,8 @@ distorts it less than a wall-clock figure):
   start and goal prepared once: :func:`~satplanner.world.graphsearch.bare_kernel`), on the scale
   experiment's 15-move query of the 1024² random map and on the long query of the 128² and 1024² mazes;
   the two are interleaved, round by round, and each figure is the median of the rounds;
+* a fresh process's first ``satplanner plan`` on a map too large to search uncompiled (100 × 115): the
+  search time it reports against the one-off load it reports apart (numba's import, the kernels' loading);
 * the MuJoCo executor's step (a command's ramp, lift test, release and settling, over two rolls) against
   the ``mj_step`` calls inside it: the same rolls run twice, once timed as a whole and once with each
   ``mj_step`` timed (the trajectories are identical, so are the steps).
@@ -54,6 +56,28 @@ def search_wrapper(rounds: int = ROUNDS) -> list[dict[str, Any]]:
         p, k = statistics.median(plan_s), statistics.median(kernel_s)
         rows.append({"query": f"{kind}-{n}", "moves": moves, "plan_us": p * 1e6, "kernel_us": k * 1e6, "ratio": p / k})
     return rows
+
+
+def first_plan(planner: str) -> dict[str, Any]:
+    """``satplanner plan --json`` in a fresh process on a 100 × 115 random map: its reported times."""
+    import json
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    from satplanner.world.hexmap import HexMap
+    from satplanner.world.mapio import write_map
+
+    hexmap = HexMap(make_map("random", 128, 0).blocked[:115, :100])
+    start, goal, _ = pair_at(hexmap, 150)
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "m.map"
+        write_map(hexmap, path)
+        args = ["plan", str(path), "--start", "{},{}".format(*start), "--goal", "{},{}".format(*goal)]
+        cmd = [sys.executable, "-m", "satplanner", *args, "--planner", planner, "--json"]
+        out = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    return {k: out.get(k) for k in ("planner", "wall_time_s", "load_time_s", "decision_time_max_s")}
 
 
 def mujoco_step(rolls: int = 2) -> dict[str, Any] | None:

@@ -14,13 +14,21 @@ def overhead(
     physics: Annotated[bool, typer.Option(help="Also the MuJoCo executor's step (needs satplanner[physics]).")] = True,
     as_json: Annotated[bool, typer.Option("--json", help="Print the figures as JSON.")] = False,
 ) -> None:
-    """astar-hex plan() against its bare kernel, and the MuJoCo executor's step against mj_step, in CPU time."""
+    """A fresh process's first plan (search against one-off load), astar-hex plan() against its bare kernel, and
+    the MuJoCo executor's step against mj_step, in CPU time."""
     from satplanner.bench import overhead as oh
 
-    figures: dict[str, Any] = {"search": oh.search_wrapper(rounds), "mujoco": oh.mujoco_step() if physics else None}
+    figures: dict[str, Any] = {
+        "first_plan": [oh.first_plan(p) for p in ("astar-hex", "satplanner")],
+        "search": oh.search_wrapper(rounds),
+        "mujoco": oh.mujoco_step() if physics else None,
+    }
     if as_json:
         typer.echo(json.dumps(figures, indent=1))
         return
+    for r in figures["first_plan"]:
+        typer.echo(f"fresh process, first plan with {r['planner']}: search {r['wall_time_s'] * 1000:.1f} ms, "
+                   f"one-off load {r['load_time_s'] * 1000:.0f} ms")  # fmt: skip
     for r in figures["search"]:
         typer.echo(f"astar-hex {r['query']} ({r['moves']} moves): plan() {r['plan_us']:.1f} us, "
                    f"kernel {r['kernel_us']:.1f} us, ratio {r['ratio']:.2f}")  # fmt: skip
