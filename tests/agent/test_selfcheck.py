@@ -6,6 +6,7 @@ check that lets a bad decision through, or names the wrong check (a map edge rep
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable
 
 import pytest
@@ -27,11 +28,12 @@ from satplanner.agent.selfcheck import (
     REASONER_ERROR,
     STALL,
     TOPOLOGY,
+    Attempt,
     SelfCheck,
     Verdict,
     verify,
 )
-from satplanner.agent.window import DISC, ObservationWindow, WindowRequest
+from satplanner.agent.window import DISC, FRONTIER, Frontier, ObservationWindow, WindowRequest
 from satplanner.failure import FailureKind
 from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN
 from satplanner.world.hexgrid import Offset, neighbor, neighbors
@@ -156,6 +158,51 @@ def test_a_decision_that_neither_moves_nor_changes_the_window_is_a_stall() -> No
     assert verify(move(EAST), turn(window_fixed=True)) == ()
 
 
+def at_a_wall(plan: tuple[Offset, ...] = ()) -> TurnInput:
+    """A turn whose size-2 frontier window explores the obstacle at the robot's east, looking along ``plan``."""
+    t = turn(blocked=[EAST])
+    frontier = Frontier(EAST, (EAST,), ())
+    return dataclasses.replace(
+        t, window=dataclasses.replace(t.window, size=2, mode=FRONTIER, frontier=frontier, plan=plan)
+    )
+
+
+def stalls(request: WindowRequest, t: TurnInput) -> bool:
+    return STALL in {v.check for v in verify(Decision((), request, "look"), t)}
+
+
+def test_asking_for_the_frontier_window_already_shown_is_a_stall_and_any_other_is_a_change() -> None:
+    t = at_a_wall()
+    assert stalls(WindowRequest(2, FRONTIER, EAST), t)
+    assert not stalls(WindowRequest(2, FRONTIER, WEST), t)  # another obstacle
+    assert not stalls(WindowRequest(3, FRONTIER, EAST), t)  # further along it
+    assert not stalls(WindowRequest(2, DISC), t)
+    assert not stalls(WindowRequest(2, FRONTIER), t)  # no contact: the agent builds a disc
+    assert not stalls(WindowRequest(2, "spiral", EAST), t)  # an unknown mode: a disc too
+    assert stalls(WindowRequest(1, FRONTIER), turn()) and stalls(WindowRequest(1, "spiral", EAST), turn())
+    assert stalls(WindowRequest(1, DISC, EAST), turn())  # a disc has no contact to change
+
+
+def test_looking_along_a_new_plan_is_a_change_and_the_same_look_or_none_is_not() -> None:
+    t = at_a_wall(plan=(WEST,))
+    assert stalls(WindowRequest(2, FRONTIER, EAST, plan=(WEST,)), t)
+    assert stalls(WindowRequest(2, FRONTIER, EAST), t)  # dropping the look changes nothing the agent shows
+    assert not stalls(WindowRequest(2, FRONTIER, EAST, plan=(neighbor(ROBOT, 1),)), t)
+
+
+def test_attempts_and_verdicts_are_written_to_the_trace_as_they_are() -> None:
+    verdict = Verdict(TOPOLOGY, "move 1 breaks the path")
+    assert verdict.to_dict() == {"check": TOPOLOGY, "reason": "move 1 breaks the path"}
+    assert Attempt("rule", GOOD, ()).to_dict() == {"reasoner": "rule", "decision": GOOD.to_dict(), "verdicts": []}
+    raised = Attempt("llm", None, (verdict,), {"answer": "north?"})
+    assert raised.to_dict() == {
+        "reasoner": "llm",
+        "decision": None,
+        "verdicts": [verdict.to_dict()],
+        "extra": {"answer": "north?"},
+    }
+
+
 class Scripted(Reasoner):
     """Answers with ``answers`` in turn (the last one from then on), keeping every turn it was given."""
 
@@ -193,7 +240,7 @@ def test_the_first_attempt_is_the_turn_itself_and_an_accepted_one_is_returned_as
     check = SelfCheck()
     out = check.decide(r, t, Scripted(GOOD))
     assert r.inputs == [t] and r.inputs[0] is t
-    assert out.decision is GOOD and out.attempt == 1 and not out.fell_back and out.rejections == 0
+    assert out.decision is GOOD and out.attempt == 1 and out.fell_back is False and out.rejections == 0
     assert out.source == DETERMINISTIC and check.rejections == 0 and check.fallbacks == 0
 
 
@@ -230,6 +277,13 @@ def test_after_the_retries_the_fallback_decides_told_every_reason() -> None:
     assert told.attempt == 1 and told.feedback == tuple(reasons(JUMP, BUMP)) and told.rejected_moves == ((4, 2), WEST)
     assert out.decision is GOOD and out.fell_back and out.source == RULE_FALLBACK and out.attempt == 0
     assert check.fallbacks == 1 and check.rejections == 2 and out.rejections == 2
+
+
+def test_every_fallback_is_counted() -> None:
+    check = SelfCheck(max_retries=0)
+    for _ in range(3):
+        check.decide(Scripted(JUMP), turn(blocked=[WEST]), Scripted(GOOD))
+    assert check.fallbacks == 3 and check.rejections == 3
 
 
 def test_a_rejected_fallback_leaves_the_turn_without_a_decision() -> None:
@@ -279,8 +333,10 @@ def test_an_unavailable_endpoint_ends_the_turn_instead_of_being_rejected() -> No
 
 
 def test_switched_off_the_first_proposal_is_executed_unverified() -> None:
-    check = SelfCheck(enabled=False)
-    out = check.decide(Scripted(JUMP), turn(), Scripted(GOOD))
-    assert out.decision is JUMP and out.attempts[0].verdicts == () and check.rejections == 0
-    raised = check.decide(Scripted(RuntimeError("boom")), turn(), Scripted(GOOD))
-    assert raised.decision is None and not raised.fell_back and check.rejections == 1
+    check, t, r = SelfCheck(enabled=False), turn(), Scripted(JUMP)
+    out = check.decide(r, t, Scripted(GOOD))
+    assert r.inputs == [t] and out.decision is JUMP and out.attempts[0].verdicts == () and check.rejections == 0
+    assert (out.attempt, out.source, out.fell_back) == (1, DETERMINISTIC, False)
+    raised = check.decide(Scripted(RuntimeError("boom")), t, Scripted(GOOD))
+    assert raised.decision is None and raised.fell_back is False and len(raised.attempts) == 1
+    assert check.rejections == 1 and check.fallbacks == 0
