@@ -32,10 +32,12 @@ from satplanner.world.hexgrid import SQRT3, Offset, points_to_cells
 
 FRAME_SUFFIX = ".frame.yaml"
 
-MIN_METRES, MAX_METRES = 1e-6, 1e7
-"""The sensible range of a map's lengths: sizes (a cell, a pixel) from 1 µm up, coordinates within
-10,000 km of the frame's zero. Beyond it a value is a mistake (``1.0e+308``, ``.inf``) and the float
-arithmetic of cells stops being exact enough to tell neighbouring cells apart."""
+MIN_METRES = 1e-6
+"""The smallest sensible size of a cell or a pixel (1 µm): below it a value is a mistake (``1e-9``)."""
+MAX_METRES = 1e7
+"""The largest sensible size and the farthest coordinate from the frame's zero (10,000 km). Beyond it a
+value is a mistake (``1.0e+308``, ``.inf``), and the float arithmetic of cells stops being exact enough
+to tell neighbouring cells apart."""
 SIZES = "from 1 µm to 10,000 km"
 COORDINATES = "within ±10,000 km"
 
