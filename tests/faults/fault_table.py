@@ -53,6 +53,10 @@ FAULTS: dict[str, str] = {
     "db-row-values": "Results database: one bit of a row's values flipped (success, path length, any byte of a row)",
     "db-disk-full": "Results database: the disk full during bench",
     "db-orphans": "Benchmark: parent killed -9, workers left",
+    "plugin-faults": "Plugins: planners that raise, return None, return garbage, leave the map",
+    "plugin-on-kinematic": "Plugins: a planner failing mid-drive on the kinematic robot",
+    "plugin-on-mujoco": "Plugins: a planner failing mid-drive on the MuJoCo robot",
+    "rl-policy-files": "RL: policy files that are text, a FIFO, a device, missing, the wrong arrays",
     # files
     "file-special": "Files: FIFO, /dev/zero, a directory as map or .scen",
     "file-numbers": "Files: .scen optimal length inf, 1e999, nan",

@@ -2,7 +2,8 @@
 
 Every returned path goes through :func:`satplanner.world.pathcheck.path_problem`; a path that
 fails it counts as a failure of kind ``invalid-path`` and carries a warning. An exception
-inside a planner is caught and reported as the trial's ``error``, and so is a transient failure
+inside a planner is caught and reported as the trial's ``error``, and so is a result that is not a
+well-formed :class:`PlanResult` (a plugin's garbage: :func:`result_problem`) and a transient failure
 (an LLM endpoint that stayed down): such a trial is *not* stored, so a rerun retries it.
 
 The robot a trial runs on is its *executor* (:data:`EXECUTORS`): ``grid``, the in-process grid
@@ -16,9 +17,11 @@ arrivals, CPU time per move).
 from __future__ import annotations
 
 import json
+import numbers
 import time
 import traceback
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -89,6 +92,34 @@ def _solve(planner: Planner, trial: Trial, problem: Problem, executor: str) -> P
     return result
 
 
+def _integer(value: object) -> bool:
+    """An integer of any kind (numpy's too), not a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def result_problem(result: object) -> str | None:
+    """Why ``result`` is not a well-formed :class:`PlanResult` (None if it is): its type and its fields' types.
+
+    Checked before anything of it is used, so a planner's garbage (a plugin's, say) is one
+    trial's error, never the benchmark's traceback; whether the path is a valid path is
+    :func:`~satplanner.world.pathcheck.path_problem`'s question, asked after.
+    """
+    if not isinstance(result, PlanResult):
+        return f"a {type(result).__name__}, not a PlanResult"
+    if not isinstance(result.success, bool):
+        return f"success is a {type(result.success).__name__}"
+    space = result.search_space
+    if space is not None and (not _integer(space) or space < 0):
+        return f"search space {space!r} is not a count"
+    path = result.path
+    cells = (
+        isinstance(path, Sequence)
+        and not isinstance(path, str | bytes)
+        and all(isinstance(c, Sequence) and len(c) == 2 and _integer(c[0]) and _integer(c[1]) for c in path)
+    )
+    return None if cells else "the path is not a list of (x, y) integer cells"
+
+
 def run_trial(planner: Planner, trial: Trial, executor: str = "grid") -> TrialOutcome:
     """Solve ``trial`` with ``planner`` on ``executor`` and check the result; never raises for planner errors."""
     problem = Problem(trial.hexmap, trial.start, trial.goal, seed=trial_seed(trial.trial_id))
@@ -104,6 +135,10 @@ def run_trial(planner: Planner, trial: Trial, executor: str = "grid") -> TrialOu
             time.perf_counter() - t0,
             error=f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}",
         )
+    malformed = result_problem(result)
+    if malformed is not None:  # a planner bug too (a plugin's, say): reported like an exception
+        return TrialOutcome(trial.trial_id, False, None, None, time.perf_counter() - t0,
+                            error=f"malformed result from {planner.name}: {malformed}")  # fmt: skip
     if not result.success and result.failure_kind is not None and result.failure_kind.transient:
         # The endpoint was down: not an outcome of the planner, so not stored; the next run retries it.
         return TrialOutcome(

@@ -8,6 +8,7 @@ settings (``lidar_range``, ``history``) and the training configuration that prod
 from __future__ import annotations
 
 import json
+import zipfile
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,7 @@ class NumpyPolicy:
         if not path:
             with resources.as_file(resources.files("satplanner.learning").joinpath("data", SHIPPED_POLICY)) as p:
                 return cls.load(p)
+        _check_policy_file(Path(path))
         try:
             with np.load(path, allow_pickle=False) as data:
                 hidden = sum(1 for k in data.files if k.endswith("_w") and k.startswith("hidden_"))
@@ -69,3 +71,26 @@ class NumpyPolicy:
     def act(self, features: npt.ArrayLike) -> int:
         """The deterministic action: argmax of the logits (lowest index on ties)."""
         return int(np.argmax(self.logits(features)))
+
+
+MAX_POLICY_BYTES = 64 * 2**20
+"""The most a policy file may unpack to (the shipped one is far below; a bigger one is not a policy)."""
+
+
+def _check_policy_file(path: Path) -> None:
+    """InputError unless ``path`` is a regular file holding a zip archive (an ``.npz``) of at most 64 MB unpacked.
+
+    Checked before numpy opens it: a FIFO would hang the read, a device or a decompression bomb
+    would fill the memory, and any other file is named as not a policy instead of with numpy's words.
+    """
+    try:
+        if not path.is_file():
+            raise InputError(f"RL policy {path} is not a regular file")
+        if not zipfile.is_zipfile(path):
+            raise InputError(f"RL policy {path} is not a policy file (an .npz archive)")
+        with zipfile.ZipFile(path) as archive:
+            unpacked = sum(info.file_size for info in archive.infolist())
+    except (OSError, zipfile.BadZipFile) as exc:
+        raise InputError(f"cannot read RL policy {path}: {exc}") from None
+    if unpacked > MAX_POLICY_BYTES:
+        raise InputError(f"RL policy {path} unpacks to {unpacked:,} bytes, more than a policy holds (64 MB)")
