@@ -84,8 +84,8 @@ def test_a_move_off_each_map_edge_is_a_topology_rejection(position: Offset, dire
     assert verify(move(target), turn(position)) == (Verdict(TOPOLOGY, f"move 1 to {target} leaves the map (6x5)"),)
 
 
-def test_a_move_to_the_last_column_and_row_stays_on_the_map() -> None:
-    for position, direction in [((W - 2, 2), 0), ((2, H - 2), 5)]:
+def test_a_move_to_the_first_or_last_column_or_row_stays_on_the_map() -> None:
+    for position, direction in [((1, 2), 3), ((2, 1), 2), ((W - 2, 2), 0), ((2, H - 2), 5)]:
         assert verify(move(neighbor(position, direction)), turn(position)) == ()
 
 
@@ -254,6 +254,7 @@ def test_each_retry_is_told_why_with_its_number_and_the_first_moves_rejected() -
     assert out.decision is GOOD and out.attempt == 3 and out.source == MODEL_FEEDBACK and not out.fell_back
     assert out.rejections == 2 and check.rejections == 2 and check.by_check == {TOPOLOGY: 1, OBSTACLE: 1}
     assert [a.accepted for a in out.attempts] == [False, False, True]
+    assert [a.reasoner for a in out.attempts] == ["scripted"] * 3
 
 
 def test_an_accepted_first_answer_of_a_model_is_its_own() -> None:
@@ -283,7 +284,7 @@ def test_every_fallback_is_counted() -> None:
     check = SelfCheck(max_retries=0)
     for _ in range(3):
         check.decide(Scripted(JUMP), turn(blocked=[WEST]), Scripted(GOOD))
-    assert check.fallbacks == 3 and check.rejections == 3
+    assert check.fallbacks == 3 and check.rejections == 3 and check.by_check == {TOPOLOGY: 3}
 
 
 def test_a_rejected_fallback_leaves_the_turn_without_a_decision() -> None:
@@ -298,7 +299,7 @@ def test_without_a_fallback_or_with_the_reasoner_as_its_own_the_turn_has_no_deci
     r = Scripted(JUMP)
     check = SelfCheck(max_retries=2)
     out = check.decide(r, turn(blocked=[WEST]), None if fallback == "none" else r)
-    assert out.decision is None and not out.fell_back and len(out.attempts) == 3 and len(r.inputs) == 3
+    assert out.decision is None and out.fell_back is False and len(out.attempts) == 3 and len(r.inputs) == 3
     assert check.fallbacks == 0 and check.rejections == 3
 
 
@@ -306,7 +307,7 @@ def answer_of(raised: Exception) -> tuple[tuple[Verdict, ...], dict[str, object]
     """The verdicts and the extra Self-Check records for a reasoner that raised ``raised``."""
     out = SelfCheck(max_retries=0).decide(Scripted(raised), turn(), None)
     (attempt,) = out.attempts
-    assert attempt.decision is None and not attempt.accepted
+    assert attempt.decision is None and not attempt.accepted and attempt.reasoner == "scripted"
     return attempt.verdicts, attempt.extra
 
 
