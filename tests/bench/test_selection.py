@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 from collections import Counter
 from pathlib import Path
@@ -13,11 +14,12 @@ from benchutil import invoke
 from typer.testing import CliRunner
 
 from satplanner.bench import Benchmark
-from satplanner.bench.selection import every_trial
+from satplanner.bench.selection import every_trial, of_runs, one_table
 from satplanner.bench.specs import PlannerSpec, resolve
 from satplanner.bench.store import ResultsDB
 from satplanner.bench.trial import TrialOutcome
 from satplanner.cli.main import app
+from satplanner.errors import InputError
 
 
 @pytest.fixture(scope="module")
@@ -108,3 +110,19 @@ def test_every_stored_trial_includes_those_no_run_recorded(tmp_path: Path) -> No
         ("astar", "", bare.config_hash, "other-data"),
     ]
     assert chosen.what == "every stored trial (2 planner specs on 2 datasets)"
+
+
+def test_runs_are_read_as_one_key_per_spec_and_a_table_is_of_one_dataset(tmp_path: Path) -> None:
+    astar, dijkstra = resolve(PlannerSpec("astar")), resolve(PlannerSpec("dijkstra"))
+    llm_like = dataclasses.replace(dijkstra, network_bound=True)  # as an LLM spec's run records it
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        first = db.start_run("table1", "data-1", [astar], "bench 1")
+        second = db.start_run("table1", "data-1", [astar, llm_like], "bench 2")
+        elsewhere = db.start_run("table1", "data-2", [astar], "bench 3")
+        db.add(llm_like, "data-1", [TrialOutcome("t#0", True, 3, 30, 0.001)])
+        both = of_runs([db.run(first), db.run(second)])
+        assert [(k.label, d) for k, d in both.pairs] == [("astar", "data-1"), ("dijkstra", "data-1")]
+        assert one_table([db.run(first), db.run(second)]).keys == [astar, llm_like]
+        with pytest.raises(InputError, match="runs 1, 3 are on different datasets"):
+            one_table([db.run(first), db.run(elsewhere)])
+        assert [k.network_bound for k, _ in every_trial(db).pairs] == [True]  # read as its run recorded it
