@@ -285,19 +285,27 @@ class Workspace:
         return self.owner is not None and self.owner() is not None
 
 
+KEPT_SIZES = 4
+"""Map sizes whose workspace a thread keeps (the least recently used is dropped): searches that alternate between
+a few maps (a benchmark over several sizes, the scale experiment) do not allocate one per search."""
+
 _local = threading.local()
 
 
 def workspace(cells: int) -> Workspace:
     """This thread's workspace for a map of ``cells`` cells, or a new one while that one is still in use.
 
-    Kept, it saves refilling map-sized arrays for every search: a 12-move trial on a 1024² map then costs what it
-    costs on a 128² map (the figure is in ``satplanner experiment scale``).
+    Kept, it saves allocating and zeroing map-sized arrays for every search: a 12-move trial on a 1024² map then
+    costs about what it costs on a 128² map (``satplanner experiment search-speed`` measures both).
     """
-    kept: Workspace | None = getattr(_local, "workspace", None)
-    if kept is not None and kept.cells == cells and not kept.busy():
-        return kept
-    ws = Workspace(cells)
-    if kept is None or not kept.busy():
-        _local.workspace = ws
+    kept: dict[int, Workspace] = _local.__dict__.setdefault("kept", {})
+    ws = kept.pop(cells, None)
+    if ws is None or ws.busy():
+        if ws is not None:  # still lent: keep it for later, lend a new one this time
+            kept[cells] = ws
+            return Workspace(cells)
+        ws = Workspace(cells)
+    kept[cells] = ws  # most recently used last
+    while len(kept) > KEPT_SIZES:
+        del kept[next(iter(kept))]
     return ws
