@@ -62,8 +62,9 @@ class _Buffers:
 
     A query does not refill them: ``seen[v] == stamp`` says ``g[v]``/``parent[v]``/``pos[v]`` belong
     to the current query, ``seen[v] == -stamp`` that ``v`` is closed; the stamp grows by one per query.
-    ``ints`` holds the rows seen, g, parent, pos and the heap's nodes: one argument instead of five saves
-    0.6 µs of numba's argument unboxing per query (of 2.7 µs for a 15-move query on 1024²). ``order`` has
+    ``ints`` holds the rows seen, g, parent, pos and the heap's nodes: one argument instead of five cuts
+    numba's dispatch by a quarter (a no-op kernel of these types: 4.6 µs with 15 arguments, 3.5 µs with 11,
+    at load average 12; a 15-move query on 1024² costs 2.4 µs in all on a lighter load). ``order`` has
     room for the closed cells and, after them, the path (every path cell is closed: at most ``2n``).
     """
 
