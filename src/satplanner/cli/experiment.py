@@ -9,6 +9,8 @@
 * ``overhead``: astar-hex's ``plan()`` against its bare kernel, the MuJoCo executor's step against ``mj_step``;
 * ``scaleout``: per-task overhead, serial part and start-up measured, the speed-up on N workers projected
   (both in :mod:`satplanner.cli.experiment_speed`);
+* ``search-speed``: compiled D* Lite against the plain-Python one, SATPlanner's cost per move against the trial's
+  length and its first trial's memory (:mod:`satplanner.cli.experiment_search`);
 * ``robot-physics``: a seeded hex path rolled in MuJoCo, against the calibrated and the rigid kinematic predictions;
 * ``robot-loop``: a long navigation on the robot executor (closed loop) against the same cells rolled open loop;
 * ``robot-link``: navigations over a lossy, duplicating, reordering loopback link, commands counted on both sides.
@@ -31,6 +33,7 @@ from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS
 from satplanner.bench.specs import DEFAULT_REASONER
 from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmark
 from satplanner.cli.experiment_llm import llm_leaderboard
+from satplanner.cli.experiment_search import search_speed
 from satplanner.cli.experiment_speed import overhead, scaleout
 from satplanner.errors import InputError
 
@@ -43,6 +46,7 @@ experiment_app = typer.Typer(no_args_is_help=True, help="Experiments of the pape
 experiment_app.command("llm")(llm_leaderboard)
 experiment_app.command()(overhead)
 experiment_app.command()(scaleout)
+experiment_app.command("search-speed")(search_speed)
 
 
 def default_complexity_specs() -> list[PlannerSpec]:
