@@ -14,6 +14,7 @@ import pytest
 from satplanner.bench.specs import PlannerSpec, SpecKey, resolve
 from satplanner.bench.store import ResultsDB, StoredRow, checksum
 from satplanner.bench.trial import TrialOutcome
+from satplanner.errors import InputError
 
 
 def stored(path: Path) -> tuple[SpecKey, SpecKey]:
@@ -97,3 +98,43 @@ def test_the_checksum_covers_every_stored_value() -> None:
         changed[i] = "x" if value is None else (value + 1 if isinstance(value, int | float) else value + "x")
         sums.add(checksum(changed))
     assert len(sums) == len(row) + 1
+
+
+@pytest.mark.parametrize(
+    ("sql", "named"),
+    [
+        ("UPDATE runs SET specs = replace(specs, '\"astar\"', '\"dijkstra\"')", "run 1's record"),
+        ("UPDATE runs SET finished_at = NULL", "run 1's record"),
+        ("UPDATE datasets SET trials = trials + 1", "dataset d's size"),
+        ("UPDATE configs SET config = replace(config, 'astar', 'dijkstra')", "configuration "),
+    ],
+)
+def test_an_altered_run_dataset_or_configuration_is_refused_naming_it(tmp_path: Path, sql: str, named: str) -> None:
+    """A run's specs, its end, the dataset's size or a configuration read wrong would give a wrong table."""
+    path = tmp_path / "r.sqlite"
+    astar = resolve(PlannerSpec("astar"))
+    with ResultsDB(path) as db:
+        db.register([astar], "d", 3, "test")
+        db.finish_run(db.start_run("table1", "d", [astar], "bench"))
+        assert db.run(1).finished and db.dataset_trials("d") == 3
+    alter(path, sql)
+    with ResultsDB(path, create=False) as db, pytest.raises(InputError, match=f"damaged: {named}.*fails its checksum"):
+        db.run(1)
+        db.dataset_trials("d")
+
+
+def test_runs_datasets_and_configurations_from_before_checksums_read_and_are_sealed(tmp_path: Path) -> None:
+    path = tmp_path / "old.sqlite"
+    astar = resolve(PlannerSpec("astar"))
+    with ResultsDB(path) as db:
+        db.register([astar], "d", 3, "test")
+        db.start_run("table1", "d", [astar], "bench")
+    for table in ("runs", "datasets", "configs"):
+        alter(path, f"ALTER TABLE {table} DROP COLUMN checksum")
+    with ResultsDB(path, create=False) as db:
+        assert db.run(1).keys == [astar] and db.dataset_trials("d") == 3
+    with ResultsDB(path) as db:
+        db.run(1)
+    alter(path, "UPDATE runs SET command = 'bench --other'")
+    with ResultsDB(path, create=False) as db, pytest.raises(InputError, match="run 1's record fails its checksum"):
+        db.run(1)

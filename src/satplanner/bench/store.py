@@ -29,7 +29,9 @@ A row whose values do not match is left out of every read (tables, exports, figu
 named on stderr when the database is closed; a bench run over it runs those trials again and stores
 them afresh. A database written before checksums is upgraded by its first writer, which computes
 the checksums of the rows it holds (from then on they are protected; what was damaged before
-cannot be told); a reader, which never writes, reads such a file's rows as they are.
+cannot be told); a reader, which never writes, reads such a file's rows as they are. The rows of
+``configs``, ``datasets`` and ``runs`` carry one too (:data:`_SEALED`): one that does not match
+refuses what reads it (that run's table, that dataset's size), with one line naming it.
 
 A full disk (``SQLITE_FULL``) is said as such: SQLite rolls the unfinished transaction back, so the
 database keeps every trial stored before, and a rerun resumes once there is space.
@@ -84,12 +86,14 @@ CREATE TABLE IF NOT EXISTS configs (
     label TEXT NOT NULL,
     family TEXT NOT NULL,
     options TEXT NOT NULL,
-    config TEXT NOT NULL
+    config TEXT NOT NULL,
+    checksum TEXT
 );
 CREATE TABLE IF NOT EXISTS datasets (
     dataset_hash TEXT PRIMARY KEY,
     trials INTEGER NOT NULL,
-    source TEXT NOT NULL
+    source TEXT NOT NULL,
+    checksum TEXT
 );
 CREATE TABLE IF NOT EXISTS runs (
     run_id INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -98,7 +102,8 @@ CREATE TABLE IF NOT EXISTS runs (
     specs TEXT NOT NULL,
     command TEXT NOT NULL,
     started_at REAL NOT NULL,
-    finished_at REAL
+    finished_at REAL,
+    checksum TEXT
 );
 """
 
@@ -260,13 +265,17 @@ class ResultsDB:
                 raise InputError(
                     f"not a satplanner results database (its trials table lacks {', '.join(missing)})", self.path
                 )
-        self._checksummed = not tables or "checksum" in columns
+        self._sealed = {t for t in (*_SEALED, "trials") if t not in tables or "checksum" in self._columns(t)}
         problems = [row[0] for row in self.conn.execute("PRAGMA integrity_check(3)")]
         if problems != ["ok"]:
             raise InputError(
                 f"the results database is damaged ({problems[0]}); restore it from a copy or start a new one",
                 self.path,
             )
+
+    def _columns(self, table: str) -> set[str]:
+        """The columns ``table`` has."""
+        return {row[1] for row in self.conn.execute(f"PRAGMA table_info({table})")}
 
     @_guarded
     def _upgrade(self) -> None:
@@ -281,14 +290,36 @@ class ResultsDB:
                 self.conn.execute(
                     f"UPDATE trials SET failure_kind = CASE {cases} ELSE '{FailureKind.UNKNOWN}' END WHERE success = 0"
                 )
-        if "checksum" not in columns:
-            with self.conn:
-                self.conn.execute("ALTER TABLE trials ADD COLUMN checksum TEXT")
-                rows = self.conn.execute(f"SELECT rowid, {_COLUMNS} FROM trials").fetchall()
-                self.conn.executemany(
-                    "UPDATE trials SET checksum = ? WHERE rowid = ?", [(checksum(r[1:]), r[0]) for r in rows]
-                )
-            self._checksummed = True
+        for table, names in {**_SEALED, "trials": _COLUMNS}.items():
+            if table not in self._sealed:
+                with self.conn:
+                    self.conn.execute(f"ALTER TABLE {table} ADD COLUMN checksum TEXT")
+                    rows = self.conn.execute(f"SELECT rowid, {names} FROM {table}").fetchall()
+                    self.conn.executemany(
+                        f"UPDATE {table} SET checksum = ? WHERE rowid = ?", [(checksum(r[1:]), r[0]) for r in rows]
+                    )
+                self._sealed.add(table)
+
+    def _seal(self, table: str, rowid: int) -> None:
+        """(Re)compute the checksum of one row of a :data:`_SEALED` table (inside the caller's transaction)."""
+        values = self.conn.execute(f"SELECT {_SEALED[table]} FROM {table} WHERE rowid = ?", (rowid,)).fetchone()
+        self.conn.execute(f"UPDATE {table} SET checksum = ? WHERE rowid = ?", (checksum(values), rowid))
+
+    def _sealed_row(self, table: str, where: str, args: tuple[Any, ...], what: str) -> tuple[Any, ...] | None:
+        """The :data:`_SEALED` columns of the row ``where`` picks, None if there is none; InputError naming
+        ``what`` when its checksum does not match (a damaged run record or size would give a wrong table)."""
+        stored = "checksum" if table in self._sealed else "NULL"
+        row = self.conn.execute(f"SELECT {_SEALED[table]}, {stored} FROM {table} WHERE {where}", args).fetchone()
+        if row is None:
+            return None
+        *values, sealed = row
+        if table in self._sealed and sealed != checksum(values):
+            raise InputError(
+                f"the results database is damaged: {what} fails its checksum; restore it from a copy or start a "
+                "new one",
+                self.path,
+            )
+        return tuple(values)
 
     def close(self) -> None:
         """Close the connection (everything is already committed); name on stderr any row that failed its checksum."""
@@ -322,22 +353,16 @@ class ResultsDB:
     @_guarded
     def register(self, keys: list[SpecKey], dataset_hash: str, trials: int, source: str) -> None:
         """Record the configurations and the dataset a run uses (idempotent)."""
+        configs = [
+            (k.config_hash, k.spec.name, k.label, k.family, json.dumps(k.spec.to_json()["options"]), _dump(k.config))
+            for k in keys
+        ]
+        dataset = (dataset_hash, int(trials), source)
         with self.conn:
             self.conn.executemany(
-                "INSERT OR IGNORE INTO configs VALUES (?, ?, ?, ?, ?, ?)",
-                [
-                    (
-                        k.config_hash,
-                        k.spec.name,
-                        k.label,
-                        k.family,
-                        json.dumps(k.spec.to_json()["options"]),
-                        _dump(k.config),
-                    )
-                    for k in keys
-                ],
+                "INSERT OR IGNORE INTO configs VALUES (?, ?, ?, ?, ?, ?, ?)", [(*c, checksum(c)) for c in configs]
             )
-            self.conn.execute("INSERT OR IGNORE INTO datasets VALUES (?, ?, ?)", (dataset_hash, trials, source))
+            self.conn.execute("INSERT OR IGNORE INTO datasets VALUES (?, ?, ?, ?)", (*dataset, checksum(dataset)))
 
     @_guarded
     def start_run(self, kind: str, dataset_hash: str, keys: list[SpecKey], command: str) -> int:
@@ -359,13 +384,16 @@ class ResultsDB:
                 "INSERT INTO runs (kind, dataset_hash, specs, command, started_at) VALUES (?, ?, ?, ?, ?)",
                 (kind, dataset_hash, _dump(specs), command, time.time()),
             )
-        return int(cur.lastrowid or 0)
+            run_id = int(cur.lastrowid or 0)
+            self._seal("runs", run_id)
+        return run_id
 
     @_guarded
     def finish_run(self, run_id: int) -> None:
         """Mark a run as having completed every trial."""
         with self.conn:
             self.conn.execute("UPDATE runs SET finished_at = ? WHERE run_id = ?", (time.time(), run_id))
+            self._seal("runs", run_id)
 
     @_guarded
     def add(self, key: SpecKey, dataset_hash: str, outcomes: Iterable[TrialOutcome]) -> int:
@@ -403,7 +431,7 @@ class ResultsDB:
         alone rather than the whole read.
         """
         query = (
-            f"SELECT {_COLUMNS}, {'checksum' if self._checksummed else 'NULL'} FROM trials "
+            f"SELECT {_COLUMNS}, {'checksum' if 'trials' in self._sealed else 'NULL'} FROM trials "
             "WHERE planner=? AND config_hash=? AND prompt_version=? AND dataset_hash=? ORDER BY trial_id"
         )
         args = (key.spec.name, key.config_hash, key.prompt_version, dataset_hash)
@@ -419,7 +447,7 @@ class ResultsDB:
                 self.conn.text_factory = str
         rows = []
         for *values, stored in found:
-            if self._checksummed and stored != checksum(values):
+            if "trials" in self._sealed and stored != checksum(values):
                 self.damaged[tuple(values[:5])] = f"{key.label} {values[4]}"
             else:
                 rows.append(StoredRow._make(values))
@@ -463,25 +491,23 @@ class ResultsDB:
     @_guarded
     def dataset_trials(self, dataset_hash: str) -> int:
         """How many trials the dataset has (0 if unknown)."""
-        row = self.conn.execute("SELECT trials FROM datasets WHERE dataset_hash=?", (dataset_hash,)).fetchone()
-        return int(row[0]) if row else 0
+        row = self._sealed_row("datasets", "dataset_hash=?", (dataset_hash,), f"dataset {dataset_hash[:12]}'s size")
+        return int(row[1]) if row else 0
 
     @_guarded
     def run(self, run_id: int | None = None, kind: str | None = None) -> RunInfo:
         """A recorded run (the latest one, optionally of one kind, when ``run_id`` is None)."""
-        query = "SELECT run_id, kind, dataset_hash, specs, command, finished_at FROM runs"
-        if run_id is not None:
-            row = self.conn.execute(query + " WHERE run_id=?", (run_id,)).fetchone()
-        elif kind is not None:
-            row = self.conn.execute(query + " WHERE kind=? ORDER BY run_id DESC LIMIT 1", (kind,)).fetchone()
-        else:
-            row = self.conn.execute(query + " ORDER BY run_id DESC LIMIT 1").fetchone()
+        if run_id is None:
+            query = "SELECT run_id FROM runs" + (" WHERE kind=?" if kind is not None else "")
+            found = self.conn.execute(query + " ORDER BY run_id DESC LIMIT 1", () if kind is None else (kind,))
+            run_id = next((row[0] for row in found), None)
+        row = None if run_id is None else self._sealed_row("runs", "run_id=?", (run_id,), f"run {run_id}'s record")
         if row is None:
             what = f"run {run_id}" if run_id is not None else (f"{kind} run" if kind else "recorded run")
             raise InputError(f"the database has no {what} (run satplanner bench first)", self.path)
-        rid, rkind, dataset, specs, command, finished = row
+        rkind, dataset, specs, command, _, finished = row
         keys = [self._key(s) for s in json.loads(specs)]
-        return RunInfo(rid, rkind, dataset, keys, command, finished is not None)
+        return RunInfo(run_id, rkind, dataset, keys, command, finished is not None)
 
     @_guarded
     def runs(self) -> list[RunInfo]:
@@ -496,23 +522,23 @@ class ResultsDB:
         A key is read as the first run that recorded its configuration wrote it, else from ``configs`` (an
         experiment that stores trials without a run), else as the bare planner name.
         """
-        recorded: dict[tuple[str, str], dict[str, Any]] = {}
-        for (specs,) in self.conn.execute("SELECT specs FROM runs ORDER BY run_id"):
-            for entry in json.loads(specs):
-                recorded.setdefault((entry["config_hash"], entry["prompt_version"]), entry)
+        recorded: dict[tuple[str, str], SpecKey] = {}
+        for run in self.runs():
+            for key in run.keys:
+                recorded.setdefault((key.config_hash, key.prompt_version), key)
         found = self.conn.execute(
             "SELECT planner, config_hash, prompt_version, dataset_hash FROM trials "
             "GROUP BY planner, config_hash, prompt_version, dataset_hash ORDER BY MIN(rowid)"
         ).fetchall()
         return [
-            (self._key(recorded.get((config_hash, prompt)) or self._entry(planner, config_hash, prompt)), dataset)
+            (recorded.get((config_hash, prompt)) or self._key(self._entry(planner, config_hash, prompt)), dataset)
             for planner, config_hash, prompt, dataset in found
         ]
 
     def _entry(self, planner: str, config_hash: str, prompt_version: str) -> dict[str, Any]:
         """A run's spec entry for a configuration no run recorded, from its ``configs`` row when there is one."""
-        row = self.conn.execute("SELECT family, options, config FROM configs WHERE config_hash=?", (config_hash,))
-        family, options, config = row.fetchone() or ("", "[]", "{}")
+        row = self._sealed_row("configs", "config_hash=?", (config_hash,), f"configuration {config_hash}")
+        _, _, _, family, options, config = row or ("", "", "", "", "[]", "{}")
         return {
             "planner": planner, "options": json.loads(options), "family": family, "config_hash": config_hash,
             "prompt_version": prompt_version, "network_bound": False,
@@ -523,8 +549,9 @@ class ResultsDB:
     def _key(self, entry: dict[str, Any]) -> SpecKey:
         """A run's stored spec entry as a :class:`SpecKey` (no planner is instantiated)."""
         spec = PlannerSpec.from_json({"name": entry["planner"], "options": entry["options"]})
-        row = self.conn.execute("SELECT config FROM configs WHERE config_hash=?", (entry["config_hash"],)).fetchone()
-        config = json.loads(row[0]) if row else {}
+        config_hash = entry["config_hash"]
+        row = self._sealed_row("configs", "config_hash=?", (config_hash,), f"configuration {config_hash}")
+        config = json.loads(row[5]) if row else {}
         return SpecKey(
             spec, entry["family"], config, entry["config_hash"], entry["prompt_version"], entry["network_bound"],
             entry.get("executor", "grid"),
@@ -553,6 +580,13 @@ class StoredRow(NamedTuple):
 
 _COLUMNS = ", ".join(StoredRow._fields)
 """The checksummed columns, for a SELECT."""
+
+_SEALED = {
+    "configs": "config_hash, planner, label, family, options, config",
+    "datasets": "dataset_hash, trials, source",
+    "runs": "kind, dataset_hash, specs, command, started_at, finished_at",
+}
+"""The other tables whose rows carry a checksum, and the columns it covers (a run's id is its row's key)."""
 
 
 def _stored_row(key: SpecKey, dataset_hash: str, o: TrialOutcome) -> StoredRow:
