@@ -41,6 +41,13 @@ def did_you_mean(word: str, known: Iterable[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+def first_words(exc: BaseException) -> str:
+    """An exception's message as one short line: its first clause (up to ``;`` or a line break), text not bytes."""
+    cause = exc.args[0] if exc.args else ""
+    text = cause.decode(errors="replace") if isinstance(cause, bytes) else str(exc)
+    return text.splitlines()[0].split(";")[0][:100] if text.strip() else type(exc).__name__
+
+
 def read_file_bytes(path: str | Path, kind: str, limit: int = MAX_TEXT_BYTES) -> bytes:
     """The bytes of a file, turning every failure into an :class:`InputError` naming it.
 

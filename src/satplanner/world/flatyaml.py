@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-from satplanner.errors import InputError, read_text_file
+from satplanner.errors import InputError, first_words, read_text_file
 
 MAX_YAML_BYTES = 1024 * 1024
 """Largest settings file read: map_server's map.yaml is a few lines."""
@@ -34,7 +34,7 @@ def load_flat_yaml(path: str | Path, kind: str) -> dict[Any, Any]:
         line = None if exc.problem_mark is None else exc.problem_mark.line + 1
         raise InputError(f"not YAML: {exc.problem or exc.context}", path, line) from None
     except (yaml.YAMLError, ValueError) as exc:  # ValueError: a value PyYAML cannot build (a 5,000-digit int)
-        raise InputError(f"not YAML: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", path) from None
+        raise InputError(f"not YAML: {first_words(exc)}", path) from None
     if not isinstance(data, dict):
         raise InputError(f"a {kind} holds a mapping of keys to values", path)
     return data

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from satplanner.errors import InputError, read_file_bytes
+from satplanner.errors import InputError, first_words, read_file_bytes
 
 if TYPE_CHECKING:
     from PIL import Image
@@ -51,8 +51,7 @@ def read_grey(path: Path) -> npt.NDArray[np.uint8]:
     except UnidentifiedImageError:
         raise InputError("not a map image (expected PGM, PNG, BMP, GIF or JPEG)", path) from None
     except DECODE_ERRORS as exc:
-        cause = str(exc).splitlines()[0][:80] if str(exc) else type(exc).__name__
-        raise InputError(f"cannot decode the map image: {cause}", path) from None
+        raise InputError(f"cannot decode the map image: {first_words(exc)}", path) from None
 
 
 def _grey(image: Image.Image) -> npt.NDArray[np.uint8]:
