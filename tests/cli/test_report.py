@@ -26,7 +26,8 @@ PLANNERS = (
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A folder with a 2-map, 6-trial benchmark database (``r.sqlite``) and the trace of its first trial."""
+    """A folder with a 2-map, 6-trial database (``r.sqlite``: Table I of :data:`PLANNERS`, then Table II) and the
+    trace of its first trial."""
     root = tmp_path_factory.mktemp("report")
     write_dataset(root / "data", maps=2, pairs=3, seed=1)
     with pytest.MonkeyPatch.context() as env, FakeLLMServer(greedy()) as server:
@@ -35,6 +36,8 @@ def results(tmp_path_factory: pytest.TempPathFactory) -> Path:
         bench = run("bench", "--scen", str(root / "data"), *planners, "--db", str(root / "r.sqlite"), "--workers",
                     "1", "-q")  # fmt: skip
     assert bench.returncode == 0, bench.stderr
+    table2 = run("bench", "--table2", "--scen", str(root / "data"), "--db", str(root / "r.sqlite"), "--workers", "1")
+    assert table2.returncode == 0, table2.stderr
     first = load_trials(sorted((root / "data").glob("*.scen"))[0])[0]
     (root / "traces").mkdir()
     start, goal = ("{},{}".format(*cell) for cell in (first.start, first.goal))
@@ -59,12 +62,14 @@ def test_the_page_holds_the_tables_and_is_self_contained(results: Path) -> None:
     data = page_json(write(results))
     page = (results / "report.html").read_text()
     assert "Table I — planners on 6 of 6 trials" in page and "paper: Success" in page and "25.97" in page
+    assert "Table II — SATPlanner ablations on 6 of 6 trials" in page and "no self-check" in page and "81.36" in page
     assert "<script src" not in page and "<link" not in page and "url(" not in page and "@import" not in page
     assert not re.search(r"(src|href|action)\s*=\s*[\"']?\w+:", page)  # nothing fetched (the LLM's URL is text)
-    assert [s["label"].split("(")[0] for s in data["specs"]] == [p.split("(")[0] for p in PLANNERS]
-    assert len(data["trials"]) == 4 * 6 and len(data["maps"]) == 2
+    ablations = ["satplanner:memory=false", "satplanner:aow=false", "satplanner:self_check=false"]
+    assert [s["label"].split("(")[0] for s in data["specs"]] == [p.split("(")[0] for p in PLANNERS] + ablations
+    assert len(data["trials"]) == 7 * 6 and len(data["maps"]) == 2
     assert "LLM rows: who decided" in page and "give their scenario files (--scen)" in page
-    assert "The plots and the trials: every stored trial (4 planner specs on dataset" in page
+    assert "The plots and the trials: every stored trial (7 planner specs on dataset" in page
     assert {t[8] for t in data["trials"]} >= {None, "budget"}
     assert {p["label"] for p in data["tradeoff"]} >= {"satplanner", "paper, Table I"}
 
@@ -72,8 +77,16 @@ def test_the_page_holds_the_tables_and_is_self_contained(results: Path) -> None:
 def test_a_stored_trace_is_linked_from_its_trial(results: Path) -> None:
     data = page_json(write(results, "--traces", str(results / "traces")))
     linked = [(data["specs"][t[0]]["label"], t[9]) for t in data["trials"] if t[9]]
-    assert linked == [("satplanner", "report-traces/first.html")]  # the default spec's first trial only
+    assert linked == [("satplanner", "report-traces/first.html")]  # not the ablations': the trace says its settings
     assert "turn-number" in (results / "report-traces" / "first.html").read_text()
+
+
+def test_named_runs_are_what_the_page_shows(results: Path) -> None:
+    data = page_json(write(results, "--run", "2"))
+    page = (results / "report.html").read_text()
+    assert "Table II — SATPlanner ablations" in page and "Table I — planners" not in page
+    assert "The plots and the trials: run 2 (Table II, 4 planner specs on dataset" in page
+    assert len(data["specs"]) == 4 and len(data["trials"]) == 4 * 6
 
 
 def test_with_the_scenario_files_the_llm_leaderboard_is_drawn(results: Path) -> None:
@@ -125,7 +138,7 @@ def test_the_filters_change_what_the_page_shows(browser, results: Path) -> None:
     assert not find(By.CSS_SELECTOR, "table.bench tr[data-planner='astar']").is_displayed()
     assert len(every(By.CSS_SELECTOR, "#tradeoff circle")) == len(tradeoff)  # A* is the reference, not a point
     Select(find(By.ID, "f-kind")).select_by_visible_text("failed: budget")
-    assert listed(4) == ["budget"] * 6 and dots() == 0
+    assert listed(4) == ["budget"] * len([t for t in trials if t[8] == "budget"]) and dots() == 0
     Select(find(By.ID, "f-kind")).select_by_index(0)
     Select(find(By.ID, "f-map")).select_by_index(1)
     on_map = [t for t in trials if t[1] == 0 and specs[t[0]]["label"] != "astar"]

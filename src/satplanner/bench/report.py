@@ -9,7 +9,7 @@ filters by planner, map and outcome (success or failure kind). Given the trials'
 LLM leaderboard (:mod:`satplanner.bench.leaderboard`, whose feasibility and distances need the maps). A
 SATPlanner trace (``plan --trace``) given in ``traces`` is written as its trace view
 (:mod:`satplanner.agent.trace_html`) beside the page and linked from the stored trials that drove its path
-on its map.
+on its map with the reasoner and the agent's settings its header names.
 
 The plots are hand-written SVG drawn by a few hundred lines of inline JavaScript, not a plotting library:
 the page stays small (plotly's bundle alone would be about 3.5 MB per page) and needs no network, and two
@@ -60,6 +60,24 @@ TraceKey = tuple[str, tuple[tuple[int, int], ...]]
 
 
 @dataclass(frozen=True)
+class TraceLink:
+    """A trace's view, and the configuration the trace says it ran (its reasoner and the agent's settings)."""
+
+    href: str
+    reasoner: str
+    settings: dict[str, Any]
+
+    def fits(self, key: SpecKey) -> bool:
+        """True when ``key`` is a SATPlanner configuration with this reasoner and these of the agent's settings."""
+        config = key.config
+        return (
+            key.spec.name == "satplanner"
+            and config.get("reasoner") == self.reasoner
+            and all(config.get(name, value) == value for name, value in self.settings.items())
+        )
+
+
+@dataclass(frozen=True)
 class ReportRun:
     """One run of the report: its record and, for Table I and II runs, its computed table."""
 
@@ -83,8 +101,8 @@ def map_of(trial_id: str) -> str:
     return scen.removesuffix(".scen")
 
 
-def trace_links(traces: Path, out: Path) -> dict[TraceKey, str]:
-    """Write every trace in the folder ``traces`` as its trace view beside ``out``; the href of each by trial."""
+def trace_links(traces: Path, out: Path) -> dict[TraceKey, list[TraceLink]]:
+    """Write every trace in the folder ``traces`` as its trace view beside ``out``; the links by trial."""
     paths = sorted(traces.glob("*.jsonl")) if traces.is_dir() else []
     if not paths:
         raise InputError("no trace (*.jsonl) in this folder", traces)
@@ -93,13 +111,21 @@ def trace_links(traces: Path, out: Path) -> dict[TraceKey, str]:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"cannot make the folder of the trace views: {exc.strerror}", folder) from None
-    links = {}
+    links: dict[TraceKey, list[TraceLink]] = {}
     for path in paths:
         view = TraceView(path)
         driven = tuple((int(x), int(y)) for x, y in (view.result or {}).get("path") or [view.start])
         page = write_trace_html(path, folder / (path.stem + ".html"))
-        links[(str(view.header["map"].get("name", "")), driven)] = f"{quote(folder.name)}/{quote(page.name)}"
+        header = view.header
+        link = TraceLink(f"{quote(folder.name)}/{quote(page.name)}", header["reasoner"], header.get("config") or {})
+        links.setdefault((str(header["map"].get("name", "")), driven), []).append(link)
     return links
+
+
+def _trace_of(key: SpecKey, row: dict[str, Any], links: dict[TraceKey, list[TraceLink]]) -> str | None:
+    """The href of the first trace of this stored trial's map and driven path whose configuration fits ``key``."""
+    driven = tuple((int(x), int(y)) for x, y in Outcome.from_stored(row).path)
+    return next((link.href for link in links.get((map_of(row["trial_id"]), driven), []) if link.fits(key)), None)
 
 
 def _colours(keys: list[SpecKey]) -> list[str]:
@@ -144,15 +170,13 @@ class Stored:
         return cls(chosen.pairs, [db.outcomes(key, dataset) for key, dataset in chosen.pairs], chosen.what)
 
 
-def page_data(stored: Stored, links: dict[TraceKey, str]) -> dict[str, Any]:
+def page_data(stored: Stored, links: dict[TraceKey, list[TraceLink]]) -> dict[str, Any]:
     """What the page's script draws: specs, maps, trials and trade-off points."""
     maps: dict[str, int] = {}
     trials = []
     for i, ((key, _), rows) in enumerate(zip(stored.pairs, stored.outcomes, strict=True)):
         for row in rows:
-            driven = tuple((int(x), int(y)) for x, y in Outcome.from_stored(row).path)
-            trace = links.get((map_of(row["trial_id"]), driven)) if key.spec.name == "satplanner" else None
-            trials.append(_trial_row(i, maps, row, trace))
+            trials.append(_trial_row(i, maps, row, _trace_of(key, row, links)))
     keys = [key for key, _ in stored.pairs]
     return {
         "specs": [
@@ -252,7 +276,11 @@ def _leaderboard_note(stored: Stored) -> str:
 
 
 def render_report(
-    db: ResultsDB, runs: list[ReportRun], stored: Stored, links: dict[TraceKey, str], trials: dict[str, Trial] | None
+    db: ResultsDB,
+    runs: list[ReportRun],
+    stored: Stored,
+    links: dict[TraceKey, list[TraceLink]],
+    trials: dict[str, Trial] | None,
 ) -> str:
     """The page's HTML: the tables of ``runs``, then ``stored``'s trials; with ``trials`` (by id), the leaderboard."""
     e = html.escape
