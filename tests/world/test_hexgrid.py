@@ -152,7 +152,7 @@ def test_the_axial_disc_is_the_disc_around_the_origin(radius: int) -> None:
 
 
 def test_a_ring_needs_a_radius_and_a_cube_coordinate_needs_its_invariant() -> None:
-    with pytest.raises(ValueError, match="radius must be >= 0"):
+    with pytest.raises(ValueError, match=r"^radius must be >= 0$"):
         hg.axial_ring((0, 0), -1)
     for bad in [(1, 1, 1), (1, 0, 0), (0, 0, -1)]:
         with pytest.raises(ValueError, match=re.escape(f"not a cube coordinate: {bad} (q + r + s must be 0)")):
@@ -191,3 +191,20 @@ def test_a_generated_map_is_the_golden_one() -> None:
     assert (hexmap.width, hexmap.height, int(hexmap.blocked.sum())) == (39, 39, 236)
     digest = hashlib.sha256(np.packbits(hexmap.blocked).tobytes()).hexdigest()
     assert digest == "1493e794c8591c585714046f09385b151200e1b65d35625b057ee21d7dd6f7a0"
+
+
+def test_cells_that_are_not_neighbours_have_no_direction_between_them() -> None:
+    for a, b in [((2, 2), (4, 2)), ((2, 2), (2, 2)), ((2, 3), (1, 2)), ((0, 0), (0, 2))]:
+        assert hg.direction_between(a, b) is None, (a, b)
+
+
+def test_a_line_never_meets_its_own_start() -> None:
+    assert hg.line_meets((2, 2), (6, 4), {(2, 2)}) is False
+    assert hg.line_meets((2, 2), (2, 2), {(2, 2), (3, 2)}) is False  # no line at all
+    assert hg.line_meets((2, 2), (6, 4), {(2, 2), (6, 4)}) is True  # the far end counts
+
+
+def test_an_empty_path_is_refused_by_name() -> None:
+    for text in ("", " ; ;"):
+        with pytest.raises(ValueError, match=r"^empty path$"):
+            hg.parse_path(text)
