@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from PIL import Image
 from rosmap_files import write_ros_map
 
 from satplanner.errors import InputError
@@ -141,3 +142,21 @@ def test_pixels_handled_in_blocks_give_the_map_of_one_block(tmp_path: Path, monk
         blocks = read_ros_map(yaml)
         assert (blocks.data == whole.data).all()
         assert hex_from_occupancy(blocks, 0.07) == one_block
+
+
+def test_every_image_mode_becomes_grey_levels_or_is_refused(tmp_path: Path) -> None:
+    """16-bit grey scales down, colour and palette average their channels (alpha left out), PFM is refused."""
+    (tmp_path / "map.yaml").write_text("image: map.png\nresolution: 1\norigin: [0, 0, 0]\n")
+    images = {
+        "I;16": Image.fromarray(np.array([[0, 65535]], dtype=np.uint16)),
+        "RGBA": Image.fromarray(np.array([[[0, 0, 0, 0], [255, 255, 252, 0]]], dtype=np.uint8), "RGBA"),
+        "P": Image.fromarray(np.array([[0, 255]], dtype=np.uint8), "L").convert("P"),
+        "1": Image.fromarray(np.array([[0, 255]], dtype=np.uint8), "L").convert("1"),
+    }
+    for mode, image in images.items():
+        image.save(tmp_path / "map.png")
+        assert read_ros_map(tmp_path / "map.yaml").data.tolist() == [[OCCUPIED, FREE]], mode
+    (tmp_path / "map.yaml").write_text("image: map.pfm\nresolution: 1\norigin: [0, 0, 0]\n")
+    (tmp_path / "map.pfm").write_bytes(b"Pf\n2 1\n-1.0\n" + np.array([0.0, 1.0], dtype="<f4").tobytes())
+    with pytest.raises(InputError, match="floating-point pixels"):
+        read_ros_map(tmp_path / "map.yaml")

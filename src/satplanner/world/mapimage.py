@@ -55,9 +55,12 @@ def read_grey(path: Path) -> npt.NDArray[np.uint8]:
 
 
 def _grey(image: Image.Image) -> npt.NDArray[np.uint8]:
-    """The decoded image as 8-bit grey: 16-bit scaled down with rounding, colour channels averaged."""
+    """The decoded image as 8-bit grey: 16-bit scaled down with rounding, colour channels averaged; ValueError on
+    floating-point pixels."""
     if image.mode == "L":
         return np.asarray(image, dtype=np.uint8)
+    if image.mode == "F":  # a PFM: real numbers, not grey levels map_server could have read
+        raise ValueError("floating-point pixels (PFM) are not grey levels")
     if image.mode in WIDE_GREY:
         wide = np.clip(np.asarray(image), 0, 65535).astype(np.uint32)
         scaled: npt.NDArray[np.uint8] = ((wide * 255 + 32767) // 65535).astype(np.uint8)
