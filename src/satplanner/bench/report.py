@@ -239,11 +239,11 @@ def _table_section(run: ReportRun) -> str:
 
 
 def _run_line(info: RunInfo) -> str:
+    """A run in one line: its id, kind, size, dataset, whether it finished, and the command that ran it."""
     state = "" if info.finished else ", unfinished"
-    return (
-        f"Run {info.run_id} ({info.kind}, {len(info.keys)} planner specs, dataset {info.dataset_hash[:12]}{state}): "
-        f"{info.command}"
-    )
+    kind = TABLE_KINDS.get(info.kind, info.kind)
+    specs = f"{len(info.keys)} planner specs, dataset {info.dataset_hash[:12]}{state}"
+    return f"Run {info.run_id} ({kind}, {specs}): {info.command}"
 
 
 def _leaderboards(stored: Stored, trials: dict[str, Trial]) -> str:
@@ -262,9 +262,10 @@ def _leaderboards(stored: Stored, trials: dict[str, Trial]) -> str:
         shortest = shortest_lengths(reference)
         rows = [board_row(k.label, outs, trials, shortest, "model" if prompted_a_model(outs) else "classical")
                 for k, outs in mine if outs]  # fmt: skip
-        title = f"LLM leaderboard on dataset {dataset[:12]} ({len(reference)} trials; bounds: experiment llm)"
+        title = f"LLM leaderboard on dataset {dataset[:12]} ({len(reference)} trials)"
         table = _html_table(list(BOARD_HEADERS), [board_cells(r) for r in rows], [r.label for r in rows])
-        parts.append(f"<section><h2>{html.escape(title)}</h2>{table}</section>")
+        note = "<p class=note>The oracle and random bounds are not stored: satplanner experiment llm runs them.</p>"
+        parts.append(f"<section><h2>{html.escape(title)}</h2>{table}{note}</section>")
     return "".join(parts)
 
 
