@@ -287,7 +287,7 @@ def render_report(
     e = html.escape
     scope = "".join(f"<li>{e(_run_line(r.info))}</li>" for r in runs) or "<li>no Table I or II run</li>"
     body = (
-        f"<p>The tables:</p><ul id=runs>{scope}</ul><p id=trials-read>The plots and the trials: {e(stored.what)}.</p>"
+        f"<p>The runs:</p><ul id=runs>{scope}</ul><p id=trials-read>The plots and the trials: {e(stored.what)}.</p>"
         + "".join(_table_section(r) for r in runs if r.table)
     )
     body += _leaderboard_note(stored) if trials is None else _leaderboards(stored, trials)
