@@ -1,6 +1,6 @@
 """Mutation testing of the core modules with mutmut, one module at a time, in a copy of the tree.
 
-    .venv/bin/python benchmarks/mutation.py [--module NAME ...] [--rev REV] [--workdir DIR] [--list]
+    .venv/bin/python benchmarks/mutation.py [--module NAME ...] [--rev REV] [--workdir DIR [--retest]] [--list]
 
 (mutmut is in the ``mutation`` extra: ``pip install -e '.[mutation]'``.) For each module the tree's ``src``,
 ``tests`` and ``pyproject.toml`` (as they are in the working tree, or as committed at ``--rev``) are copied to a
@@ -8,8 +8,9 @@ folder of their own (``--workdir``/NAME, a temporary folder by default), a ``[to
 module's files and its test selection is added to the copy's ``pyproject.toml``, and ``mutmut run`` runs there,
 niced, with one worker. mutmut writes only below the folder it runs in (``mutants/``), so the working tree is
 never touched, even while others edit it. mutmut maps every function to the selected tests that call it and
-runs, for each mutant, only those (``pytest -x``). (Never ``mutmut apply`` in the working tree: it writes a
-mutant into the source.)
+runs, for each mutant, only those (``pytest -x``). ``--retest`` runs again only the survivors of a run kept in
+``--workdir``, against the tests as they are now (or at ``--rev``): the tests written for them, checked. (Never
+``mutmut apply`` in the working tree: it writes a mutant into the source.)
 
 Prints, per module, the mutants, how many the tests killed (a failing test or a timeout), the score killed /
 mutants, then each survivor (including those no selected test reaches) with the lines it changes.
@@ -74,22 +75,27 @@ KILLED = {"killed", "timeout", "segfault", "caught by type check"}
 """mutmut's statuses that count as caught (a crash or a hang is a test noticing the mutant)."""
 
 
-def prepare(tree: Path, target: Target, rev: str | None) -> None:
-    """Copy the tree (the working tree, or commit ``rev``) into ``tree`` and configure mutmut there for ``target``."""
+def copy_tree(dest: Path, rev: str | None, parts: tuple[str, ...]) -> None:
+    """Copy ``parts`` of the tree (folders or files) into ``dest``, from the working tree or as committed at ``rev``."""
     if rev is None:
         ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache", ".hypothesis", "mutants")
-        for part in ("src", "tests"):
-            shutil.copytree(ROOT / part, tree / part, ignore=ignore)
-        text = (ROOT / "pyproject.toml").read_text()
-    else:
-        archive = subprocess.run(
-            ["git", "-C", str(ROOT), "archive", "--format=tar", rev, "src", "tests", "pyproject.toml"],
-            capture_output=True,
-            check=True,
-        ).stdout
-        with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
-            tar.extractall(tree, filter="data")
-        text = (tree / "pyproject.toml").read_text()
+        for part in parts:
+            if (ROOT / part).is_dir():
+                shutil.copytree(ROOT / part, dest / part, ignore=ignore, dirs_exist_ok=True)
+            else:
+                shutil.copy(ROOT / part, dest / part)
+        return
+    archive = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", "--format=tar", rev, *parts], capture_output=True, check=True
+    ).stdout
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(dest, filter="data")
+
+
+def prepare(tree: Path, target: Target, rev: str | None) -> None:
+    """Copy the tree (the working tree, or commit ``rev``) into ``tree`` and configure mutmut there for ``target``."""
+    copy_tree(tree, rev, ("src", "tests", "pyproject.toml"))
+    text = (tree / "pyproject.toml").read_text()
     (tree / "docs").mkdir()
     for file in target.files:
         spare_kernels(tree / file)
@@ -140,8 +146,21 @@ def changed_lines(tree: Path, mutant: str) -> list[str]:
 def run(name: str, target: Target, tree: Path, rev: str | None) -> dict[str, str]:
     """Mutate ``target`` in a fresh copy at ``tree``; print its score and survivors; return the statuses."""
     prepare(tree, target, rev)
+    return mutate(name, target, tree)
+
+
+def retest(name: str, target: Target, tree: Path, rev: str | None) -> dict[str, str]:
+    """Run the survivors of the run kept at ``tree`` again, against the tests as they are now (or at ``rev``)."""
+    survivors = [m for m, status in statuses(tree, target).items() if status not in KILLED]
+    for copy in (tree, tree / "mutants"):
+        copy_tree(copy, rev, ("tests",))
+    return mutate(name, target, tree, *survivors)
+
+
+def mutate(name: str, target: Target, tree: Path, *mutants: str) -> dict[str, str]:
+    """``mutmut run`` (all mutants, or only ``mutants``) in ``tree``; print the score and the survivors."""
     t0 = time.monotonic()
-    out = mutmut(tree, "run", "--max-children", "1")
+    out = mutmut(tree, "run", "--max-children", "1", *mutants)
     if out.returncode != 0:
         sys.exit(f"{name}: mutmut run failed ({out.returncode}) in {tree}\n{out.stdout[-3000:]}\n{out.stderr[-3000:]}")
     found = statuses(tree, target)
@@ -162,7 +181,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rev", help="mutate this commit's tree instead of the working tree (e.g. HEAD)")
     ap.add_argument("--workdir", type=Path, help="where the copies go (kept); default: a temporary folder")
     ap.add_argument("--list", action="store_true", help="list the modules, their files and tests, and exit")
+    ap.add_argument(
+        "--retest", action="store_true", help="with --workdir: run a kept run's survivors against the tests"
+    )
     args = ap.parse_args(argv)
+    if args.retest and args.workdir is None:
+        ap.error("--retest needs the --workdir of the run it retests")
     names = args.module or list(TARGETS)
     if args.list:
         for name in names:
@@ -172,6 +196,9 @@ def main(argv: list[str] | None = None) -> int:
         base = args.workdir or Path(tmp)
         for name in names:
             tree = base / name
+            if args.retest:
+                retest(name, TARGETS[name], tree, args.rev)
+                continue
             if tree.exists():
                 shutil.rmtree(tree)
             run(name, TARGETS[name], tree, args.rev)
