@@ -140,7 +140,7 @@ def mutmut(tree: Path, *args: str) -> subprocess.CompletedProcess[str]:
 def changed_lines(tree: Path, mutant: str) -> list[str]:
     """The lines ``mutant`` removes (``-``) and adds (``+``), from ``mutmut show``."""
     diff = mutmut(tree, "show", mutant).stdout.splitlines()
-    return [line for line in diff if line[:1] in "-+" and line[:3] not in ("---", "+++")]
+    return [line for line in diff if line.startswith(("-", "+")) and not line.startswith(("---", "+++"))]
 
 
 def run(name: str, target: Target, tree: Path, rev: str | None) -> dict[str, str]:
