@@ -176,6 +176,13 @@ def test_points_to_cells_is_point_to_cell_near_every_kind_of_cell_edge() -> None
     assert hg.points_to_cells([]).shape == (0, 2)
 
 
+def test_points_exactly_on_cell_edges_and_corners_go_where_point_to_cell_puts_them() -> None:
+    """A lattice of quarter steps holds points where two or three cube roundings tie: the tie rule must agree."""
+    batch = [(i / 4, j / 4 * hg.SQRT3 / 2) for i in range(-12, 13) for j in range(-12, 13)]
+    cells = hg.points_to_cells(batch)
+    assert cells.dtype == np.int64 and cells.tolist() == [list(hg.point_to_cell(x, y)) for x, y in batch]
+
+
 @given(st.floats(-50, 50), st.floats(-50, 50))
 def test_cube_round_keeps_the_invariant_and_finds_the_hexagon_holding_the_point(q: float, r: float) -> None:
     rq, rr, rs = hg.cube_round(q, r, -q - r)
@@ -208,3 +215,11 @@ def test_an_empty_path_is_refused_by_name() -> None:
     for text in ("", " ; ;"):
         with pytest.raises(ValueError, match=r"^empty path$"):
             hg.parse_path(text)
+
+
+def test_the_lines_from_a_cell_are_the_golden_ones() -> None:
+    """Every line from the origin to a cell within 10, cell for cell: the LiDAR's ray tables are these lines, so
+    a change in how a line breaks its ties (the nudge) changes what the robot sees."""
+    lines = [hg.axial_line((0, 0), b) for b in hg.iter_disc_axial(10)]
+    digest = hashlib.sha256(repr(lines).encode()).hexdigest()
+    assert digest == "842f5229964be027d08318804813c5c9bc06f8a869234d110201d9273f88a755"
