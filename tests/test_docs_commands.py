@@ -45,6 +45,8 @@ SKIP = {
     "local_model=$HOME/models/": "a multi-GB GGUF model on the reader's disk",
     "local_model=MODEL.gguf": "a GGUF model of the reader's own",
     "benchmarks/llm/replay.sh": "replays every committed leaderboard row (minutes); a test replays one row",
+    "llm_cache=benchmarks/llm/table2-q05-hybrid-choice.sqlite": "replays Table II's recording, made on the full "
+    "default dataset (the stand-in here holds other trials); a test replays it",
     "reasoner=hybrid(model=o1": "calls OpenAI's o1 (API key, paid)",
     "model=deepseek-reasoner": "calls DeepSeek (API key, paid)",
     "base_url=http://127.0.0.1:11434/v1": "an Ollama server on the reader's machine",
