@@ -56,7 +56,7 @@ def test_round_trips(c: hg.Offset) -> None:
 
 @given(cells, cells, cells)
 def test_distance_is_a_metric(a: hg.Offset, b: hg.Offset, c: hg.Offset) -> None:
-    assert hg.distance(a, a) == 0
+    assert hg.distance(a, a) == 0 and type(hg.distance(a, b)) is int  # a move count, usable as an index
     assert hg.distance(a, b) == hg.distance(b, a)
     assert (hg.distance(a, b) == 0) == (a == b)
     assert hg.distance(a, c) <= hg.distance(a, b) + hg.distance(b, c)
