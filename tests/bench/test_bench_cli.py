@@ -53,6 +53,14 @@ def test_rerun_stores_nothing_twice(small_dataset: Path, tmp_path: Path) -> None
         assert conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0] == 20
 
 
+def test_a_limited_run_is_titled_with_the_whole_datasets_size(small_dataset: Path, tmp_path: Path) -> None:
+    db, md = tmp_path / "r.sqlite", tmp_path / "t.md"
+    args = ("--scen", str(small_dataset), "--planner", "astar", "--db", str(db), "--workers", "1", "--quiet")
+    invoke("bench", *args, "--limit", "2")
+    invoke("bench", *args, "--limit", "5", "--markdown", str(md))
+    assert " on 5 of 20 trials " in md.read_text()
+
+
 def test_figures_from_a_stored_run(small_dataset: Path, tmp_path: Path) -> None:
     db, out = tmp_path / "r.sqlite", tmp_path / "figs"
     bench_json("--scen", str(small_dataset), "--planner", "astar,dijkstra", "--db", str(db), "--workers", "1")

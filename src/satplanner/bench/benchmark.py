@@ -137,6 +137,7 @@ class Benchmark:
         if trials is None:
             trials = [t for f in self.files for t in load_trials(f, octile, maps_root)]
         self.trials = trials
+        self.dataset_size = len(trials)  # the whole dataset: --limit runs a subset, the tables say "N of" it
         if limit is not None:
             if limit < 1:
                 raise InputError(f"--limit must be at least 1, got {limit}")
@@ -171,7 +172,7 @@ class Benchmark:
         console = console or Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
         with self._opened(store) as store:
             source = ", ".join(str(f) for f in self.files[:3]) + (" ..." if len(self.files) > 3 else "")
-            store.register(self.keys, self.dataset_hash, len(self.trials), source)
+            store.register(self.keys, self.dataset_hash, self.dataset_size, source)
             self.run_id = run_id = store.start_run(self.kind, self.dataset_hash, self.keys, command)
             with _run_log(self.db_path, run_id) as log:
                 log.info("run %d: %d trials from %d scenario files, dataset %s", run_id, len(self.trials),
