@@ -33,6 +33,7 @@ SKIP = {
     "satplanner experiment scale --out docs/figures": "full figure run (~11 min); --quick is tested",
     "satplanner experiment overhead": "about a minute of timing loops and MuJoCo rolls; its parts run in tests",
     "satplanner experiment scaleout": "every offline planner on 50 trials plus a Dask cluster; projection tested",
+    "valgrind --tool=callgrind": "an instruction count under valgrind (~15 min)",
     "satplanner experiment search-speed": "about 22 s of CPU in timing loops on 1024² maps; its parts run in tests",
     "python3 -m venv .venv && .venv/bin/pip install -e . &&": "installs into a new venv: what .ci/run itself does",
     "python3 -m venv .venv && .venv/bin/pip install -e '.[test]'": "installs and runs the whole suite: this is .ci/run",
