@@ -220,6 +220,10 @@ MIN_TIMED_S = 0.2
 """In-thread CPU seconds measured before the rate is trusted (one short unit is too noisy on a loaded machine)."""
 
 
+ABORT_JOIN_S = 60.0
+"""How long an aborted run waits for the in-process thread's current unit (units are sized in fractions of a second)."""
+
+
 class _LocalRun:
     """CPU-bound units on this machine: at once in a thread of this process, plus ``workers - 1``
     processes once the work left would outlast their start-up (both take units from one queue).
@@ -321,8 +325,11 @@ class _LocalRun:
         self.stop.set()
         if self.pool is not None:
             _shutdown(self.pool, True)
-        if not abort and self.thread.is_alive():
-            self.thread.join()
+        if self.thread.is_alive():
+            # On abort too: the thread ends after its current unit (it checks ``stop`` between units), and a
+            # daemon thread still inside OMPL's C++ when the interpreter exits aborts the process
+            # ("PyGILState_Release", exit 134) instead of letting the error be reported.
+            self.thread.join(ABORT_JOIN_S if abort else None)
 
 
 class _DaskRun:
