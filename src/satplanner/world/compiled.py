@@ -16,6 +16,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+
 class _Ledger(threading.local):
     seconds = 0.0
     """A class attribute, so a thread that booked nothing reads 0 without an AttributeError (1-2 µs a read)."""

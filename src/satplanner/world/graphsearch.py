@@ -25,7 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from satplanner.world.compiled import compiled_kernel
+# compiled_kernel is re-exported: the kernels of other modules (sensors, the agent) import it from here
+from satplanner.world.compiled import compiled_kernel as compiled_kernel
 from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
 from satplanner.world.hexmap import CellList, HexMap
 
