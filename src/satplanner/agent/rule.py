@@ -275,7 +275,7 @@ class _PlanCache:
     """The last plans computed on small obstacle sets, by what they were computed with (see :meth:`recall`)."""
 
     def recall(
-        self, start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int], horizon: int
+        self, start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int], horizon: int = PLAN_HORIZON
     ) -> list[Offset] | None:
         """:func:`optimistic_astar`'s path to the horizon, recalled when computed on the same obstacles and cell.
 

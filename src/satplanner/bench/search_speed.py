@@ -20,6 +20,7 @@ import time
 import tracemalloc
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -98,7 +99,7 @@ def _interleaved(runs: list[Callable[[], float]], rounds: int) -> list[float]:
 def _ratio(name: str, problems: list[Problem], rounds: int) -> Figure:
     """The previous D* Lite's CPU on ``problems`` over the compiled one's (interleaved medians)."""
     planners = [_warm(s) for s in (DSTAR, DSTAR_REFERENCE)]
-    compiled, previous = _interleaved([lambda p=p: _cpu(p, problems) for p in planners], rounds)
+    compiled, previous = _interleaved([partial(_cpu, p, problems) for p in planners], rounds)
     n = len(problems)
     return Figure(name, previous / compiled, None, f"× ({1000 * previous / n:.2f} → {1000 * compiled / n:.2f} ms)",
                   5.0, at_most=False)  # fmt: skip
@@ -111,7 +112,7 @@ def _area_ratio(big: HexMap, rounds: int) -> Figure:
     ratios = []
     for spec in (DSTAR, DSTAR_REFERENCE):
         planner = _warm(spec)
-        t_small, t_big = _interleaved([lambda q=q, pl=planner: _cpu(pl, [q]) for q in queries], 5 * rounds)
+        t_small, t_big = _interleaved([partial(_cpu, planner, [q]) for q in queries], 5 * rounds)
         ratios.append((t_big / t_small, t_small, t_big))
     (ratio, t_small, t_big), previous = ratios[0], ratios[1][0]
     return Figure("D* Lite, 12-move query: CPU on 1024² / on 128²", ratio, previous,
@@ -125,9 +126,8 @@ def _per_move_ratio(big: HexMap, rounds: int) -> Figure:
     for spec in (SATPLANNER, SATPLANNER_FULL_REPLAN):
         planner = _warm(spec)
         moves = [planner.plan(p).details["moves"] for p in pairs]  # warm on the map, and the moves made
-        short, long = _interleaved(
-            [lambda p=p, m=m, pl=planner: _cpu(pl, [p]) / m for p, m in zip(pairs, moves, strict=True)], rounds
-        )
+        short, long = _interleaved([partial(_cpu, planner, [p]) for p in pairs], rounds)
+        short, long = short / moves[0], long / moves[1]
         ratios.append((long / short, short, long))
     (ratio, short, long), previous = ratios[0], ratios[1][0]
     return Figure("SATPlanner, CPU per move: 1,500-move trial / 100-move trial", ratio, previous,
