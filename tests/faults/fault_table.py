@@ -39,6 +39,10 @@ FAULTS: dict[str, str] = {
     "long-session": "Robot link: one 10,000-move session, then a new hello",
     "refusal-log": "Robot link: refusal log under a flood",
     "replayed-hellos": "Robot link: recorded hellos replayed after a restart, and after a busy",
+    "blackout-counts": "Robot link: a 2.6 s blackout of the robot's answers mid-drive, after a recovery tip",
+    "restart-counts": "Robot link: the robot restarted mid-move under navigate",
+    "notice-shared-key": "Robot link: unknown-session notes forged by another robot holding the same key",
+    "notice-own-key": "Robot link: unknown-session notes forged by a robot with its own key",
     "weak-keys": "Robot link: weak keys (odd-length hex, zeros, patterns, words, counting, text as hex)",
     # LLM
     "llm-bad-shapes": "LLM: every bad response shape",

@@ -2,7 +2,9 @@
 
 Before the robot's challenge, a hello recorded earlier opened a session on a restarted robot (it
 had forgotten the nonces it had seen), as did a hello once answered ``busy``; each such session
-kept the legitimate Controllers out (``busy``) until its link timeout.
+kept the legitimate Controllers out (``busy``) until its link timeout. And the limit of the
+``unknown-session`` answer, which no robot can bind to a session it forgot: another robot sharing
+the key can stop a Controller with it (moves exact); with one key per robot it is refused.
 """
 
 from __future__ import annotations
@@ -11,13 +13,29 @@ import socket
 import time
 
 import pytest
-from fault_robot import FAST, KEY, free_port
+from fault_robot import FAST, KEY, MODEL, free_port
 from fault_table import record
 
 from satplanner.robot.client import RobotClient
-from satplanner.robot.protocol import HELLO, LinkError, ProtocolError, Timings, read_frame
+from satplanner.robot.controller import Controller
+from satplanner.robot.keys import new_key
+from satplanner.robot.protocol import (
+    HELLO,
+    NOTE,
+    TO_ROBOT,
+    HandshakeKeys,
+    LinkError,
+    ProtocolError,
+    Timings,
+    read_frame,
+    seal_handshake,
+)
+from satplanner.world.hexgrid import neighbor
 
 SESSIONS = 6
+PATH = [(0, 0)]
+for _d in (0, 0, 1, 2):
+    PATH.append(neighbor(PATH[-1], _d))
 
 
 def hellos(datagrams) -> list[bytes]:
@@ -78,3 +96,47 @@ def test_recorded_hellos_open_nothing_after_a_restart_or_a_busy(servers, links) 
     assert max(waits) < 0.5 and restarted.refusals["busy"] == 0, waits
     outcome = f"{len(recorded)} recorded hellos (of {SESSIONS} sessions and a busy one), replayed to the free robot"
     record("replayed-hellos", tried, outcome + " and to it restarted: 0 sessions opened; 3 of 3 drivers got in at once")
+
+
+FORGED = 20
+
+
+def forged_unknown_session(key: bytes, link) -> None:
+    """Answer the Controller's next :data:`FORGED` datagrams with ``unknown-session`` notes sealed under ``key``'s
+    handshake key, as another robot holding that key, having seen them, could."""
+    forged = 0
+
+    def forge(direction: str, data: bytes) -> list[tuple[str, bytes]]:
+        nonlocal forged
+        if direction != "up" or forged >= FORGED or (frame := read_frame(data)).kind != TO_ROBOT:
+            return [(direction, data)]
+        forged += 1
+        note = {"t": "error", "re": frame.seq, "reason": "unknown-session"}
+        return [(direction, data), ("down", seal_handshake(HandshakeKeys.derive(key).note, NOTE, frame.sid, note))]
+
+    link.tamper = forge
+
+
+@pytest.mark.parametrize("shared", [True, False], ids=["one-key-shared", "one-key-per-robot"])
+def test_unknown_session_notes_from_another_robot(servers, links, shared: bool) -> None:
+    server = servers()
+    link = links(server.address)
+    client = RobotClient(link.address, KEY, FAST)
+    controller = Controller(client, MODEL)
+    client.connect()
+    controller.start(PATH[0])
+    assert controller.execute(PATH[1]).ok
+    forged_unknown_session(KEY if shared else bytes.fromhex(new_key()), link)
+    for cell in PATH[2:]:
+        controller.execute(cell)
+    link.tamper = None
+    client.close()
+    metrics = controller.finish()
+    done = sum(e.step == 3 and not e.aborted for e in server.executed)
+    assert metrics["moves_done"] == done  # moves exact either way: a note moves nothing
+    if shared:
+        assert controller.stopped and "no longer knows our session" in controller.stopped
+    else:
+        assert metrics["moves_done"] == len(PATH) - 1 and client.rejected > 0
+    record(f"notice-{'shared' if shared else 'own'}-key", FORGED, "the Controller stopped (robot-restarted), its moves "
+           "the robot's" if shared else "refused (other key): the drive completed")  # fmt: skip

@@ -258,6 +258,8 @@ def drive(
                   "recovered": recovered is not None, "retransmissions": client.retransmissions}  # fmt: skip
     finally:
         client.close()
+    report["commands_heard"] = report["commands"]  # whose completion the Controller heard (moves only)
+    report["commands"] = client.commands_completed()  # the robot's count: a recovery tip, lost answers included
     done = [list(c) for c in controller.path[1:]]
     report["cells_reached"] = done
     if as_json:

@@ -58,6 +58,14 @@ class Actuators(ABC):
         """
         return None
 
+    def commands_completed(self) -> int | None:
+        """The cable commands the robot carried out for this Controller, by its own count if it keeps one.
+
+        None when the actuators keep no count apart from the Controller's (a simulation, which
+        loses no answer).
+        """
+        return None
+
     @abstractmethod
     def safe_stop(self) -> None:
         """Bring every cable back to its rest length and let the robot settle."""

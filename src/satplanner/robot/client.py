@@ -86,6 +86,10 @@ class RobotClient(Actuators):
         self._keepalive: threading.Thread | None = None
         self.rejected = 0
         """Datagrams dropped because they failed verification (bad tag, replay, other session)."""
+        self.said: dict[str, int] = {}
+        """Per session of ours: the cable commands carried out, as the robot last told us."""
+        self.heard: dict[str, int] = {}
+        """Per session of ours: the cable commands whose completion we heard."""
 
     @property
     def where(self) -> str:
@@ -168,7 +172,11 @@ class RobotClient(Actuators):
             raise LinkError("timings", f"the robot's link timeout ({message['link_timeout']} s) is not "
                             f"above our heartbeat interval ({self.timings.heartbeat} s)")  # fmt: skip
         self.keys = message.pop("keys")
+        previous = message.get("previous")
+        if isinstance(previous, dict) and isinstance(previous.get("commands_done"), int):
+            self._robot_said(str(previous.get("sid")), previous["commands_done"])
         self.sid = self.last_sid = message["sid"]
+        self.said.setdefault(self.sid, 0)
         self.seq, self.sent, self.window, self.next_id = 0, set(), ReplayWindow(), 1
         self.window.accept(message["seq"])
         self.welcome = message
@@ -292,7 +300,10 @@ class RobotClient(Actuators):
             result = self._result_for(message, cid)
             if result is not None:
                 self.next_id += 1
-                return self._outcome(result, cid)
+                outcome = self._outcome(result, cid)
+                if self.sid is not None:
+                    self.heard[self.sid] = self.heard.get(self.sid, 0) + 1
+                return outcome
             if message["t"] == "ack" and message.get("id") == cid:
                 running, wait = True, t.retransmit
                 due = time.monotonic() + wait
@@ -340,6 +351,21 @@ class RobotClient(Actuators):
         if outcome.centre is not None:
             self.trace.append(TraceSample(self.clock, *outcome.centre))
         return outcome
+
+    def _robot_said(self, sid: str, commands: int) -> None:
+        """The robot counts ``commands`` carried out in our session ``sid`` (its counts only grow)."""
+        if sid in self.said:
+            self.said[sid] = max(self.said[sid], commands)
+
+    def commands_completed(self) -> int:
+        """The cable commands the robot carried out for us, over every session we opened.
+
+        Per session, the robot's own count as it last told us (a status, the answer to ``bye``, or
+        the next welcome's summary of it), or the commands whose completion we heard if more: a
+        command whose answer was lost counts once the robot has said so. A session the robot
+        forgot (it restarted) counts what we heard of it.
+        """
+        return sum(max(said, self.heard.get(sid, 0)) for sid, said in self.said.items())
 
     def _start_keepalive(self) -> None:
         """Heartbeats while the Controller is busy elsewhere (e.g. planning), so the robot keeps the session."""
@@ -445,4 +471,6 @@ class RobotClient(Actuators):
             self.rejected += 1
             log.debug("dropped datagram from the robot: %s", exc)
             return None
+        if message["t"] in ("status", "closed") and isinstance(message.get("commands_done"), int):
+            self._robot_said(message["sid"], message["commands_done"])
         return message

@@ -130,7 +130,11 @@ class Controller:
         self.track: list[np.ndarray] = []
         self.track_moves: list[int] = []
         self.sent: list[CableCommand] = []
-        """Every command the actuators carried out, in order."""
+        """Every command of a move whose completion the actuators reported (or the robot confirmed), in order.
+
+        A command whose answer was lost is missing here; the robot's own count is
+        :meth:`Actuators.commands_completed`.
+        """
         self.stopped: str | None = None
         self._rest = _rest_plans(model, self.options)
         self.reported: list[tuple[np.ndarray, np.ndarray]] = []

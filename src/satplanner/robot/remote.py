@@ -17,7 +17,8 @@ reconnects (retrying for ``reconnect_for`` seconds) and asks where the robot is:
 target cell the move is done, if it is still where it was the move is rolled again, anywhere else
 it is reported ``OFF_TARGET`` — the agent goes on from there with its belief. If the robot cannot
 be reached again in that time, the move is ``STOPPED`` with the last cell the robot reported (the
-robot stops safely on its own after the link timeout).
+robot stops safely on its own after the link timeout). A link that breaks between moves (while
+asking for a scan or where the robot is) is reconnected the same way, and the question asked again.
 """
 
 from __future__ import annotations
@@ -72,7 +73,8 @@ class RemoteExecutor(Executor):
         self.recoveries = 0
         """Half rolls finished or undone (:mod:`satplanner.robot.recovery`) before a session began."""
         self.commands = 0
-        """Cable commands the robot carried out for us, over every session."""
+        """Cable commands the robot carried out for us, over every session and client, by the robot's own count
+        where it could tell (:meth:`RobotClient.commands_completed`), recovery tips included."""
         self.retransmissions = 0
         self.rejected = 0
 
@@ -122,14 +124,25 @@ class RemoteExecutor(Executor):
             return
         self.retransmissions += self.client.retransmissions
         self.rejected += self.client.rejected
-        if self.controller is not None:
-            self.commands += len(self.controller.sent)
         self.client.abandon()
+        self.commands += self.client.commands_completed()
         self.client = self.controller = None
+
+    def _ask(self, request: str, reply: str) -> dict[str, Any]:
+        """The robot's ``reply`` to ``request``; if the link broke (the robot restarted between moves),
+        reconnect as after a broken move and ask again (LinkError if the robot cannot be reached again)."""
+        assert self.client is not None
+        try:
+            return self.client.request(request, reply=reply)
+        except LinkError:
+            self._reconnect()
+            self.reconnects += 1
+        assert self.client is not None
+        return self.client.request(request, reply=reply)
 
     def _where(self) -> Offset:
         assert self.client is not None
-        here = self.client.request("where", reply="here")
+        here = self._ask("where", "here")
         self._pose = _pose(here)
         self._cell, self._scan = (int(here["cell"][0]), int(here["cell"][1])), None
         return self._cell
@@ -154,7 +167,7 @@ class RemoteExecutor(Executor):
     def _observe(self) -> tuple[Scan, np.ndarray]:
         if self._scan is None:
             assert self.client is not None and self.lidar is not None
-            reply = self.client.request("scan", reply="scan")
+            reply = self._ask("scan", "scan")
             origin = (int(reply["cell"][0]), int(reply["cell"][1]))
             codes = np.array([int(c) for c in reply["codes"]], dtype=np.int8)
             xs, ys = self.lidar.slots(origin)
@@ -217,10 +230,10 @@ class RemoteExecutor(Executor):
         rolls = sum(r.rolls for r in done)
         client = self.client
         if client is not None:
-            self.commands += len(self.controller.sent) if self.controller else 0
+            client.close()  # first: the robot's answer to bye carries its final count
+            self.commands += client.commands_completed()
             self.retransmissions += client.retransmissions
             self.rejected += client.rejected
-            client.close()
             self.client = self.controller = None
         gaps = [float(r.info["arrival_deviation"]) for r in done if "arrival_deviation" in r.info]
         stopped = next((r for r in self.reports if r.status is MoveStatus.STOPPED), None)

@@ -35,6 +35,7 @@ from satplanner.robot.protocol import (
     TO_CONTROLLER,
     TO_ROBOT,
     Challenges,
+    Frame,
     HandshakeKeys,
     ProtocolError,
     RateLimit,
@@ -141,6 +142,8 @@ class RobotServer:
         self.sock.settimeout(0.02)
         self.lock = threading.RLock()
         self.session: Session | None = None
+        self.ended: Session | None = None
+        """The session that ended last, kept to answer its Controller's ``bye`` again if the answer was lost."""
         self.previous: SessionSummary | None = None
         self.executed: deque[Executed] = deque(maxlen=65536)
         """The latest commands the actuators carried out (bounded: a robot serves for months)."""
@@ -245,6 +248,8 @@ class RobotServer:
         with self.lock:
             session = self.session
             if session is None or frame.sid != session.sid:
+                if self._closed_again(frame, address):
+                    return None
                 self._refuse("unknown-session", address)
                 if self._notices.allow():  # unverifiable, so rate-limited like the notices
                     self._send_note({"t": "error", "re": frame.seq, "reason": "unknown-session"}, frame.sid, address)
@@ -264,8 +269,27 @@ class RobotServer:
                 return self._send(session, {"t": reply, "re": message["seq"], **handler(session, message)})
         # bye
         self._end_session("bye")
-        self._send(session, {"t": "closed", "re": message["seq"]})
+        self._send(session, {"t": "closed", "re": message["seq"], "commands_done": session.commands_done})
         return None
+
+    def _closed_again(self, frame: Frame, address: Address) -> bool:
+        """Answer a ``bye`` of the session that ended last with ``closed`` again (its answer was lost); whether it was.
+
+        Verified under that session's keys and window, like any of its messages, so a replay gets
+        nothing; it changes nothing either (the session is over, its summary fixed).
+        """
+        ended = self.ended
+        if ended is None or frame.sid != ended.sid:
+            return False
+        try:
+            message = open_frame(ended.keys.to_robot, frame, CLIENT_TYPES | set(self._requests))
+        except ProtocolError:
+            return False
+        if message["t"] != "bye" or not ended.window.accept(message["seq"]):
+            return False
+        ended.address = address
+        self._send(ended, {"t": "closed", "re": message["seq"], "commands_done": ended.commands_done})
+        return True
 
     def _hello(self, message: dict[str, Any], address: Address) -> None:
         """The handshake (docs/protocol.md): a challenge first, a session only for a hello with a fresh cookie.
@@ -389,6 +413,7 @@ class RobotServer:
             "face": list(self.actuators.face()),
             "moves_done": session.moves_done,
             "last_move": session.last_move,
+            "commands_done": session.commands_done,
         }
 
     # --- safety ---------------------------------------------------------------------------------
@@ -420,7 +445,7 @@ class RobotServer:
                 session.sid, session.commands_done, session.moves_done, session.last_move, session.aborted,
                 reason, list(self.actuators.face()),
             )  # fmt: skip
-            self.session = None
+            self.session, self.ended = None, session
         log.info("session %s ended (%s): %s", session.sid, reason, self.previous.to_dict())
 
     # --- sending --------------------------------------------------------------------------------
