@@ -6,8 +6,9 @@ even number of digits (an odd one is refused, never read as base64), base64 must
 and lower case and must not read like words or counting, and the decoded bytes must look
 random (not a few byte values repeated, not a counting pattern, not text written as hex). The
 checks cannot recognise every password, so :func:`new_key` (``satplanner robot new-key``) makes
-keys for people. Of 200,000 random keys of each kind, no hex key was refused and 22 base64 keys
-were (1 in 10,000: single-case or word-like by chance).
+keys for people. Of 200,000 random keys of each kind, no ``secrets.token_hex(16)`` was refused,
+and 15 ``token_urlsafe(16)``, 7 base64 of 16 bytes and no ``token_urlsafe(32)`` were (single-case
+or word-like by chance).
 """
 
 from __future__ import annotations
