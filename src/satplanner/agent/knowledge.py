@@ -251,8 +251,10 @@ def _kernel() -> Callable[..., int]:
 
 _STEPS = OFFSET_STEPS
 """Offset steps per row parity, a global tuple the kernel reads as a compile-time constant."""
-FULL, FLOODED = -1, -2
-"""The kernel's answers besides a path length: the open list is full; the horizon's search closed too many cells."""
+FULL = -1
+"""The kernel's answer when its open list is full (grow it and search again)."""
+FLOODED = -2
+"""The kernel's answer when a search with a horizon closed more than its budget of cells (search to the goal)."""
 FLOOD_FACTOR = 8
 """A search with a horizon closes at most this many cells per move of it before it searches to the goal instead."""
 
