@@ -10,8 +10,8 @@ distorts it less than a wall-clock figure):
 * a fresh process's first ``satplanner plan`` on a map too large to search uncompiled (100 × 115): the
   search time it reports against the one-off load it reports apart (numba's import, the kernels' loading);
 * the MuJoCo executor's step (a command's ramp, lift test, release and settling, over two rolls) against
-  the ``mj_step`` calls inside it: the same rolls run twice, once timed as a whole and once with each
-  ``mj_step`` timed (the trajectories are identical, so are the steps).
+  the ``mj_step`` calls inside it: the same rolls run timed as a whole and with each ``mj_step`` timed,
+  alternately, after an untimed run (the trajectories are identical, so are the steps).
 """
 
 from __future__ import annotations
@@ -80,17 +80,28 @@ def first_plan(planner: str) -> dict[str, Any]:
     return {k: out.get(k) for k in ("planner", "wall_time_s", "load_time_s", "decision_time_max_s")}
 
 
-def mujoco_step(rolls: int = 2) -> dict[str, Any] | None:
-    """CPU microseconds per executor step and per ``mj_step`` inside it, and their ratio (None without MuJoCo)."""
+def mujoco_step(rolls: int = 2, rounds: int = 3) -> dict[str, Any] | None:
+    """CPU microseconds per executor step and per ``mj_step`` inside it, and their ratio (None without MuJoCo).
+
+    One untimed run first (a process's first rolls ran 1.5x slower than the next ones), then ``rounds``
+    plain and timed runs alternately; each figure is the median of its runs. The timers around each
+    ``mj_step`` (a CPU-clock read is a system call) count into its figure, so the ratio reads low by their
+    cost; callgrind's instruction count (``benchmarks/mujoco_rolls.py``) has no such bias.
+    """
     try:
         import mujoco
     except ImportError:
         return None
-    plain, timed = _rolls(rolls, None), _rolls(rolls, mujoco.mj_step)
-    if plain["digest"] != timed["digest"]:
-        raise RuntimeError("the timed run rolled differently from the plain one")
-    steps = plain["steps"]
-    step_us, mj_us = plain["cpu_s"] / steps * 1e6, timed["mj_step_s"] / steps * 1e6
+    _rolls(rolls, None)
+    plain, timed = [], []
+    for _ in range(rounds):
+        plain.append(_rolls(rolls, None))
+        timed.append(_rolls(rolls, mujoco.mj_step))
+    if len({r["digest"] for r in plain + timed}) != 1:
+        raise RuntimeError("the timed runs rolled differently from the plain ones")
+    steps = plain[0]["steps"]
+    step_us = statistics.median(r["cpu_s"] for r in plain) / steps * 1e6
+    mj_us = statistics.median(r["mj_step_s"] for r in timed) / steps * 1e6
     return {"steps": steps, "step_us": step_us, "mj_step_us": mj_us, "ratio": step_us / mj_us}
 
 
