@@ -150,29 +150,48 @@ def run(name: str, target: Target, tree: Path, rev: str | None) -> dict[str, str
 
 
 def retest(name: str, target: Target, tree: Path, rev: str | None) -> dict[str, str]:
-    """Run the survivors of the run kept at ``tree`` again, against the tests as they are now (or at ``rev``)."""
-    survivors = [m for m, status in statuses(tree, target).items() if status not in KILLED]
+    """Run the survivors of the run kept at ``tree`` again, against the tests as they are now (or at ``rev``).
+
+    mutmut marks every mutant whose tests changed as unchecked and runs only the ones named, so the mutants the
+    run killed keep that verdict here (tests only added or tightened since cannot let them survive).
+    """
+    before = statuses(tree, target)
+    survivors = [m for m, status in before.items() if status not in KILLED]
     for copy in (tree, tree / "mutants"):
         copy_tree(copy, rev, ("tests",))
-    return mutate(name, target, tree, *survivors)
-
-
-def mutate(name: str, target: Target, tree: Path, *mutants: str) -> dict[str, str]:
-    """``mutmut run`` (all mutants, or only ``mutants``) in ``tree``; print the score and the survivors."""
     t0 = time.monotonic()
+    mutmut_run(name, tree, *survivors)
+    after = statuses(tree, target)
+    found = {m: after[m] if m in survivors else status for m, status in before.items()}
+    report(name, found, tree, time.monotonic() - t0)
+    return found
+
+
+def mutate(name: str, target: Target, tree: Path) -> dict[str, str]:
+    """``mutmut run`` in ``tree``; print the score and the survivors."""
+    t0 = time.monotonic()
+    mutmut_run(name, tree)
+    found = statuses(tree, target)
+    report(name, found, tree, time.monotonic() - t0)
+    return found
+
+
+def mutmut_run(name: str, tree: Path, *mutants: str) -> None:
+    """``mutmut run`` (every mutant, or only ``mutants``) in ``tree`` with one worker; exit if it fails."""
     out = mutmut(tree, "run", "--max-children", "1", *mutants)
     if out.returncode != 0:
         sys.exit(f"{name}: mutmut run failed ({out.returncode}) in {tree}\n{out.stdout[-3000:]}\n{out.stderr[-3000:]}")
-    found = statuses(tree, target)
+
+
+def report(name: str, found: dict[str, str], tree: Path, seconds: float) -> None:
+    """Print the score of ``found`` (mutant: status) and each survivor with the lines it changes."""
     killed = sum(status in KILLED for status in found.values())
-    survivors = sorted(m for m, status in found.items() if status not in KILLED)
     score = f"{100 * killed / len(found):.1f}%" if found else "-"
-    print(f"{name}: {killed} of {len(found)} mutants killed ({score}), {time.monotonic() - t0:.0f} s", flush=True)
-    for mutant in survivors:
+    print(f"{name}: {killed} of {len(found)} mutants killed ({score}), {seconds:.0f} s", flush=True)
+    for mutant in sorted(m for m, status in found.items() if status not in KILLED):
         print(f"  {found[mutant]}: {mutant}")
         for line in changed_lines(tree, mutant):
             print(f"    {line}")
-    return found
 
 
 def main(argv: list[str] | None = None) -> int:
