@@ -70,13 +70,13 @@ COMMANDS = (
     LazyCommand(
         "table",
         "satplanner.cli.bench:table",
-        "Rebuild a run's Table I or II from the database, without running anything; export its trials.",
+        "Rebuild a run's Table I or II from the database, without running anything; export stored trials.",
     ),
     LazyCommand(
         "figures",
         "satplanner.cli.figures:figures",
         "Draw fig4-panel (every planner on one map), fig5-steps (SATPlanner's turns, when it is among the\n"
-        "planners) and search-space-scatter (from a stored run).",
+        "planners) and search-space-scatter (from every stored trial, or the chosen runs').",
     ),
     LazyCommand(
         "navigate",
