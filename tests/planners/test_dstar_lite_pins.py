@@ -18,10 +18,13 @@ import pytest
 
 from satplanner.planners import Problem, make_planner
 from satplanner.planners.base import PlanResult
+from satplanner.planners.dstar_lite import DStarLite
+from satplanner.planners.dstar_lite_reference import ReferenceDStarLite
 from satplanner.sim.executor import Executor, MoveReport, MoveStatus, NavigationProblem
 from satplanner.sim.grid import GridExecutor
 from satplanner.sim.sensors import Scan
 from satplanner.world.dataset import GeneratorConfig, generate_map, sample_pairs
+from satplanner.world.graphsearch import best_first
 from satplanner.world.hardmaps import HARD_MAPS
 from satplanner.world.hexgrid import Offset, distance
 from satplanner.world.hexmap import HexMap
@@ -138,3 +141,30 @@ def test_the_default_budget_is_four_moves_per_map_cell() -> None:
     result = make_planner("dstar-lite").drive(GoalPushesBack(hexmap, goal), NavigationProblem(start, goal, (6, 5)))
     assert not result.success and result.failure_reason == "budget: 120 moves without reaching the goal"
     assert result.details["moves"] == 4 * 6 * 5
+
+
+@pytest.mark.parametrize("first", range(6))
+def test_both_searches_break_ties_alike_from_every_first_direction(first: int) -> None:
+    m = HexMap(np.zeros((15, 15), dtype=bool))
+    problem = Problem(m, (7, 1), (7, 13))
+    paths = [
+        make_planner("dstar-lite", first_direction=first, **options).plan(problem).path
+        for options in ({}, {"reference": True})
+    ]
+    assert paths[0] == paths[1]
+
+
+def test_both_searches_plan_the_same_path_on_a_known_map() -> None:
+    """The path each search reads off its goal distances once the whole map is known: one of the shortest."""
+    mp = HARD_MAPS["far_gap_wall"]()
+    w, h = mp.hexmap.width, mp.hexmap.height
+    ys, xs = np.nonzero(mp.hexmap.blocked)
+    blocked = [int(y) * w + int(x) for x, y in zip(xs, ys, strict=True)]
+    plans = []
+    for search_type in (DStarLite, ReferenceDStarLite):
+        search = search_type(w, h, mp.start, mp.goal, 0)
+        search.block(blocked)
+        search.compute_shortest_path()
+        plans.append(search.planned_path())
+    assert plans[0] is not None and plans[0] == plans[1]
+    assert len(plans[0]) == len(best_first(mp.hexmap, mp.start, mp.goal, None).path)
