@@ -51,6 +51,7 @@ nav:
       - Language models: results/llm.md
       - The robot: results/robot.md
       - Faults: results/faults.md
+      - Mutation testing: results/mutation.md
 plugins:
   - search
   - autorefs

@@ -55,6 +55,8 @@ SKIP = {
     "--trace rec.jsonl --turn 7": "draws the trace of the paid o1 run above",
     "scripts/measure_llm.py --trials 40 --window-trials 5": "40 LLM-path trials and the SmolLM2 tokenizer (minutes)",
     "scripts/measure_llm.py --trials 40 --calls 4": "real SmolLM2 calls with and without the prefix cache (minutes)",
+    "pip install -e '.[mutation]'": "installs the mutation-testing extra into the environment running the tests",
+    "benchmarks/mutation.py --rev HEAD": "a mutation run of a core module (15 to 30 minutes)",
 }
 
 
