@@ -2,7 +2,9 @@
 docs/results/faults.md; ``serve`` starts scripted OpenAI-compatible servers for the LLM and fault tests;
 ``browser`` is a real headless Chromium for the pages the commands write (it needs Debian's ``chromium``
 and ``chromium-driver``, which ``.ci/run`` installs, and Selenium, the test extra; without them a test
-that asks for it is skipped with the reason)."""
+that asks for it is skipped with the reason). Property tests run without Hypothesis's per-example deadline:
+they assert behaviour, not timing, and a first example that loads compiled code on a loaded machine took 0.7 s
+(tests that bound their examples' time say so in their own settings)."""
 
 from __future__ import annotations
 
@@ -15,12 +17,16 @@ from contextlib import ExitStack
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "faults"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # figure_checks, shared by the figure tests
 from fault_table import ROWS_ENV, write_if_complete
 
 from satplanner.testing.llm_server import FakeLLMServer, Responder
+
+settings.register_profile("satplanner", deadline=None)
+settings.load_profile("satplanner")
 
 
 @pytest.fixture

@@ -38,7 +38,9 @@ class BrokenPlanner(AStar):
         result = super()._plan(problem)
         self.calls += 1
         if self.calls % self.options.every == 0 and len(result.path) > 2:
-            del result.path[self.options.skip]
+            path = list(result.path)  # a graph search's path is a read-only CellList
+            del path[self.options.skip]
+            result.path = path
         return result
 
 
