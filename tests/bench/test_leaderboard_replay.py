@@ -27,3 +27,15 @@ def test_the_small_models_hybrid_choice_row_replays_exactly(tmp_path) -> None:
     assert {k: again[k] for k in COMPARED} == {k: row[k] for k in COMPARED}
     classical = {r["label"]: r["spl"] for r in board if r["source"] == "classical"}
     assert {r["label"]: r["spl"] for r in replayed if r["source"] == "classical"} == classical
+
+
+def test_the_larger_models_llm_choice_row_replays_exactly(tmp_path) -> None:
+    committed = json.loads((LLM / "leaderboard-5-0.json").read_text(encoding="utf-8"))
+    board = committed["default (5 trials)"]
+    row = next(r for r in board if r["source"] == "model" and "1.5b" in r["model"] and r["reasoner"] == "llm")
+    spec = f"satplanner:reasoner=replay(fallback=none,llm_cache={LLM}/q15-llm-choice.sqlite,max_calls=120,mode=choice)"
+    args = ["--limit", "5", "--structured", "0", "--no-bounds", "--db", str(tmp_path / "r.sqlite"), "--json", "-q"]
+    replayed = json.loads(invoke("experiment", "llm", *args, "--planner", spec))["default (5 trials)"]
+    again = next(r for r in replayed if r["source"] == "model")
+    assert {k: again[k] for k in COMPARED} == {k: row[k] for k in COMPARED}
+    assert row["success"] == 1.0 and row["model_share"] > 0.5
