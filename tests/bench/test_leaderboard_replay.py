@@ -16,26 +16,26 @@ COMPARED = (
 """Every figure of a row that the model decides (the wall times of this run are not the recording's)."""
 
 
-def test_the_small_models_hybrid_choice_row_replays_exactly(tmp_path) -> None:
-    committed = json.loads((LLM / "leaderboard-20-0.json").read_text(encoding="utf-8"))
-    board = committed["default (20 trials)"]
-    row = next(r for r in board if r["source"] == "model" and "0.5b" in r["model"] and r["reasoner"] == "hybrid")
-    spec = f"satplanner:reasoner=replay(of=hybrid,fallback=none,llm_cache={LLM}/q05-hybrid-choice.sqlite,mode=choice)"
-    args = ["--limit", "20", "--structured", "0", "--no-bounds", "--db", str(tmp_path / "r.sqlite"), "--json", "-q"]
-    replayed = json.loads(invoke("experiment", "llm", *args, "--planner", spec))["default (20 trials)"]
+def replay_row(trials: int, size: str, reasoner: str, cache: str, options: str, tmp_path) -> tuple[dict, list, list]:
+    """Replay the ``size`` model's ``reasoner`` row of the first ``trials`` default trials from ``cache``
+    (``options``: the recording's) and check it equals the committed one; the row, the committed and replayed boards."""
+    title = f"default ({trials} trials)"
+    board = json.loads((LLM / f"leaderboard-{trials}-0.json").read_text(encoding="utf-8"))[title]
+    row = next(r for r in board if r["source"] == "model" and size in r["model"] and r["reasoner"] == reasoner)
+    spec = f"satplanner:reasoner=replay(fallback=none,llm_cache={LLM}/{cache},{options})"
+    args = ["--limit", str(trials), "--structured", "0", "--no-bounds", "--db", str(tmp_path / "r.sqlite"), "--json"]
+    replayed = json.loads(invoke("experiment", "llm", *args, "-q", "--planner", spec))[title]
     again = next(r for r in replayed if r["source"] == "model")
     assert {k: again[k] for k in COMPARED} == {k: row[k] for k in COMPARED}
+    return row, board, replayed
+
+
+def test_the_small_models_hybrid_choice_row_replays_exactly(tmp_path) -> None:
+    _, board, replayed = replay_row(20, "0.5b", "hybrid", "q05-hybrid-choice.sqlite", "of=hybrid,mode=choice", tmp_path)
     classical = {r["label"]: r["spl"] for r in board if r["source"] == "classical"}
     assert {r["label"]: r["spl"] for r in replayed if r["source"] == "classical"} == classical
 
 
 def test_the_larger_models_llm_choice_row_replays_exactly(tmp_path) -> None:
-    committed = json.loads((LLM / "leaderboard-5-0.json").read_text(encoding="utf-8"))
-    board = committed["default (5 trials)"]
-    row = next(r for r in board if r["source"] == "model" and "1.5b" in r["model"] and r["reasoner"] == "llm")
-    spec = f"satplanner:reasoner=replay(fallback=none,llm_cache={LLM}/q15-llm-choice.sqlite,max_calls=120,mode=choice)"
-    args = ["--limit", "5", "--structured", "0", "--no-bounds", "--db", str(tmp_path / "r.sqlite"), "--json", "-q"]
-    replayed = json.loads(invoke("experiment", "llm", *args, "--planner", spec))["default (5 trials)"]
-    again = next(r for r in replayed if r["source"] == "model")
-    assert {k: again[k] for k in COMPARED} == {k: row[k] for k in COMPARED}
+    row, _, _ = replay_row(5, "1.5b", "llm", "q15-llm-choice.sqlite", "max_calls=120,mode=choice", tmp_path)
     assert row["success"] == 1.0 and row["model_share"] > 0.5
