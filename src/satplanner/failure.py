@@ -42,11 +42,20 @@ class FailureKind(StrEnum):
     """The replay reasoner was asked for an answer its cache does not hold."""
     UNKNOWN = "unknown"
     """A planner that failed without saying why (a third-party planner that sets no kind)."""
+    TIMEOUT = "timeout"
+    """The trial outran the benchmark's per-trial wall-time limit (``bench --trial-timeout``) and its worker process
+    was stopped; transient: the benchmark does not store such a trial (see :attr:`transient`)."""
 
     @property
     def transient(self) -> bool:
-        """True when the world failed, not the planner: the trial is retried, never counted."""
-        return self is FailureKind.LLM_UNAVAILABLE
+        """True when the trial's outcome is not the planner's own: it is retried, never stored or counted.
+
+        An LLM outage is the world's. A timeout is the run's: the wall-time limit and the machine's load are not
+        part of a stored trial's key, so a stored timeout would stand in every later run, one with a larger limit
+        or on an idle machine included, and two machines would store different results for one configuration;
+        left unstored, it is reported (exit 1) and the next run retries it, under whatever limit that run has.
+        """
+        return self in (FailureKind.LLM_UNAVAILABLE, FailureKind.TIMEOUT)
 
 
 @dataclass(frozen=True)

@@ -58,6 +58,8 @@ FAULTS: dict[str, str] = {
     "db-disk-full": "Results database: the disk full during bench",
     "db-orphans": "Benchmark: parent killed -9, workers left",
     "plugin-faults": "Plugins: planners that raise, return None, return garbage, leave the map",
+    "plugin-hangs": "Plugins: a planner whose plan() never returns, one whose constructor never returns, "
+    "one that exits its process",
     "plugin-on-kinematic": "Plugins: a planner failing mid-drive on the kinematic robot",
     "plugin-on-mujoco": "Plugins: a planner failing mid-drive on the MuJoCo robot",
     "rl-policy-files": "RL: policy files that are text, a FIFO, a device, missing, the wrong arrays",

@@ -20,12 +20,17 @@ command opens it once and passes the open store to :meth:`Benchmark.run`, :meth:
 ``executor`` says what the robot is: ``grid`` (default) or a simulated tensegrity, ``kinematic``
 or ``mujoco``, which only the planners that sense can drive (see :mod:`satplanner.bench.trial`);
 ``limit`` keeps the first N trials in dataset order (a fixed subset, for the slow executors).
+
+``trial_timeout`` bounds one trial's wall time (:func:`trial_limit`): by default a planner from a plugin gets
+:data:`DEFAULT_TRIAL_TIMEOUT_S` and the built-in planners none; a trial past its limit has its worker process
+stopped and is reported as a ``timeout`` error, not stored, so a rerun retries it (:mod:`satplanner.bench.runner`).
 """
 
 from __future__ import annotations
 
 import glob
 import logging
+import os
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -37,7 +42,7 @@ from rich.console import Console
 
 from satplanner.bench.display import BenchProgress
 from satplanner.bench.runner import Runner, WorkUnit
-from satplanner.bench.specs import PlannerSpec, SpecKey, resolve
+from satplanner.bench.specs import BuildTimeout, PlannerSpec, SpecKey, build_within, from_plugin, resolve
 from satplanner.bench.store import ResultsDB, RunInfo, results_path
 from satplanner.bench.tables import BenchTable, compute_table, trial_rows
 from satplanner.bench.trial import TrialOutcome, check_executor
@@ -92,6 +97,34 @@ class RunReport:
 ProgressHook = Callable[[SpecKey, list[TrialOutcome]], None]
 
 
+DEFAULT_TRIAL_TIMEOUT_S = float(os.environ.get("SATPLANNER_TRIAL_TIMEOUT_S", "600"))
+"""The default wall-time limit of one trial of a CPU-bound planner from a plugin: far above any legitimate trial
+(the slowest built-in trials, MuJoCo's, take tens of seconds here), yet a plugin that never returns holds the
+benchmark up for ten minutes a trial, not for ever. ``$SATPLANNER_TRIAL_TIMEOUT_S`` overrides it."""
+
+
+def trial_limit(key: SpecKey, trial_timeout: float | None) -> float | None:
+    """The wall-time seconds one trial of ``key`` may take (None: no limit), given ``Benchmark(trial_timeout=...)``.
+
+    ``None`` (the default): :data:`DEFAULT_TRIAL_TIMEOUT_S` for a CPU-bound planner from a plugin, no limit for
+    the built-in planners (bounded by their own iteration, move and turn budgets, and run in this process at
+    full speed, which a limit would not allow: see :mod:`satplanner.bench.runner`) and none for network-bound
+    configurations (an LLM's trial can take many minutes, paced by the model). ``0``: no limit for any trial.
+    A positive number: that limit for every trial, built-in and network-bound ones included.
+    """
+    if trial_timeout is None and key.network_bound:
+        return None
+    return build_limit(key.spec, trial_timeout)
+
+
+def build_limit(spec: PlannerSpec, trial_timeout: float | None) -> float | None:
+    """The wall-time seconds building ``spec``'s planner may take: its trials' limit (:func:`trial_limit`), which
+    is not known to be network-bound before it is built (a plugin's constructor gets the default either way)."""
+    if trial_timeout is None:
+        return DEFAULT_TRIAL_TIMEOUT_S if from_plugin(spec) else None
+    return trial_timeout or None
+
+
 class Benchmark:
     """Planner specs on a set of trials, stored resumably in a results database.
 
@@ -106,6 +139,7 @@ class Benchmark:
     cores), or ``dask_scheduler``; LLM-bound specs run in ``llm_concurrency`` threads.
     ``executor``: the robot (module docstring); ``limit``: only the first N trials. ``maps_root``: the folder
     the scenarios' maps must lie in (default: each ``.scen``'s own, :func:`~satplanner.world.scenario.load_trials`).
+    ``trial_timeout``: a trial's wall-time limit in seconds, 0 for none (default: :func:`trial_limit`).
     """
 
     def __init__(
@@ -123,7 +157,11 @@ class Benchmark:
         executor: str = "grid",
         limit: int | None = None,
         maps_root: str | Path | None = None,
+        trial_timeout: float | None = None,
     ) -> None:
+        if trial_timeout is not None and not trial_timeout >= 0:  # NaN too
+            raise InputError(f"--trial-timeout must be 0 (no limit) or a number of seconds, got {trial_timeout}")
+        self.trial_timeout = trial_timeout
         given: dict[PlannerSpec, Planner | None] = {}
         for p in planners:
             if isinstance(p, Planner):
@@ -132,7 +170,6 @@ class Benchmark:
                 given.setdefault(p if isinstance(p, PlannerSpec) else PlannerSpec.parse(p), None)
         if not given:
             raise InputError("a benchmark needs at least one planner")
-        self.specs = list(given)
         self.files = scenario_files(scen)
         if trials is None:
             trials = [t for f in self.files for t in load_trials(f, octile, maps_root)]
@@ -146,7 +183,19 @@ class Benchmark:
         self.db_path = results_path(db)
         self.kind = kind
         self.runner = Runner(workers, dask_scheduler, llm_concurrency)
-        built = [p if p is not None else s.build() for s, p in given.items()]  # the one build of each spec
+        self.left_out: list[str] = []
+        """Specs whose planner was not built within its limit (:func:`build_limit`): reported as errors of the run."""
+        for s, ready in list(given.items()):
+            if ready is None:  # the one build of each spec
+                try:
+                    given[s] = build_within(s, build_limit(s, trial_timeout))
+                except BuildTimeout as exc:
+                    self.left_out.append(f"{s.label}: {exc}; left out of this run")
+                    del given[s]
+        if not given:
+            raise InputError(f"no planner was built: {'; '.join(self.left_out)}")
+        self.specs = list(given)
+        built = [p for p in given.values() if p is not None]
         for planner in built:  # one clear refusal before anything runs
             check_executor(planner, executor)
         self.keys = [resolve(s, executor, p) for s, p in zip(self.specs, built, strict=True)]
@@ -195,9 +244,10 @@ class Benchmark:
     ) -> RunReport:
         """Dispatch the pending units, storing each one's results as it arrives."""
         t0 = time.perf_counter()
-        report = RunReport(run_id)
+        report = RunReport(run_id, errors=list(self.left_out))
         done = [db.done_trials(k, self.dataset_hash) for k in self.keys]
-        units = pending_units(self.keys, self.trials, done)
+        limits = [trial_limit(k, self.trial_timeout) for k in self.keys]
+        units = pending_units(self.keys, self.trials, done, limits)
         pending = [0] * len(self.keys)
         for u in units:
             pending[u.key_index] += len(u.trials)
@@ -250,12 +300,16 @@ class Benchmark:
             yield opened
 
 
-def pending_units(keys: list[SpecKey], trials: list[Trial], done: list[set[str]]) -> list[WorkUnit]:
+def pending_units(
+    keys: list[SpecKey], trials: list[Trial], done: list[set[str]], limits: Sequence[float | None] = ()
+) -> list[WorkUnit]:
     """Work units for the trials not yet stored, map-major so every spec advances together.
 
     CPU-bound specs get one unit per map (the trials of one map, in file order); network-bound
-    specs one unit per trial, so each LLM trial is stored the moment it finishes.
+    specs one unit per trial, so each LLM trial is stored the moment it finishes. ``limits[i]`` is the
+    per-trial wall-time limit of ``keys[i]``'s units (:func:`trial_limit`; none when not given).
     """
+    limits = list(limits) or [None] * len(keys)
     by_map: dict[tuple[str, str], list[Trial]] = {}
     for t in trials:
         by_map.setdefault((t.scen_file, t.hexmap.name), []).append(t)
@@ -266,9 +320,9 @@ def pending_units(keys: list[SpecKey], trials: list[Trial], done: list[set[str]]
             if not todo:
                 continue
             if key.network_bound:
-                units += [WorkUnit(i, key.spec, (t,), True, key.executor) for t in todo]
+                units += [WorkUnit(i, key.spec, (t,), True, key.executor, limits[i]) for t in todo]
             else:
-                units.append(WorkUnit(i, key.spec, todo, executor=key.executor))
+                units.append(WorkUnit(i, key.spec, todo, executor=key.executor, limit=limits[i]))
     return units
 
 

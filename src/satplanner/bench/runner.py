@@ -8,7 +8,11 @@ never pay for a pool. With a scheduler address they go to an existing Dask clust
 A task sent to a worker process or a Dask worker is a batch of units sized from the measured
 cost per trial (:mod:`satplanner.bench.unitsize`), so a task's dispatch is a small part of it.
 Units of network-bound (LLM) configurations hold one trial each and run in a thread pool of
-``llm_concurrency`` threads, since they wait on the network rather than the CPU. Whatever
+``llm_concurrency`` threads, since they wait on the network rather than the CPU. A unit with a
+per-trial wall-time ``limit`` (a plugin's, by default: :func:`satplanner.bench.benchmark.trial_limit`)
+runs instead in a supervised worker process of this machine (:class:`_Supervised`), because a thread
+cannot be stopped: a trial that outlasts the limit has its process killed and replaced, and ends as
+a ``timeout`` error while the unit's other trials go on. Whatever
 the backend, finished units come back to the caller's thread one by one (:meth:`Runner.run`
 yields them), which is the only writer of the results database.
 """
@@ -25,16 +29,19 @@ import statistics
 import sys
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
 from typing import Any
 
 from satplanner.bench.specs import PlannerSpec
 from satplanner.bench.trial import TrialOutcome, run_trial
 from satplanner.bench.unitsize import UnitSizer
 from satplanner.errors import InputError, SatplannerError
+from satplanner.failure import FailureKind
 from satplanner.planners.base import Planner
 from satplanner.world.scenario import Trial
 
@@ -49,6 +56,9 @@ class WorkUnit:
     network_bound: bool = False
     executor: str = "grid"
     """What the robot is (:data:`satplanner.bench.trial.EXECUTORS`): the grid simulator, or a simulated robot."""
+    limit: float | None = None
+    """Wall-time seconds one trial may take (building the planner and its warm-up likewise), or None for no limit;
+    a limited unit runs in a supervised worker process (:class:`_Supervised`)."""
 
 
 Closer = Callable[[bool], None]
@@ -164,7 +174,11 @@ class Runner:
         try:
             for unit, future in self._submit(units, closers):
                 future.add_done_callback(lambda f, u=unit: done.put((u, f)))
-            cpu = [u for u in units if not u.network_bound]
+            for network_bound, slots in ((False, self.workers), (True, self.llm_concurrency)):
+                limited = [u for u in units if u.limit and u.network_bound is network_bound]
+                if limited:
+                    closers.append(_Supervised(limited, slots, done).close)
+            cpu = [u for u in units if not u.network_bound and not u.limit]
             if cpu:
                 local = (
                     _DaskRun(cpu, self._client(), done) if self.dask_scheduler else _LocalRun(cpu, self.workers, done)
@@ -182,7 +196,7 @@ class Runner:
 
     def _submit(self, units: list[WorkUnit], closers: list[Closer]) -> Iterator[tuple[WorkUnit, Any]]:
         """Submit the network-bound units to their thread pool, registering how to shut it down."""
-        net = [u for u in units if u.network_bound]
+        net = [u for u in units if u.network_bound and not u.limit]
         if net:
             threads = ThreadPoolExecutor(self.llm_concurrency, thread_name_prefix="satplanner-llm")
             closers.append(lambda abort: threads.shutdown(wait=not abort, cancel_futures=True))
@@ -330,6 +344,238 @@ class _LocalRun:
             # daemon thread still inside OMPL's C++ when the interpreter exits aborts the process
             # ("PyGILState_Release", exit 134) instead of letting the error be reported.
             self.thread.join(ABORT_JOIN_S if abort else None)
+
+
+WORKER_START_S = 120.0
+"""How long a supervised worker process may take to start (a forkserver worker needs 1-4 s on a loaded 2-core
+machine); not charged to any trial's limit, and a worker that does not start in time is a :class:`WorkerCrash`."""
+
+
+def _supervised_worker(conn: Connection, parent: int) -> None:
+    """A supervised worker process: report being up, then run the units sent until the pipe closes.
+
+    A unit arrives as ``(spec, trials, warm_up, executor)``; the worker answers one message per step, so the
+    parent can time each step: ``("built", None)`` once a new planner is built, ``("warm", None)`` after its
+    warm-up, ``("outcome", TrialOutcome)`` per trial, or ``("raised", text)`` when building the planner raised.
+    """
+    _init_worker(parent)
+    conn.send(("up", None))
+    while True:
+        try:
+            spec, trials, warm_up, executor = conn.recv()
+        except EOFError:
+            return
+        planner = _PLANNERS.get(spec)
+        if planner is None:
+            try:
+                planner = _PLANNERS[spec] = spec.build()
+            except Exception as exc:  # the parent built it once already: say what differs here
+                conn.send(("raised", f"{type(exc).__name__}: {exc}"))
+                continue
+            conn.send(("built", None))
+            if warm_up and trials:
+                run_trial(planner, trials[0])
+                conn.send(("warm", None))
+        for trial in trials:
+            conn.send(("outcome", run_trial(planner, trial, executor)))
+
+
+class _Stopped(Exception):
+    """The run was closed while a supervised slot waited on its worker."""
+
+
+class _Overran(Exception):
+    """A supervised step outlasted its unit's limit."""
+
+
+class _Died(Exception):
+    """A supervised worker process is gone; the text says how."""
+
+
+class _Worker:
+    """One supervised worker process and the pipe to it; ``built`` holds the specs whose planner it has."""
+
+    def __init__(self, ctx: multiprocessing.context.BaseContext) -> None:
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(  # type: ignore[attr-defined]
+            target=_supervised_worker, args=(child, os.getpid()), name="satplanner-supervised", daemon=True
+        )
+        self.process.start()
+        child.close()
+        self.built: set[PlannerSpec] = set()
+
+    def send(self, job: tuple[Any, ...]) -> None:
+        """Send a unit; a dead worker is :class:`_Died`."""
+        try:
+            self.conn.send(job)
+        except OSError:
+            raise _Died(self._how()) from None
+
+    def receive(self, seconds: float, stop: threading.Event) -> tuple[str, Any] | None:
+        """The next message, or None when ``seconds`` pass first; a dead worker is :class:`_Died`."""
+        deadline = time.monotonic() + seconds
+        while (left := deadline - time.monotonic()) > 0:
+            if stop.is_set():
+                raise _Stopped
+            if self.conn.poll(min(left, 0.25)):
+                try:
+                    message: tuple[str, Any] = self.conn.recv()
+                except (EOFError, OSError):
+                    raise _Died(self._how()) from None
+                return message
+        return None
+
+    def _how(self) -> str:
+        """How the process ended: its exit code or signal."""
+        self.process.join(5)
+        code = self.process.exitcode
+        return f"killed by signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+
+    def kill(self) -> None:
+        """Kill the process (SIGKILL: a hung planner may ignore anything milder) and reap it."""
+        self.process.kill()
+        self.process.join(10)
+        self.conn.close()
+
+
+class _Supervised:
+    """Units under a per-trial wall-time limit: each slot (a thread here) drives one worker process, which runs one
+    unit at a time and answers step by step (:func:`_supervised_worker`), every step within the unit's limit.
+
+    A thread cannot be stopped in Python, so the limit needs a process: when a trial, or building the planner, or
+    its warm-up (on the unit's first trial) outlasts the limit, the worker is killed, the trial ends as a
+    ``timeout`` (:func:`_ended`) and the unit's remaining trials go on in a fresh worker; the trials that
+    finished before are kept. A planner that could not be built in time is not built again in this run: the
+    remaining trials of its spec time out at once. A worker otherwise keeps its planners for the next units.
+    """
+
+    def __init__(self, units: list[WorkUnit], slots: int, done: queue.Queue[tuple[WorkUnit, Any]]) -> None:
+        self.todo = deque(units)
+        self.done = done
+        self.ctx = pool_context()
+        self.lock = threading.Lock()
+        self.stop = threading.Event()
+        self.live: set[_Worker] = set()
+        self.unbuilt: dict[PlannerSpec, str] = {}
+        """Why a spec's planner was not built: its later trials time out without another try."""
+        self.threads = [
+            threading.Thread(target=self._slot, name=f"satplanner-supervised-{i}", daemon=True)
+            for i in range(min(slots, len(units)))
+        ]
+        for thread in self.threads:
+            thread.start()
+
+    def _take(self) -> WorkUnit | None:
+        with self.lock:
+            return self.todo.popleft() if self.todo and not self.stop.is_set() else None
+
+    def _slot(self) -> None:
+        """Run units until none are left, handing each one's outcomes (or its exception) to the caller."""
+        worker: _Worker | None = None
+        try:
+            while (unit := self._take()) is not None:
+                future: Future[list[TrialOutcome]] = Future()
+                try:
+                    outcomes, worker = self._run(unit, worker)
+                    future.set_result(outcomes)
+                except _Stopped:
+                    return
+                except BaseException as exc:  # reported to the caller's thread like a pool's exception
+                    future.set_exception(exc)
+                    self._drop(worker)
+                    worker = None
+                self.done.put((unit, future))
+        finally:
+            self._drop(worker)
+
+    def _start(self) -> _Worker:
+        """A new worker process, once it says it is up (its start-up is charged to no trial)."""
+        worker = _Worker(self.ctx)
+        with self.lock:
+            self.live.add(worker)
+        try:
+            if worker.receive(WORKER_START_S, self.stop) is not None:
+                return worker
+            how = f"did not start within {WORKER_START_S:g} s"
+        except _Died as exc:
+            how = f"died at start ({exc})"
+        self._drop(worker)
+        raise WorkerCrash(f"a supervised worker process {how}; finished trials are stored, rerun to resume")
+
+    def _drop(self, worker: _Worker | None) -> None:
+        """Kill ``worker`` (if any) and forget it."""
+        if worker is not None:
+            with self.lock:
+                self.live.discard(worker)
+            worker.kill()
+
+    def _run(self, unit: WorkUnit, worker: _Worker | None) -> tuple[list[TrialOutcome], _Worker | None]:
+        """``unit``'s outcomes, in trial order, and the worker to use next (None when it was killed).
+
+        A worker that dies (a plugin calling ``os._exit``, a crash in compiled code) ends the trial it was on as an
+        error, like a planner that raised, and the unit goes on in a fresh worker too.
+        """
+        assert unit.limit is not None
+        outcomes: list[TrialOutcome] = []
+        left = list(unit.trials)
+        while left:
+            if unit.spec in self.unbuilt:
+                outcomes += [_ended(t, 0.0, self.unbuilt[unit.spec]) for t in left]
+                break
+            if worker is None:
+                worker = self._start()
+            step = "the trial" if unit.spec in worker.built else "building its planner"
+            started = time.monotonic()
+            try:
+                worker.send((unit.spec, tuple(left), not unit.network_bound, unit.executor))
+                while left:
+                    message = worker.receive(unit.limit, self.stop)
+                    if message is None:
+                        raise _Overran
+                    kind, payload = message
+                    if kind == "raised":
+                        raise SatplannerError(f"building {unit.spec.label} in a worker process raised {payload}")
+                    if kind == "built":
+                        worker.built.add(unit.spec)
+                    elif kind == "outcome":
+                        outcomes.append(payload)
+                        left.pop(0)
+                    # after "built" the warm-up runs the first trial; after "warm" or an outcome, the next trial
+                    step, started = "the trial", time.monotonic()
+            except (_Overran, _Died) as exc:  # stop the worker, go on without it
+                self._drop(worker)
+                worker = None
+                why = (
+                    f"timeout: {step} took over the per-trial limit of {unit.limit:g} s (--trial-timeout); "
+                    "its worker process was stopped"
+                    if isinstance(exc, _Overran)
+                    else f"{step} ended its worker process ({exc})"
+                )
+                if step == "building its planner":  # not built again in this run
+                    self.unbuilt[unit.spec] = why.replace(step, f"{step} (tried once in this run)", 1)
+                outcomes.append(_ended(left.pop(0), time.monotonic() - started, why))
+        return outcomes, worker
+
+    def close(self, abort: bool) -> None:
+        """Stop taking units and kill the worker processes (after a complete run they are idle)."""
+        self.stop.set()
+        with self.lock:
+            live = list(self.live)
+            self.live.clear()
+        for worker in live:
+            worker.kill()
+        for thread in self.threads:
+            thread.join(ABORT_JOIN_S if abort else None)
+
+
+def _ended(trial: Trial, seconds: float, why: str) -> TrialOutcome:
+    """A trial whose worker was stopped (``why`` starts ``timeout:``: a ``timeout``) or died: an error, so it is not
+    stored and the next run retries it (a timeout's reason: :attr:`FailureKind.transient`)."""
+    timeout = why.startswith("timeout: ")
+    return TrialOutcome(
+        trial.trial_id, False, None, None, seconds, failure_reason=why.removeprefix("timeout: ") if timeout else None,
+        failure_kind=FailureKind.TIMEOUT if timeout else None, error=why,
+    )  # fmt: skip
 
 
 class _DaskRun:

@@ -24,11 +24,16 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import signal
+import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from types import FrameType
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from satplanner.planners.base import Planner
+from satplanner.errors import SatplannerError
 from satplanner.spec import Spec, format_spec, non_defaults, parse_spec, parse_specs
 
 DEFAULT_REASONER = "rule"
@@ -114,26 +119,83 @@ def resolve(spec: PlannerSpec, executor: str = "grid", planner: Planner | None =
     )
 
 
+class BuildTimeout(SatplannerError):
+    """Building a planner took longer than its limit (:func:`build_within`)."""
+
+
+class _Alarm(BaseException):
+    """Raised by SIGALRM inside the constructor: a BaseException, so a constructor's ``except Exception`` cannot
+    swallow it and go on."""
+
+
+def _expire(signum: int, frame: FrameType | None) -> None:
+    raise _Alarm
+
+
+def build_within(spec: PlannerSpec, seconds: float | None) -> Planner:
+    """``spec.build()``, or :class:`BuildTimeout` once it has taken ``seconds`` of wall time (None: no limit).
+
+    The benchmark builds every spec once in its own process before any trial runs (to read its key), so a plugin
+    whose constructor never returns would hold the command up there. A thread cannot be stopped, but the main
+    thread can be interrupted by a signal: SIGALRM raises inside the constructor. Signals reach only the main
+    thread, so a benchmark built in another thread builds without a limit, as does code blocked inside a compiled
+    extension that never checks for signals; a program whose own alarm timer is running keeps it, unlimited too.
+    """
+    alarm_set = signal.getitimer(signal.ITIMER_REAL)[0] > 0
+    if not seconds or threading.current_thread() is not threading.main_thread() or alarm_set:
+        return spec.build()
+    previous = signal.signal(signal.SIGALRM, _expire)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, seconds)
+        try:
+            return spec.build()
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+    except _Alarm:
+        raise BuildTimeout(
+            f"building the planner took over the per-trial limit of {seconds:g} s (--trial-timeout)"
+        ) from None
+    finally:
+        signal.signal(signal.SIGALRM, previous)
+
+
+def from_plugin(spec: Spec, kind: str = "planner") -> bool:
+    """Whether ``spec`` names a planner (``kind``) from a plugin rather than satplanner, or holds a plugin reasoner.
+
+    Such a planner is third-party code with no budget satplanner knows of, so the benchmark gives its trials a
+    wall-time limit by default (:func:`satplanner.bench.benchmark.trial_limit`).
+    """
+    from satplanner.registry import registry
+
+    if spec.name not in registry(kind).entries:
+        return True
+    return any(isinstance(v, Spec) and from_plugin(v, "reasoner") for _, v in spec.options)
+
+
 def parse_spec_list(values: str | list[str]) -> list[PlannerSpec]:
     """Parse ``--planner`` values (repeatable, each a comma-separated list of specs); duplicates removed."""
     specs = [PlannerSpec.of(s.name, **dict(s.options)) for s in parse_specs(values)]
     return list(dict.fromkeys(specs))
 
 
-def default_planners() -> tuple[list[Planner], list[str]]:
+def default_planners(
+    build_limit: Callable[[PlannerSpec], float | None] = lambda spec: None,
+) -> tuple[list[Planner], list[str]]:
     """Every registered planner that needs no network, SATPlanner-like ones with the ``rule`` reasoner, built
     (each is built to see whether it loads and needs the network; a benchmark takes the built planners as they are).
 
     Returns the planners and a list of warnings for registered planners that could not be loaded
-    (a missing optional dependency), which are left out rather than failing the whole run.
+    (a missing optional dependency) or built within ``build_limit(spec)`` seconds (:func:`build_within`),
+    which are left out rather than failing or holding up the whole run.
     """
-    from satplanner.planners.registry import make_planner, planner_class, planner_names
+    from satplanner.planners.registry import planner_class, planner_names
 
     planners, warnings = [], []
     for name in planner_names():
         try:
             fields = {f.name for f in dataclasses.fields(planner_class(name).Options)}
-            planner = make_planner(name, reasoner=DEFAULT_REASONER) if "reasoner" in fields else make_planner(name)
+            spec = PlannerSpec.of(name, reasoner=DEFAULT_REASONER) if "reasoner" in fields else PlannerSpec.of(name)
+            planner = build_within(spec, build_limit(spec))
         except Exception as exc:  # an optional dependency missing: skip this planner, say so
             warnings.append(f"planner {name!r} left out: {type(exc).__name__}: {exc}")
             continue

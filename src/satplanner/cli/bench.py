@@ -141,6 +141,16 @@ def bench(
     limit: Annotated[
         int | None, typer.Option(help="Only the first N trials in dataset order (a fixed subset).")
     ] = None,
+    trial_timeout: Annotated[
+        float | None,
+        typer.Option(
+            metavar="SECONDS",
+            min=0,
+            help="Stop a trial after SECONDS of wall time (its worker process is killed; the trial is reported, "
+            "not stored) and go on; 0 = no limit. Default: 600 for planners from plugins, none for the built-in "
+            "ones and for LLM-bound configurations. A value given applies to every trial.",
+        ),
+    ] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
     as_json: JsonFlag = False,
     markdown: MarkdownOut = None,
@@ -156,7 +166,7 @@ def bench(
     from rich.markup import escape
 
     from satplanner.bench.ablation import ablation_specs
-    from satplanner.bench.benchmark import Benchmark
+    from satplanner.bench.benchmark import Benchmark, build_limit
     from satplanner.bench.selection import of_runs
     from satplanner.bench.specs import default_planners, parse_spec_list
     from satplanner.bench.store import ResultsDB
@@ -170,7 +180,7 @@ def bench(
     elif planner:
         specs = list(parse_spec_list(planner))
     else:  # built once, to see which load; the benchmark takes them as they are
-        planners, notes = default_planners()
+        planners, notes = default_planners(lambda spec: build_limit(spec, trial_timeout))
         for note in notes:
             err.print(f"[yellow]warning:[/] {escape(note)}")
         if executor != "grid":  # a known-map planner cannot drive a robot: the default set is the sensing one
@@ -179,7 +189,7 @@ def bench(
     bench_ = Benchmark(
         specs, [*(scen or []), *(scenarios or [])], db, kind="table2" if table2 else "table1", workers=workers,
         dask_scheduler=dask_scheduler, llm_concurrency=llm_concurrency, octile=octile, executor=executor,
-        limit=limit, maps_root=maps_root,
+        limit=limit, maps_root=maps_root, trial_timeout=trial_timeout,
     )  # fmt: skip
     with ResultsDB(bench_.db_path) as store:  # once, after every spec and scenario file was checked
         report = run_benchmark(bench_, quiet, err, store)
@@ -210,13 +220,16 @@ def run_benchmark(bench_: Benchmark, quiet: bool, err: Console, store: ResultsDB
 
 
 def exit_on_errors(report: RunReport, err: Console) -> None:
-    """Exit 1 naming the first trials that raised (they were not stored, so a rerun retries them)."""
+    """Exit 1 naming the first trials that raised or timed out (they were not stored, so a rerun retries them)."""
     from rich.markup import escape
 
     if report.errors:
         for e in report.errors[:10]:
             err.print(f"[red]error:[/] {escape(str(e))}")
-        err.print(f"{len(report.errors)} trials raised and were not stored; rerun the same command to retry them")
+        err.print(
+            f"{len(report.errors)} trials raised or timed out (or planners were not built in time) and were not "
+            "stored; rerun the same command to retry them"
+        )
         raise typer.Exit(1)
 
 
