@@ -6,12 +6,16 @@ forever on some maps; these tests pin down the behaviour that rules both out.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 from satplanner.errors import InputError
-from satplanner.planners import Problem, make_planner
+from satplanner.failure import FailureKind
+from satplanner.planners import Problem, dstar_lite, make_planner
 from satplanner.planners.dstar_lite import DStarLite, navigate
+from satplanner.planners.dstar_lite_reference import ReferenceDStarLite
 from satplanner.sim.grid import on_grid
 from satplanner.sim.sensors import BeliefMap
 from satplanner.world.dataset import DEFAULT_CONFIG, GeneratorConfig, generate_map, sample_pairs
@@ -120,7 +124,8 @@ def test_unreachable_goals_fail_with_a_reason_and_do_not_loop() -> None:
     mp = unreachable()
     result = make_planner("dstar-lite").plan(Problem(mp.hexmap, mp.start, mp.goal))
     assert not result.success and result.failure_reason.startswith("unreachable")
-    assert result.details["moves"] < mp.hexmap.width * mp.hexmap.height
+    assert result.failure_kind is FailureKind.UNREACHABLE and result.planner == "dstar-lite"
+    assert result.path == [] and 0 < result.details["moves"] < mp.hexmap.width * mp.hexmap.height
     # A wall with its gap closed: the robot must discover the whole wall before giving up.
     closed = far_gap_wall()
     sealed = closed.hexmap.with_blocked([(x, closed.hexmap.height // 2) for x in range(closed.hexmap.width)])
@@ -132,6 +137,7 @@ def test_the_step_budget_ends_a_run_as_a_budget_failure() -> None:
     mp = far_gap_wall()
     result = make_planner("dstar-lite", max_steps=10).plan(Problem(mp.hexmap, mp.start, mp.goal))
     assert not result.success and result.failure_reason.startswith("budget") and result.details["moves"] == 10
+    assert result.failure_kind is FailureKind.BUDGET and result.path == []
 
 
 def test_reports_what_it_observed_and_its_setting() -> None:
@@ -147,3 +153,21 @@ def test_reports_what_it_observed_and_its_setting() -> None:
 def test_bad_options_raise_input_error(options: dict[str, int]) -> None:
     with pytest.raises(InputError):
         make_planner("dstar-lite", **options)
+
+
+@pytest.mark.parametrize("reference", [False, True])
+def test_the_reference_option_drives_the_robot_with_the_plain_python_search(
+    reference: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The two searches make the same decisions, so only which one ran tells the option apart (it is for measuring)."""
+    built: list[ReferenceDStarLite] = []
+
+    class Recorded(ReferenceDStarLite):
+        def __init__(self, *args: Any) -> None:
+            super().__init__(*args)
+            built.append(self)
+
+    monkeypatch.setattr(dstar_lite, "ReferenceDStarLite", Recorded)
+    mp = far_gap_wall()
+    result = make_planner("dstar-lite", reference=reference).plan(Problem(mp.hexmap, mp.start, mp.goal))
+    assert result.success and len(built) == int(reference)

@@ -10,6 +10,7 @@ that sends the robot back to the start until its default budget runs out.
 
 from __future__ import annotations
 
+import gc
 import hashlib
 from typing import Any
 
@@ -18,11 +19,11 @@ import pytest
 
 from satplanner.planners import Problem, make_planner
 from satplanner.planners.base import PlanResult
-from satplanner.planners.dstar_lite import DStarLite
+from satplanner.planners.dstar_lite import DStarLite, navigate
 from satplanner.planners.dstar_lite_reference import ReferenceDStarLite
 from satplanner.sim.executor import Executor, MoveReport, MoveStatus, NavigationProblem
-from satplanner.sim.grid import GridExecutor
-from satplanner.sim.sensors import Scan
+from satplanner.sim.grid import GridExecutor, on_grid
+from satplanner.sim.sensors import UNKNOWN, Scan
 from satplanner.world.dataset import GeneratorConfig, generate_map, sample_pairs
 from satplanner.world.graphsearch import best_first
 from satplanner.world.hardmaps import HARD_MAPS
@@ -168,3 +169,108 @@ def test_both_searches_plan_the_same_path_on_a_known_map() -> None:
         plans.append(search.planned_path())
     assert plans[0] is not None and plans[0] == plans[1]
     assert len(plans[0]) == len(best_first(mp.hexmap, mp.start, mp.goal, None).path)
+
+
+EAST_THEN_NORTH_EAST = [
+    (2, 7), (3, 7), (4, 7), (5, 7), (6, 7), (7, 7), (8, 7), (9, 7), (10, 7), (11, 6), (11, 5), (12, 4), (12, 3),
+]  # fmt: skip
+"""From (2, 7) to (12, 3) on the open 15 x 15 map, ties broken E first: east as long as it stays shortest, then NE
+(NE first, ``first_direction=1``, takes another way)."""
+
+
+def test_the_east_first_way_north_east_is_pinned() -> None:
+    m = HexMap(np.zeros((15, 15), dtype=bool))
+    paths = [make_planner("dstar-lite", first_direction=d).plan(Problem(m, (2, 7), (12, 3))).path for d in (0, 1)]
+    assert paths[0] == EAST_THEN_NORTH_EAST != paths[1]
+
+
+@pytest.mark.parametrize("search_type", [DStarLite, ReferenceDStarLite])
+def test_a_search_built_without_a_first_direction_breaks_ties_east_first(search_type: type) -> None:
+    search = search_type(15, 15, (2, 7), (12, 3))
+    search.compute_shortest_path()
+    assert [(u % 15, u // 15) for u in search.planned_path()] == EAST_THEN_NORTH_EAST
+
+
+def test_navigate_without_a_first_direction_breaks_ties_east_first() -> None:
+    nav = navigate(*on_grid(HexMap(np.zeros((15, 15), dtype=bool)), (2, 7), (12, 3), 6), max_steps=100)
+    assert nav.reached and nav.path == EAST_THEN_NORTH_EAST
+
+
+@pytest.mark.parametrize("name", sorted(PINNED))
+def test_both_searches_report_the_same_explored_cells_in_the_same_order(name: str) -> None:
+    mp = HARD_MAPS[name]()
+    results = [
+        make_planner("dstar-lite", **options).plan(Problem(mp.hexmap, mp.start, mp.goal))
+        for options in ({}, {"reference": True})
+    ]
+    explored = [list(r.explored) for r in results]
+    assert explored[0] == explored[1]
+    # Each expanded cell once, in first-expansion order: fewer than the expansions, which count re-expansions.
+    assert 0 < len(explored[0]) == len(set(explored[0])) < results[0].search_space
+
+
+@pytest.mark.parametrize("search_type", [DStarLite, ReferenceDStarLite])
+def test_a_goal_known_to_be_blocked_cannot_be_reached(search_type: type) -> None:
+    w = h = 9
+    search = search_type(w, h, (1, 1), (7, 7))
+    search.block([7 * w + 7])
+    search.compute_shortest_path()
+    assert search.next_cell() is None and search.planned_path() is None
+    assert all(search.rhs[u] == np.inf for u in range(w * h) if u != search.goal)
+
+
+def test_a_new_search_reads_infinite_distances_where_it_has_not_searched() -> None:
+    """Even when it reuses the arrays of an earlier search on a map of the same size (the thread's workspace)."""
+    w = h = 11
+    first = DStarLite(w, h, (0, 0), (10, 10))
+    first.compute_shortest_path()
+    assert first.rhs[first.start] == distance((0, 0), (10, 10))
+    del first
+    gc.collect()
+    second = DStarLite(w, h, (10, 0), (0, 10))
+    goal = second.goal
+    assert all(second.g[u] == np.inf for u in range(w * h))
+    assert all(second.rhs[u] == np.inf for u in range(w * h) if u != goal) and second.rhs[goal] == 0
+
+
+def test_half_the_cells_a_search_expanded_blocked_at_once_are_repaired_as_the_reference_repairs_them() -> None:
+    """Every other cell the first search expanded, blocked in one call: more cells open at once than the queue held
+    so far (97, against room for 64), and both searches then agree on every goal distance and a shortest path."""
+    w = h = 28
+    start, goal = (24, 6), (3, 4)
+    searches = []
+    for search_type in (DStarLite, ReferenceDStarLite):
+        search = search_type(w, h, start, goal)
+        search.compute_shortest_path()
+        cells = [int(u) for u in search.expanded if u not in (search.start, search.goal) and (u % w + u // w) % 2 == 0]
+        search.block(cells)
+        search.compute_shortest_path()
+        known = HexMap(np.zeros((h, w), dtype=bool)).with_blocked([(u % w, u // w) for u in cells])
+        planned = [(u % w, u // w) for u in search.planned_path()]
+        assert path_problem(known, planned, start, goal) is None
+        assert len(planned) == len(best_first(known, start, goal, None).path)
+        searches.append(search)
+    compiled, reference = searches
+    for distances in ("g", "rhs"):
+        ours, theirs = getattr(compiled, distances), getattr(reference, distances)
+        assert [ours[u] for u in range(w * h)] == [theirs[u] for u in range(w * h)]
+    assert (compiled.expansions, compiled.pushes) == (reference.expansions, reference.pushes)
+
+
+class BlindGrid(GridExecutor):
+    """A grid robot whose LiDAR sees nothing: it learns each obstacle by bumping into it."""
+
+    def observe(self) -> Scan:
+        return Scan(self.position, free=(), blocked=())
+
+
+def test_a_blind_robot_counts_each_obstacle_it_bumps_into_as_observed_once() -> None:
+    """On a map taller than wide, with a wall across it below the width (a bump there reads a row past it)."""
+    w, h = 5, 12
+    world = HexMap(np.zeros((h, w), dtype=bool)).with_blocked([(x, 7) for x in range(1, w)])
+    executor = BlindGrid(world, 6)
+    executor.start((4, 0))
+    nav = navigate(executor, NavigationProblem((4, 0), (4, 11), (w, h)), max_steps=200)
+    assert nav.reached and path_problem(world, nav.path, (4, 0), (4, 11)) is None
+    assert executor.collisions >= 2
+    assert nav.observed == int((nav.belief.state != UNKNOWN).sum()) == executor.collisions
