@@ -56,9 +56,17 @@ TARGETS = {
     ),
     "selfcheck": Target((PKG + "agent/selfcheck.py",), ("tests/agent/test_selfcheck.py",)),
     "metrics": Target((PKG + "bench/metrics.py",), ("tests/bench/test_metrics.py",)),
+    # The store's checksums and its refusals of damaged, foreign, read-only and full-disk files have tests of their
+    # own (the checksum tests, the fault suite's database tests): mutants there are theirs to kill.
     "store": Target(
         (PKG + "bench/store.py",),
-        ("tests/bench/test_store.py", "tests/bench/test_store_reads.py", "tests/bench/test_resume.py"),
+        (
+            "tests/bench/test_store.py",
+            "tests/bench/test_store_reads.py",
+            "tests/bench/test_resume.py",
+            "tests/bench/test_store_checksum.py",
+            "tests/faults/test_fault_db.py",
+        ),
     ),
     # The compiled kernel (planners/dstar_kernel.py) is numba's to compile, not mutmut's to rewrite: the reference
     # search makes its decisions, and the tests run both.
