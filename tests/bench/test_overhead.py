@@ -15,7 +15,12 @@ from satplanner.world.scenario import load_trials
 def test_plan_costs_more_than_its_bare_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(overhead, "QUERIES", (("maze", 64, 0),))
     (row,) = overhead.search_wrapper(rounds=1)
-    assert row["moves"] > 0 and row["plan_us"] > row["kernel_us"] > 0
+    assert row["moves"] > 0 and row["plan_us"] > row["kernel_us"] > 0 and row["kernel_dispatch_us"] > 0
+
+
+def test_the_floor_of_a_kernel_call_and_of_a_result_is_measured() -> None:
+    floor = overhead.call_floor(rounds=1, calls=50)
+    assert set(floor) == {"entry_us", "dispatch_us", "result_us"} and min(floor.values()) > 0
 
 
 @pytest.mark.slow

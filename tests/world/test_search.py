@@ -120,3 +120,30 @@ def test_interpreted_and_compiled_kernels_agree_and_buffers_are_reused(
     m, s, t = problems[0]
     again = graphsearch.best_first(m, s, t, heuristic)
     assert again.path == compiled[0].path and again.closed.tolist() == compiled[0].closed.tolist()
+
+
+@pytest.mark.parametrize("planner", ["astar-hex", "dijkstra"])
+def test_kept_results_outlive_later_queries_and_full_result_arenas(
+    planner: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A compiled search's path and explored cells are read from an arena its later queries write further on: kept
+    results stay what they were through many queries and arena changes (a tiny arena, so most queries fill it, and
+    some do not fit at all), they are read-only, and a pickled result carries its own cells only."""
+    import pickle
+
+    from satplanner.world import graphsearch
+
+    graphsearch.load_kernels(force=True)
+    monkeypatch.setattr(graphsearch, "ARENA_CELLS", 40)
+    solver = make_planner(planner)
+    problems = [Problem(m, s, t) for m, s, t in random_problems(30, seed=11)]
+    kept = [(solver.plan(p), list(solver.plan(p).path), list(solver.plan(p).explored)) for p in problems * 3]
+    for result, path, explored in kept:
+        assert list(result.path) == path and list(result.explored) == explored
+    result = kept[-1][0]
+    again = pickle.loads(pickle.dumps(result))
+    assert again.path == result.path and again.explored == result.explored
+    assert len(pickle.dumps(result.explored)) < 200 + 8 * len(result.explored)
+    closed = graphsearch.best_first(problems[0].hexmap, problems[0].start, problems[0].goal, "hex").closed
+    with pytest.raises(ValueError, match="read-only"):
+        closed[0] = 0

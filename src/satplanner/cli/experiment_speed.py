@@ -21,6 +21,7 @@ def overhead(
     figures: dict[str, Any] = {
         "first_plan": [oh.first_plan(p) for p in ("astar-hex", "satplanner")],
         "search": oh.search_wrapper(rounds),
+        "floor": oh.call_floor(rounds),
         "mujoco": oh.mujoco_step() if physics else None,
     }
     if as_json:
@@ -31,7 +32,12 @@ def overhead(
                    f"one-off load {r['load_time_s'] * 1000:.0f} ms")  # fmt: skip
     for r in figures["search"]:
         typer.echo(f"astar-hex {r['query']} ({r['moves']} moves): plan() {r['plan_us']:.1f} us, "
-                   f"kernel {r['kernel_us']:.1f} us, ratio {r['ratio']:.2f}")  # fmt: skip
+                   f"kernel {r['kernel_us']:.1f} us (through numba's dispatcher {r['kernel_dispatch_us']:.1f} us), "
+                   f"ratio {r['ratio']:.2f} ({r['ratio_dispatch']:.2f})")  # fmt: skip
+    f = figures["floor"]
+    typer.echo(f"floor: a kernel call with the same arguments and an empty body {f['entry_us']:.2f} us (through "
+               f"numba's dispatcher {f['dispatch_us']:.2f} us); the result plan() builds and times "
+               f"{f['result_us']:.2f} us")  # fmt: skip
     m = figures["mujoco"]
     if m is not None:
         typer.echo(f"MuJoCo executor: {m['step_us']:.1f} us per step, mj_step {m['mj_step_us']:.1f} us, "

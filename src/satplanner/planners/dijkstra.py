@@ -5,9 +5,7 @@ Search space = number of expanded nodes (the closed set), as in the paper.
 
 from __future__ import annotations
 
-from satplanner.planners.astar import GraphSearchPlanner, search_result
-from satplanner.planners.base import PlanResult, Problem
-from satplanner.world.graphsearch import best_first
+from satplanner.planners.astar import GraphSearchPlanner
 
 
 class Dijkstra(GraphSearchPlanner):
@@ -15,6 +13,4 @@ class Dijkstra(GraphSearchPlanner):
 
     name = "dijkstra"
     family = "search-based"
-
-    def _plan(self, problem: Problem) -> PlanResult:
-        return search_result(self.name, problem, best_first(problem.hexmap, problem.start, problem.goal, None))
+    heuristic = None

@@ -51,6 +51,31 @@ def compiled_kernel(fn: Callable[..., Any]) -> Callable[..., Any]:
     return kernel
 
 
+def compiled_entry(fn: Callable[..., Any], args: tuple[Any, ...]) -> Callable[..., Any]:
+    """``fn``'s machine code for exactly the types of ``args``, called without numba's dispatch (loaded if need be).
+
+    numba's dispatcher types every argument and looks the signature up on each call; the entry point of the
+    compiled overload (what ``Dispatcher.compile`` returns in numba 0.60-0.68; not in its documented API, so any
+    other return falls back to the dispatcher) only converts the arguments. On the graph search's 13 arguments
+    a kernel with an empty body costs 0.42-0.44 µs a call through its entry and 0.83-0.91 µs through the
+    dispatcher, and the 15-move query's kernel 2.0 µs against 2.5 µs (``satplanner experiment overhead``, load
+    average 4-5). The entry checks no types: every later call must pass arguments of the types of ``args``, as
+    the caller guarantees by keeping it beside the arrays it was chosen for. The loading is booked as
+    :func:`compiled_kernel`'s is.
+    """
+    kernel: Any = compiled_kernel(fn)
+    dispatcher = kernel.dispatcher if isinstance(kernel, _FirstCall) else kernel
+    t0 = time.perf_counter()
+    from numba import typeof
+
+    entry: Callable[..., Any] = dispatcher.compile(tuple(typeof(a) for a in args))
+    _book(time.perf_counter() - t0)
+    if not callable(entry):  # a numba whose compile() returns nothing callable: dispatch as before
+        entry = dispatcher
+    _jitted[fn] = dispatcher
+    return entry
+
+
 class _FirstCall:
     """A kernel not yet called: its first call compiles (or loads from the cache) for the arguments' types,
     timed and booked, then runs it; the registry then holds the dispatcher, so later calls pay nothing here."""

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 # compiled_kernel is re-exported: the kernels of other modules (sensors, the agent) import it from here
+from satplanner.world.compiled import compiled_entry
 from satplanner.world.compiled import compiled_kernel as compiled_kernel
 from satplanner.world.hexgrid import OFFSET_STEPS, SQRT3, Offset
 from satplanner.world.hexmap import CellList, HexMap
@@ -58,6 +59,10 @@ class SearchOutcome:
     """Flat indices of the expanded cells, in expansion order (for drawing)."""
 
 
+ARENA_CELLS = 1 << 15
+"""Flat indices per result arena (256 KB): the results of a few thousand short queries, or of one long one."""
+
+
 class _Buffers:
     """Whole-map work arrays of one map, reused by every query on it (one set per thread).
 
@@ -67,6 +72,13 @@ class _Buffers:
     numba's dispatch by a quarter (a no-op kernel of these types: 4.6 µs with 15 arguments, 3.5 µs with 11,
     at load average 12; a 15-move query on 1024² costs 2.4 µs in all on a lighter load). ``order`` has
     room for the closed cells and, after them, the path (every path cell is closed: at most ``2n``).
+
+    A query's result (those cells) must outlive the buffers' next query, so the kernel copies it into
+    ``arena[used:]``, and the result reads it there; once the arena is full, a new one takes its place
+    (the old one lives on in the results that read it). Copying in the kernel rather than taking a numpy copy
+    from Python (a slice view and ``copy()``) saves 0.4 µs of a 5 µs short query; a result pins at most
+    :data:`ARENA_CELLS` indices more than its own. ``kernels`` holds each compiled kernel's entry for these
+    arrays' types (:func:`kernel_for`).
     """
 
     def __init__(self, n: int, as_lists: bool = False) -> None:
@@ -74,15 +86,45 @@ class _Buffers:
             self.ints: Any = [[0] * n for _ in range(5)]
             self.order: Any = [0] * (2 * n)
             self.heap_key: Any = [0.0] * n
+            self.arena: Any = []  # nothing fits: the caller copies the result
         else:
             self.ints, self.order, self.heap_key = np.zeros((5, n), np.int64), np.zeros(2 * n, np.int64), np.zeros(n)
+            self._new_arena(ARENA_CELLS)
+        self.used = 0
         self.stamp = 0
         self.blocked: Any = None
         """The map's flat occupancy, set by :func:`_buffers`."""
+        self.kernels: dict[Callable[..., Any], Callable[..., Any]] = {}
 
     def next_stamp(self) -> int:
         self.stamp += 1
         return self.stamp
+
+    def _new_arena(self, cells: int) -> None:
+        self.arena = np.empty(cells, np.int64)
+        self.shared = self.arena.view()
+        """What the results read: the arena, read-only (the kernel writes it, no reader may)."""
+        self.shared.flags.writeable = False
+
+    def overflow(self, cells: int) -> None:
+        """The ``cells`` result cells of the query just run did not fit in the arena, so the kernel left them in
+        ``order`` only: they go into a new arena, at 0 (:func:`search_flat` then takes them from ``used``)."""
+        self._new_arena(max(ARENA_CELLS, cells))
+        self.arena[:cells] = self.order[:cells]
+        self.used = 0
+
+
+def kernel_for(buf: _Buffers, fn: Callable[..., Any], args: tuple[Any, ...]) -> Callable[..., Any]:
+    """The compiled ``fn`` to call with ``args`` on ``buf``: its typed entry, bypassing numba's dispatch.
+
+    Chosen once per buffers from the types of ``args`` (:func:`~satplanner.world.compiled.compiled_entry`: 0.4-0.5 µs
+    less a call); the arrays are ``buf``'s own and the scalars plain integers and booleans, so every later
+    call's types are the same.
+    """
+    kernel = buf.kernels.get(fn)
+    if kernel is None:
+        kernel = buf.kernels[fn] = compiled_entry(fn, args)
+    return kernel
 
 
 def _buffers(hexmap: HexMap) -> _Buffers:
@@ -135,38 +177,60 @@ def best_first(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | Non
 
     ``start`` and ``goal`` are odd-r offset cells; search space = ``expanded`` (the closed set).
     """
+    cells, off, nclosed, generated, moves = search_flat(hexmap, start, goal, heuristic)
+    path = CellList(cells, hexmap.width, off + nclosed, off + nclosed + moves + 1) if moves >= 0 else None
+    return SearchOutcome(path, nclosed, generated, cells[off : off + nclosed])
+
+
+def search_flat(
+    hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | None
+) -> tuple[np.ndarray, int, int, int, int]:
+    """:func:`best_first`'s search, returned as the kernel leaves it: ``(cells, offset, expanded, generated, moves)``.
+
+    From ``cells[offset]`` on, the flat indices of the closed cells, in expansion order, then (``moves`` ≥ 0;
+    -1: the goal is unreachable) the path's ``moves + 1`` cells from start to goal; ``cells`` is shared with
+    other queries' results (an arena of :class:`_Buffers`), read-only. The planners read it directly: building
+    :class:`SearchOutcome` and slicing views of ``cells`` cost 0.7 µs of a 7 µs short query.
+    """
     if heuristic is not None and heuristic not in HEURISTICS:
         raise ValueError(f"unknown heuristic {heuristic!r}; known: {HEURISTICS}")
-    s, t = hexmap.index(start), hexmap.index(goal)
     w, h = hexmap.width, hexmap.height
-    global _interpreted_s
-    compiled = _compiled_wanted(w * h)
-    fn = _dijkstra if heuristic is None else _astar
-    blocked: Any
-    steps: Any
-    if compiled:
+    s, t = start[1] * w + start[0], goal[1] * w + goal[0]  # hexmap.index inlined: 0.15 µs a call
+    if _compiled or _compiled_wanted(w * h):
         buf = _buffers(hexmap)
-        kernel, blocked, steps = compiled_kernel(fn), buf.blocked, _STEPS
-    else:
-        kernel, blocked, steps, buf = fn, hexmap.blocked.reshape(-1).tolist(), _STEPS.tolist(), _Buffers(w * h, True)
-    stamp = buf.next_stamp()
+        buf.stamp += 1
+        if heuristic is None:
+            args: tuple[Any, ...] = (buf.blocked, w, h, _STEPS, s, t, buf.stamp, buf.ints, buf.order, buf.arena,
+                                     buf.used)  # fmt: skip
+            nclosed, generated, moves = (buf.kernels.get(_dijkstra) or kernel_for(buf, _dijkstra, args))(*args)
+        else:
+            args = (buf.blocked, w, h, _STEPS, s, t, heuristic == "hex", buf.stamp, buf.ints, buf.order, buf.heap_key,
+                    buf.arena, buf.used)  # fmt: skip
+            nclosed, generated, moves = (buf.kernels.get(_astar) or kernel_for(buf, _astar, args))(*args)
+        off, cells = buf.used, nclosed + moves + 1
+        if off + cells > len(buf.arena):
+            buf.overflow(cells)
+            off = 0
+        buf.used = off + cells
+        return buf.shared, off, nclosed, generated, moves
+    global _interpreted_s
+    lists = _Buffers(w * h, True)
+    blocked, steps = hexmap.blocked.reshape(-1).tolist(), _STEPS.tolist()
+    kernel: Any = _dijkstra if heuristic is None else _astar  # untyped: numba types it when it compiles it
     t0 = time.perf_counter()
     if heuristic is None:
-        nclosed, generated, moves = kernel(blocked, w, h, steps, s, t, stamp, buf.ints, buf.order)
+        nclosed, generated, moves = kernel(blocked, w, h, steps, s, t, 1, lists.ints, lists.order, lists.arena, 0)
     else:
         nclosed, generated, moves = kernel(
-            blocked, w, h, steps, s, t, heuristic == "hex", stamp, buf.ints, buf.order, buf.heap_key
+            blocked, w, h, steps, s, t, heuristic == "hex", 1, lists.ints, lists.order, lists.heap_key, lists.arena, 0
         )
-    if not compiled:
-        _interpreted_s += time.perf_counter() - t0
-    # The closed cells, then the path if any, in one copy (the buffers serve the next query).
-    cells = buf.order[: nclosed + moves + 1].copy() if compiled else np.array(buf.order[: nclosed + moves + 1])
-    path = CellList(cells[nclosed:], w) if moves >= 0 else None
-    return SearchOutcome(path, nclosed, generated, cells[:nclosed])
+    _interpreted_s += time.perf_counter() - t0
+    return np.array(lists.order[: nclosed + moves + 1]), 0, nclosed, generated, moves
 
 
-def _astar(blocked, w, h, steps, s, t, use_hex, stamp, ints, order, hkey):  # type: ignore[no-untyped-def]
-    """A* over flat indices; returns (closed count, generated, moves). See :func:`_dijkstra` for ``order``.
+def _astar(blocked, w, h, steps, s, t, use_hex, stamp, ints, order, hkey, out, off):  # type: ignore[no-untyped-def]
+    """A* over flat indices; returns (closed count, generated, moves). See :func:`_dijkstra` for ``order``,
+    ``out`` and ``off``.
 
     The open list is an indexed binary heap on ``(g + (1+1e-9) h, index)`` with decrease-key: it
     pops cells in the order a heap of tuples with lazy deletion pops their live entries, so the
@@ -187,6 +251,7 @@ def _astar(blocked, w, h, steps, s, t, use_hex, stamp, ints, order, hkey):  # ty
     size = 1
     nclosed = 0
     generated = 1
+    moves = -1
     while size > 0:
         u = hnode[0]
         size -= 1
@@ -219,7 +284,7 @@ def _astar(blocked, w, h, steps, s, t, use_hex, stamp, ints, order, hkey):  # ty
             for i in range(nclosed + moves, nclosed - 1, -1):
                 order[i] = v
                 v = parent[v]
-            return nclosed, generated, moves
+            break
         gu = g[u] + 1
         uy = u // w
         ux = u - uy * w
@@ -261,10 +326,13 @@ def _astar(blocked, w, h, steps, s, t, use_hex, stamp, ints, order, hkey):  # ty
             hkey[i] = key
             hnode[i] = v
             pos[v] = i
-    return nclosed, generated, -1
+    if off + nclosed + moves + 1 <= len(out):  # the result into the arena (see _Buffers)
+        for i in range(nclosed + moves + 1):
+            out[off + i] = order[i]
+    return nclosed, generated, moves
 
 
-def _dijkstra(blocked, w, h, steps, s, t, stamp, ints, queue):  # type: ignore[no-untyped-def]
+def _dijkstra(blocked, w, h, steps, s, t, stamp, ints, queue, out, off):  # type: ignore[no-untyped-def]
     """Dijkstra for unit costs with a FIFO bucket queue (Dial's algorithm); stops when the goal is expanded.
 
     A FIFO queue pops nodes in non-decreasing g and, within equal g, in insertion order:
@@ -272,12 +340,15 @@ def _dijkstra(blocked, w, h, steps, s, t, stamp, ints, queue):  # type: ignore[n
     Returns (expanded count, generated, moves): the expanded cells are ``queue[:expanded]``, and when the
     goal was reached (``moves`` ≥ 0; -1: unreachable) the path from start to goal follows them. The path is
     walked back here rather than in Python: on a 128-move maze path that loop cost more than the search.
+    Those ``expanded + moves + 1`` cells are then copied to ``out[off:]`` if they fit there (the result
+    arena of :class:`_Buffers`; the caller copies them itself when they do not).
     """
     seen, parent = ints[0], ints[2]
     head, tail = 0, 1
     queue[0] = s
     seen[s] = stamp
     parent[s] = -1
+    moves = -1
     while head < tail:
         u = queue[head]
         head += 1
@@ -290,7 +361,7 @@ def _dijkstra(blocked, w, h, steps, s, t, stamp, ints, queue):  # type: ignore[n
             for i in range(head + moves, head - 1, -1):
                 queue[i] = v
                 v = parent[v]
-            return head, tail, moves
+            break
         uy = u // w
         ux = u - uy * w
         par = uy & 1
@@ -305,7 +376,10 @@ def _dijkstra(blocked, w, h, steps, s, t, stamp, ints, queue):  # type: ignore[n
                 parent[v] = u
                 queue[tail] = v
                 tail += 1
-    return head, tail, -1
+    if off + head + moves + 1 <= len(out):  # the result into the arena (see _Buffers)
+        for i in range(head + moves + 1):
+            out[off + i] = queue[i]
+    return head, tail, moves
 
 
 def bfs_distances(hexmap: HexMap, source: Offset) -> np.ndarray:
@@ -326,14 +400,44 @@ def bfs_distances(hexmap: HexMap, source: Offset) -> np.ndarray:
     return np.array(dist, dtype=np.int64).reshape(hexmap.height, hexmap.width)
 
 
-def bare_kernel(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | None) -> Callable[[], object]:
-    """A call of the compiled kernel alone on this query, with everything :func:`best_first` prepares done once:
-    the reference against which ``satplanner experiment scale`` measures what the Python around it costs."""
+def bare_kernel(
+    hexmap: HexMap, start: Offset, goal: Offset, heuristic: str | None, dispatch: bool = False
+) -> Callable[[], object]:
+    """A call of the compiled kernel alone on this query, as :func:`search_flat` calls it (its typed entry), with
+    everything else it prepares done once: the reference against which ``satplanner experiment overhead``
+    measures what the Python around it costs. With ``dispatch``, the call goes through numba's dispatcher instead
+    (as a numba function is usually called, and as :func:`search_flat` called it before)."""
     load_kernels(force=True)
-    best_first(hexmap, start, goal, heuristic)  # the kernel's first call: the registry then holds numba's dispatcher
+    best_first(hexmap, start, goal, heuristic)  # the kernel's first call: loaded, its entry kept on the buffers
     buf, s, t, w, h = _buffers(hexmap), hexmap.index(start), hexmap.index(goal), hexmap.width, hexmap.height
+    fn = _dijkstra if heuristic is None else _astar
+    kernel = compiled_kernel(fn) if dispatch else buf.kernels[fn]
     if heuristic is None:
-        dijkstra = compiled_kernel(_dijkstra)
-        return lambda: dijkstra(buf.blocked, w, h, _STEPS, s, t, buf.next_stamp(), buf.ints, buf.order)
-    astar, use_hex = compiled_kernel(_astar), heuristic == "hex"
-    return lambda: astar(buf.blocked, w, h, _STEPS, s, t, use_hex, buf.next_stamp(), buf.ints, buf.order, buf.heap_key)
+        return lambda: kernel(
+            buf.blocked, w, h, _STEPS, s, t, buf.next_stamp(), buf.ints, buf.order, buf.arena, buf.used
+        )
+    use_hex = heuristic == "hex"
+    return lambda: kernel(
+        buf.blocked,
+        w,
+        h,
+        _STEPS,
+        s,
+        t,
+        use_hex,
+        buf.next_stamp(),
+        buf.ints,
+        buf.order,
+        buf.heap_key,
+        buf.arena,
+        buf.used,
+    )
+
+
+def kernel_arguments(hexmap: HexMap, start: Offset, goal: Offset, heuristic: str) -> tuple[Any, ...]:
+    """The arguments :func:`search_flat` passes the compiled A* kernel on this query (the map's buffers made, the
+    stamp as it stands): ``satplanner experiment overhead`` calls an empty kernel with them, the floor of a call."""
+    load_kernels(force=True)
+    buf, w = _buffers(hexmap), hexmap.width
+    return (buf.blocked, w, hexmap.height, _STEPS, hexmap.index(start), hexmap.index(goal), heuristic == "hex",
+            buf.stamp, buf.ints, buf.order, buf.heap_key, buf.arena, buf.used)  # fmt: skip

@@ -139,21 +139,32 @@ class CellList(Sequence[Offset]):
 
     Planners report the cells they explored (thousands per trial); most callers only count
     them, so the conversion to tuples is deferred until someone iterates (e.g. a renderer).
+    The cells are ``indices[start:stop]``, kept as a range rather than a numpy view: a graph search's
+    path and closed cells lie in one array, and a view costs 0.2 µs to make, twice per query (a 15-move
+    query's ``plan()`` is 5 µs).
     """
 
-    def __init__(self, indices: npt.NDArray[np.int64], width: int) -> None:
+    __slots__ = ("_cells", "_indices", "_start", "_stop", "_width")
+
+    def __init__(self, indices: npt.NDArray[np.int64], width: int, start: int = 0, stop: int | None = None) -> None:
         self._indices = indices
         self._width = width
+        self._start = start
+        self._stop = len(indices) if stop is None else stop
         self._cells: list[Offset] | None = None
+
+    def __reduce__(self) -> tuple[type[CellList], tuple[npt.NDArray[np.int64], int]]:
+        """Pickle the cells alone, not the array they are read from (a search's arena: 256 KB)."""
+        return CellList, (self._indices[self._start : self._stop].copy(), self._width)
 
     def _materialise(self) -> list[Offset]:
         if self._cells is None:
-            ys, xs = np.divmod(self._indices, self._width)
+            ys, xs = np.divmod(self._indices[self._start : self._stop], self._width)
             self._cells = list(zip(xs.tolist(), ys.tolist(), strict=True))
         return self._cells
 
     def __len__(self) -> int:
-        return len(self._indices)
+        return self._stop - self._start
 
     def __getitem__(self, i):  # type: ignore[no-untyped-def]
         return self._materialise()[i]
