@@ -16,7 +16,8 @@ from __future__ import annotations
 import heapq
 import math
 import threading
-from collections.abc import Callable, Mapping, Set
+from collections.abc import Callable, Iterable, Mapping, Set
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -60,9 +61,17 @@ def euclid(a: Offset, b: Offset) -> float:
 
 
 def optimistic_astar(
-    start: Offset, goal: Offset, blocked: Set[Offset], map_size: tuple[int, int], horizon: int = 0
+    start: Offset,
+    goal: Offset,
+    blocked: Set[Offset],
+    map_size: tuple[int, int],
+    horizon: int = 0,
+    prices: Prices | None = None,
 ) -> list[Offset] | None:
     """A* from ``start`` to ``goal`` (odd-r offset) on the map's bounds with ``blocked`` cells removed.
+
+    With ``prices`` a move into one of their cells costs its price instead of 1 (the ``unseen_cost`` and
+    ``wall_cost`` plans), and ``horizon`` counts moves, not cost.
 
     With a ``horizon`` (moves; 0: none) the search stops at the first cell it closes that far from ``start``
     and returns the path to it, the start of a shortest path when nothing known lies beyond: a search then
@@ -70,9 +79,11 @@ def optimistic_astar(
     horizon's cells (known obstacles in the way) searches to the goal after all, so a goal cut off is still
     found cut off. A goal closer than the horizon gets the full search's path.
 
-    The compiled form of :func:`weighted_optimistic_astar` without prices, the reference: the same
-    heap key, the same expansions, the same path (``tests/agent/test_astar_reference.py`` checks it on
-    thousands of random maps, obstacle sets and pairs).
+    The compiled form of :func:`weighted_optimistic_astar`, the reference: the same heap key, the same
+    expansions, the same path, with prices and without (``tests/agent/test_astar_reference.py`` checks it on
+    thousands of random maps, obstacle sets, prices and pairs). A priced search of
+    ``rule(lookahead=10,wall_cost=2,wall_reach=4)`` on the first 200 default trials takes 28 µs here, 324 µs in
+    the reference (its 5,646 searches replayed).
 
     Runs as a compiled kernel on per-map-size work arrays that persist between calls: the
     obstacle grid is updated by the cells that changed since the last call, and the search
@@ -86,15 +97,23 @@ def optimistic_astar(
     w = map_size[0]
     s, t = start[1] * w + start[0], goal[1] * w + goal[0]
     budget = FLOOD_FACTOR * horizon
+    priced = prices is not None and len(prices.cells) > 0
+    if priced:
+        assert prices is not None
+        price, g, moves = ws.priced(prices)
+    else:
+        price = g = moves = _NO_PRICES
     while True:
         ws.stamp += 1
+        heap = ws.priced_heap if priced else ws.heap
         length = _kernel()(
-            ws.grid, w, map_size[1], s, t, horizon, budget, ws.stamp, ws.seen, ws.parent, ws.pos, *ws.heap
-        )
+            ws.grid, price, g, moves, w, map_size[1], s, t, horizon, budget, ws.stamp, ws.seen, ws.parent, ws.pos,
+            *heap,
+        )  # fmt: skip
         if length == FLOODED:
             horizon = budget = 0
         elif length == FULL:
-            ws.grow_heap()  # search again with twice the room (a few times per process)
+            ws.grow_heap(priced)  # search again with twice the room (a few times per process)
         else:
             break
     if length == 0:
@@ -111,9 +130,9 @@ def weighted_optimistic_astar(
     The reference search of this module, written to be read: plain ``heapq`` with lazy deletion. Heap
     key ``(g + h, h, e, x * height + y)``: hex distance ``h`` is exact in open space (still admissible:
     no move costs less than 1), and among equally short paths the node whose centre is closest to the
-    goal in straight line (``e``, :func:`euclid`) goes first, then the smaller ``(x, y)``. Without
-    ``costs`` it is :func:`optimistic_astar`, whose compiled kernel must return the same path; with them
-    it runs only when an option asks for it (a few thousand cells per search).
+    goal in straight line (``e``, :func:`euclid`) goes first, then the smaller ``(x, y)``. It is the reference
+    of :func:`optimistic_astar`'s compiled kernel, which must return the same path with the same ``costs``
+    (as :class:`Prices`) and without; only the tests run it.
     """
     if start in blocked or goal in blocked:
         return None
@@ -161,6 +180,8 @@ def wall_continuations(
     shown free or off the map. Offset steps rather than hex axes because maps are drawn on the offset
     grid (mazes, rooms, combs, MovingAI imports): their straight walls are offset rows and columns.
     A prediction only prices a plan (``wall_cost``); it never blocks one, so every reachable goal stays so.
+
+    The reference of :func:`wall_continuation_cells`, written to be read; only the tests run it.
     """
     w, h = map_size
     out: set[Offset] = set()
@@ -180,12 +201,82 @@ def wall_continuations(
     return out
 
 
+def wall_continuation_cells(
+    blocked: Set[Offset], free: Set[Offset], map_size: tuple[int, int], reach: int = WALL_REACH
+) -> np.ndarray:
+    """:func:`wall_continuations`' cells as sorted flat indices (``y * width + x``), from a compiled kernel.
+
+    The kernel reads the obstacle grid :func:`optimistic_astar` keeps (synced with ``blocked`` here, so the
+    search that follows pays nothing for it) and a grid of ``free`` kept beside it, both updated by the
+    cells that changed since the last call. The rule reasoner's prior calls it every turn of a trial: in
+    Python it was 30% of the CPU time of ``rule(lookahead=10,wall_cost=2,wall_reach=4)`` on the default set;
+    replaying that setting's 9,299 calls on the first 200 default trials, a call takes 18 µs here, 132 µs in
+    :func:`wall_continuations`.
+    """
+    ws = _workspace(map_size)
+    ws.sync(blocked)
+    xy = ws.coordinates()
+    ws.sync_free(free)
+    off = ws.off_map + ws.free_off  # cells off the map shown blocked or free (windows show none)
+    ws.stamp += 1
+    found = ws.found()
+    n = compiled_kernel(_wall_kernel)(
+        ws.grid, ws.free, ws.width, ws.height, xy, _coordinates(off), reach, ws.stamp, ws.seen, found
+    )
+    return np.sort(found[:n])
+
+
+@dataclass(frozen=True, eq=False)
+class Prices:
+    """What a planned move into a cell costs where it is not 1: sorted flat indices (``y * width + x``) and prices.
+
+    Equal when they price the same cells the same (the rule reasoner reuses a plan only while they are).
+    """
+
+    cells: np.ndarray
+    """int64, sorted, distinct."""
+    costs: np.ndarray
+
+    @staticmethod
+    def of(parts: list[tuple[np.ndarray, float]]) -> Prices | None:
+        """The prices of ``parts`` (cells and their price), the highest where they overlap; None if no cell."""
+        parts = [(cells, cost) for cells, cost in parts if len(cells)]
+        if not parts:
+            return None
+        if len(parts) == 1:  # one part's cells are sorted and distinct already
+            cells = np.asarray(parts[0][0], np.int64)
+            return Prices(cells, np.full(len(cells), parts[0][1]))
+        cells = np.unique(np.concatenate([c for c, _ in parts]).astype(np.int64))
+        costs = np.ones(len(cells))
+        for part, cost in parts:
+            at = np.searchsorted(cells, part)
+            costs[at] = np.maximum(costs[at], cost)
+        return Prices(cells, costs)
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, Prices)
+            and np.array_equal(self.cells, other.cells)
+            and np.array_equal(self.costs, other.costs)
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def flat_cells(cells: Iterable[Offset], map_size: tuple[int, int]) -> np.ndarray:
+    """The on-map ``cells`` as sorted distinct flat indices (``y * width + x``); cells off the map are dropped (no
+    move enters one)."""
+    w, h = map_size
+    return np.unique(np.array([y * w + x for x, y in cells if 0 <= x < w and 0 <= y < h], dtype=np.int64))
+
+
 class _Workspace:
     """Work arrays of :func:`optimistic_astar` for one map size, and the obstacle set its grid holds.
 
     10 bytes a cell (the grid, int32 stamps and heap positions, the parent as a direction; no array of ``g``)
     and an open list that grows with what the searches hold: 10.5 MB at 1024² where nine map-sized int64 and
     float64 arrays took 73 MB, the most of a first SATPlanner trial's peak (``satplanner experiment targets``).
+    Priced searches and the walls-continue prior add 25 bytes a cell, allocated on their first call.
     """
 
     def __init__(self, width: int, height: int) -> None:
@@ -199,10 +290,52 @@ class _Workspace:
         self.pos = np.zeros(n, np.int32)
         self.heap = _open_list(1024)
         """The open list's columns: ``g + h``, ``h``, ``e``, ``x * height + y`` (the key) and the flat index."""
+        self.priced_heap = _open_list(0, np.float64)
+        """The same for priced searches, whose ``g + h`` is a float (allocated on the first one)."""
         self.stamp = 0
+        self.xy = np.zeros((0, 2), np.int64)
+        """Coordinates of the cells of :attr:`marked` (on the map or off it), but for :attr:`pending`."""
+        self.pending: list[Offset] | None = []
+        """Cells marked since :attr:`xy` was last brought up to date (None: every cell, the set was replaced)."""
+        self.off_map: list[Offset] = []
+        """The cells of :attr:`xy` off the map."""
+        self._priced: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self.priced_as: Prices | None = None
+        """The prices the price array holds (1 elsewhere)."""
+        self._found = np.zeros(0, np.int32)
+        self.free = np.zeros(0, np.bool_)
+        """The on-map cells of :attr:`free_marked` (the prior's free cells; allocated on its first call)."""
+        self.free_marked: Set[Offset] = frozenset()
+        self.free_off: list[Offset] = []
 
-    def grow_heap(self) -> None:
-        self.heap = _open_list(2 * len(self.heap[0]))
+    def grow_heap(self, priced: bool = False) -> None:
+        if priced:
+            self.priced_heap = _open_list(2 * len(self.priced_heap[0]), np.float64)
+        else:
+            self.heap = _open_list(2 * len(self.heap[0]))
+
+    def priced(self, prices: Prices) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A priced search's map-sized arrays: each cell's price (``prices``), ``g``, moves from ``s``.
+
+        The prices are kept between searches and only the cells whose price changed are written (a merge of the
+        two sorted lists): writing them all and resetting them after each search cost 0.14 ms a search late in
+        the scale experiment's 1,500-move trial (5,300 cells priced), the merge 0.03 ms.
+        """
+        if self._priced is None:
+            n = self.width * self.height
+            self._priced = np.ones(n), np.zeros(n), np.zeros(n, np.int32)
+            self.priced_heap = _open_list(1024, np.float64)
+        if prices is not self.priced_as:
+            was = self.priced_as or _NO_PRICE_CELLS
+            compiled_kernel(_reprice_kernel)(self._priced[0], was.cells, was.costs, prices.cells, prices.costs)
+            self.priced_as = prices
+        return self._priced
+
+    def found(self) -> np.ndarray:
+        """A map-sized buffer the walls-continue kernel lists its cells in."""
+        if len(self._found) == 0:
+            self._found = np.zeros(self.width * self.height, np.int32)
+        return self._found
 
     def sync(self, blocked: Set[Offset]) -> None:
         """Make the grid hold exactly the on-map cells of ``blocked`` (touching only the changes).
@@ -214,20 +347,64 @@ class _Workspace:
         if added is None:
             self._mark([c for c in self.marked if c not in blocked], False)
             added = [c for c in blocked if c not in self.marked]
+            self.pending = None
+        elif self.pending is not None:
+            self.pending.extend(added)
         self._mark(added, True)
         self.marked = blocked if isinstance(blocked, (frozenset, KnownObstacles)) else frozenset(blocked)
 
-    def _mark(self, cells: list[Offset], value: bool) -> None:
-        w, h, grid = self.width, self.height, self.grid
+    def coordinates(self) -> np.ndarray:
+        """The coordinates of every cell of :attr:`marked`, in no particular order (:attr:`off_map` updated)."""
+        w, h = self.width, self.height
+        if self.pending is None:
+            self.pending, self.xy, self.off_map = list(self.marked), _coordinates([]), []
+        if self.pending:
+            self.xy = np.concatenate((self.xy, _coordinates(self.pending)))
+            self.off_map += [(x, y) for x, y in self.pending if not (0 <= x < w and 0 <= y < h)]
+        self.pending = []
+        return self.xy
+
+    def sync_free(self, free: Set[Offset]) -> None:
+        """Make :attr:`free` hold exactly the on-map cells of ``free``, and :attr:`free_off` its cells off the map.
+
+        Like :meth:`sync`: a later snapshot of the same log (the rule reasoner's free cells) costs the cells added.
+        """
+        if len(self.free) == 0:
+            self.free = np.zeros(self.width * self.height, np.bool_)
+        old = self.free_marked
+        if free is not old:
+            added = added_obstacles(old, free)
+            if added is None:
+                self._mark(list(old), False, self.free)
+                added, self.free_off = list(free), []
+            self._mark(added, True, self.free)
+            w, h = self.width, self.height
+            self.free_off += [(x, y) for x, y in added if not (0 <= x < w and 0 <= y < h)]
+            self.free_marked = free if isinstance(free, (frozenset, KnownObstacles)) else frozenset(free)
+
+    def _mark(self, cells: list[Offset], value: bool, grid: np.ndarray | None = None) -> None:
+        w, h = self.width, self.height
+        grid = self.grid if grid is None else grid
         for x, y in cells:
             if 0 <= x < w and 0 <= y < h:
                 grid[y * w + x] = value
 
 
-def _open_list(capacity: int) -> tuple[np.ndarray, ...]:
-    """Empty columns of an open list of ``capacity`` entries (see :attr:`_Workspace.heap`)."""
-    return (np.zeros(capacity, np.int32), np.zeros(capacity, np.int32), np.zeros(capacity, np.float64),
+def _coordinates(cells: list[Offset]) -> np.ndarray:
+    """``cells`` as an ``(n, 2)`` int64 array."""
+    return np.array(cells, dtype=np.int64).reshape(-1, 2)
+
+
+def _open_list(capacity: int, key: type = np.int32) -> tuple[np.ndarray, ...]:
+    """Empty columns of an open list of ``capacity`` entries (see :attr:`_Workspace.heap`); ``key``: the type of
+    ``g + h`` (a float for priced searches)."""
+    return (np.zeros(capacity, key), np.zeros(capacity, np.int32), np.zeros(capacity, np.float64),
             np.zeros(capacity, np.int32), np.zeros(capacity, np.int32))  # fmt: skip
+
+
+_NO_PRICES = np.zeros(0, np.int32)
+"""The price, ``g`` and move arrays of a search without prices (the kernel reads none of them)."""
+_NO_PRICE_CELLS = Prices(np.zeros(0, np.int64), np.zeros(0))
 
 
 _local = threading.local()
@@ -259,10 +436,16 @@ FLOOD_FACTOR = 8
 """A search with a horizon closes at most this many cells per move of it before it searches to the goal instead."""
 
 
-def _optimistic_kernel(grid, w, hgt, s, t, horizon, budget, stamp, seen, parent, pos, hf, hh, he, hc, hn):  # type: ignore[no-untyped-def]
+def _optimistic_kernel(  # type: ignore[no-untyped-def]
+    grid, price, g, moves, w, hgt, s, t, horizon, budget, stamp, seen, parent, pos, hf, hh, he, hc, hn
+):
     """The search of :func:`optimistic_astar` over flat indices; the path's length (0: none), path in ``pos``; or
     :data:`FULL` (the open list is full) or :data:`FLOODED` (more than ``budget`` cells closed, when it is not 0).
-    ``horizon`` > 0: the path ends at the first cell closed that far from ``s``, if one comes before ``t``.
+    ``horizon`` > 0: the path ends at the first cell closed that many moves from ``s``, if one comes before ``t``.
+
+    Priced (``price`` not empty: what a move into each cell costs, ``hf`` floats): a cell's ``g`` and its moves
+    from ``s`` are kept in ``g`` and ``moves``, valid while it is open. Without prices the kernel reads neither
+    and its arithmetic stays integer (numba compiles one version per argument types).
 
     ``seen[v] == stamp``: ``v`` is open in this call (``parent``, ``pos`` valid, ``g`` is its key's ``f - h``);
     ``-stamp``: closed. The open list is an indexed binary heap with decrease-key, keyed by
@@ -282,14 +465,18 @@ def _optimistic_kernel(grid, w, hgt, s, t, horizon, budget, stamp, seen, parent,
     sx = s - sy * w
     dq0, dr0 = sx - (sy - (sy & 1)) // 2 - tq, sy - ty
     h0 = (abs(dq0) + abs(dr0) + abs(dq0 + dr0)) // 2
+    priced = price.shape[0] > 0
     seen[s] = stamp
     hf[0], hh[0], he[0], hc[0], hn[0] = h0, h0, 0.0, sx * hgt + sy, s
     pos[s] = 0
+    if priced:
+        g[s], moves[s] = 0.0, 0
     size = 1
     closed = 0
     while size > 0:
         u = hn[0]
-        gu = hf[0] - hh[0] + 1  # g(u) + 1: an open cell's g is its key's f - h (no array of g)
+        gu = g[u] if priced else hf[0] - hh[0]  # unpriced, an open cell's g is its key's f - h (no array of g)
+        mu = moves[u] if priced else gu
         size -= 1
         if size > 0:  # the last entry sifts down from the root
             kf, kh, ke, kc, kn = hf[size], hh[size], he[size], hc[size], hn[size]
@@ -319,7 +506,7 @@ def _optimistic_kernel(grid, w, hgt, s, t, horizon, budget, stamp, seen, parent,
                 i = j
             hf[i], hh[i], he[i], hc[i], hn[i] = kf, kh, ke, kc, kn
             pos[kn] = i
-        if u == t or (horizon > 0 and gu > horizon):  # the path, goal first, into pos (no longer needed)
+        if u == t or (horizon > 0 and mu >= horizon):  # the path, goal first, into pos (no longer needed)
             n = 0
             while u != s:
                 pos[n] = u
@@ -343,12 +530,17 @@ def _optimistic_kernel(grid, w, hgt, s, t, horizon, budget, stamp, seen, parent,
                 continue
             v = vy * w + vx
             sv = seen[v]
-            if grid[v] or sv == -stamp or (sv == stamp and gu >= hf[pos[v]] - hh[pos[v]]):
+            if grid[v] or sv == -stamp:
+                continue
+            gv = gu + (price[v] if priced else 1)
+            if sv == stamp and gv >= (g[v] if priced else hf[pos[v]] - hh[pos[v]]):
                 continue
             parent[v] = k
+            if priced:
+                g[v], moves[v] = gv, mu + 1
             dq, dr = vx - (vy - (vy & 1)) // 2 - tq, vy - ty
             kh = (abs(dq) + abs(dr) + abs(dq + dr)) // 2
-            kf = gu + kh
+            kf = gv + kh
             # e = math.hypot(dx, dy), CPython's algorithm (see the docstring).
             ax, ay = abs(vx + 0.5 * (vy & 1) - bx), abs(vy * c - by)
             mx = ax if ax > ay else ay
@@ -410,3 +602,59 @@ def _optimistic_kernel(grid, w, hgt, s, t, horizon, budget, stamp, seen, parent,
             hf[i], hh[i], he[i], hc[i], hn[i] = kf, kh, ke, kc, v
             pos[v] = i
     return 0
+
+
+def _wall_kernel(grid, free, w, hgt, xy, off, reach, stamp, seen, found):  # type: ignore[no-untyped-def]
+    """The cells of :func:`wall_continuations` into ``found`` (each once: ``seen[c] == stamp``); how many.
+
+    ``grid``, ``free``: the on-map cells shown blocked, shown free; ``xy``: every cell shown blocked, ``(x, y)``
+    rows; ``off``: the cells off the map shown blocked or free (a linear scan: there are none or few).
+    """
+    n = 0
+    for i in range(xy.shape[0]):
+        bx, by = xy[i, 0], xy[i, 1]
+        odd = by & 1
+        for k in range(6):
+            ax = bx + _STEPS[odd][k][0]
+            ay = by + _STEPS[odd][k][1]
+            if 0 <= ax < w and 0 <= ay < hgt:
+                shown = grid[ay * w + ax] or free[ay * w + ax]
+            else:
+                shown = False
+                for j in range(off.shape[0]):
+                    if off[j, 0] == ax and off[j, 1] == ay:
+                        shown = True
+                        break
+            if not shown:
+                continue
+            dx, dy = bx - ax, by - ay
+            x, y = bx, by
+            for _ in range(reach):
+                x, y = x + dx, y + dy
+                if not (0 <= x < w and 0 <= y < hgt):
+                    break
+                c = y * w + x
+                if free[c]:
+                    break
+                if not grid[c] and seen[c] != stamp:
+                    seen[c] = stamp
+                    found[n] = c
+                    n += 1
+    return n
+
+
+def _reprice_kernel(price, was_cells, was_costs, cells, costs):  # type: ignore[no-untyped-def]
+    """Bring ``price`` from the prices ``was_*`` to ``cells``, ``costs`` (both sorted by cell): a merge of the two."""
+    i = j = 0
+    while i < was_cells.shape[0] or j < cells.shape[0]:
+        if j == cells.shape[0] or (i < was_cells.shape[0] and was_cells[i] < cells[j]):
+            price[was_cells[i]] = 1.0
+            i += 1
+        else:
+            if i == was_cells.shape[0] or cells[j] < was_cells[i]:
+                price[cells[j]] = costs[j]
+            else:
+                if was_costs[i] != costs[j]:
+                    price[cells[j]] = costs[j]
+                i += 1
+            j += 1

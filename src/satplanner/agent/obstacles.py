@@ -27,15 +27,17 @@ class ObstacleLog:
     Because it only grows, a :class:`KnownObstacles` snapshot of it is a length, taken in O(1), and
     what one snapshot holds beyond an older one is a slice: the agent's per-turn obstacle set and
     everything computed from it (the plan's validity, the planner's obstacle grid) cost the cells
-    that are new, not a copy of every obstacle seen in the trial.
+    that are new, not a copy of every obstacle seen in the trial. The ``rule`` reasoner keeps the cells shown
+    free in one too (``sort=False``), for the walls-continue prior.
     """
 
-    def __init__(self, cells: Iterable[Offset] = ()) -> None:
+    def __init__(self, cells: Iterable[Offset] = (), sort: bool = True) -> None:
         self.cells: list[Offset] = []
         self.order: dict[Offset, int] = {}
         """Position of each cell in :attr:`cells`."""
         self.sorted: list[Offset] = []
-        """The same cells in sorted order (the state summary's global obstacle list)."""
+        """The same cells in sorted order (the state summary's global obstacle list); empty unless ``sort``."""
+        self.sort = sort
         self.add(cells)
 
     def add(self, cells: Iterable[Offset]) -> None:
@@ -45,7 +47,8 @@ class ObstacleLog:
             if cell not in order:
                 order[cell] = len(self.cells)
                 self.cells.append(cell)
-                bisect.insort(self.sorted, cell)
+                if self.sort:
+                    bisect.insort(self.sorted, cell)
 
     def snapshot(self) -> KnownObstacles:
         """The cells held now, as an immutable set (later additions are not in it)."""

@@ -26,7 +26,11 @@ It makes the decisions the paper asks the LLM to make, from the :class:`TurnInpu
   the first moves of a shortest path when nothing known lies beyond them (known obstacles in the way make it
   search to the goal). It is renewed when half of it is walked, so a re-plan costs the horizon, not the path
   left: a move costs the same at the start of a 1,500-move trial as at its end. A goal nearer than the horizon
-  (every trial of the default set and the hard maps) gets the full search's plan. The argument above covers
+  (every trial of the default set and the hard maps) gets the full search's plan. Priced plans (``unseen_cost``,
+  ``wall_cost``) stop at the horizon too, counted in moves: they re-plan nearly every turn (the prices change as
+  walls are seen), and searching to the goal each time made a re-plan cost the path left (1.58 against 1.23 ms
+  a move of ``rule(lookahead=10,wall_cost=2,wall_reach=4)`` on the scale experiment's 1,573-move trial); on every
+  trial of the default set and the hard maps their decisions are the full search's. The argument above covers
   plans to the goal; a trial whose plans stop at the horizon is bounded by the move budget.
 
 The known obstacles and the optimistic path are :mod:`satplanner.agent.knowledge`'s (Self-Check uses them too).
@@ -39,20 +43,21 @@ no other reads them (the agent asks the reasoner for its look, :meth:`Reasoner.l
 from __future__ import annotations
 
 import threading
-from collections.abc import Iterator, Mapping, Set
+from collections.abc import Iterator, Set
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from satplanner.agent.knowledge import (
     WALL_REACH,
+    Prices,
     euclid,
     explored_obstacles,
+    flat_cells,
     known_obstacles,
     optimistic_astar,
-    wall_continuations,
-    weighted_optimistic_astar,
+    wall_continuation_cells,
 )
-from satplanner.agent.obstacles import added_obstacles, membership
+from satplanner.agent.obstacles import KnownObstacles, ObstacleLog, added_obstacles, membership
 from satplanner.agent.reasoner import Decision, ObstacleClaim, Reasoner, TurnInput
 from satplanner.agent.window import (
     DEFAULT_LOOKAHEAD,
@@ -172,26 +177,34 @@ class RuleReasoner(Reasoner):
 
     # --- planning on the knowledge -------------------------------------------------------
 
-    def _prices(self, turn: TurnInput, blocked: Set[Offset]) -> dict[Offset, float]:
+    def _prices(self, turn: TurnInput, blocked: Set[Offset]) -> Prices | None:
         """What a planned move into a cell costs where it is not one move (``unseen_cost``, ``wall_cost``)."""
         o: RuleOptions = self.options
-        prices: dict[Offset, float] = {}
+        parts = []
         if o.unseen_cost > 1.0:
-            prices = dict.fromkeys(self._shown_unseen(turn.window), o.unseen_cost)
+            parts.append((flat_cells(self._shown_unseen(turn.window), turn.map_size), o.unseen_cost))
         if o.wall_cost > 1.0:
-            for cell in wall_continuations(blocked, self._shown_free(turn), turn.map_size, o.wall_reach):
-                prices[cell] = max(prices.get(cell, 1.0), o.wall_cost)
-        return prices
+            walls = wall_continuation_cells(blocked, self._shown_free(turn), turn.map_size, o.wall_reach)
+            parts.append((walls, o.wall_cost))
+        return Prices.of(parts)
 
-    def _shown_free(self, turn: TurnInput) -> frozenset[Offset]:
-        """Every cell shown free (or stood on) in this trial: where a predicted wall continuation stops."""
+    def _shown_free(self, turn: TurnInput) -> KnownObstacles:
+        """Every cell shown free (or stood on) in this trial: where a predicted wall continuation stops.
+
+        A log and its snapshots, so a turn costs the cells it shows, not all the trial showed (a set copied
+        on each change, and compared in full by the prior's grid, cost 0.19 ms a turn under cProfile late in the
+        scale experiment's 1,500-move trial).
+        """
         cache = self._cache
         window = turn.window
-        new = {c for c, state in zip(window.cells, window.states, strict=True) if state not in (BLOCKED, UNKNOWN)}
-        new.add(turn.position)
-        if not new <= cache.free:
-            cache.free = cache.free | new
-        return cache.free
+        log = cache.free
+        order = log.order
+        new = [c for c, s in zip(window.cells, window.states, strict=True) if s not in (BLOCKED, UNKNOWN)]
+        new.append(turn.position)
+        if cache.shown_free is None or any(c not in order for c in new):
+            log.add(new)
+            cache.shown_free = log.snapshot()
+        return cache.shown_free
 
     def _shown_unseen(self, window: ObservationWindow) -> frozenset[Offset]:
         """The cells last shown as not seen by the LiDAR in this trial (for ``unseen_cost``).
@@ -216,19 +229,18 @@ class RuleReasoner(Reasoner):
         goal: Offset,
         blocked: Set[Offset],
         map_size: tuple[int, int],
-        prices: Mapping[Offset, float] | None = None,
+        prices: Prices | None = None,
     ) -> list[Offset] | None:
         """Shortest path treating unshown cells as free; reuses the last plan while it stays valid.
 
         The last plan is still a shortest path when the obstacles it was planned with are a
         subset of ``blocked`` and none of the new ones lies on its remaining cells (it avoided
-        the old ones), so the check costs the obstacles shown since, not all of them. With
-        ``prices`` (cells a move into costs more than 1: shown unseen, or a predicted wall),
-        it is reused only while the prices are the same. Searching every turn instead makes the same
-        decisions and 14% more instructions per move of the default ``satplanner`` (0.667 M against
-        0.583 M, callgrind over the trials of ``benchmarks/agent_cost_breakdown.py --trials 200``).
+        the old ones), so the check costs the obstacles shown since, not all of them. With ``prices`` (cells a
+        move into costs more than 1: shown unseen, or a predicted wall; the same compiled search prices them), it
+        is reused only while the prices are the same. Searching every turn instead makes the same decisions and 14%
+        more instructions per move of the default ``satplanner`` (0.667 M against 0.583 M, callgrind over the
+        trials of ``benchmarks/agent_cost_breakdown.py --trials 200``).
         """
-        prices = prices or {}
         cache = self._cache
         at = cache.index.get(start)
         if cache.goal == goal and cache.map_size == map_size and at is not None and cache.prices == prices:
@@ -237,8 +249,8 @@ class RuleReasoner(Reasoner):
             if ahead and new is not None and all(cache.index.get(c, -1) < at for c in new):
                 return cache.plan[at:]
         cache.replans += 1
-        if prices:
-            path = weighted_optimistic_astar(start, goal, blocked, prices, map_size)
+        if prices is not None:
+            path = optimistic_astar(start, goal, blocked, map_size, self.options.plan_horizon, prices)
         else:
             path = cache.recall(start, goal, blocked, map_size, self.options.plan_horizon)
         cache.plan, cache.planned_with, cache.goal, cache.map_size = (path or []), blocked, goal, map_size
@@ -260,10 +272,12 @@ class _PlanCache:
     """Position of each cell on :attr:`plan`."""
     planned_with: Set[Offset] = frozenset()
     """The (immutable) obstacle set the plan was computed with."""
-    prices: Mapping[Offset, float] = field(default_factory=dict)
-    """The cells priced above one move when the plan was computed (``unseen_cost``, ``wall_cost``)."""
-    free: frozenset[Offset] = frozenset()
+    prices: Prices | None = None
+    """The cells priced above one move when the plan was computed (``unseen_cost``, ``wall_cost``; None: none)."""
+    free: ObstacleLog = field(default_factory=lambda: ObstacleLog(sort=False))
     """The cells shown free or stood on (kept only with ``wall_cost`` above 1)."""
+    shown_free: KnownObstacles | None = None
+    """The last snapshot of :attr:`free`."""
     unseen: frozenset[Offset] = frozenset()
     """The cells last shown as not seen by the LiDAR (kept only with ``unseen_cost`` above 1)."""
     goal: Offset | None = None
