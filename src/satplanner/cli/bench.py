@@ -98,6 +98,14 @@ ScenOpt = Annotated[
     typer.Option(help="Scenario files, folders or a quoted glob (repeatable); default: the 1,000-trial set."),
 ]
 
+MapsRootOpt = Annotated[
+    Path | None,
+    typer.Option(
+        metavar="DIR", help="Let a .scen name maps anywhere under DIR (default: only in the .scen's own folder)."
+    ),
+]
+"""``--maps-root`` of bench, render and figures (the folder ``load_trials`` takes as ``maps_root``)."""
+
 
 ScenArgs = Annotated[
     list[Path] | None,
@@ -127,10 +135,7 @@ def bench(
     ] = None,
     llm_concurrency: Annotated[int, typer.Option(min=1, help="Concurrent trials of LLM-bound configurations.")] = 4,
     octile: Annotated[bool, typer.Option(help="Read MovingAI 'type octile' maps as hex-odd-r.")] = False,
-    maps_root: Annotated[
-        Path | None,
-        typer.Option(help="Let a .scen name maps anywhere under DIR (default: only in the .scen's own folder)."),
-    ] = None,
+    maps_root: MapsRootOpt = None,
     executor: Annotated[
         str,
         typer.Option(

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from satplanner.cli.bench import MapsRootOpt
 from satplanner.errors import InputError
 
 if TYPE_CHECKING:
@@ -17,6 +18,7 @@ if TYPE_CHECKING:
 
 def figures(
     scen: Annotated[list[Path] | None, typer.Option(help="Scenario files or folders (default: 1,000 trials).")] = None,
+    maps_root: MapsRootOpt = None,
     trial: Annotated[str | None, typer.Option(help="Trial id for the panel, e.g. 'hex-0-007.map.scen#3'.")] = None,
     planner: Annotated[
         list[str] | None, typer.Option(help="Planner specs (default: the chosen runs', else all offline).")
@@ -45,7 +47,7 @@ def figures(
         if db_path.exists() or run or latest:
             store = opened.enter_context(ResultsDB(db_path, create=False))
             runs = chosen_runs(store, run, latest)
-        trials = [t for f in scenario_files(scen or []) for t in load_trials(f)]
+        trials = [t for f in scenario_files(scen or []) for t in load_trials(f, maps_root=maps_root)]
         from satplanner.bench.figures import comparison_panel, pick_trial, search_space_scatter, step_sequence
 
         found = pick_trial(trials) if trial is None else next((t for t in trials if t.trial_id == trial), None)

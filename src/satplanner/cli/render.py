@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from satplanner.cli.bench import MapsRootOpt
 from satplanner.cli.outputs import in_existing_folder
 from satplanner.cli.plan import cell_arg
 from satplanner.errors import InputError
@@ -29,6 +30,7 @@ def render(
     ] = None,
     scen: Annotated[Path | None, typer.Option(help="Take start and goal from this .scen file.")] = None,
     index: Annotated[int, typer.Option(help="Problem index within --scen.")] = 0,
+    maps_root: MapsRootOpt = None,
     start: Annotated[str | None, typer.Option(help="Start cell X,Y (odd-r offset).")] = None,
     goal: Annotated[str | None, typer.Option(help="Goal cell X,Y (odd-r offset).")] = None,
     planner: Annotated[str, typer.Option(help="Planner specs whose paths to draw, comma-separated.")] = "",
@@ -56,7 +58,7 @@ def render(
     if out.suffix.lower() not in (".png", ".svg"):
         raise InputError(f"--out must end in .png or .svg, got {out.name!r}")
     hexmap = read_map(map_file, reinterpret_octile=octile)
-    problem = _render_problem(hexmap, map_file, scen, index, start, goal)
+    problem = _render_problem(hexmap, map_file, scen, index, start, goal, maps_root)
     specs = parse_spec_list(planner)
     shaded = PlannerSpec.parse(shade) if shade else None
     if shaded is not None and shaded not in specs:
@@ -72,14 +74,20 @@ def render(
 
 
 def _render_problem(
-    hexmap: HexMap, map_file: Path, scen: Path | None, index: int, start: str | None, goal: str | None
+    hexmap: HexMap,
+    map_file: Path,
+    scen: Path | None,
+    index: int,
+    start: str | None,
+    goal: str | None,
+    maps_root: Path | None = None,
 ) -> Problem | None:
-    """The problem to draw: from --scen/--index, from --start/--goal, or none (map only)."""
+    """The problem to draw: from --scen/--index (its maps under ``maps_root``), from --start/--goal, or none."""
     from satplanner.planners import Problem
     from satplanner.world.scenario import load_trials
 
     if scen is not None:
-        trials = [t for t in load_trials(scen) if t.hexmap == hexmap]
+        trials = [t for t in load_trials(scen, maps_root=maps_root) if t.hexmap == hexmap]
         if not 0 <= index < len(trials):
             raise InputError(f"{scen} has no problem {index} on {map_file} ({len(trials)} problems on that map)")
         return Problem(hexmap, trials[index].start, trials[index].goal)

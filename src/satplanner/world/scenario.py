@@ -8,7 +8,7 @@ Coordinates are odd-r offset ``(x, y)``; the optimal length is in moves (-1 when
 goal is unreachable). The map file name is resolved relative to the ``.scen`` file, and the map
 must lie in the ``.scen``'s folder or below it once ``..`` and symbolic links are followed (an
 absolute path is refused): a scenario names maps beside it, not any file on the machine. A wider
-folder is allowed only when the caller passes it (``maps_root``; ``satplanner bench --maps-root``).
+folder is allowed only when the caller passes it (``maps_root``; ``--maps-root`` of bench, render and figures).
 Nothing is opened outside that folder, so an error never tells whether a file exists there.
 """
 
@@ -151,6 +151,6 @@ def map_file_path(scen: Path, name: str, root: Path, lineno: int) -> Path:
         inside = False
     if not inside:
         folder = "the .scen's folder" if root == scen.parent else repr(str(root))
-        widen = "satplanner bench --maps-root DIR allows maps anywhere under DIR"
+        widen = "--maps-root DIR allows maps anywhere under DIR"
         raise InputError(f"map file {name[:60]!r} is outside {folder} ({widen})", scen, lineno)
     return candidate
