@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import difflib
 import stat
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 MAX_TEXT_BYTES = 64 * 1024 * 1024
@@ -39,6 +39,17 @@ def did_you_mean(word: str, known: Iterable[str]) -> str:
     """
     close = difflib.get_close_matches(word, list(known), n=1)
     return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def check_choice(value: str, choices: Sequence[str], what: str) -> str:
+    """``value`` when it is one of ``choices``, else an :class:`InputError` naming it, the closest choice and them all.
+
+    ``what`` names the value in the message (``--backend``, ``executor``): ``unknown --backend 'mujco' (did you mean
+    'mujoco'?); known: kinematic, mujoco``.
+    """
+    if value not in choices:
+        raise InputError(f"unknown {what} {value!r}{did_you_mean(value, choices)}; known: {', '.join(choices)}")
+    return value
 
 
 def first_words(exc: BaseException) -> str:

@@ -56,7 +56,7 @@ def test_kinematic_bench_adds_execution_columns_and_leaves_grid_results_unchange
 
 
 def test_a_known_map_planner_on_a_robot_is_refused_in_one_line(small_dataset: Path, tmp_path: Path) -> None:
-    for executor, words in (("kinematic", "knows the map in advance"), ("wheels", "unknown executor 'wheels'")):
+    for executor, words in (("kinematic", "knows the map in advance"), ("wheels", "unknown --executor 'wheels'")):
         out = subprocess.run(
             [sys.executable, "-m", "satplanner", "bench", "--scen", str(small_dataset), "--planner",
              "astar,dstar-lite", "--executor", executor, "--db", str(tmp_path / "r.sqlite"), "-q"],

@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from satplanner.errors import InputError
+from satplanner.errors import InputError, check_choice
 from satplanner.failure import FailureKind
 from satplanner.planners.base import OnlinePlanner, Planner, PlanResult, Problem
 from satplanner.sim.executor import NavigationProblem
@@ -66,8 +66,7 @@ def check_executor(planner: Planner, executor: str) -> None:
     A planner that reads the whole map in advance (A*, RRT*, ...) is refused on a robot rather
     than rolling its finished path: the comparison is of planners that sense from where the robot is.
     """
-    if executor not in EXECUTORS:
-        raise InputError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
+    check_choice(executor, EXECUTORS, "executor")
     if executor != "grid" and (planner.knows_map or not isinstance(planner, OnlinePlanner)):
         raise InputError(
             f"planner {planner.name!r} knows the map in advance; executor {executor!r} runs only planners "

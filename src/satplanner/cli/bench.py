@@ -17,7 +17,7 @@ import typer
 
 from satplanner.bench.specs import DEFAULT_REASONER
 from satplanner.cli.outputs import in_existing_folder
-from satplanner.errors import InputError
+from satplanner.errors import InputError, check_choice
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -175,7 +175,9 @@ def bench(
     from satplanner.bench.selection import of_runs
     from satplanner.bench.specs import default_planners, parse_spec_list
     from satplanner.bench.store import ResultsDB
+    from satplanner.bench.trial import EXECUTORS
 
+    check_choice(executor, EXECUTORS, "--executor")  # before the planners are built or the dataset generated
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     specs: list[PlannerSpec | Planner]
     if table2:

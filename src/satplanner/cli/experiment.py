@@ -35,7 +35,7 @@ from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmar
 from satplanner.cli.experiment_llm import llm_leaderboard
 from satplanner.cli.experiment_search import search_speed
 from satplanner.cli.experiment_speed import overhead, scaleout
-from satplanner.errors import InputError
+from satplanner.errors import InputError, check_choice
 
 if TYPE_CHECKING:
     from satplanner.bench.agent_eval import AgentRow
@@ -351,10 +351,8 @@ def robot_loop(
     from satplanner.robot.loop_experiment import PREDICTIONS, plot_loop, run_loop_experiment, serpentine
     from satplanner.robot.simulation import BACKENDS
 
-    if backend not in BACKENDS:
-        raise InputError(f"unknown --backend {backend!r} (choose from {', '.join(BACKENDS)})")
-    if prediction not in PREDICTIONS:
-        raise InputError(f"unknown --prediction {prediction!r} (choose from {', '.join(PREDICTIONS)})")
+    check_choice(backend, BACKENDS, "--backend")
+    check_choice(prediction, PREDICTIONS, "--prediction")
     chosen = PlannerSpec.parse(planner).build()
     if not isinstance(chosen, OnlinePlanner):
         raise InputError(f"--planner {chosen.name!r} reads the whole map; robot-loop needs a sensing planner")

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from satplanner.cli.outputs import in_existing_folder
-from satplanner.errors import InputError
+from satplanner.errors import InputError, check_choice
 
 if TYPE_CHECKING:
     from satplanner.world.hexgrid import Offset
@@ -82,8 +82,7 @@ def simulate(
     from satplanner.robot.simulation import BACKENDS, simulate
 
     cells = path_arg(path)
-    if backend not in BACKENDS:
-        raise InputError(f"unknown --backend {backend!r} (choose from {', '.join(BACKENDS)})")
+    check_choice(backend, BACKENDS, "--backend")
     if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
         raise InputError(f"--plot must end in .png or .svg, got {plot.name!r}")
     if video is not None and (video.suffix.lower() != ".gif" or backend != "mujoco"):
@@ -157,8 +156,7 @@ def serve(
     from satplanner.robot.simulation import BACKENDS, make_robot
 
     key = read_key(None, key_file)
-    if backend not in BACKENDS:
-        raise InputError(f"unknown --backend {backend!r} (choose from {', '.join(BACKENDS)})")
+    check_choice(backend, BACKENDS, "--backend")
     if step_time < 0:
         raise InputError("--step-time must be >= 0")
     if not link_timeout > Timings.heartbeat or not math.isfinite(link_timeout):

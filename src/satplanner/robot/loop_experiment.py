@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from satplanner.errors import InputError
+from satplanner.errors import check_choice
 from satplanner.planners.base import OnlinePlanner, PlanResult
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.controller import Controller, polyline_distance, roll_path
@@ -77,8 +77,7 @@ PREDICTIONS = ("calibrated", "rigid")
 
 def prediction_model(prediction: str) -> RollingModel:
     """The Controller's rolling model for ``prediction`` (:data:`PREDICTIONS`; module docstring)."""
-    if prediction not in PREDICTIONS:
-        raise InputError(f"unknown prediction {prediction!r} (choose from {', '.join(PREDICTIONS)})")
+    check_choice(prediction, PREDICTIONS, "prediction")
     return gait_model(rigid=prediction == "rigid")
 
 

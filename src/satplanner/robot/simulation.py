@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from satplanner.errors import InputError
+from satplanner.errors import InputError, check_choice
 from satplanner.robot.actuators import Actuators, KinematicActuators
 from satplanner.robot.calibration import gait_model
 from satplanner.robot.controller import Controller, ControllerOptions, polyline_distance, roll_path
@@ -28,15 +28,14 @@ BACKENDS = ("kinematic", "mujoco")
 
 
 def make_robot(backend: str, model: RollingModel) -> Actuators:
-    """A simulated robot resting on the first equilateral face at the origin."""
+    """A simulated robot of ``backend`` (:data:`BACKENDS`) resting on the first equilateral face at the origin."""
+    check_choice(backend, BACKENDS, "backend")
     start = model.rest(model.robot.equilateral_faces[0])
     if backend == "kinematic":
         return KinematicActuators(model, start)
-    if backend == "mujoco":
-        from satplanner.robot.physics import MujocoActuators
+    from satplanner.robot.physics import MujocoActuators
 
-        return MujocoActuators(model, start)
-    raise InputError(f"unknown backend {backend!r} (choose from {', '.join(BACKENDS)})")
+    return MujocoActuators(model, start)
 
 
 @dataclass
