@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from satplanner.failure import FailureKind
 from satplanner.planners import Problem, make_planner
 from satplanner.planners.base import PlanResult
 from satplanner.planners.dstar_lite import DStarLite, navigate
@@ -274,3 +275,27 @@ def test_a_blind_robot_counts_each_obstacle_it_bumps_into_as_observed_once() -> 
     assert nav.reached and path_problem(world, nav.path, (4, 0), (4, 11)) is None
     assert executor.collisions >= 2
     assert nav.observed == int((nav.belief.state != UNKNOWN).sum()) == executor.collisions
+
+
+class StopsAfter(GridExecutor):
+    """A grid robot that, after ``moves`` moves, answers every move with ``status`` (a lost link, a refusal)."""
+
+    def __init__(self, hexmap: HexMap, moves: int, status: MoveStatus) -> None:
+        super().__init__(hexmap, 6)
+        self.allowed, self.status = moves, status
+
+    def move(self, target: Offset) -> MoveReport:
+        if self.moves >= self.allowed:
+            return MoveReport(target, self.status, self.position, "the link is lost")
+        return super().move(target)
+
+
+@pytest.mark.parametrize("status", [MoveStatus.STOPPED, MoveStatus.REFUSED])
+@pytest.mark.parametrize("options", SEARCHES)
+def test_a_robot_that_stops_answering_ends_the_run_as_stopped(options: dict[str, Any], status: MoveStatus) -> None:
+    mp = HARD_MAPS["far_gap_wall"]()
+    executor = StopsAfter(mp.hexmap, 3, status)
+    problem = NavigationProblem(mp.start, mp.goal, (mp.hexmap.width, mp.hexmap.height))
+    result = make_planner("dstar-lite", **options).drive(executor, problem)
+    assert not result.success and result.failure_kind is FailureKind.STOPPED and result.path == []
+    assert result.failure_reason == "stopped: the link is lost" and result.details["moves"] == 3
