@@ -57,6 +57,7 @@ SKIP = {
     "scripts/measure_llm.py --trials 40 --calls 4": "real SmolLM2 calls with and without the prefix cache (minutes)",
     "pip install -e '.[mutation]'": "installs the mutation-testing extra into the environment running the tests",
     "benchmarks/mutation.py --rev HEAD": "a mutation run of a core module (15 to 30 minutes)",
+    "benchmarks/wall_prior_speed.py --previous": "two revisions timed in fresh processes, 5 rounds (~3 minutes)",
 }
 
 
