@@ -306,17 +306,19 @@ def write_report(
     run_ids: list[int] | None = None,
     traces: Path | None = None,
     scen: list[Path] | None = None,
+    maps_root: Path | None = None,
 ) -> str:
     """Write the report of the database ``db_path`` to ``out`` (.html), traces' views beside it; returns which
     trials it shows, in words.
 
-    ``scen`` (scenario files or folders) gives the trials' maps, for the LLM leaderboard.
+    ``scen`` (scenario files or folders) gives the trials' maps, for the LLM leaderboard; ``maps_root``: the folder
+    those maps must lie in (default: each ``.scen``'s own, :func:`~satplanner.world.scenario.load_trials`).
     """
     if out.suffix.lower() not in (".html", ".htm"):
         raise InputError(f"--out must end in .html, got {out.name!r}")
     trials = None
     if scen:
-        trials = {t.trial_id: t for f in scenario_files(scen) for t in load_trials(f)}
+        trials = {t.trial_id: t for f in scenario_files(scen) for t in load_trials(f, maps_root=maps_root)}
     with ResultsDB(db_path, create=False) as db:
         runs = report_runs(db, run_ids)
         stored = Stored.read(db, [r.info for r in runs] if run_ids else [])

@@ -104,7 +104,7 @@ MapsRootOpt = Annotated[
         metavar="DIR", help="Let a .scen name maps anywhere under DIR (default: only in the .scen's own folder)."
     ),
 ]
-"""``--maps-root`` of bench, render and figures (the folder ``load_trials`` takes as ``maps_root``)."""
+"""``--maps-root`` of every command that reads ``.scen`` files (the folder ``load_trials`` takes as ``maps_root``)."""
 
 
 ScenArgs = Annotated[

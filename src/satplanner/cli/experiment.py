@@ -31,7 +31,7 @@ import typer
 
 from satplanner.bench.complexity import SPARSE_LENGTHS, WALL_WIDTHS
 from satplanner.bench.specs import DEFAULT_REASONER
-from satplanner.cli.bench import ScenArgs, ScenOpt, exit_on_errors, run_benchmark
+from satplanner.cli.bench import MapsRootOpt, ScenArgs, ScenOpt, exit_on_errors, run_benchmark
 from satplanner.cli.experiment_llm import llm_leaderboard
 from satplanner.cli.experiment_search import search_speed
 from satplanner.cli.experiment_speed import overhead, scaleout
@@ -119,6 +119,7 @@ def tradeoff(
     ] = None,
     scenarios: ScenArgs = None,
     scen: ScenOpt = None,
+    maps_root: MapsRootOpt = None,
     db: Annotated[Path | None, typer.Option(help="Results database (SQLite); default beside the dataset.")] = None,
     workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
     out: Annotated[Path, typer.Option(help="Folder for tradeoff.png/.svg/.json.")] = Path("satplanner-figures"),
@@ -143,7 +144,8 @@ def tradeoff(
     from satplanner.sim.sensors import DEFAULT_LIDAR_RANGE
 
     specs = [REFERENCE, *[s for s in (parse_spec_list(planner) if planner else default_specs()) if s != REFERENCE]]
-    bench = Benchmark(specs, [*(scen or []), *(scenarios or [])], db, kind="tradeoff", workers=workers)
+    files = [*(scen or []), *(scenarios or [])]
+    bench = Benchmark(specs, files, db, kind="tradeoff", workers=workers, maps_root=maps_root)
     keys, trials, dhash = bench.keys, bench.trials, bench.dataset_hash
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     with ResultsDB(bench.db_path) as store:
@@ -178,6 +180,7 @@ def tradeoff(
 def agent(
     scenarios: ScenArgs = None,
     scen: ScenOpt = None,
+    maps_root: MapsRootOpt = None,
     db: Annotated[Path | None, typer.Option(help="Results database (SQLite); default beside the dataset.")] = None,
     workers: Annotated[int | None, typer.Option(min=1, help="Local worker processes (default: all cores).")] = None,
     max_steps: Annotated[int, typer.Option(min=0, help="SATPlanner's moves per trial (0: 4 per map cell).")] = 1000,
@@ -195,7 +198,8 @@ def agent(
     from satplanner.bench.store import ResultsDB
 
     files = [*(scen or []), *(scenarios or [])]
-    bench = Benchmark(agent_specs(max_steps, ablations), files, db, kind="agent", workers=workers)
+    specs = agent_specs(max_steps, ablations)
+    bench = Benchmark(specs, files, db, kind="agent", workers=workers, maps_root=maps_root)
     err = Console(stderr=True, highlight=False, emoji=False, soft_wrap=True)
     with ResultsDB(bench.db_path) as store:
         report = run_benchmark(bench, quiet, err, store)

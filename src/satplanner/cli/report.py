@@ -7,6 +7,8 @@ from typing import Annotated
 
 import typer
 
+from satplanner.cli.bench import MapsRootOpt
+
 
 def report(
     db: Annotated[Path, typer.Argument(metavar="DB", help="A results database written by satplanner bench.")],
@@ -22,10 +24,11 @@ def report(
         list[Path] | None,
         typer.Option(help="Scenario files or folders of the trials (repeatable): the maps the LLM leaderboard needs."),
     ] = None,
+    maps_root: MapsRootOpt = None,
 ) -> None:
     """Write DB as an HTML page: Tables I and II beside the paper's, the trade-off and trial plots, filters."""
     from satplanner.bench.report import write_report
 
-    shown = write_report(db, out, run, traces, scen)
+    shown = write_report(db, out, run, traces, scen, maps_root)
     typer.echo(f"report: the plots and the trial list show {shown}", err=True)
     typer.echo(f"wrote {out}")

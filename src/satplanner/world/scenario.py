@@ -8,7 +8,7 @@ Coordinates are odd-r offset ``(x, y)``; the optimal length is in moves (-1 when
 goal is unreachable). The map file name is resolved relative to the ``.scen`` file, and the map
 must lie in the ``.scen``'s folder or below it once ``..`` and symbolic links are followed (an
 absolute path is refused): a scenario names maps beside it, not any file on the machine. A wider
-folder is allowed only when the caller passes it (``maps_root``; ``--maps-root`` of bench, render and figures).
+folder is allowed only when the caller passes it (``maps_root``; ``--maps-root`` of the commands that read them).
 Nothing is opened outside that folder, so an error never tells whether a file exists there.
 """
 
