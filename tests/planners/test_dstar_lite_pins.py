@@ -299,3 +299,34 @@ def test_a_robot_that_stops_answering_ends_the_run_as_stopped(options: dict[str,
     result = make_planner("dstar-lite", **options).drive(executor, problem)
     assert not result.success and result.failure_kind is FailureKind.STOPPED and result.path == []
     assert result.failure_reason == "stopped: the link is lost" and result.details["moves"] == 3
+
+
+class ListedScans(GridExecutor):
+    """A grid robot whose scans come as lists of cells (as an executor outside this package may give them)."""
+
+    def observe(self) -> Scan:
+        scan = super().observe()
+        return Scan(scan.origin, free=tuple(scan.free), blocked=tuple(scan.blocked))
+
+
+@pytest.mark.parametrize("name", sorted(PINNED))
+def test_scans_given_as_cell_lists_make_the_same_decisions(name: str) -> None:
+    mp = HARD_MAPS[name]()
+    problem = NavigationProblem(mp.start, mp.goal, (mp.hexmap.width, mp.hexmap.height))
+    result = make_planner("dstar-lite").drive(ListedScans(mp.hexmap, 6), problem)
+    assert result.success and figures(result) == PINNED[name]
+
+
+@pytest.mark.parametrize("goal", [(5, 4), (4, 5), (6, 6)])
+def test_both_searches_count_the_same_insertions_when_the_first_scan_sees_an_obstacle_by_the_goal(
+    goal: Offset,
+) -> None:
+    hexmap = HexMap(np.zeros((9, 9), dtype=bool)).with_blocked([(5, 5)])
+    results = [
+        make_planner("dstar-lite", **options).plan(Problem(hexmap, (2, 3), goal))
+        for options in ({}, {"reference": True})
+    ]
+    assert all(r.success for r in results)
+    assert [(r.path, r.search_space, r.nodes_generated) for r in results[1:]] == [
+        (results[0].path, results[0].search_space, results[0].nodes_generated)
+    ]
