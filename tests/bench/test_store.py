@@ -5,8 +5,10 @@ from __future__ import annotations
 import sqlite3
 from pathlib import Path
 
+import pytest
+
 from satplanner.bench.specs import PlannerSpec, resolve
-from satplanner.bench.store import ResultsDB
+from satplanner.bench.store import ResultsDB, default_db, results_path
 from satplanner.bench.trial import TrialOutcome
 
 
@@ -28,3 +30,13 @@ def test_a_trial_stored_twice_is_kept_once_with_its_first_outcome(tmp_path: Path
         keys = [row[1] for row in conn.execute("PRAGMA table_info(trials)") if row[5]]
         count = conn.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
     assert keys == ["planner", "config_hash", "prompt_version", "dataset_hash", "trial_id"] and count == 5
+
+
+def test_the_default_database_is_results_sqlite_in_the_data_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("SATPLANNER_DATA", str(tmp_path / "data"))
+    assert default_db() == results_path(None) == tmp_path / "data" / "results.sqlite"
+    assert results_path("elsewhere.sqlite") == Path("elsewhere.sqlite")
+    monkeypatch.delenv("SATPLANNER_DATA")
+    assert default_db() == Path("satplanner-data") / "results.sqlite"

@@ -132,3 +132,27 @@ def test_a_full_disk_or_a_failing_one_is_not_called_damage(tmp_path: Path, monke
     assert "the disk is full" in said(4874, "SQLITE_IOERR_SHMSIZE", 4096)
     failing = said(778, "SQLITE_IOERR_WRITE", 10**8)
     assert "the disk failed" in failing and "SQLITE_IOERR_WRITE" in failing and "damaged" not in failing
+
+
+def test_stored_pairs_read_each_configuration_as_a_run_recorded_it_else_from_its_configs_row(tmp_path: Path) -> None:
+    """Trials stored without a run (an experiment) are still read under their label, family and robot; trials of a
+    configuration nothing recorded under the bare planner name."""
+    run_key = resolve(PlannerSpec("astar"))
+    experiment_key = resolve(PlannerSpec.of("dstar-lite", lidar_range=4), executor="kinematic")
+    unrecorded = resolve(PlannerSpec("apf"))
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        db.start_run("table1", "d", [run_key], "bench")
+        db.add(run_key, "d", [ok("t#0")])
+        db.register([experiment_key], "e", 2, "experiment")
+        db.add(experiment_key, "e", [ok("t#0"), failed("t#1")])
+        db.add(unrecorded, "d", [ok("t#1")])
+        pairs = db.stored_pairs()
+    assert [(key, dataset) for key, dataset in pairs[:2]] == [(run_key, "d"), (experiment_key, "e")]
+    key = pairs[1][0]
+    assert (key.label, key.family, key.executor, key.config) == (
+        "dstar-lite:lidar_range=4@kinematic", "search-based", "kinematic", experiment_key.config
+    )  # fmt: skip
+    bare, dataset = pairs[2]
+    assert dataset == "d" and (bare.spec, bare.family, bare.executor) == (PlannerSpec("apf"), "", "grid")
+    assert bare.config == {}
+    assert (bare.config_hash, bare.prompt_version, bare.network_bound) == (unrecorded.config_hash, "-", False)
