@@ -118,9 +118,11 @@ def test_an_altered_run_dataset_or_configuration_is_refused_naming_it(tmp_path: 
         db.finish_run(db.start_run("table1", "d", [astar], "bench"))
         assert db.run(1).finished and db.dataset_trials("d") == 3
     alter(path, sql)
-    with ResultsDB(path, create=False) as db, pytest.raises(InputError, match=f"damaged: {named}.*fails its checksum"):
+    refused = pytest.raises(InputError, match=f"damaged: {named}.*fails its checksum")
+    with ResultsDB(path, create=False) as db, refused as e:
         db.run(1)
         db.dataset_trials("d")
+    assert e.value.path == str(path) and e.value.cause.endswith("; restore it from a copy or start a new one")
 
 
 def test_runs_datasets_and_configurations_from_before_checksums_read_and_are_sealed(tmp_path: Path) -> None:

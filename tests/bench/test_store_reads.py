@@ -156,3 +156,72 @@ def test_stored_pairs_read_each_configuration_as_a_run_recorded_it_else_from_its
     assert dataset == "d" and (bare.spec, bare.family, bare.executor) == (PlannerSpec("apf"), "", "grid")
     assert bare.config == {}
     assert (bare.config_hash, bare.prompt_version, bare.network_bound) == (unrecorded.config_hash, "-", False)
+
+
+def test_every_value_of_a_trial_reads_back_as_it_was_stored(tmp_path: Path) -> None:
+    key = resolve(PlannerSpec("astar"))
+    invalid = TrialOutcome(
+        "t#1", False, None, 17, 0.25, "invalid path: it crosses (2, 3)", FailureKind.INVALID_PATH,
+        warning="the path crosses an obstacle", path=[[0, 0], [1, 0]], details={"repairs": 2, "why": ["x"]},
+    )  # fmt: skip
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        db.add(key, "d", [ok("t#0"), invalid])
+        records = db.records(key, "d")
+        outcomes = db.outcomes(key, "d")
+        warnings = db.conn.execute("SELECT trial_id, warning FROM trials ORDER BY trial_id").fetchall()
+    assert [(r.success, r.path_length, r.search_space, r.wall_time_s, r.failure_kind) for r in records] == [
+        (True, 3, 30, 0.001, None), (False, None, 17, 0.25, FailureKind.INVALID_PATH),
+    ]  # fmt: skip
+    assert outcomes[1] == {
+        "trial_id": "t#1", "success": 0, "path_length": None, "search_space": 17, "wall_time_s": 0.25,
+        "failure_kind": FailureKind.INVALID_PATH, "failure_reason": "invalid path: it crosses (2, 3)",
+        "path": [[0, 0], [1, 0]], "details": {"repairs": 2, "why": ["x"]},
+    }  # fmt: skip
+    assert (outcomes[0]["search_space"], outcomes[0]["details"]) == (30, {})
+    assert warnings == [("t#0", None), ("t#1", "the path crosses an obstacle")]
+
+
+def test_a_full_or_failing_disk_is_said_in_full_naming_the_database(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from satplanner.bench import store
+
+    db = tmp_path / "results" / "r.sqlite"
+    asked: list[Path] = []
+
+    def usage(folder: Path) -> shutil._ntuple_diskusage:
+        asked.append(folder)
+        return shutil._ntuple_diskusage(10**9, 10**9 - store.FULL_BELOW, store.FULL_BELOW)
+
+    monkeypatch.setattr(store.shutil, "disk_usage", usage)
+    full = store._database_error(sqlite_error(sqlite3.SQLITE_FULL, "SQLITE_FULL"), db)
+    assert (full.path, full.cause) == (
+        str(db),
+        "the disk is full: the results database is kept as it was, with every trial stored before; "
+        "free some space and rerun the same command to resume",
+    )
+    failing = store._database_error(sqlite_error(4874, "SQLITE_IOERR_SHMSIZE"), db)  # exactly FULL_BELOW free
+    assert asked == [db.parent] and failing.path == str(db)
+    assert failing.cause == (
+        "the disk failed reading or writing the results database (SQLITE_IOERR_SHMSIZE); "
+        "check the disk: the database itself may be whole"
+    )
+    unnamed = sqlite3.OperationalError("disk I/O error")
+    unnamed.sqlite_errorcode = 778
+    assert "(disk I/O error); check the disk" in store._database_error(unnamed, db).cause
+
+    def gone(folder: Path) -> None:
+        raise FileNotFoundError(folder)
+
+    monkeypatch.setattr(store.shutil, "disk_usage", gone)  # the folder cannot be measured: not taken for full
+    assert store._database_error(sqlite_error(4874, "SQLITE_IOERR_SHMSIZE"), db).cause.startswith("the disk failed")
+
+
+def test_a_schema_that_does_not_decode_is_named_damaged_with_its_bad_bytes_replaced(tmp_path: Path) -> None:
+    from satplanner.bench import store
+
+    error = UnicodeDecodeError("utf-8", b"table tr\xffals", 8, 9, "invalid start byte")
+    said = store._database_error(error, tmp_path / "r.sqlite")
+    assert said.cause == (
+        "the results database is damaged (table tr\ufffdals); restore it from a copy or start a new one"
+    )
