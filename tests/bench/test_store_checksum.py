@@ -140,3 +140,17 @@ def test_runs_datasets_and_configurations_from_before_checksums_read_and_are_sea
     alter(path, "UPDATE runs SET command = 'bench --other'")
     with ResultsDB(path, create=False) as db, pytest.raises(InputError, match="run 1's record fails its checksum"):
         db.run(1)
+
+
+@pytest.mark.parametrize(("altered", "listed"), [(10, ""), (12, " and 2 more")])
+def test_the_damage_note_names_ten_altered_rows_and_counts_the_rest(tmp_path: Path, altered: int, listed: str) -> None:
+    path = tmp_path / "r.sqlite"
+    astar = resolve(PlannerSpec("astar"))
+    with ResultsDB(path) as db:
+        db.add(astar, "d", [TrialOutcome(f"t#{i:02}", True, 3, 30, 0.001, path=[[0, 0]]) for i in range(12)])
+    alter(path, f"UPDATE trials SET path_length = 4 WHERE trial_id < 't#{altered:02}'")
+    with ResultsDB(path, create=False) as db:
+        assert db.tally(astar, "d") == (12 - altered, 12 - altered)
+        note = db.damage_note()
+    names = ", ".join(f"astar t#{i:02}" for i in range(10))
+    assert note is not None and note.endswith(f"rerun the bench to run them again ({altered}): {names}{listed}")

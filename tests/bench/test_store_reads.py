@@ -225,3 +225,23 @@ def test_a_schema_that_does_not_decode_is_named_damaged_with_its_bad_bytes_repla
     assert said.cause == (
         "the results database is damaged (table tr\ufffdals); restore it from a copy or start a new one"
     )
+
+
+@pytest.mark.parametrize(
+    ("message", "said"),
+    [
+        ("file is not a database", "not a satplanner results database (not an SQLite file)"),
+        ("attempt to write a readonly database", "the results database is read-only (file or folder not writable): "
+         "cannot store trials"),
+        ("attempt to write a read-only database", "the results database is read-only (file or folder not writable): "
+         "cannot store trials"),
+        ("unable to open database file", "cannot open the results database (is its folder readable and writable?)"),
+        ("database disk image is malformed", "the results database is damaged (database disk image is malformed); "
+         "restore it from a copy or start a new one"),
+    ],
+)  # fmt: skip
+def test_each_sqlite_failure_is_said_in_one_line_naming_the_database(tmp_path: Path, message: str, said: str) -> None:
+    from satplanner.bench import store
+
+    error = store._database_error(sqlite3.DatabaseError(message), tmp_path / "r.sqlite")
+    assert (error.cause, error.path) == (said, str(tmp_path / "r.sqlite"))
