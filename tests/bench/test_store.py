@@ -5,11 +5,13 @@ from __future__ import annotations
 import sqlite3
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from satplanner.bench.specs import PlannerSpec, resolve
 from satplanner.bench.store import ResultsDB, default_db, results_path
 from satplanner.bench.trial import TrialOutcome
+from satplanner.errors import InputError
 
 
 def outcome(trial_id: str, length: int) -> TrialOutcome:
@@ -40,3 +42,29 @@ def test_the_default_database_is_results_sqlite_in_the_data_folder(
     assert results_path("elsewhere.sqlite") == Path("elsewhere.sqlite")
     monkeypatch.delenv("SATPLANNER_DATA")
     assert default_db() == Path("satplanner-data") / "results.sqlite"
+
+
+def test_a_missing_a_dangling_or_a_folder_database_is_refused_naming_it(tmp_path: Path) -> None:
+    missing, dangling, folder = tmp_path / "missing.sqlite", tmp_path / "dangling.sqlite", tmp_path / "folder.sqlite"
+    dangling.symlink_to(tmp_path / "gone.sqlite")
+    folder.mkdir()
+    said = {}
+    for path in (missing, dangling, folder):
+        with pytest.raises(InputError) as e:
+            ResultsDB(path, create=path != missing)
+        said[path.name] = (e.value.cause, e.value.path)
+    assert said == {
+        "missing.sqlite": ("results database not found", str(missing)),
+        "dangling.sqlite": ("cannot read the results database: No such file or directory", str(dangling)),
+        "folder.sqlite": ("the results database is not a regular file", str(folder)),
+    }
+
+
+def test_details_are_stored_as_canonical_json(tmp_path: Path) -> None:
+    """Sorted keys, and values JSON has no type for (a path, a numpy number) as their text: same details, same text."""
+    key = resolve(PlannerSpec("astar"))
+    details = {"where": Path("maps") / "a.json", "moves": np.int64(7), "b": 1, "a": [2]}
+    with ResultsDB(tmp_path / "r.sqlite") as db:
+        db.add(key, "data", [TrialOutcome("a#0", True, 3, 30, 0.001, path=[[0, 0]], details=details)])
+        (stored,) = db.conn.execute("SELECT details FROM trials").fetchone()
+    assert stored == '{"a": [2], "b": 1, "moves": "7", "where": "maps/a.json"}'

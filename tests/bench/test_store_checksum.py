@@ -68,6 +68,13 @@ def test_bench_stores_a_damaged_trial_again(tmp_path: Path) -> None:
         assert db.add(astar, "d", [TrialOutcome("t#1", True, 4, 30, 0.001)]) == 1
         assert db.tally(astar, "d") == (3, 3) and db.damaged == {}
         assert db.damage_note() == "stored trials that failed their checksum, run and stored again: 1"
+        db.damaged[("astar", "x", "-", "d", "t#9")] = "astar t#9"
+        assert db.damage_note() == (
+            "stored trials that fail their checksum (their values were altered on disk) are left out of every count "
+            "and export; rerun the bench to run them again (1): astar t#9; "
+            "stored trials that failed their checksum, run and stored again: 1"
+        )
+        db.damaged.clear()
         db.stored_again = 0
 
 
@@ -98,6 +105,12 @@ def test_the_checksum_covers_every_stored_value() -> None:
         changed[i] = "x" if value is None else (value + 1 if isinstance(value, int | float) else value + "x")
         sums.add(checksum(changed))
     assert len(sums) == len(row) + 1
+
+
+def test_the_checksum_of_a_row_is_pinned() -> None:
+    """Every database written so far holds these sums: a changed checksum would read all its rows as damaged."""
+    row = StoredRow("astar", "c", "-", "d", "t#0", 1, 3, 30, 0.001, None, None, "[]", "{}", 1.0, None)
+    assert checksum(row) == "cf3a83329dffa73aa5e27e46c17b5f99"
 
 
 @pytest.mark.parametrize(
@@ -142,7 +155,7 @@ def test_runs_datasets_and_configurations_from_before_checksums_read_and_are_sea
         db.run(1)
 
 
-@pytest.mark.parametrize(("altered", "listed"), [(10, ""), (12, " and 2 more")])
+@pytest.mark.parametrize(("altered", "listed"), [(10, ""), (11, " and 1 more"), (12, " and 2 more")])
 def test_the_damage_note_names_ten_altered_rows_and_counts_the_rest(tmp_path: Path, altered: int, listed: str) -> None:
     path = tmp_path / "r.sqlite"
     astar = resolve(PlannerSpec("astar"))
