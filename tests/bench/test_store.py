@@ -68,3 +68,16 @@ def test_details_are_stored_as_canonical_json(tmp_path: Path) -> None:
         db.add(key, "data", [TrialOutcome("a#0", True, 3, 30, 0.001, path=[[0, 0]], details=details)])
         (stored,) = db.conn.execute("SELECT details FROM trials").fetchone()
     assert stored == '{"a": [2], "b": 1, "moves": "7", "where": "maps/a.json"}'
+
+
+def test_a_new_database_gets_its_folders_or_says_why_it_cannot(tmp_path: Path) -> None:
+    with ResultsDB(tmp_path / "a" / "b" / "r.sqlite") as db:
+        assert db.tally(resolve(PlannerSpec("astar")), "data") == (0, 0)
+    (tmp_path / "file").write_text("")
+    below_a_file = tmp_path / "file" / "sub" / "r.sqlite"
+    with pytest.raises(InputError) as e:
+        ResultsDB(below_a_file)
+    assert (e.value.cause, e.value.path) == (
+        "cannot create the results database's folder: Not a directory",
+        str(below_a_file),
+    )
