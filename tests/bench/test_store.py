@@ -81,3 +81,13 @@ def test_a_new_database_gets_its_folders_or_says_why_it_cannot(tmp_path: Path) -
         "cannot create the results database's folder: Not a directory",
         str(below_a_file),
     )
+
+
+@pytest.mark.parametrize("create", [True, False])
+def test_a_file_that_is_not_sqlite_is_refused_naming_it(tmp_path: Path, create: bool) -> None:
+    text = tmp_path / "notes.sqlite"
+    text.write_text("not a database, only some notes\n" * 200)
+    with pytest.raises(InputError) as e:
+        ResultsDB(text, create=create)
+    assert (e.value.cause, e.value.path) == ("not a satplanner results database (not an SQLite file)", str(text))
+    assert text.read_text() == "not a database, only some notes\n" * 200
