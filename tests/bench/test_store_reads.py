@@ -8,9 +8,15 @@ a foreign SQLite file taken for a results database.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import os
 import shutil
 import sqlite3
+import subprocess
+import threading
+import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -245,3 +251,57 @@ def test_each_sqlite_failure_is_said_in_one_line_naming_the_database(tmp_path: P
 
     error = store._database_error(sqlite3.DatabaseError(message), tmp_path / "r.sqlite")
     assert (error.cause, error.path) == (said, str(tmp_path / "r.sqlite"))
+
+
+@contextlib.contextmanager
+def unwritable(folder: Path) -> Iterator[None]:
+    """``folder`` read-only, also for root (who ignores permission bits): made immutable, else chmod."""
+    root = os.geteuid() == 0
+    if root and shutil.which("chattr") is None:
+        pytest.skip("root without chattr cannot make a folder read-only")
+    mode = folder.stat().st_mode
+    try:
+        if root:
+            subprocess.run(["chattr", "+i", str(folder)], check=True, capture_output=True)
+        else:
+            folder.chmod(0o555)
+        yield
+    finally:
+        if root:
+            subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
+        folder.chmod(mode)
+
+
+def test_a_reader_reads_a_database_in_a_folder_it_cannot_write(tmp_path: Path) -> None:
+    """SQLite cannot make the write-ahead log's files there: the reader opens the file as immutable instead."""
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    key = resolve(PlannerSpec("astar"))
+    with ResultsDB(folder / "r.sqlite") as db:
+        db.add(key, "d", [ok("t#0"), failed("t#1")])
+    with unwritable(folder), ResultsDB(folder / "r.sqlite", create=False) as db:
+        assert db.tally(key, "d") == (2, 1) and db.done_trials(key, "d") == {"t#0", "t#1"}
+    assert [p.name for p in folder.iterdir()] == ["r.sqlite"]
+
+
+def test_a_second_writer_waits_for_the_first_writers_transaction(tmp_path: Path) -> None:
+    """Longer than SQLite's default five seconds: a bench storing its trials is not refused while another writes."""
+    path = tmp_path / "r.sqlite"
+    key = resolve(PlannerSpec("astar"))
+    ResultsDB(path).close()
+    holding = threading.Event()
+
+    def write_slowly() -> None:
+        conn = sqlite3.connect(path)
+        conn.execute("BEGIN IMMEDIATE")
+        holding.set()
+        time.sleep(6)
+        conn.commit()
+        conn.close()
+
+    other = threading.Thread(target=write_slowly)
+    other.start()
+    holding.wait()
+    with ResultsDB(path) as db:
+        assert db.add(key, "d", [ok("t#0")]) == 1
+    other.join()
