@@ -305,3 +305,16 @@ def test_a_second_writer_waits_for_the_first_writers_transaction(tmp_path: Path)
     with ResultsDB(path) as db:
         assert db.add(key, "d", [ok("t#0")]) == 1
     other.join()
+
+
+def test_a_foreign_sqlite_file_is_named_with_its_first_five_tables(tmp_path: Path) -> None:
+    foreign = tmp_path / "shop.sqlite"
+    with sqlite3.connect(foreign) as conn:
+        for name in ("orders", "customers", "items", "stock", "prices", "zones", "accounts"):
+            conn.execute(f"CREATE TABLE {name} (x)")
+    with pytest.raises(InputError) as e:
+        ResultsDB(foreign, create=False)
+    assert (e.value.cause, e.value.path) == (
+        "not a satplanner results database (it holds other tables: accounts, customers, items, orders, prices)",
+        str(foreign),
+    )
