@@ -318,3 +318,16 @@ def test_a_foreign_sqlite_file_is_named_with_its_first_five_tables(tmp_path: Pat
         "not a satplanner results database (it holds other tables: accounts, customers, items, orders, prices)",
         str(foreign),
     )
+
+
+def test_a_trials_table_without_the_stored_columns_is_refused_naming_those_it_lacks(tmp_path: Path) -> None:
+    other = tmp_path / "other.sqlite"
+    columns = [c for c in StoredRow._fields if c not in ("path", "details", "failure_kind")]
+    with sqlite3.connect(other) as conn:
+        conn.execute(f"CREATE TABLE trials ({', '.join(columns)})")
+    with pytest.raises(InputError) as e:
+        ResultsDB(other, create=False)
+    assert (e.value.cause, e.value.path) == (
+        "not a satplanner results database (its trials table lacks details, path)",
+        str(other),
+    )
