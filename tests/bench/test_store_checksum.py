@@ -167,3 +167,24 @@ def test_the_damage_note_names_ten_altered_rows_and_counts_the_rest(tmp_path: Pa
         note = db.damage_note()
     names = ", ".join(f"astar t#{i:02}" for i in range(10))
     assert note is not None and note.endswith(f"rerun the bench to run them again ({altered}): {names}{listed}")
+
+
+def test_a_damaged_index_is_refused_on_opening_naming_what_integrity_check_found(tmp_path: Path) -> None:
+    """The primary key's index emptied on disk: ``integrity_check`` sees it before any read."""
+    path = tmp_path / "r.sqlite"
+    stored(path)
+    with sqlite3.connect(path) as conn:
+        conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+        index = conn.execute("SELECT name FROM sqlite_master WHERE type='index' AND tbl_name='trials'").fetchone()[0]
+        rootpage = conn.execute("SELECT rootpage FROM sqlite_master WHERE name=?", (index,)).fetchone()[0]
+        page_size = conn.execute("PRAGMA page_size").fetchone()[0]
+    raw = bytearray(path.read_bytes())
+    start = page_size * (rootpage - 1)
+    raw[start + 8 : start + page_size] = bytes(page_size - 8)
+    path.write_bytes(bytes(raw))
+    for create in (False, True):
+        with pytest.raises(InputError) as e:
+            ResultsDB(path, create=create)
+        assert e.value.path == str(path), create
+        assert e.value.cause.startswith("the results database is damaged (") and "tree page" in e.value.cause
+        assert e.value.cause.endswith("); restore it from a copy or start a new one")
