@@ -331,3 +331,16 @@ def test_a_trials_table_without_the_stored_columns_is_refused_naming_those_it_la
         "not a satplanner results database (its trials table lacks details, path)",
         str(other),
     )
+
+
+def test_stored_pairs_refuse_an_altered_configuration_naming_it(tmp_path: Path) -> None:
+    key = resolve(PlannerSpec.of("dstar-lite", lidar_range=4))
+    path = tmp_path / "r.sqlite"
+    with ResultsDB(path) as db:
+        db.register([key], "e", 1, "experiment")
+        db.add(key, "e", [ok("t#0")])
+    with sqlite3.connect(path) as conn:
+        conn.execute("UPDATE configs SET family = 'sampling-based'")
+    with ResultsDB(path, create=False) as db, pytest.raises(InputError) as e:
+        db.stored_pairs()
+    assert e.value.cause.startswith(f"the results database is damaged: configuration {key.config_hash} fails its")
