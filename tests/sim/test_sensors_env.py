@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from satplanner import ENV_ID
 from satplanner.sim.env import HexNavEnv
-from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap, Lidar
+from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap, Lidar, Scan
 from satplanner.world.hexgrid import LINE_NUDGE, axial_line, axial_to_offset, distance, neighbor, offset_to_axial
 from satplanner.world.hexmap import HexMap
 
@@ -180,3 +180,33 @@ def test_env_pickles_mid_episode() -> None:
     a = env.step(2)
     b = clone.step(2)
     assert np.array_equal(a[0]["scan"], b[0]["scan"]) and a[1:4] == b[1:4]
+
+
+def test_the_per_slot_codes_are_rebuilt_exactly_from_a_scan_given_as_cell_lists() -> None:
+    rng = np.random.default_rng(11)
+    hexmap = HexMap(rng.random((H, W)) < 0.3)
+    for radius, origin in ((3, (8, 7)), (5, (0, 0)), (2, (16, 14)), (4, (3, 8))):
+        lidar = Lidar(radius)
+        scan = lidar.scan(hexmap, origin)
+        listed = Scan(origin, free=tuple(scan.free), blocked=tuple(scan.blocked))
+        for built in (scan, listed):
+            for got, want in zip(lidar.codes(built), lidar.cast(hexmap, origin), strict=True):
+                assert np.array_equal(got, want) and got.dtype == want.dtype, (radius, origin)
+        assert hash(listed) == hash(scan) and listed == scan
+
+
+def test_a_cell_the_robot_bumped_into_stays_blocked_whatever_scans_say_later() -> None:
+    world = HexMap(np.zeros((H, W), dtype=bool))
+    belief = BeliefMap(W, H)
+    belief.mark_blocked((5, 4))
+    assert belief.bumped == {(5, 4)} and belief.get((5, 4)) == BLOCKED
+    listed = Lidar(2).scan(world, (4, 4))
+    assert belief.update(Scan(listed.origin, free=tuple(listed.free), blocked=())) == 18  # 19 seen, (5, 4) known
+    assert belief.get((5, 4)) == BLOCKED and belief.get((3, 4)) == FREE
+    blocked = belief.known_blocked()
+    assert blocked.dtype == bool and blocked.shape == (H, W) and np.argwhere(blocked).tolist() == [[4, 5]]
+    optimistic = belief.optimistic_map()
+    assert optimistic.blocked.tolist() == blocked.tolist() and optimistic.is_free((0, 0))
+    for off in ((-1, 3), (W, 3), (3, -1), (3, H)):
+        assert belief.get(off) == BLOCKED
+    assert belief.get((W - 1, H - 1)) == UNKNOWN and (belief.width, belief.height) == (W, H)
