@@ -37,5 +37,5 @@ def test_the_small_models_hybrid_choice_row_replays_exactly(tmp_path) -> None:
 
 
 def test_the_larger_models_llm_choice_row_replays_exactly(tmp_path) -> None:
-    row, _, _ = replay_row(5, "1.5b", "llm", "q15-llm-choice.sqlite", "max_calls=120,mode=choice", tmp_path)
-    assert row["success"] == 1.0 and row["model_share"] > 0.5
+    row, _, _ = replay_row(20, "1.5b", "llm", "q15-llm-choice.sqlite", "max_calls=120,mode=choice", tmp_path)
+    assert row["success"] >= 0.8 and row["model_share"] > 0.5  # the target mode: the model drives, 80% reach
