@@ -70,6 +70,26 @@ class WorkerCrash(SatplannerError):
 
 
 _PLANNERS: dict[PlannerSpec, Planner] = {}
+"""This process's planners, built once per spec and kept for later units and runs (their one-off costs paid once)."""
+_BUILDING = threading.Lock()
+_BUILD_LOCKS: dict[PlannerSpec, threading.Lock] = {}
+
+
+def planner_for(spec: PlannerSpec) -> tuple[Planner, bool]:
+    """This process's planner for ``spec`` and whether it was built by this call.
+
+    Threads share it: an LLM configuration's trials start together in several threads, and without the
+    spec's lock each would build a planner of its own, the last one kept and the others dropped with their
+    HTTP connections and model servers still open.
+    """
+    with _BUILDING:
+        lock = _BUILD_LOCKS.setdefault(spec, threading.Lock())
+    with lock:
+        planner = _PLANNERS.get(spec)
+        if planner is not None:
+            return planner, False
+        planner = _PLANNERS[spec] = spec.build()
+        return planner, True
 
 
 def run_unit(
@@ -82,11 +102,9 @@ def run_unit(
     whichever trial happens to come first; network-bound units skip it. The warm-up always runs
     on the grid simulator: the planner's one-off costs are the same, a simulated robot's are not.
     """
-    planner = _PLANNERS.get(spec)
-    if planner is None:
-        planner = _PLANNERS[spec] = spec.build()
-        if warm_up and trials:
-            run_trial(planner, trials[0])
+    planner, built = planner_for(spec)
+    if built and warm_up and trials:
+        run_trial(planner, trials[0])
     return [run_trial(planner, t, executor) for t in trials]
 
 

@@ -78,6 +78,7 @@ class SATPlanner(OnlinePlanner):
         self._agent: Agent | None = None
         self.trace_path: Path | None = None
         self._local = threading.local()
+        self._agent_lock = threading.Lock()
 
     @property
     def last_outcome(self) -> AgentOutcome | None:
@@ -89,16 +90,21 @@ class SATPlanner(OnlinePlanner):
         self.trace_path = None if path is None else Path(path)
 
     def agent(self) -> Agent:
-        """The agent (created on first use: an LLM reasoner may start a server)."""
-        if self._agent is None:
-            opts: SATPlannerOptions = self.options
-            reasoner = make_reasoner(opts.reasoner.name, **dict(opts.reasoner.options))
-            name = reasoner.fallback_reasoner
-            fallback: Reasoner | None = None
-            if name is not None:
-                fallback = reasoner if name == opts.reasoner.name else make_reasoner(name)
-            self._agent = Agent(reasoner, fallback, self.agent_config)
-        return self._agent
+        """The agent (created on first use: an LLM reasoner may start a server), one for every thread: the first
+        trials of an LLM configuration start together, and a second agent would leave its client unclosed."""
+        with self._agent_lock:
+            if self._agent is None:
+                self._agent = self._make_agent()
+            return self._agent
+
+    def _make_agent(self) -> Agent:
+        opts: SATPlannerOptions = self.options
+        reasoner = make_reasoner(opts.reasoner.name, **dict(opts.reasoner.options))
+        name = reasoner.fallback_reasoner
+        fallback: Reasoner | None = None
+        if name is not None:
+            fallback = reasoner if name == opts.reasoner.name else make_reasoner(name)
+        return Agent(reasoner, fallback, self.agent_config)
 
     def _plan(self, problem: Problem) -> PlanResult:
         self._local.world = problem.hexmap  # for the trace's drawing only; the agent never sees it
