@@ -130,13 +130,21 @@ def test_the_grid_simulator_reports_each_move_and_counts_it() -> None:
     assert (off_map.status, off_map.position) == (MoveStatus.COLLIDED, (1, 0))
     refused = grid.move((4, 3))
     assert (refused.status, refused.position, refused.reason) == (MoveStatus.REFUSED, (1, 0), NOT_A_NEIGHBOUR)
-    assert grid.finish() == {"moves": 3, "collisions": 2, "refused": 1}
+    assert grid.move((1, 0)).status is MoveStatus.REFUSED  # staying is not a move either
+    assert grid.finish() == {"moves": 3, "collisions": 2, "refused": 2}
     grid.start((0, 0))
     assert grid.finish() == {"moves": 0, "collisions": 0, "refused": 0} and grid.position == (0, 0)
     with pytest.raises(InputError, match=r"start \(1, 1\) is blocked"):
         grid.start((1, 1))
-    with pytest.raises(ValueError, match="the LiDAR's map must have the world's size"):
+    with pytest.raises(ValueError, match=r"^the LiDAR's map must have the world's size$"):
         GridExecutor(world, 2, seen=HexMap(np.zeros((5, 4), dtype=bool)))
+
+
+def test_a_grid_robot_not_started_has_made_no_move_and_cannot_scan() -> None:
+    grid = GridExecutor(HexMap(np.zeros((4, 5), dtype=bool)))
+    assert grid.finish() == {"moves": 0, "collisions": 0, "refused": 0}
+    with pytest.raises(RuntimeError, match=r"start\(\) must come before use"):
+        grid.observe()
 
 
 def test_on_grid_starts_a_grid_robot_and_tells_the_agent_only_the_map_s_size() -> None:

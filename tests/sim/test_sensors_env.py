@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from satplanner import ENV_ID
 from satplanner.sim.env import HexNavEnv
-from satplanner.sim.sensors import BLOCKED, FREE, UNKNOWN, BeliefMap, Lidar, Scan
+from satplanner.sim.sensors import BLOCKED, DEFAULT_LIDAR_RANGE, FREE, UNKNOWN, BeliefMap, Lidar, Scan
 from satplanner.world.hexgrid import LINE_NUDGE, axial_line, axial_to_offset, distance, neighbor, offset_to_axial
 from satplanner.world.hexmap import HexMap
 
@@ -210,3 +210,54 @@ def test_a_cell_the_robot_bumped_into_stays_blocked_whatever_scans_say_later() -
     for off in ((-1, 3), (W, 3), (3, -1), (3, H)):
         assert belief.get(off) == BLOCKED
     assert belief.get((W - 1, H - 1)) == UNKNOWN and (belief.width, belief.height) == (W, H)
+
+
+def test_the_belief_map_reads_the_cells_of_its_first_row_and_column_and_holds_one_byte_a_cell() -> None:
+    belief = BeliefMap(W, H)
+    assert belief.state.dtype == np.int8 and belief.state.nbytes == W * H  # a 1024² map's belief is 1 MiB
+    world = HexMap(np.zeros((H, W), dtype=bool)).with_blocked([(0, 2)])
+    belief.update(Lidar(2).scan(world, (0, 0)))
+    assert [belief.get(c) for c in ((0, 0), (1, 0), (0, 1), (0, 2))] == [FREE, FREE, FREE, BLOCKED]
+
+
+def test_a_scan_refuses_to_be_built_without_both_lists_or_both_slot_arrays() -> None:
+    codes, slots = np.array([FREE], dtype=np.int8), (np.array([3]), np.array([4]))
+    for partial in ({"free": ((3, 4),)}, {"blocked": ()}, {"codes": codes}, {"slots": slots},
+                    {"free": ((3, 4),), "codes": codes}):  # fmt: skip
+        with pytest.raises(ValueError, match=r"^a scan needs its free and blocked cells, or its codes and slots$"):
+            Scan((3, 4), **partial)  # type: ignore[arg-type]
+    assert Scan((3, 4), codes=codes, slots=slots).free == ((3, 4),)
+
+
+def test_a_scan_with_lists_and_only_half_of_its_slot_form_is_learnt_from_its_lists() -> None:
+    """A scan given as cell lists learns from them, whatever half of the per-slot form comes with it."""
+    codes, slots = np.array([BLOCKED], dtype=np.int8), (np.array([5]), np.array([5]))
+    for half in ({"codes": codes}, {"slots": slots}):
+        belief = BeliefMap(W, H)
+        assert belief.update(Scan((4, 5), free=((4, 5), (3, 5)), blocked=((5, 4),), **half)) == 3  # type: ignore[arg-type]
+        assert [belief.get(c) for c in ((4, 5), (3, 5), (5, 4), (5, 5))] == [FREE, FREE, BLOCKED, UNKNOWN]
+
+
+def test_distinct_scans_hash_apart_and_equal_ones_alike() -> None:
+    hexmap = HexMap(np.random.default_rng(2).random((H, W)) < 0.3)
+    lidar = Lidar(3)
+    scans = {lidar.scan(hexmap, (x, y)) for x in range(W) for y in range(H) if hexmap.is_free((x, y))}
+    assert len({hash(s) for s in scans}) == len(scans) == int((~hexmap.blocked).sum())
+
+
+def test_the_lidar_s_default_range_and_its_refusal_of_a_range_below_one() -> None:
+    assert Lidar().range == DEFAULT_LIDAR_RANGE == 6
+    for bad in (0, -3):
+        with pytest.raises(ValueError, match=r"^LiDAR range must be at least 1$"):
+            Lidar(bad)
+
+
+def test_a_longer_lidar_rebuilds_the_slots_of_a_shorter_one_s_scan() -> None:
+    """Codes come back with the asking LiDAR's slots, even for a scan of another range (its disc is a subset)."""
+    hexmap = HexMap(np.random.default_rng(4).random((H, W)) < 0.3)
+    short, long = Lidar(2), Lidar(5)
+    scan = short.scan(hexmap, (8, 7))
+    xs, ys, codes = long.codes(scan)
+    assert len(codes) == len(xs) == len(ys) == len(long.table.deltas) == 91
+    seen = {(x, y): c for x, y, c in zip(xs.tolist(), ys.tolist(), codes.tolist(), strict=True) if c != UNKNOWN}
+    assert seen == {**dict.fromkeys(scan.free, FREE), **dict.fromkeys(scan.blocked, BLOCKED)}
