@@ -55,6 +55,28 @@ TARGETS = {
         ("tests/sim/test_executor_conformance.py", "tests/sim/test_sensors_env.py", "tests/sim/test_lidar_kernel.py"),
     ),
     "selfcheck": Target((PKG + "agent/selfcheck.py",), ("tests/agent/test_selfcheck.py",)),
+    # Memory and the Adaptive Observation Window are read by every reasoner's turn: the pinned decision digests of
+    # the default trials see any change that moves a robot, the module tests the rest.
+    "memory": Target(
+        (PKG + "agent/memory.py",),
+        (
+            "tests/agent/test_memory_sets.py",
+            "tests/agent/test_interfaces.py",
+            "tests/agent/test_agent.py",
+            "tests/agent/test_decision_digests.py",
+            "tests/test_records.py",
+        ),
+    ),
+    "window": Target(
+        (PKG + "agent/window.py",),
+        (
+            "tests/agent/test_interfaces.py",
+            "tests/agent/test_agent.py",
+            "tests/agent/test_plan_horizon.py",
+            "tests/agent/test_decision_digests.py",
+            "tests/test_records.py",
+        ),
+    ),
     "metrics": Target((PKG + "bench/metrics.py",), ("tests/bench/test_metrics.py",)),
     # The store's checksums and its refusals of damaged, foreign, read-only and full-disk files have tests of their
     # own (the checksum tests, the fault suite's database tests): mutants there are theirs to kill.
