@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from satplanner.bench.specs import PlannerSpec, SpecKey, resolve
-from satplanner.bench.store import ResultsDB, StoredRow, checksum
+from satplanner.bench.store import ResultsDB, StoredRow, _first_problem, checksum
 from satplanner.bench.trial import TrialOutcome
 from satplanner.errors import InputError
 
@@ -186,5 +186,18 @@ def test_a_damaged_index_is_refused_on_opening_naming_what_integrity_check_found
         with pytest.raises(InputError) as e:
             ResultsDB(path, create=create)
         assert e.value.path == str(path), create
-        assert e.value.cause.startswith("the results database is damaged (") and "tree page" in e.value.cause
-        assert e.value.cause.endswith("); restore it from a copy or start a new one")
+        assert e.value.cause.startswith("the results database is damaged (On tree page ") and "\n" not in str(e.value)
+        assert e.value.cause.endswith(", and more); restore it from a copy or start a new one")  # one line, the first
+
+
+@pytest.mark.parametrize(
+    ("rows", "said"),
+    [
+        (["*** in database main ***\nOn page 3 cell 5: bad\nOn page 3 cell 4: bad"], "On page 3 cell 5: bad, and more"),
+        (["row 7 missing from index i", "row 9 missing from index i"], "row 7 missing from index i, and more"),
+        (["  wrong # of entries in index i  "], "wrong # of entries in index i"),
+        (["*** in database main ***"], "no detail given"),
+    ],
+)  # fmt: skip
+def test_integrity_check_s_report_is_told_in_one_line(rows: list[str], said: str) -> None:
+    assert _first_problem(rows) == said

@@ -139,6 +139,14 @@ _P = ParamSpec("_P")
 _R = TypeVar("_R")
 
 
+def _first_problem(rows: list[str]) -> str:
+    """The first problem ``PRAGMA integrity_check`` reported, on one line: SQLite heads a damaged tree's list with
+    ``*** in database main ***`` and puts each problem on a line of its own, sometimes in a single row."""
+    lines = [line.strip() for row in rows for line in row.splitlines()]
+    problems = [line for line in lines if line and not line.startswith("***")] or ["no detail given"]
+    return problems[0] + (", and more" if len(problems) > 1 else "")
+
+
 def _database_error(exc: Exception, path: Path) -> InputError:
     """One clear line for an SQLite failure (damage, read-only, not a database, a full disk).
 
@@ -269,7 +277,8 @@ class ResultsDB:
         problems = [row[0] for row in self.conn.execute("PRAGMA integrity_check(3)")]
         if problems != ["ok"]:
             raise InputError(
-                f"the results database is damaged ({problems[0]}); restore it from a copy or start a new one",
+                f"the results database is damaged ({_first_problem(problems)}); restore it from a copy or start a "
+                "new one",
                 self.path,
             )
 
