@@ -19,6 +19,7 @@ Each planner's results are computed once per worker and shared by the checks.
 from __future__ import annotations
 
 import json
+from dataclasses import fields
 from functools import cache
 from typing import get_type_hints
 
@@ -109,9 +110,15 @@ def test_solves_problems_and_search_based_planners_solve_every_reachable_one(nam
 
 @pytest.mark.parametrize("name", PLANNERS)
 def test_same_problem_and_seed_give_the_same_result(name: str) -> None:
-    fresh = make_planner(name)
+    """Two planners built alike give the same results. An OMPL planner's budget is its iterations, and its wall-clock
+    safety net (``max_time_s``, 1 s) never fires on these maps on a quiet machine (0.06 s at most for 1,000 RRT*
+    iterations); on a loaded one it can stop one run and not the other, so both runs here get a 10-minute net."""
+    timed = "max_time_s" in {f.name for f in fields(planner_class(name).Options)}
+    first = make_planner(name, max_time_s=600.0) if timed else None
+    fresh = make_planner(name, max_time_s=600.0) if timed else make_planner(name)
     for pid, problem in random_problems()[:DETERMINISM_PROBLEMS] + hard_problems():
-        a, b = solved(name)[pid], fresh.plan(problem)
+        a, b = solved(name)[pid] if first is None else first.plan(problem), fresh.plan(problem)
+        assert not timed or a.details["stopped_by"] == b.details["stopped_by"] != "wall_clock", pid
         assert (a.success, a.path, a.search_space, a.nodes_generated, a.failure_reason) == (
             b.success,
             b.path,
