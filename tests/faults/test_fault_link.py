@@ -16,6 +16,7 @@ import socket
 import subprocess
 import threading
 import time
+from dataclasses import replace
 
 import pytest
 from fault_robot import FAST, KEY, KEY_HEX, MODEL, START, free_port, satplanner
@@ -499,9 +500,12 @@ class Instant(Actuators):
 
 @pytest.mark.slow
 def test_a_10000_move_session_and_the_next_hello(servers) -> None:
-    server = RobotServer(Instant(), KEY, ("127.0.0.1", 0), FAST).start()
+    # What is tested is the session's length and the welcome's size, not the link's timing: a generous link timeout
+    # keeps a loaded machine's pause of a second (10,000 round trips take 5-20 s) from ending the session midway.
+    patient = replace(FAST, link_timeout=15.0, connect_timeout=15.0)
+    server = RobotServer(Instant(), KEY, ("127.0.0.1", 0), patient).start()
     try:
-        client = RobotClient(server.address, KEY, FAST)
+        client = RobotClient(server.address, KEY, patient)
         client.connect()
         cable = MODEL.rolls(START)[0].first.cable
         moves = 10_000
@@ -509,7 +513,7 @@ def test_a_10000_move_session_and_the_next_hello(servers) -> None:
             client.execute(CableCommand.for_tip(MODEL.robot.params, cable, True, move=move, step=0, last=True))
         assert client.status()["moves_done"] == moves
         client.close()
-        welcome = RobotClient(server.address, KEY, FAST).connect()  # the welcome that used to outgrow a datagram
+        welcome = RobotClient(server.address, KEY, patient).connect()  # the welcome that used to outgrow a datagram
         assert welcome["previous"]["moves_done"] == moves and welcome["previous"]["commands_done"] == moves
         assert server.largest_sent <= MAX_DATAGRAM
     finally:
