@@ -60,6 +60,7 @@ TARGETS = {
     "memory": Target(
         (PKG + "agent/memory.py",),
         (
+            "tests/agent/test_memory.py",
             "tests/agent/test_memory_sets.py",
             "tests/agent/test_interfaces.py",
             "tests/agent/test_agent.py",

@@ -398,17 +398,17 @@ class Memory:
         The log holds the summary's global obstacles plus the recent windows' blocked cells. Memory's own
         draft holds the log as it was drafted, so installing it unchanged changes nothing; any other
         summary (a model's) replaces the log, and from then on local memories may hold obstacles it does not.
+        A summary is installed with no recent turn (:meth:`ContextMemory.replace_with` drops them), so the new
+        log starts as the summary's list.
         """
         summary = self.context.summary
-        if summary is self._summary:
+        if summary is None or summary is self._summary:
             return
         self._summary = summary
         draft = self._draft
-        if summary is not None and draft is not None and draft[0] is summary and draft[1] == len(self.log.cells):
+        if draft is not None and draft[0] is summary and draft[1] == len(self.log.cells):
             return
-        self.log = ObstacleLog(summary.global_obstacles if summary is not None else ())
-        for rec in self.context.recent:
-            self.log.add(rec.window.cells_in(BLOCKED))
+        self.log = ObstacleLog(summary.global_obstacles)
         self._complete = False
 
     def draft_summary(self, turn: int, position: Offset) -> StateSummary:
