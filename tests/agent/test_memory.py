@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from satplanner.agent import memory as memory_module
 from satplanner.agent.memory import (
     ContextMemory,
     DecisionPoint,
@@ -181,3 +182,30 @@ def test_local_memories_are_looked_up_only_for_a_reader_or_after_a_summary_that_
     view = memory.view((5, 1), retrieve=False)
     assert lookups == [(5, 1), (5, 1)] and view.retrieved == ()
     assert view.known == {(5, 2), (4, 2), (3, 2), (2, 2)}  # (1, 2)'s memory is 4 cells away: not retrieved
+
+
+def test_a_retrieved_memory_s_relevance_is_written_to_four_places() -> None:
+    memory = Memory((9, 9))
+    memory.record_turn(record(0, (1, 1), []))
+    (far,) = memory.view((3, 1)).retrieved  # two cells away: relevance 1/3
+    assert far.relevance == pytest.approx(1 / 3) and far.to_dict()["relevance"] == 0.3333
+
+
+def test_reading_an_entry_merges_only_the_windows_stored_since_it_was_last_read(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A cell the robot comes back to costs one merge per new window, not one per window it ever had."""
+    made: list[int] = []
+    entry_class = memory_module.LocalMemoryEntry
+
+    def counted(*args: object) -> memory_module.LocalMemoryEntry:
+        made.append(1)
+        return entry_class(*args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(memory_module, "LocalMemoryEntry", counted)
+    db = LocalMemoryDB()
+    for turn in range(50):
+        db.store(turn, window((1, 1), [(2, 1)] if turn % 2 else []))
+        entry = db.entry((1, 1))
+        assert entry is not None and entry.visits == turn + 1
+    assert len(made) == 50
