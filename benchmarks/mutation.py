@@ -71,6 +71,7 @@ TARGETS = {
     "window": Target(
         (PKG + "agent/window.py",),
         (
+            "tests/agent/test_window.py",
             "tests/agent/test_interfaces.py",
             "tests/agent/test_agent.py",
             "tests/agent/test_plan_horizon.py",

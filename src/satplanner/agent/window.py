@@ -409,7 +409,8 @@ def _trace(
     round the end, whose far side the sensors have not seen (walls hide what is behind them).
 
     Returns the trace and every cell it looked at (the trace's cells, the obstacle cells
-    passed and the unknown cell that stopped it, if any), in order.
+    passed and the unknown cell that stopped it, if any), in order. It ends: every step goes to a
+    ``(cell, obstacle direction)`` not visited before, within the window's finite disc.
     """
     cell, d = center, d0
     cells: list[Offset] = []
@@ -417,7 +418,7 @@ def _trace(
     visited = {(cell, d)}
     last: int | None = None
     turned = 0
-    for _ in range(12 * size + 6):
+    while True:
         nxt, nd, looked, stop = _contour_step(belief, cell, d, sense)
         seen += looked
         if stop:
@@ -443,7 +444,6 @@ def _trace(
             seen.append(cell)
             if turned >= END_TURN:
                 return FrontierTrace(direction, tuple(cells), BOUNDARY, cell, "round the obstacle's end"), seen
-    return FrontierTrace(direction, tuple(cells), BOUND, None, "trace length bound"), seen
 
 
 def _turn_toward(change: int, sense: int) -> int:
