@@ -50,6 +50,16 @@ class Target:
 
 TARGETS = {
     "hexgrid": Target((PKG + "world/hexgrid.py",), ("tests/world/test_hexgrid.py",)),
+    "hexmap": Target(
+        (PKG + "world/hexmap.py",),
+        (
+            "tests/world/test_hexmap.py",
+            "tests/world/test_search.py",
+            "tests/world/test_pathcheck.py",
+            "tests/world/test_files.py",
+            "tests/world/test_hexgrid.py",
+        ),
+    ),
     "sim": Target(
         (PKG + "sim/grid.py", PKG + "sim/executor.py", PKG + "sim/sensors.py"),
         ("tests/sim/test_executor_conformance.py", "tests/sim/test_sensors_env.py", "tests/sim/test_lidar_kernel.py"),
