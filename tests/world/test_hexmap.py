@@ -45,7 +45,7 @@ def test_the_grid_is_read_only_and_its_size_is_kept_as_numbers() -> None:
     assert m.blocked.dtype == bool and not m.blocked.flags.writeable
     with pytest.raises(ValueError, match="read-only"):
         m.blocked[0, 0] = True
-    assert repr(m) == "HexMap('two rows', 3x2, 1 blocked)"
+    assert repr(m) == "HexMap('two rows', 3x2, 1 blocked)" and HexMap([[0]]).name == ""
 
 
 @settings(max_examples=60, deadline=None)

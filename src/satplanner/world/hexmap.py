@@ -181,11 +181,11 @@ def neighbor_table(blocked: npt.NDArray[np.bool_]) -> npt.NDArray[np.int64]:
     h, w = blocked.shape
     ys, xs = np.mgrid[0:h, 0:w]
     odd = (ys & 1).astype(bool)
-    table = np.full((h * w, 6), -1, dtype=np.int64)
+    table = np.empty((h * w, 6), dtype=np.int64)  # every column is written below
     for d in range(6):
-        (ex, ey), (ox, oy) = OFFSET_STEPS[0][d], OFFSET_STEPS[1][d]
+        (ex, dy), (ox, _) = OFFSET_STEPS[0][d], OFFSET_STEPS[1][d]  # odd-r: only the column step depends on parity
         nx = xs + np.where(odd, ox, ex)
-        ny = ys + np.where(odd, oy, ey)
+        ny = ys + dy
         ok = (nx >= 0) & (nx < w) & (ny >= 0) & (ny < h)
         nxc, nyc = np.clip(nx, 0, w - 1), np.clip(ny, 0, h - 1)
         ok &= ~blocked[nyc, nxc]
