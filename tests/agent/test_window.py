@@ -78,18 +78,21 @@ def frontier_windows() -> list[tuple[BeliefMap, Offset, int, Offset, str, Observ
     return out
 
 
-SAMPLE = frontier_windows()
-
-
-def test_the_frontier_windows_of_the_sample_are_the_pinned_ones() -> None:
+def test_the_frontier_windows_of_random_beliefs() -> None:
+    """Properties of every trace, every way a trace ends, and the windows' pinned JSON form (one test: the sample
+    is built inside it, so that a mutation tool sees which code the test runs)."""
+    sample = frontier_windows()
+    check_traces(sample)
+    check_ends(sample)
     digest = hashlib.sha256()
-    for *_, window in SAMPLE:
+    for *_, window in sample:
         digest.update(json.dumps(window.to_dict()).encode())
-    assert len(SAMPLE) == 15831 and digest.hexdigest()[:16] == "bb82811d53a5da19"
+    assert len(sample) == 15831 and digest.hexdigest()[:16] == "bb82811d53a5da19"
 
 
-def test_the_sample_ends_traces_in_every_way_a_trace_ends() -> None:
-    notes = {(t.status, t.note) for *_, w in SAMPLE if w.frontier for t in w.frontier.traces}
+def check_ends(sample: list[tuple[BeliefMap, Offset, int, Offset, str, ObservationWindow]]) -> None:
+    """The sample ends traces in every way a trace ends."""
+    notes = {(t.status, t.note) for *_, w in sample if w.frontier for t in w.frontier.traces}
     unseen = {(s, n) for s, n in notes if n.startswith("cell (") and n.endswith(") not seen by the sensors")}
     wrapped = {(s, n) for s, n in notes if n.startswith("round the obstacle's end; cell (")}
     assert notes - unseen - wrapped == {
@@ -101,8 +104,9 @@ def test_the_sample_ends_traces_in_every_way_a_trace_ends() -> None:
     assert {s for s, _ in unseen} == {BOUND} and {s for s, _ in wrapped} == {BOUNDARY}
 
 
-def test_every_trace_walks_free_cells_along_its_obstacle_inside_the_window() -> None:
-    for belief, center, size, contact, side, window in SAMPLE:
+def check_traces(sample: list[tuple[BeliefMap, Offset, int, Offset, str, ObservationWindow]]) -> None:
+    """Every trace walks free cells along its obstacle inside the window; the window shows what the sensors know."""
+    for belief, center, size, contact, side, window in sample:
         assert window.mode == FRONTIER and window.size == size and window.center == center
         frontier = window.frontier
         assert frontier is not None and frontier.contact == contact and frontier.obstacle[0] == contact
@@ -122,7 +126,7 @@ def test_every_trace_walks_free_cells_along_its_obstacle_inside_the_window() -> 
         assert frontier.done is all(t.status != EXPLORING for t in frontier.traces)
         shown = dict(zip(window.cells, window.states, strict=True))
         assert all(shown[c] == belief.get(c) for c in window.cells)  # exactly what the sensors know
-    assert SAMPLE[0][-1].frontier.trace("sideways") is None
+    assert sample[0][-1].frontier.trace("sideways") is None
 
 
 def test_a_short_wall_is_traced_round_both_ends_and_a_long_one_to_the_window_s_edge() -> None:
@@ -246,3 +250,11 @@ def test_a_look_ahead_stops_at_the_map_s_edge_and_keeps_the_window_s_mode() -> N
 def test_an_observation_window_needs_one_state_per_cell() -> None:
     with pytest.raises(ValueError, match=r"^an observation window needs one state per cell$"):
         ObservationWindow((0, 0), 1, DISC, ((0, 0), (1, 0)), (FREE,))
+
+
+def test_a_window_lists_its_cells_by_state_and_indexes_them_once() -> None:
+    """Agents ask a window for its blocked cells and a cell's state many times a turn: each is built on first ask."""
+    window = disc_window(belief_of({(8, 6)}, {(6, 6)}), (7, 6), 1)
+    assert window.cells_in(BLOCKED) == ((8, 6),) and window.cells_in(UNKNOWN) == ((6, 6),)
+    assert window.cells_in(FREE) is window.cells_in(FREE) and window.cells_in(BLOCKED) is window.cells_in(BLOCKED)
+    assert window._index() is window._index() and window.state((8, 6)) == BLOCKED and window.state((0, 0)) is None
