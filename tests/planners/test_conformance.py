@@ -111,8 +111,8 @@ def test_solves_problems_and_search_based_planners_solve_every_reachable_one(nam
 @pytest.mark.parametrize("name", PLANNERS)
 def test_same_problem_and_seed_give_the_same_result(name: str) -> None:
     """Two planners built alike give the same results. An OMPL planner's budget is its iterations, and its wall-clock
-    safety net (``max_time_s``, 1 s) never fires on these maps on a quiet machine (0.06 s at most for 1,000 RRT*
-    iterations); on a loaded one it can stop one run and not the other, so both runs here get a 10-minute net."""
+    safety net (``max_time_s``, 1 s) does not fire on these maps on a quiet machine; on a loaded one it can stop one
+    run and not the other, so both runs here get a 10-minute net (and neither may have stopped on the clock)."""
     timed = "max_time_s" in {f.name for f in fields(planner_class(name).Options)}
     first = make_planner(name, max_time_s=600.0) if timed else None
     fresh = make_planner(name, max_time_s=600.0) if timed else make_planner(name)
