@@ -501,7 +501,7 @@ class Instant(Actuators):
 @pytest.mark.slow
 def test_a_10000_move_session_and_the_next_hello(servers) -> None:
     # What is tested is the session's length and the welcome's size, not the link's timing: a generous link timeout
-    # keeps a loaded machine's pause of a second (10,000 round trips take 5-20 s) from ending the session midway.
+    # keeps a pause of a second or more on a loaded machine from ending the session midway.
     patient = replace(FAST, link_timeout=15.0, connect_timeout=15.0)
     server = RobotServer(Instant(), KEY, ("127.0.0.1", 0), patient).start()
     try:
