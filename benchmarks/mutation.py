@@ -78,6 +78,17 @@ TARGETS = {
             "tests/test_records.py",
         ),
     ),
+    # The agent's loop (paper, Fig. 3): the turn, Self-Check's place in it, Memory's writes, the Controller's moves.
+    "agent": Target(
+        (PKG + "agent/agent.py",),
+        (
+            "tests/agent/test_agent.py",
+            "tests/agent/test_agent_executor.py",
+            "tests/agent/test_plan_horizon.py",
+            "tests/agent/test_interfaces.py",
+            "tests/agent/test_decision_digests.py",
+        ),
+    ),
     "window": Target(
         (PKG + "agent/window.py",),
         (
