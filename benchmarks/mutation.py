@@ -82,6 +82,7 @@ TARGETS = {
     "agent": Target(
         (PKG + "agent/agent.py",),
         (
+            "tests/agent/test_agent_loop.py",
             "tests/agent/test_agent.py",
             "tests/agent/test_agent_executor.py",
             "tests/agent/test_plan_horizon.py",
