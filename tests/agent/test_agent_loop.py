@@ -12,6 +12,7 @@ import statistics
 import numpy as np
 import pytest
 
+from satplanner.agent import agent as agent_module
 from satplanner.agent.agent import Agent, AgentConfig, _no_decision
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, TurnInput
 from satplanner.agent.rule import RuleReasoner
@@ -93,6 +94,7 @@ def test_the_trace_holds_the_trial_each_turn_and_the_result(tmp_path) -> None:
         assert t["memory"]["summary_turn"] == (None if given.memory.summary is None else given.memory.summary.turn)
         assert t["memory"]["recent_turns"] == len(given.memory.recent)
         steps += len(t["moves"])
+    assert [t["timing"]["decide_s"] for t in turns] == out.decision_times
     assert any(t["memory"]["retrieved"] for t in turns)  # a traced trial lists the local memories near the robot
     for before, after in itertools.pairwise(turns):
         assert before["next_window"] == {"size": after["window"]["size"], "mode": after["window"]["mode"]}
@@ -291,3 +293,12 @@ def test_the_outcome_s_details() -> None:
     empty = dataclasses.replace(out, decision_times=[], path=[(7, 10)])
     assert (empty.details()["decision_time_median_s"], empty.details()["decision_time_max_s"]) == (0.0, 0.0)
     assert empty.details()["moves"] == 0
+
+
+def test_a_kernel_s_first_load_during_a_decision_is_not_the_decision_s_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Seconds booked as one-off loading while the reasoner decided are taken off that decision's time."""
+    booked = iter(range(0, 10_000, 5))  # every call 5 s more: each decision loads for 5 s
+
+    monkeypatch.setattr(agent_module, "one_off_seconds", lambda: float(next(booked)))
+    out, _ = trial(Recording(), RuleReasoner(), start=(7, 10), goal=(7, 8))
+    assert out.success and out.decision_times and all(-5.0 < d < -4.0 for d in out.decision_times)
