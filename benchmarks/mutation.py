@@ -9,8 +9,10 @@ module's files and its test selection is added to the copy's ``pyproject.toml``,
 niced, with one worker. mutmut writes only below the folder it runs in (``mutants/``), so the working tree is
 never touched, even while others edit it. mutmut maps every function to the selected tests that call it and
 runs, for each mutant, only those (``pytest -x``). ``--retest`` runs again only the survivors of a run kept in
-``--workdir``, against the tests as they are now (or at ``--rev``): the tests written for them, checked. (Never
-``mutmut apply`` in the working tree: it writes a mutant into the source.)
+``--workdir``, against the tests as they are now (or at ``--rev``): the tests written for them, checked. Tests added
+to a file the run selected are seen; a new test file is not (mutmut maps functions to tests in its first run), so
+after adding one, run the module again in full. (Never ``mutmut apply`` in the working tree: it writes a mutant
+into the source.)
 
 Prints, per module, the mutants, how many the tests killed (a failing test or a timeout), the score killed /
 mutants, then each survivor (including those no selected test reaches) with the lines it changes.
