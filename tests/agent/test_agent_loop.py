@@ -13,12 +13,13 @@ import numpy as np
 import pytest
 
 from satplanner.agent import agent as agent_module
-from satplanner.agent.agent import Agent, AgentConfig, _no_decision
+from satplanner.agent.agent import Agent, AgentConfig, _Episode, _no_decision
+from satplanner.agent.memory import Hypothesis, ObstaclePattern
 from satplanner.agent.reasoner import Decision, Reasoner, ReasonerUnavailable, TurnInput
 from satplanner.agent.rule import RuleReasoner
 from satplanner.agent.selfcheck import Attempt, CheckedDecision, Verdict
 from satplanner.agent.trace import TraceWriter, read_trace
-from satplanner.agent.window import WindowRequest
+from satplanner.agent.window import BOUND, BOUNDARY, NEGATIVE, POSITIVE, Frontier, FrontierTrace, WindowRequest
 from satplanner.failure import FailureKind
 from satplanner.sim.executor import MoveReport, MoveStatus, NavigationProblem
 from satplanner.sim.grid import GridExecutor, on_grid
@@ -206,6 +207,7 @@ def test_the_reason_for_no_decision_names_two_reasons_and_counts_the_rest() -> N
         "self-check-exhausted: all 1 answers of turn 4 rejected, no fallback: a; b"
     )
     assert _no_decision(4, attempts("a", "b", "c", "d")).endswith(": a; b (+2 more)")
+    assert _no_decision(4, attempts("a", "b", "c")).endswith(": a; b (+1 more)")
     assert _no_decision(0, attempts(long, "b")).endswith(": " + "r" * 120 + "; b")
     fell = dataclasses.replace(attempts("a"), fell_back=True)
     assert _no_decision(0, fell) == "self-check: no valid decision (reasoner and fallback rejected)"
@@ -302,3 +304,28 @@ def test_a_kernel_s_first_load_during_a_decision_is_not_the_decision_s_time(monk
     monkeypatch.setattr(agent_module, "one_off_seconds", lambda: float(next(booked)))
     out, _ = trial(Recording(), RuleReasoner(), start=(7, 10), goal=(7, 8))
     assert out.success and out.decision_times and all(-5.0 < d < -4.0 for d in out.decision_times)
+
+
+def test_an_explored_obstacle_is_remembered_with_its_ends_and_hypotheses_where_no_end_was_found() -> None:
+    """A frontier's obstacle becomes a verified pattern with the ends its traces found; each trace that found no
+    end (and went somewhere) becomes a hypothesis that the obstacle continues beyond its last cell."""
+    executor, problem = on_grid(wall_map(), (7, 10), (7, 2))
+    episode = _Episode(Agent(RuleReasoner(), None), executor, problem, None)
+    frontier = Frontier(
+        (7, 6),
+        ((7, 6), (6, 6)),
+        (
+            FrontierTrace(POSITIVE, ((6, 7), (5, 6)), BOUNDARY, (5, 6), "round the obstacle's end"),
+            FrontierTrace(NEGATIVE, ((8, 7), (9, 7)), BOUND, None, "cell (10, 6) not seen by the sensors"),
+        ),
+    )
+    episode._remember_frontier(frontier)
+    (pattern,) = episode.memory.patterns.values()
+    assert pattern == ObstaclePattern(((7, 6), (6, 6)), ((5, 6),), "continuous obstacle at (7, 6) (positive boundary, "
+                                      "negative bound)")  # fmt: skip
+    assert list(episode.memory.hypotheses.values()) == [
+        Hypothesis(((9, 7),), "the obstacle may continue negative beyond (9, 7) (cell (10, 6) not seen by the sensors)")
+    ]
+    stuck = Frontier((7, 6), ((7, 6),), (FrontierTrace(NEGATIVE, (), BOUND, None, "no free neighbour: enclosed"),))
+    episode._remember_frontier(stuck)
+    assert len(episode.memory.hypotheses) == 1  # a trace that went nowhere says nothing of where the obstacle goes
