@@ -329,3 +329,37 @@ def test_an_explored_obstacle_is_remembered_with_its_ends_and_hypotheses_where_n
     stuck = Frontier((7, 6), ((7, 6),), (FrontierTrace(NEGATIVE, (), BOUND, None, "no free neighbour: enclosed"),))
     episode._remember_frontier(stuck)
     assert len(episode.memory.hypotheses) == 1  # a trace that went nowhere says nothing of where the obstacle goes
+
+
+def test_the_reasoners_are_told_the_trial_asked_for_summaries_and_their_statistics_kept() -> None:
+    """Both reasoners begin the trial with its start, goal and map size; a summary request carries the turn, the
+    robot's cell, the goal, Memory's view (with the local memories when the reasoner reads them) and the draft; the
+    reasoner's statistics and Self-Check's books end in the outcome."""
+    began: list[tuple] = []
+    asked = []
+
+    class Telling(Recording):
+        def begin_trial(self, start, goal, map_size) -> None:
+            began.append((self.name, start, goal, map_size))
+            super().begin_trial(start, goal, map_size)
+
+        def summarize(self, request):
+            asked.append(request)
+            return request.draft
+
+        def end_trial(self) -> dict:
+            return {"told": len(asked)}
+
+    class Fallback(RuleReasoner):
+        def begin_trial(self, start, goal, map_size) -> None:
+            began.append(("fallback", start, goal, map_size))
+            super().begin_trial(start, goal, map_size)
+
+    out, _ = trial(Telling(reads=True), Fallback(), summary_interval=3)
+    assert began == [("recording", (7, 10), (7, 2), (16, 14)), ("fallback", (7, 10), (7, 2), (16, 14))]
+    assert out.success and [r.turn for r in asked] == list(range(2, out.turns, 3))
+    for request in asked:
+        assert request.goal == (7, 2) and request.draft.turn == request.turn
+        assert request.position == request.draft.current_position and request.memory.retrieved
+    assert out.reasoner == {"told": len(asked)}
+    assert out.self_check == {"enabled": True, "rejections": 0, "by_check": {}, "fallbacks": 0}
