@@ -362,4 +362,6 @@ def test_the_reasoners_are_told_the_trial_asked_for_summaries_and_their_statisti
         assert request.goal == (7, 2) and request.draft.turn == request.turn
         assert request.position == request.draft.current_position and request.memory.retrieved
     assert out.reasoner == {"told": len(asked)}
+    who = out.attribution.to_dict()  # every executed decision and move, attributed
+    assert (who["decisions"]["deterministic"], who["moves"]["deterministic"]) == (out.turns, len(out.path) - 1)
     assert out.self_check == {"enabled": True, "rejections": 0, "by_check": {}, "fallbacks": 0}
