@@ -90,7 +90,7 @@ class SATPlanner(OnlinePlanner):
         self.trace_path = None if path is None else Path(path)
 
     def agent(self) -> Agent:
-        """The agent (created on first use: an LLM reasoner may start a server), one for every thread: the first
+        """The agent (created on first use: an LLM reasoner may start a server), shared by all threads: the first
         trials of an LLM configuration start together, and a second agent would leave its client unclosed."""
         with self._agent_lock:
             if self._agent is None:
